@@ -1,0 +1,29 @@
+"""Shared fixtures: the seed genomes and the paths tests need."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+ROOT = Path(__file__).resolve().parents[1]
+SEED_YAML = ROOT.parent / "shared" / "seed-robots"
+GENOMES = ROOT / "genomes"
+SEEDS = ("spider9", "gecko7", "babyA")
+
+
+@pytest.fixture(scope="session")
+def seed_genomes():
+    from tol.genome.io import load_genome
+
+    return {name: load_genome(GENOMES / f"{name}.json") for name in SEEDS}
+
+
+@pytest.fixture(scope="session")
+def seed_bodies(seed_genomes):
+    from tol.body import build_body
+
+    return {name: build_body(g) for name, g in seed_genomes.items()}

@@ -1,0 +1,83 @@
+"""``tol body``: info, import-revolve, export and picture, and their refusals."""
+
+from __future__ import annotations
+
+import cv2
+import mujoco
+import numpy as np
+import pytest
+
+from tests.cli import assert_refused, tol
+from tests.conftest import SEED_YAML
+
+
+def test_help_everywhere():
+    for args in ([], ["body"], ["body", "info"], ["body", "export"], ["body", "picture"],
+                 ["body", "import-revolve"]):
+        run = tol(*args, "--help")
+        assert run.code == 0 and "usage:" in run.out
+
+
+@pytest.mark.parametrize(("name", "weights"), [("spider9", 18), ("gecko7", 13), ("babyA", 16)])
+def test_info_json(name, weights):
+    run = tol("body", "info", f"genomes/{name}.json", "--json")
+    assert run.code == 0, run.err
+    info = run.json()
+    assert info["cpg_weights"] == weights
+    assert {"modules", "hinges", "bricks", "joints"} <= info.keys()
+    assert all({"id", "x", "y", "side"} <= j.keys() for j in info["joints"])
+
+
+def test_info_reads_revolve_yaml_and_seed_names():
+    assert tol("body", "info", SEED_YAML / "gecko7.yaml", "--json").json()["modules"] == 13
+    assert "babyA: 16 modules" in tol("body", "info", "babyA").out
+
+
+def test_import_revolve(tmp_path):
+    out = tmp_path / "spider.json"
+    run = tol("body", "import-revolve", SEED_YAML / "spider9.yaml", "-o", out)
+    assert run.code == 0, run.err
+    assert tol("body", "info", out, "--json").json()["cpg_weights"] == 18
+
+
+def test_export_writes_a_model_mujoco_loads_alone(tmp_path):
+    out = tmp_path / "gecko.xml"
+    assert tol("body", "export", "genomes/gecko7.json", "--mjcf", out).code == 0
+    m = mujoco.MjModel.from_xml_path(str(out))
+    assert m.nu == 6
+    np.testing.assert_allclose(m.jnt_range[1], [-0.7853981634, 0.7853981634], rtol=1e-5)
+
+
+def test_picture_renders_the_robot(tmp_path):
+    out = tmp_path / "baby.png"
+    run = tol("body", "picture", "genomes/babyA.json", "-o", out, "--width", "320",
+              "--height", "240")
+    assert run.code == 0, run.err
+    img = cv2.imread(str(out))
+    assert img.shape == (240, 320, 3)
+    # the robot's blue modules are in the picture
+    blue = (img[:, :, 0] > 150) & (img[:, :, 2] < 80)
+    assert blue.sum() > 200
+
+
+def test_bad_inputs_are_one_line_exit_2_and_leave_nothing(tmp_path):
+    out = tmp_path / "out.json"
+    assert_refused(tol("body", "info", tmp_path / "missing.json"), "no such")
+    (tmp_path / "bad.json").write_text("{not json")
+    assert_refused(tol("body", "info", tmp_path / "bad.json"), "not valid JSON")
+    (tmp_path / "bad.yaml").write_text("body: [1, 2")
+    assert_refused(tol("body", "import-revolve", tmp_path / "bad.yaml", "-o", out), "YAML")
+    (tmp_path / "wheel.yaml").write_text("body:\n  id: C\n  type: Core\n  children:\n"
+                                         "    1:\n      id: W\n      type: Wheel\n")
+    assert_refused(tol("body", "import-revolve", tmp_path / "wheel.yaml", "-o", out),
+                   "'W'", "Wheel")
+    (tmp_path / "cycle.json").write_text(
+        '{"format": "tol-genome", "version": 1, "modules": [{"id": "c", "type": "core"},'
+        '{"id": "a", "type": "brick"}, {"id": "b", "type": "brick"}], "connections": ['
+        '{"parent": "a", "child": "b", "slot": 1}, {"parent": "b", "child": "a", "slot": 1}]}')
+    for cmd in (["body", "info", tmp_path / "cycle.json"],
+                ["body", "export", tmp_path / "cycle.json", "--mjcf", tmp_path / "o.xml"],
+                ["body", "picture", tmp_path / "cycle.json", "-o", tmp_path / "o.png"]):
+        assert_refused(tol(*cmd), "cycle")
+    assert_refused(tol("body", "frobnicate"), "invalid choice")
+    assert list(tmp_path.glob("o*")) == [] and not out.exists()

@@ -1,0 +1,34 @@
+"""Steering by the paper's scaling factor d_p(alpha).
+
+alpha is the angle to the target, negative on the left and positive on the right,
+within the camera's half field of view beta. When the target is on the left the left
+joints are scaled by d_p(alpha), when it is on the right the right joints are; middle
+joints never are. At alpha = 0 nothing changes, since d_p(0) = 1.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+BETA_DEG = 31.1  # half the Raspberry Pi camera v2's 62.2-degree horizontal field of view
+P = 7.0
+LEFT_SIDE, MIDDLE_SIDE, RIGHT_SIDE = -1, 0, 1
+
+
+def steering_gain(alpha_deg: np.ndarray | float, beta_deg: float = BETA_DEG,
+                  p: float = P) -> np.ndarray:
+    """d_p(alpha) = ((beta - |alpha|) / beta)^p, with |alpha| clipped to beta."""
+    a = np.minimum(np.abs(np.asarray(alpha_deg, dtype=float)), beta_deg)
+    return ((beta_deg - a) / beta_deg) ** p
+
+
+def steering_scale(alpha_deg: np.ndarray | float, sides: np.ndarray, beta_deg: float = BETA_DEG,
+                   p: float = P) -> np.ndarray:
+    """Per-joint factors ``sen`` for one or many angles: shape (..., n_joints).
+
+    ``sides`` holds -1 (left), 0 (middle) or +1 (right) per joint.
+    """
+    alpha = np.asarray(alpha_deg, dtype=float)[..., None]
+    d = steering_gain(alpha, beta_deg, p)
+    scaled = ((sides == LEFT_SIDE) & (alpha < 0)) | ((sides == RIGHT_SIDE) & (alpha > 0))
+    return np.where(scaled, d, 1.0)

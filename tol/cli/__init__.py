@@ -1,0 +1,1 @@
+"""The ``tol`` command line."""

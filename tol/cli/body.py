@@ -1,0 +1,102 @@
+"""``tol body``: look at, convert and export genomes."""
+
+from __future__ import annotations
+
+import argparse
+
+import mujoco
+
+from tol.body import build_body, frame_of_reference
+from tol.cli.common import print_json, read_genome
+from tol.errors import InputError
+from tol.files import write_atomic
+from tol.genome.io import save_genome
+from tol.genome.revolve import genome_from_revolve_text
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    body = sub.add_parser("body", help="inspect, convert, export and picture genomes",
+                          description="Inspect, convert, export and picture genomes.")
+    cmds = body.add_subparsers(dest="body_command", required=True, metavar="COMMAND")
+
+    p = cmds.add_parser("info", help="counts, frame of reference and CPG size of a genome",
+                        description="Print a genome's modules, joints (with their place in "
+                                    "the frame of reference) and the number of CPG weights.")
+    p.add_argument("genome", metavar="GENOME", help="genome file (.json or Revolve .yaml) "
+                                                   "or a name in genomes/")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=info)
+
+    p = cmds.add_parser("import-revolve", help="convert a Revolve robot YAML file",
+                        description="Convert a Revolve robot YAML file into a tol genome.")
+    p.add_argument("yaml", metavar="FILE.yaml")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.json")
+    p.set_defaults(func=import_revolve)
+
+    p = cmds.add_parser("export", help="write the MuJoCo model of a genome",
+                        description="Write a genome's MuJoCo model (world and robot) as MJCF.")
+    p.add_argument("genome", metavar="GENOME")
+    p.add_argument("--mjcf", required=True, metavar="OUT.xml")
+    p.set_defaults(func=export)
+
+    p = cmds.add_parser("picture", help="render a genome's body to PNG (offscreen)",
+                        description="Render the robot offscreen to a PNG file.")
+    p.add_argument("genome", metavar="GENOME")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png")
+    p.add_argument("--width", type=int, default=800)
+    p.add_argument("--height", type=int, default=600)
+    p.set_defaults(func=picture)
+
+
+def info(args: argparse.Namespace) -> None:
+    summary = frame_of_reference(build_body(read_genome(args.genome)))
+    if args.json:
+        print_json(summary)
+        return
+    print(f"{summary['name']}: {summary['modules']} modules, {summary['hinges']} hinges, "
+          f"{summary['bricks']} bricks")
+    print(f"CPG: {summary['hinges']} oscillators + {summary['coupled_pairs']} couplings = "
+          f"{summary['cpg_weights']} weights")
+    sides = summary["sides"]
+    print(f"joints: {sides['left']} left, {sides['right']} right, {sides['middle']} middle")
+    for j in summary["joints"]:
+        print(f"  {j['id']:<16} ({j['x']:>3}, {j['y']:>3})  {j['side']:<6}  {j['axis']}")
+
+
+def import_revolve(args: argparse.Namespace) -> None:
+    from pathlib import Path
+
+    src = Path(args.yaml)
+    if not src.is_file():
+        raise InputError(f"{src}: no such file")
+    try:
+        g = genome_from_revolve_text(src.read_text(encoding="utf-8"), name=src.stem)
+    except UnicodeDecodeError:
+        raise InputError(f"{src}: not a text file") from None
+    except InputError as e:
+        raise InputError(f"{src}: {e}") from None
+    build_body(g)  # refuse bodies that cannot be built, before writing anything
+    save_genome(g, args.output)
+    print(f"wrote {args.output} ({g.number_of_nodes()} modules)")
+
+
+def export(args: argparse.Namespace) -> None:
+    from tol.sim.model import build_model
+
+    sim = build_model(build_body(read_genome(args.genome)))
+    xml = sim.spec.to_xml()
+    mujoco.MjModel.from_xml_string(xml)  # what we write must load on its own
+    write_atomic(args.mjcf, xml)
+    print(f"wrote {args.mjcf}")
+
+
+def picture(args: argparse.Namespace) -> None:
+    from tol.sim.model import build_model
+    from tol.sim.render import render_picture
+
+    if not (16 <= args.width <= 1920 and 16 <= args.height <= 1080):
+        raise InputError("picture size must be between 16x16 and 1920x1080")
+    sim = build_model(build_body(read_genome(args.genome)))
+    data = mujoco.MjData(sim.model)
+    render_picture(sim.model, data, sim.robot.root, args.output, args.width, args.height)
+    print(f"wrote {args.output}")

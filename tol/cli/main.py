@@ -1,0 +1,37 @@
+"""Entry point of the ``tol`` console script."""
+
+from __future__ import annotations
+
+import sys
+
+from tol.cli import body
+from tol.cli.common import Parser
+from tol.errors import InputError
+
+COMMANDS = [body]
+
+
+def build_parser() -> Parser:
+    parser = Parser(prog="tol", description="The Triangle of Life: modular robots that evolve "
+                    "in body and brain and learn to walk towards a target.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                parser_class=Parser)
+    for module in COMMANDS:
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        args.func(args)
+    except InputError as e:
+        sys.stderr.write(f"tol: error: {e}\n")
+        return 2
+    except BrokenPipeError:  # pragma: no cover - e.g. piped into head
+        return 0
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,98 @@
+"""Genome files: a versioned JSON format, and loading any supported file.
+
+The JSON holds ``format``, ``version``, ``name``, the ``modules`` (id, type,
+orientation and any metadata) and the ``connections`` (parent, child, slot), in the
+graph's own order, so a genome round-trips unchanged.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import networkx as nx
+
+from tol.files import write_atomic
+from tol.genome.validate import GenomeError, validate
+
+FORMAT = "tol-genome"
+VERSION = 1
+_NODE_KEYS = ("type", "orientation")
+
+
+def genome_to_dict(g: nx.DiGraph) -> dict[str, Any]:
+    """The JSON-ready form of a genome (validation is the caller's business)."""
+    modules = []
+    for n, data in g.nodes(data=True):
+        entry = {"id": n, "type": data["type"], "orientation": data.get("orientation", 0)}
+        entry.update({k: v for k, v in data.items() if k not in _NODE_KEYS})
+        modules.append(entry)
+    connections = [{"parent": u, "child": v, "slot": d["slot"]} for u, v, d in g.edges(data=True)]
+    return {
+        "format": FORMAT,
+        "version": VERSION,
+        "name": g.graph.get("name", "robot"),
+        "modules": modules,
+        "connections": connections,
+    }
+
+
+def genome_from_dict(data: Any, max_modules: int | None = None) -> nx.DiGraph:
+    """Parse and validate a genome from its JSON form."""
+    if not isinstance(data, dict):
+        raise GenomeError("genome file must hold a JSON object")
+    if data.get("format") != FORMAT:
+        raise GenomeError(f"not a tol genome: 'format' is {data.get('format')!r}, "
+                          f"expected {FORMAT!r}")
+    if data.get("version") != VERSION:
+        raise GenomeError(f"genome format version {data.get('version')!r} is not supported "
+                          f"(this tol reads version {VERSION})")
+    modules, connections = data.get("modules"), data.get("connections")
+    if not isinstance(modules, list) or not isinstance(connections, list):
+        raise GenomeError("genome needs a 'modules' list and a 'connections' list")
+    g = nx.DiGraph(name=str(data.get("name", "robot")))
+    for i, m in enumerate(modules):
+        if not isinstance(m, dict) or not isinstance(m.get("id"), str):
+            raise GenomeError(f"modules[{i}] needs a string 'id'")
+        if m["id"] in g:
+            raise GenomeError(f"module {m['id']!r} appears twice")
+        attrs = {k: v for k, v in m.items() if k != "id"}
+        attrs.setdefault("orientation", 0)
+        g.add_node(m["id"], **attrs)
+    for i, c in enumerate(connections):
+        if not isinstance(c, dict) or not {"parent", "child", "slot"} <= c.keys():
+            raise GenomeError(f"connections[{i}] needs 'parent', 'child' and 'slot'")
+        for end in ("parent", "child"):
+            if c[end] not in g:
+                raise GenomeError(f"connections[{i}]: unknown {end} module {c[end]!r}")
+        if g.has_edge(c["parent"], c["child"]):
+            raise GenomeError(f"connections[{i}]: {c['parent']!r} -> {c['child']!r} appears twice")
+        g.add_edge(c["parent"], c["child"], slot=c["slot"])
+    return validate(g) if max_modules is None else validate(g, max_modules)
+
+
+def save_genome(g: nx.DiGraph, path: str | Path) -> Path:
+    """Write a validated genome as JSON (atomically: no half-written file is left)."""
+    validate(g)
+    return write_atomic(path, json.dumps(genome_to_dict(g), indent=2) + "\n")
+
+
+def load_genome(path: str | Path) -> nx.DiGraph:
+    """Read a genome from a tol JSON file or a Revolve YAML file."""
+    path = Path(path)
+    if not path.is_file():
+        raise GenomeError(f"{path}: no such file")
+    text = path.read_text(encoding="utf-8", errors="replace")
+    if path.suffix.lower() in (".yaml", ".yml"):
+        from tol.genome.revolve import genome_from_revolve_text
+
+        return genome_from_revolve_text(text, name=path.stem)
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise GenomeError(f"{path}: not valid JSON ({e.msg} at line {e.lineno})") from None
+    try:
+        return genome_from_dict(data)
+    except GenomeError as e:
+        raise GenomeError(f"{path}: {e}") from None

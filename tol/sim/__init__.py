@@ -1,0 +1,1 @@
+"""Simulation: bodies become MuJoCo models (built with MjSpec), worlds and rendering."""

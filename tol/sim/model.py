@@ -1,0 +1,167 @@
+"""Morphogenesis, second half: a body becomes a MuJoCo model, built with ``MjSpec``.
+
+Modules that are rigidly attached are fused into one MuJoCo body (as Revolve2 does):
+only a hinge starts a new body, so a spider has 9 bodies, not 25. A module never
+collides with the one it is attached to (MuJoCo filters parent-child contacts); limbs
+touch the ground and each other. Each hinge is driven by a position servo whose torque
+is limited to the servo's effort; angles are radians (the compiler is told so).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from tol.body.layout import Body
+from tol.sim.physics import DEFAULT_PHYSICS, Physics
+
+CAMERA = "camera"  # name of the core's camera
+BLUE = (0.04, 0.26, 0.72)
+WHITE = (0.98, 0.98, 0.98)
+CAMERA_HFOV = 62.2  # degrees, Raspberry Pi camera v2
+CAMERA_ASPECT = 4 / 3
+SPAWN_CLEARANCE = 0.0005  # m between the lowest part and the floor at the start
+
+
+def vertical_fov(hfov_deg: float = CAMERA_HFOV, aspect: float = CAMERA_ASPECT) -> float:
+    """MuJoCo cameras take the vertical field of view; the paper gives the horizontal."""
+    return math.degrees(2 * math.atan(math.tan(math.radians(hfov_deg) / 2) / aspect))
+
+
+@dataclass
+class RobotHandle:
+    """Where one robot lives inside a compiled model."""
+
+    prefix: str
+    body: Body
+    root: int = -1  # MuJoCo body id of the core
+    qpos: int = -1  # address of the free joint in qpos (x, y, z, qw, qx, qy, qz)
+    qvel: int = -1
+    actuators: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    camera: int = -1
+
+
+@dataclass
+class SimModel:
+    """A compiled model with handles to its robots."""
+
+    model: mujoco.MjModel
+    robots: list[RobotHandle]
+    spec: mujoco.MjSpec
+
+    @property
+    def robot(self) -> RobotHandle:
+        return self.robots[0]
+
+
+def new_world(physics: Physics = DEFAULT_PHYSICS, floor_size: float = 20.0) -> mujoco.MjSpec:
+    """An empty world: a flat floor with friction 1, a light and a sky."""
+    spec = mujoco.MjSpec()
+    spec.modelname = "tol"
+    spec.compiler.degree = False
+    physics.apply(spec)
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    spec.visual.headlight.diffuse = [0.5, 0.5, 0.5]
+    spec.visual.quality.shadowsize = 1024
+    spec.visual.global_.offwidth = 1920
+    spec.visual.global_.offheight = 1080
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
+                     rgb1=[0.55, 0.56, 0.58], rgb2=[0.62, 0.63, 0.65])
+    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=64, height=64,
+                     rgb1=[0.75, 0.82, 0.9], rgb2=[0.95, 0.95, 0.95])
+    mat = spec.add_material(name="floor", texrepeat=[floor_size, floor_size])
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
+                            size=[floor_size, floor_size, 0.1], material="floor",
+                            friction=[1.0, 0.005, 0.0001])
+    spec.worldbody.add_light(name="sun", pos=[0, 0, 6], dir=[0.2, 0.3, -1],
+                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+                             diffuse=[0.6, 0.6, 0.6], castshadow=True)
+    return spec
+
+
+def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
+              xy: tuple[float, float] = (0.0, 0.0), heading: float = math.pi / 2) -> str:
+    """Add a robot to a world spec; its camera faces ``heading`` (radians, from +x).
+
+    Returns the name of its core body. Every name the robot adds starts with ``prefix``.
+    """
+    hw = body.hardware
+    yaw = heading - math.pi / 2  # the body is laid out with the camera facing +y
+    lowest = min(b.center[2] - b.extents()[2] for b in body.boxes)
+    root = spec.worldbody.add_body(name=f"{prefix}core",
+                                   pos=[xy[0], xy[1], -lowest + SPAWN_CLEARANCE],
+                                   quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
+    root.add_freejoint(name=f"{prefix}root")
+    links = {body.core: (root, np.zeros(3))}
+    # Joints come in oscillator order; a link's parent may come later, so place lazily.
+    pending = list(body.joints)
+    while pending:
+        rest = []
+        for joint in pending:
+            if joint.parent_link not in links:
+                rest.append(joint)
+                continue
+            parent, origin = links[joint.parent_link]
+            link = parent.add_body(name=f"{prefix}{joint.module}",
+                                   pos=(joint.position - origin).tolist())
+            link.add_joint(name=f"{prefix}{joint.module}", type=mujoco.mjtJoint.mjJNT_HINGE,
+                           axis=joint.axis.tolist(), range=[-hw.joint_range, hw.joint_range],
+                           limited=mujoco.mjtLimited.mjLIMITED_TRUE,
+                           damping=hw.joint_damping, armature=hw.joint_armature)
+            links[joint.module] = (link, joint.position)
+        if len(rest) == len(pending):
+            raise ValueError("a joint hangs from a link that does not exist")
+        pending = rest
+    for i, box in enumerate(body.boxes):
+        link, origin = links[box.link]
+        color = body.genome.nodes[box.module].get("color")
+        if color is None:
+            color = WHITE if box.part in ("frame", "servo") else BLUE
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(box.rot, dtype=float).ravel())
+        link.add_geom(name=f"{prefix}{box.module}/{box.part}/{i}",
+                      type=mujoco.mjtGeom.mjGEOM_BOX, size=(box.size / 2).tolist(),
+                      pos=(box.center - origin).tolist(), quat=quat.tolist(), mass=box.mass,
+                      rgba=[*color, 1.0], friction=[hw.friction, 0.005, 0.0001])
+    half = body.hardware.core_size[1] / 2
+    root.add_camera(name=f"{prefix}{CAMERA}", pos=[0, half + 0.001, 0],
+                    xyaxes=[1, 0, 0, 0, 0, 1], fovy=vertical_fov())
+    for joint in body.joints:
+        act = spec.add_actuator(name=f"{prefix}{joint.module}", target=f"{prefix}{joint.module}",
+                                trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        act.set_to_position(kp=hw.servo_kp)
+        act.ctrlrange = [-hw.joint_range, hw.joint_range]
+        act.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        act.forcerange = [-hw.servo_effort, hw.servo_effort]
+        act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    return f"{prefix}core"
+
+
+def compile_world(spec: mujoco.MjSpec, robots: list[tuple[str, Body]]) -> SimModel:
+    """Compile a spec and find each robot's parts by its prefix."""
+    model = spec.compile()
+    handles = []
+    for prefix, body in robots:
+        h = RobotHandle(prefix, body)
+        h.root = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{prefix}core")
+        jnt = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{prefix}root")
+        h.qpos, h.qvel = int(model.jnt_qposadr[jnt]), int(model.jnt_dofadr[jnt])
+        h.actuators = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR,
+                                                  f"{prefix}{j.module}") for j in body.joints],
+                               dtype=int)
+        h.camera = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, f"{prefix}{CAMERA}")
+        handles.append(h)
+    return SimModel(model, handles, spec)
+
+
+def build_model(body: Body, physics: Physics = DEFAULT_PHYSICS) -> SimModel:
+    """A world with one robot at the origin, its camera facing North (+y)."""
+    spec = new_world(physics)
+    add_robot(spec, body)
+    return compile_world(spec, [("", body)])
