@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import sys
 
-from tol.cli import body
+from tol.cli import bench, body, trial
 from tol.cli.common import Parser
 from tol.errors import InputError
 
-COMMANDS = [body]
+COMMANDS = [body, trial, bench]
 
 
 def build_parser() -> Parser:

@@ -17,7 +17,10 @@ class Physics:
     """How MuJoCo advances the world."""
 
     timestep: float = 0.0025
-    integrator: str = "implicitfast"  # Euler, RK4, implicit, implicitfast
+    # Semi-implicit Euler already treats joint damping implicitly, and the model has no
+    # other velocity-dependent forces, so "implicitfast" gives the same trajectories here
+    # (checked to 4 digits of fitness) at about 2 % more instructions per step.
+    integrator: str = "Euler"  # Euler, RK4, implicit, implicitfast
     solver: str = "Newton"  # PGS, CG, Newton
     iterations: int = 20
     ls_iterations: int = 10
@@ -25,6 +28,7 @@ class Physics:
     cone: str = "pyramidal"
     jacobian: str = "dense"  # dense, sparse or auto; dense is faster below ~60 dofs
     islands: bool = False  # island discovery only costs time for one or two robots
+    midphase: bool = False  # a link has at most a few boxes: its BVH costs more than it saves
 
     def with_(self, **changes) -> Physics:
         return replace(self, **changes)
@@ -42,6 +46,8 @@ class Physics:
         opt.jacobian = getattr(mujoco.mjtJacobian, f"mjJAC_{self.jacobian.upper()}")
         if not self.islands:
             opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_ISLAND
+        if not self.midphase:
+            opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_MIDPHASE
         # A diverging simulation must show as NaN in the trajectory (and fail the trial)
         # instead of silently restarting from the initial pose.
         opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from pathlib import Path
 
 import cv2
@@ -56,20 +55,40 @@ def render_picture(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: 
     return Path(path)
 
 
-def write_video(frames: Iterable[np.ndarray], path: str | Path, fps: float) -> Path:
-    """Write RGB frames as an MP4 (OpenCV's bundled encoder, no extra dependency)."""
-    with atomic_path(path) as tmp:
-        writer = None
-        try:
-            for frame in frames:
-                if writer is None:
-                    h, w = frame.shape[:2]
-                    writer = cv2.VideoWriter(str(tmp), cv2.VideoWriter_fourcc(*"mp4v"), fps,
-                                             (w, h))
-                    if not writer.isOpened():
-                        raise OSError(f"could not open a video writer for {path}")
-                writer.write(cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
-        finally:
-            if writer is not None:
-                writer.release()
-    return Path(path)
+class TrialFilm:
+    """Films a run from a camera that follows one robot; a context manager.
+
+    ``capture(data, step)`` renders one frame; the MP4 appears only if the run ends
+    without an error.
+    """
+
+    def __init__(self, model: mujoco.MjModel, root: int, path: str | Path, fps: float,
+                 width: int = 640, height: int = 480, distance: float = 1.2,
+                 azimuth: float = 225.0, elevation: float = -30.0) -> None:
+        self.model, self.root, self.path, self.fps = model, root, Path(path), fps
+        self.size = (width, height)
+        self.camera = overview_camera(np.zeros(3), distance, azimuth, elevation)
+        self._atomic = atomic_path(self.path)
+
+    def __enter__(self) -> TrialFilm:
+        self._tmp = self._atomic.__enter__()
+        w, h = self.size
+        self._writer = cv2.VideoWriter(str(self._tmp), cv2.VideoWriter_fourcc(*"mp4v"),
+                                       self.fps, (w, h))
+        if not self._writer.isOpened():
+            self._atomic.__exit__(OSError, None, None)
+            raise OSError(f"could not open a video writer for {self.path}")
+        self._renderer = mujoco.Renderer(self.model, h, w)
+        return self
+
+    def capture(self, data: mujoco.MjData, step: int | None = None) -> None:
+        # follow the robot smoothly: the camera's target moves with the core
+        self.camera.lookat[:] = data.xpos[self.root]
+        self._renderer.update_scene(data, self.camera)
+        frame = self._renderer.render()
+        self._writer.write(cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
+
+    def __exit__(self, *exc) -> None:
+        self._renderer.close()
+        self._writer.release()
+        self._atomic.__exit__(*exc)

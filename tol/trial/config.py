@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
+from tol.brain.cpg import CPG, CPGNetwork
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 
 
@@ -37,6 +38,11 @@ class TrialConfig:
     @property
     def n_controls(self) -> int:
         return round(self.duration * self.control_hz)
+
+    def cpg(self, network: CPGNetwork) -> CPG:
+        """The brain recipe these settings give a network."""
+        return CPG(network, self.control_hz, self.hz_per_weight, self.cpg_update,
+                   self.weight_range)
 
     def with_(self, **changes: Any) -> TrialConfig:
         return replace(self, **changes)

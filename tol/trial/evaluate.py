@@ -16,7 +16,7 @@ import numpy as np
 from mujoco import rollout
 
 from tol.body.layout import Body
-from tol.brain.cpg import CPG, CPGNetwork
+from tol.brain.cpg import CPGNetwork
 from tol.errors import InputError
 from tol.sim.model import SimModel, build_model
 from tol.trial.config import TrialConfig
@@ -52,8 +52,7 @@ class Evaluator:
         self.config = config or TrialConfig()
         self.sim: SimModel = build_model(body, self.config.physics)
         self.network = CPGNetwork.from_body(body)
-        self.cpg = CPG(self.network, self.config.control_hz, self.config.hz_per_weight,
-                       self.config.cpg_update, self.config.weight_range)
+        self.cpg = self.config.cpg(self.network)
         self.threads = max(1, int(threads))
         self._datas = [mujoco.MjData(self.sim.model) for _ in range(self.threads)]
         data = self._datas[0]

@@ -46,7 +46,8 @@ def divergence(times: np.ndarray, xy: np.ndarray, z: np.ndarray) -> str | None:
         k = int(np.argmax(high))
         return f"body thrown off the ground (core at z = {z[k]:.2f} m, t = {times[k]:.2f} s)"
     if len(times) > 1:
-        speed = np.linalg.norm(np.diff(xy, axis=0), axis=1) / np.diff(times)
+        with np.errstate(all="ignore"):
+            speed = np.linalg.norm(np.diff(xy, axis=0), axis=1) / np.diff(times)
         fast = speed > MAX_SPEED
         if fast.any():
             k = int(np.argmax(fast))

@@ -1,0 +1,76 @@
+"""``tol simulate``, ``tol render`` and ``tol bench`` from the command line."""
+
+from __future__ import annotations
+
+import json
+
+import cv2
+import pytest
+
+from tests.cli import assert_refused, tol
+
+
+def test_simulate_json_has_the_fitness_and_its_parts():
+    run = tol("simulate", "genomes/gecko7.json", "--seed", "1", "--duration", "5", "--json")
+    assert run.code == 0, run.err
+    out = run.json()
+    for key in ("fitness", "displacement", "delta", "path_length", "final_position",
+                "sim_seconds", "wall_seconds"):
+        assert key in out
+    assert out["sim_seconds"] == pytest.approx(5.0)
+    again = tol("simulate", "genomes/gecko7.json", "--seed", "1", "--duration", "5", "--json")
+    assert again.json()["fitness"] == out["fitness"]  # deterministic
+
+
+def test_simulate_with_a_weights_file_and_a_target_angle(tmp_path):
+    w = tmp_path / "w.json"
+    w.write_text(json.dumps({"weights": [0.5] * 16, "note": "hand-made"}))
+    run = tol("simulate", "babyA", "--weights", w, "--duration", "3", "--target-angle", "90",
+              "--json")
+    assert run.code == 0, run.err
+    assert run.json()["weights"] == [0.5] * 16
+
+
+def test_simulate_refuses_bad_input(tmp_path):
+    w = tmp_path / "w.json"
+    w.write_text(json.dumps({"weights": [0.5] * 3}))
+    assert_refused(tol("simulate", "babyA", "--weights", w), "3 weights", "16")
+    w.write_text(json.dumps({"weights": [1.5] * 16}))
+    assert_refused(tol("simulate", "babyA", "--weights", w), "unit cube")
+    w.write_text('{"weights": [NaN, 0.5]}')
+    assert_refused(tol("simulate", "babyA", "--weights", w), "NaN")
+    assert_refused(tol("simulate", "babyA", "--duration", "-5"), "--duration")
+    assert_refused(tol("simulate", "babyA", "--duration", "nan"), "--duration")
+    assert_refused(tol("simulate", "babyA", "--weights", tmp_path / "none.json"), "no such")
+    assert_refused(tol("simulate", "nothing-here"), "no such genome")
+
+
+def test_render_writes_a_video(tmp_path):
+    out = tmp_path / "run.mp4"
+    run = tol("render", "spider9", "--seed", "2", "--duration", "2", "-o", out,
+              "--width", "160", "--height", "120")
+    assert run.code == 0, run.err
+    video = cv2.VideoCapture(str(out))
+    frames = 0
+    while True:
+        ok, frame = video.read()
+        if not ok:
+            break
+        frames += 1
+        assert frame.shape == (120, 160, 3)
+    assert frames == 40
+
+
+def test_render_refuses_bad_input_and_leaves_nothing(tmp_path):
+    out = tmp_path / "run.mp4"
+    assert_refused(tol("render", "spider9", "--duration", "0", "-o", out), "--duration")
+    assert not out.exists()
+
+
+def test_bench_json():
+    run = tol("bench", "gecko7", "--duration", "2", "--reps", "1", "--no-fidelity", "--json")
+    assert run.code == 0, run.err
+    row = run.json()["robots"]["gecko7"]
+    for key in ("trial_seconds", "bare_physics_seconds", "overhead",
+                "trials_per_second_1_worker", "trials_per_second_2_workers"):
+        assert row[key] > 0 or key == "overhead"

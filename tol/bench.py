@@ -1,0 +1,105 @@
+"""Measurements behind ``tol bench``: trial speed, its overhead over bare physics,
+parallel throughput, and the fidelity of the default physics against a fine reference.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import statistics
+import time
+from typing import Any
+
+import mujoco
+import numpy as np
+from mujoco import rollout
+from scipy.stats import spearmanr
+
+from tol.body.layout import Body
+from tol.sim.physics import DEFAULT_PHYSICS, REFERENCE_PHYSICS, Physics
+from tol.trial.config import TrialConfig
+from tol.trial.evaluate import Evaluator
+
+
+def machine() -> dict[str, Any]:
+    """What the figures were measured on."""
+    cpu = platform.processor() or "unknown"
+    try:
+        with open("/proc/cpuinfo") as f:
+            names = [line.split(":", 1)[1].strip() for line in f if line.startswith("model name")]
+        cpu = names[0] if names else cpu
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
+            "mujoco": mujoco.__version__, "system": platform.platform()}
+
+
+def trial_speed(body: Body, config: TrialConfig, reps: int = 5, seed: int = 0) -> dict[str, float]:
+    """Median wall time of one trial on one core, and of its bare physics in C.
+
+    Bare physics is ``mujoco.rollout`` stepping the very same controls with nothing
+    else: no CPG, no control expansion, no trajectory analysis. The ratio is what the
+    rest of a trial costs on top of the physics.
+    """
+    ev = Evaluator(body, config, threads=1)
+    params = np.random.default_rng(seed).random((reps, ev.n_params))
+    ev.evaluate(params[:1])  # warm up
+    trial, bare = [], []
+    for p in params:
+        t = time.perf_counter()
+        ev.evaluate(p)
+        trial.append(time.perf_counter() - t)
+        controls = np.repeat(ev.controls(p), config.steps_per_control, axis=1)
+        data = mujoco.MjData(ev.sim.model)
+        t = time.perf_counter()
+        rollout.rollout(ev.sim.model, data, ev._initial, controls)
+        bare.append(time.perf_counter() - t)
+    t_trial, t_bare = statistics.median(trial), statistics.median(bare)
+    steps = config.n_controls * config.steps_per_control
+    return {"trial_seconds": t_trial, "bare_physics_seconds": t_bare,
+            "overhead": t_trial / t_bare - 1.0, "physics_steps": steps,
+            "microseconds_per_step": 1e6 * t_bare / steps}
+
+
+def throughput(body: Body, config: TrialConfig, workers: int, batch: int = 8,
+               seed: int = 1) -> float:
+    """Trials per second when a batch is spread over ``workers`` threads."""
+    ev = Evaluator(body, config, threads=workers)
+    params = np.random.default_rng(seed).random((batch, ev.n_params))
+    ev.evaluate(params[:workers])
+    t = time.perf_counter()
+    ev.evaluate(params)
+    return batch / (time.perf_counter() - t)
+
+
+def fidelity(body: Body, config: TrialConfig, n: int = 20, seed: int = 12345,
+             reference: Physics = REFERENCE_PHYSICS, workers: int = 1) -> dict[str, Any]:
+    """Spearman correlation of the fitness of ``n`` random controllers: default vs fine."""
+    ev = Evaluator(body, config, threads=workers)
+    params = np.random.default_rng(seed).random((n, ev.n_params))
+    fast = np.array([r.value for r in ev.evaluate(params)])
+    ref_ev = Evaluator(body, config.with_(physics=reference), threads=workers)
+    fine = np.array([r.value for r in ref_ev.evaluate(params)])
+    rho = float(spearmanr(fast, fine).statistic)
+    return {"spearman": rho, "controllers": n, "seed": seed,
+            "reference": {"timestep": reference.timestep, "integrator": reference.integrator},
+            "fitness_default": fast.tolist(), "fitness_reference": fine.tolist()}
+
+
+def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
+              with_fidelity: bool = True, reps: int = 5) -> dict[str, Any]:
+    """Everything ``tol bench`` reports, per robot."""
+    config = config or TrialConfig()
+    out: dict[str, Any] = {"machine": machine(), "physics": DEFAULT_PHYSICS.__dict__,
+                           "duration": config.duration, "control_hz": config.control_hz,
+                           "robots": {}}
+    for name, body in bodies.items():
+        row = trial_speed(body, config, reps)
+        one = throughput(body, config, 1)
+        two = throughput(body, config, 2)
+        row.update(trials_per_second_1_worker=one, trials_per_second_2_workers=two,
+                   speedup_2_workers=two / one)
+        if with_fidelity:
+            row["fidelity"] = fidelity(body, config, workers=2)
+        out["robots"][name] = row
+    return out

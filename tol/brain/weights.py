@@ -1,0 +1,47 @@
+"""Controller files: a brain's parameter vector, in the unit cube, with provenance.
+
+A file is a JSON object with ``weights`` (a list of numbers in [0, 1], in the order of
+:class:`tol.brain.cpg.CPGNetwork`) and anything else worth keeping: the genome, the
+command, seed and fitness that produced it. A bare JSON list is accepted too.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from tol.errors import InputError
+from tol.files import write_atomic
+
+
+def load_weights(path: str | Path, n: int | None = None) -> np.ndarray:
+    """Read a controller file and check its length against ``n`` when given."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"{path}: no such weights file")
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise InputError(f"{path}: not a JSON weights file") from None
+    values = data.get("weights") if isinstance(data, dict) else data
+    if not isinstance(values, list) or not all(
+            isinstance(v, int | float) and not isinstance(v, bool) for v in values):
+        raise InputError(f"{path}: 'weights' must be a list of numbers")
+    if not all(math.isfinite(v) for v in values):
+        raise InputError(f"{path}: weights contain NaN or infinity")
+    w = np.array(values, dtype=float)
+    if n is not None and len(w) != n:
+        raise InputError(f"{path}: {len(w)} weights, but this body's brain takes {n}")
+    if ((w < 0) | (w > 1)).any():
+        raise InputError(f"{path}: weights must lie in the unit cube [0, 1]")
+    return w
+
+
+def save_weights(path: str | Path, weights: np.ndarray, **meta: Any) -> Path:
+    """Write a controller file with its provenance."""
+    body = {"weights": [float(v) for v in np.asarray(weights, dtype=float)], **meta}
+    return write_atomic(path, json.dumps(body, indent=2) + "\n")

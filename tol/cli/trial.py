@@ -1,0 +1,115 @@
+"""``tol simulate`` and ``tol render``: run one trial of a controller."""
+
+from __future__ import annotations
+
+import argparse
+import math
+
+import numpy as np
+
+from tol.body import build_body
+from tol.brain.cpg import CPGNetwork
+from tol.brain.weights import load_weights
+from tol.cli.common import print_json, read_genome
+from tol.errors import InputError
+from tol.trial.config import TrialConfig
+
+
+def add_controller_args(p: argparse.ArgumentParser) -> None:
+    """GENOME plus where its controller comes from, shared by simulate and render."""
+    p.add_argument("genome", metavar="GENOME", help="genome file or a name in genomes/")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--weights", metavar="FILE.json",
+                     help="controller file (weights in [0, 1]); default: --seed 0")
+    src.add_argument("--seed", type=int, default=None,
+                     help="a random controller from this seed")
+    p.add_argument("--duration", type=float, default=60.0, metavar="S",
+                   help="simulated seconds (default 60)")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("simulate", help="run one trial and print its fitness",
+                       description="Run one open-loop trial of a controller and score it "
+                                   "with the directed-locomotion fitness.")
+    add_controller_args(p)
+    p.add_argument("--target-angle", type=float, default=0.0, metavar="DEG",
+                   help="target direction, degrees clockwise from the initial heading")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.set_defaults(func=simulate)
+
+    p = sub.add_parser("render", help="write a video of one trial",
+                       description="Run one trial and write a video from a camera that "
+                                   "follows the robot.")
+    add_controller_args(p)
+    p.add_argument("-o", "--output", required=True, metavar="RUN.mp4")
+    p.add_argument("--width", type=int, default=640)
+    p.add_argument("--height", type=int, default=480)
+    p.set_defaults(func=render)
+
+
+def controller(args: argparse.Namespace):
+    """The body, its trial settings and the parameter vector the arguments name."""
+    if not (math.isfinite(args.duration) and args.duration > 0):
+        raise InputError(f"--duration must be a positive number of seconds, "
+                         f"got {args.duration}")
+    if args.duration > 3600:
+        raise InputError("--duration is limited to 3600 s")
+    body = build_body(read_genome(args.genome))
+    n = CPGNetwork.from_body(body).n_params
+    if args.weights is not None:
+        params = load_weights(args.weights, n)
+    else:
+        params = np.random.default_rng(0 if args.seed is None else args.seed).random(n)
+    return body, params
+
+
+def simulate(args: argparse.Namespace) -> None:
+    from tol.trial.evaluate import Evaluator
+
+    if not math.isfinite(args.target_angle):
+        raise InputError("--target-angle must be a number of degrees")
+    body, params = controller(args)
+    config = TrialConfig(duration=args.duration, gamma_deg=args.target_angle)
+    result = Evaluator(body, config).evaluate(params)[0]
+    out = {
+        "genome": body.name,
+        "fitness": result.value,
+        "failed": result.failure,
+        **({k: v for k, v in result.fitness.to_dict().items() if k != "fitness"}
+           if result.fitness else {}),
+        "final_position": result.xy[-1].tolist(),
+        "final_heading_deg": math.degrees(result.heading[-1]),
+        "sim_seconds": result.sim_seconds,
+        "wall_seconds": result.wall_seconds,
+        "weights": params.tolist(),
+    }
+    if args.json:
+        print_json(out)
+        return
+    if result.failed:
+        print(f"trial failed: {result.failure}")
+        return
+    f = result.fitness
+    print(f"fitness {f.fitness:.4f}: moved {f.displacement:.3f} m, {math.degrees(f.delta):.1f} "
+          f"degrees off the target direction, path {f.path_length:.3f} m, "
+          f"{result.sim_seconds:.0f} s simulated in {result.wall_seconds:.3f} s")
+
+
+def render(args: argparse.Namespace) -> None:
+    from tol.sim.model import build_model
+    from tol.sim.render import TrialFilm
+    from tol.trial.closed_loop import Agent, run_closed_loop
+
+    if not (16 <= args.width <= 1920 and 16 <= args.height <= 1080):
+        raise InputError("video size must be between 16x16 and 1920x1080")
+    body, params = controller(args)
+    config = TrialConfig(duration=args.duration)
+    sim = build_model(body, config.physics)
+    network = CPGNetwork.from_body(body)
+    outputs = config.cpg(network).outputs(params, config.n_controls)[0]
+    agent = Agent(sim.robot, outputs, network.sides, body.hardware.joint_range)
+    with TrialFilm(sim.model, sim.robot.root, args.output, config.control_hz, args.width,
+                   args.height) as film:
+        run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz,
+                        on_step=film.capture)
+    print(f"wrote {args.output} ({config.n_controls} frames at {config.control_hz:g} fps)")

@@ -1,0 +1,38 @@
+"""One trial, open or closed loop: the entry point for commands and scenarios."""
+
+from __future__ import annotations
+
+import time
+
+import mujoco
+import numpy as np
+
+from tol.body.layout import Body
+from tol.brain.cpg import CPGNetwork
+from tol.sim.model import add_robot, compile_world, new_world
+from tol.sim.world import add_target
+from tol.trial.closed_loop import Agent, OracleSensor, SteeringMemory, run_closed_loop
+from tol.trial.config import TrialConfig
+from tol.trial.evaluate import Evaluator, check_params, finish
+from tol.trial.result import TrialResult
+
+
+def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
+              target_xy: tuple[float, float] | None = None) -> TrialResult:
+    """A trial of one controller; with a target it steers towards it (oracle sensing)."""
+    config = config or TrialConfig()
+    if target_xy is None:
+        return Evaluator(body, config).evaluate(params)[0]
+    start = time.perf_counter()
+    network = CPGNetwork.from_body(body)
+    p = check_params(params, network.n_params)
+    spec = new_world(config.physics)
+    add_robot(spec, body)
+    add_target(spec, xy=target_xy)
+    sim = compile_world(spec, [("", body)])
+    target = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "target")
+    outputs = config.cpg(network).outputs(p, config.n_controls)[0]
+    agent = Agent(sim.robot, outputs, network.sides, body.hardware.joint_range,
+                  OracleSensor(target), SteeringMemory())
+    rec = run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz)
+    return finish(rec.times, rec.qpos[0], config, time.perf_counter() - start)
