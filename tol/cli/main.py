@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import sys
 
-from tol.cli import bench, body, trial
+from tol.cli import bench, body, learn, trial
 from tol.cli.common import Parser
 from tol.errors import InputError
 
-COMMANDS = [body, trial, bench]
+COMMANDS = [body, trial, learn, bench]
 
 
 def build_parser() -> Parser:
@@ -24,13 +24,13 @@ def build_parser() -> Parser:
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
-        args.func(args)
+        code = args.func(args)
     except InputError as e:
         sys.stderr.write(f"tol: error: {e}\n")
         return 2
     except BrokenPipeError:  # pragma: no cover - e.g. piped into head
         return 0
-    return 0
+    return code or 0
 
 
 if __name__ == "__main__":  # pragma: no cover

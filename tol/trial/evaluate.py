@@ -100,4 +100,5 @@ def finish(times: np.ndarray, qpos: np.ndarray, cfg: TrialConfig, wall: float,
     heading = heading_from_quat(qpos[:, 3:7])
     failure = failure or divergence(times, xy, z)
     fit = None if failure else directed_locomotion(xy, cfg.gamma_deg)
-    return TrialResult(times, xy, z, heading, fit, float(times[-1] - times[0]), wall, failure)
+    sim = round(float(times[-1] - times[0]), 9)  # MuJoCo sums its timesteps in floating point
+    return TrialResult(times, xy, z, heading, fit, sim, wall, failure)

@@ -1,0 +1,232 @@
+"""The optimisers: the ask/tell contract, BO, the ES and its gain control, the BEA."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tol.learn import BEA, BEAConfig, BOConfig, EAConfig, EvolutionStrategy, replay
+from tol.learn.bea import gain_switch, transfer
+from tol.learn.bo import BayesianOptimizer
+from tol.learn.ea import gain_step, reflect, stall_length
+
+D = 6
+
+
+def sphere(x: np.ndarray) -> np.ndarray:
+    return -np.sum((np.atleast_2d(x) - 0.3) ** 2, axis=1)
+
+
+def drive(opt, f, budget: int) -> list[np.ndarray]:
+    asked, n = [], 0
+    while n < budget:
+        x = opt.ask()[: budget - n]
+        asked.append(x)
+        opt.tell(x, f(x))
+        n += len(x)
+    return asked
+
+
+OPTIMISERS = {
+    "bo": lambda seed: BayesianOptimizer(D, seed, BOConfig(candidates=200)),
+    "ea": lambda seed: EvolutionStrategy(D, seed),
+    "bea": lambda seed: BEA(D, seed, BEAConfig(switch_after=15, bo=BOConfig(candidates=200))),
+}
+
+
+@pytest.mark.parametrize("name", OPTIMISERS)
+def test_ask_tell_contract(name):
+    opt = OPTIMISERS[name](0)
+    for _ in range(6):
+        x = opt.ask()
+        assert x.ndim == 2 and x.shape[1] == D and len(x) >= 1
+        assert ((x >= 0) & (x <= 1)).all()
+        assert opt.phase in ("BO", "EA")
+        opt.tell(x, sphere(x))
+    bx, by = opt.best()
+    assert by == pytest.approx(float(sphere(bx)[0]))
+
+
+@pytest.mark.parametrize("name", OPTIMISERS)
+def test_same_seed_same_run_other_seed_other_run(name):
+    a = np.vstack(drive(OPTIMISERS[name](3), sphere, 40))
+    b = np.vstack(drive(OPTIMISERS[name](3), sphere, 40))
+    c = np.vstack(drive(OPTIMISERS[name](4), sphere, 40))
+    np.testing.assert_array_equal(a, b)
+    assert not np.allclose(a, c)
+
+
+@pytest.mark.parametrize("name", OPTIMISERS)
+def test_rebuilt_from_stored_trials(name):
+    """A run killed after 33 trials (mid-batch) is rebuilt and continues identically."""
+    whole = np.vstack(drive(OPTIMISERS[name](5), sphere, 60))
+    stored = whole[:33]
+    rebuilt = OPTIMISERS[name](5)
+    done = replay(rebuilt, stored, sphere(stored))
+    assert 33 - 10 < done <= 33  # whole batches replayed; a cut batch is re-asked
+    rest = np.vstack(drive(rebuilt, sphere, 60 - done))
+    np.testing.assert_array_equal(rest, whole[done:])
+
+
+def test_bo_initial_design_is_a_latin_hypercube():
+    bo = BayesianOptimizer(4, 0, BOConfig(n_init=10))
+    x = np.vstack([bo.ask() for _ in range(1)] + [bo._design])
+    design = bo._design
+    for dim in range(4):
+        assert sorted(np.floor(design[:, dim] * 10).astype(int)) == list(range(10))
+    assert x.shape[1] == 4
+
+
+def test_bo_inherited_points_open_the_design():
+    first = np.full((2, D), 0.25)
+    bo = BayesianOptimizer(D, 0, BOConfig(n_init=5), initial=first)
+    got = [bo.ask() for _ in range(1)]
+    np.testing.assert_array_equal(got[0][0], first[0])
+    assert len(bo._design) == 5
+
+
+def test_bo_kappa_is_limbos_gp_ucb():
+    bo = BayesianOptimizer(18, 0)
+    n = 300
+    expect = math.sqrt(2 * math.log(n ** (18 / 2 + 2) * math.pi**2 / (3 * 0.1)))
+    assert bo.kappa(n) == pytest.approx(expect)
+    assert BayesianOptimizer(18, 0, BOConfig(kappa=2.0)).kappa(n) == 2.0
+
+
+def test_bo_beats_random_search():
+    rng = np.random.default_rng(0)
+    random_best = sphere(rng.random((60, D))).max()
+    bo = BayesianOptimizer(D, 0, BOConfig(candidates=300))
+    drive(bo, sphere, 60)
+    assert bo.best()[1] > random_best
+
+
+def test_bo_batch_is_diverse():
+    bo = BayesianOptimizer(D, 0, BOConfig(n_init=4, batch=3, candidates=200))
+    drive(bo, sphere, 8)
+    x = bo.ask()
+    assert len(x) == 3
+    assert np.min([np.linalg.norm(x[i] - x[j]) for i in range(3) for j in range(i)]) > 1e-3
+    assert bo.n == 8  # fantasies are dropped
+
+
+def test_ea_generation_elitism_and_population():
+    ea = EvolutionStrategy(D, 0)
+    first = ea.ask()
+    assert len(first) == 10
+    ea.tell(first, sphere(first))
+    best_before = ea.best()[1]
+    children = ea.ask()
+    assert len(children) == 9  # one elite survives
+    ea.tell(children, np.full(9, -100.0))  # all children terrible
+    assert ea.best()[1] == best_before
+    assert len(ea.pop_f) == 10
+
+
+def test_ea_mutation_rate_is_respected():
+    ea = EvolutionStrategy(D, 0, EAConfig(mutation_rate=0.8))
+    x = ea.ask()
+    ea.tell(x, sphere(x))
+    mutated = total = 0
+    for _ in range(60):
+        ea.pop_sigma[:] = 0.1  # unmutated children inherit exactly the parents' sigma
+        kids = ea.ask()
+        mutated += int(np.sum(np.any(ea._pending_sigma != 0.1, axis=1)))
+        total += len(kids)
+        ea.tell(kids, sphere(kids))
+    assert mutated / total == pytest.approx(0.8, abs=0.05)
+
+
+def test_ea_tournament_prefers_the_fitter():
+    ea = EvolutionStrategy(D, 0)
+    ea.tell(np.random.default_rng(0).random((10, D)), np.arange(10.0))
+    rng = np.random.default_rng(1)
+    picks = [ea._tournament(rng) for _ in range(2000)]
+    # size-2 tournament: P(pick i) = (2i + 1) / 100 for ranks 0..9
+    assert np.mean(picks) == pytest.approx(sum(i * (2 * i + 1) / 100 for i in range(10)), abs=0.2)
+
+
+def test_gain_control_shrinks_on_fast_progress_and_grows_on_stalls():
+    c = EAConfig(window=3, patience=4, shrink=0.8, grow=1.5, g_min=0.25, g_max=2.0)
+    evals = [0, 9, 18, 27, 36, 45]
+    accelerating = [0.0, 0.0, 0.0, 0.1, 0.5, 1.0]
+    assert gain_step(1.0, accelerating, evals, c) == pytest.approx(0.8)
+    steady = [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]  # recent gain equals the run's
+    assert gain_step(1.0, steady, evals, c) == 1.0
+    stall = [0.0, 1.0, 1.0, 1.0, 1.0, 1.0]  # no new best for 4 generations
+    assert stall_length(stall) == 4
+    assert gain_step(1.0, stall, evals, c) == pytest.approx(1.5)
+    assert gain_step(2.0, stall, evals, c) == 2.0  # bounded
+    assert gain_step(0.25, accelerating, evals, c) == 0.25
+    short_stall = [0.0, 0.0, 0.5, 1.0, 1.0, 1.0]  # 2 generations: not yet a stall
+    assert gain_step(1.0, short_stall, evals, c) == 1.0
+
+
+def test_gain_factor_scales_the_mutation_steps():
+    def spread(g):
+        ea = EvolutionStrategy(D, 0, EAConfig(mutation_rate=1.0))
+        x = ea.ask()
+        ea.tell(x, sphere(x))
+        ea.g = g
+        return np.std(ea.ask() - ea.pop_x[: 9])
+    assert spread(2.0) > spread(0.25)
+
+
+def test_reflect_folds_into_the_unit_cube():
+    np.testing.assert_allclose(reflect(np.array([-0.2, 0.5, 1.3, 2.4])), [0.2, 0.5, 0.7, 0.4])
+
+
+def test_bea_switches_after_the_configured_evaluations():
+    bea = BEA(D, 0, BEAConfig(switch_after=20, bo=BOConfig(candidates=200)))
+    phases = []
+    n = 0
+    while n < 40:
+        phases.append(bea.phase)
+        x = bea.ask()
+        bea.tell(x, sphere(x))
+        n += len(x)
+    assert bea.switch_at == 20
+    assert phases[:20] == ["BO"] * 20 and phases[20] == "EA"
+    # the EA started from the K-means transfer of BO's samples
+    x0, y0 = transfer(bea.bo.gp.x, bea.bo.gp.y, 10, 0.5, 0)
+    assert len(x0) == 10
+
+
+def test_transfer_takes_the_best_of_each_cluster_of_the_top_half():
+    rng = np.random.default_rng(0)
+    centres = np.eye(3)[:, :2] * 0.8 + 0.1
+    x = np.vstack([c + 0.01 * rng.standard_normal((10, 2)) for c in centres])
+    y = rng.random(30)
+    y[[3, 14, 25]] = [5.0, 6.0, 7.0]  # one champion per cluster
+    x0, y0 = transfer(x, y, 3, 0.5, seed=0)
+    assert sorted(y0.tolist()) == [5.0, 6.0, 7.0]
+    assert y0[0] == 7.0  # best first
+    # only the top half is clustered: the worst samples never come through
+    x1, y1 = transfer(x, y, 10, 0.5, seed=0)
+    assert len(y1) == 10 and y1.min() >= np.sort(y)[15]
+
+
+def test_gain_switch_rule():
+    seconds = [1.0] * 60
+    sim = [1.0] * 60
+    improving = list(np.linspace(0, 1, 60))
+    assert not gain_switch(improving, seconds, sim, n_init=10, window=20, ea_efficiency=0.5)
+    plateau = list(np.minimum(np.linspace(0, 2, 60), 1.0))  # gains stopped half-way
+    assert gain_switch(plateau, seconds, sim, n_init=10, window=20, ea_efficiency=0.5)
+    # BO improving as fast as ever but costing ten times its trials: the EA wins
+    costly = [10.0] * 60
+    assert gain_switch(improving, costly, sim, n_init=10, window=20, ea_efficiency=0.5)
+
+
+def test_bea_gain_mode_switches_early_on_a_plateau():
+    plateau = lambda x: np.minimum(sphere(x), -0.5)  # noqa: E731 - nothing to gain beyond -0.5
+    bea = BEA(D, 0, BEAConfig(switch="gain", switch_after=200, window=10, min_bo=20,
+                              bo=BOConfig(candidates=100)))
+    n = 0
+    while n < 120 and bea.phase == "BO":
+        x = bea.ask()
+        bea.tell(x, plateau(x), sim_seconds=np.full(len(x), 0.2))
+        n += len(x)
+    assert bea.phase == "EA" and 20 <= bea.switch_at < 200

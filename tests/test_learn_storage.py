@@ -1,0 +1,103 @@
+"""Learning runs in SQLite: every trial stored, resume after kill -9, refusals."""
+
+from __future__ import annotations
+
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from tests.cli import ROOT, assert_refused, tol
+
+SMALL = ["--budget", "40", "--switch-after", "20", "--duration", "3", "--quiet"]
+
+
+def trials(db: Path, run_id: int = 1) -> list[tuple]:
+    with sqlite3.connect(db) as con:
+        return con.execute('SELECT "index", phase, params, fitness, displacement, sim_seconds,'
+                           " wall_sim_seconds, wall_optimizer_seconds, failure FROM trials"
+                           " WHERE run_id = ? ORDER BY \"index\"", (run_id,)).fetchall()
+
+
+def test_every_trial_is_stored_with_its_parts(tmp_path):
+    db = tmp_path / "l.db"
+    run = tol("learn", "gecko7", "--db", db, "--seed", "3", "--json", *SMALL)
+    assert run.code == 0, run.err
+    out = run.json()
+    for key in ("run_id", "best_fitness", "best_weights", "evaluations", "wall_seconds",
+                "optimizer_seconds", "simulation_seconds", "switch_at"):
+        assert key in out
+    assert out["evaluations"] == 40 and out["switch_at"] == 20
+    rows = trials(db)
+    assert [r[0] for r in rows] == list(range(40))
+    assert [r[1] for r in rows] == ["BO"] * 20 + ["EA"] * 20
+    assert all(len(eval(r[2])) == 13 for r in rows)
+    assert max(r[3] for r in rows) == out["best_fitness"]
+    assert all(r[5] == 3.0 and r[6] > 0 for r in rows)
+    with sqlite3.connect(db) as con:
+        assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+        status, algo, seed, cfg = con.execute(
+            "SELECT status, algorithm, seed, config FROM learning_runs").fetchone()
+    assert (status, algo, seed) == ("done", "bea", 3) and '"switch_after": 20' in cfg
+
+
+def test_kill_mid_run_then_resume_loses_and_repeats_nothing(tmp_path):
+    db = tmp_path / "k.db"
+    args = ["learn", "babyA", "--db", str(db), "--seed", "7", "--budget", "60",
+            "--switch-after", "25", "--duration", "3", "--quiet", "--workers", "1"]
+    proc = subprocess.Popen([sys.executable, "-m", "tol.cli.main", *args], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        time.sleep(0.2)
+        try:
+            if len(trials(db)) >= 30:  # well into the EA, mid-batch most likely
+                break
+        except sqlite3.OperationalError:
+            pass
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    killed_at = len(trials(db))
+    assert 30 <= killed_at < 60
+    resumed = tol("learn", "--resume", "1", "--db", db, "--json", "--quiet")
+    assert resumed.code == 0, resumed.err
+    rows = trials(db)
+    assert [r[0] for r in rows] == list(range(60))  # nothing lost, nothing twice
+    # and exactly what an uninterrupted run with the same seed does
+    clean = tmp_path / "c.db"
+    assert tol(*[str(a) if a != str(db) else str(clean) for a in args]).code == 0
+    assert [r[2] for r in trials(clean)] == [r[2] for r in rows]
+    assert resumed.json()["best_fitness"] == max(r[3] for r in rows)
+
+
+def test_bad_input_leaves_the_database_untouched(tmp_path):
+    db = tmp_path / "u.db"
+    assert tol("learn", "gecko7", "--db", db, *SMALL).code == 0
+    before = db.read_bytes()
+    assert_refused(tol("learn", "gecko7", "--db", db, "--budget", "0"), "budget")
+    assert_refused(tol("learn", "gecko7", "--db", db, "--algorithm", "sgd"), "invalid choice")
+    assert_refused(tol("learn", "--resume", "99", "--db", db), "no learning run 99")
+    assert_refused(tol("learn", "gecko7", "--db", db, "--duration", "-1"), "--duration")
+    assert db.read_bytes() == before
+    assert_refused(tol("learn", "--resume", "1", "--db", tmp_path / "none.db"), "does not exist")
+    assert not (tmp_path / "none.db").exists()
+    blocked = tmp_path / "file"
+    blocked.write_text("")
+    assert_refused(tol("learn", "gecko7", "--db", blocked / "x.db", *SMALL), "database")
+
+
+def test_resuming_a_finished_run_changes_nothing(tmp_path):
+    db = tmp_path / "f.db"
+    first = tol("learn", "gecko7", "--db", db, "--json", *SMALL).json()
+    again = tol("learn", "--resume", "1", "--db", db, "--json", "--quiet").json()
+    assert again["best_fitness"] == first["best_fitness"] and len(trials(db)) == 40
+
+
+def test_weights_file_from_learn_replays_with_simulate(tmp_path):
+    db, w = tmp_path / "w.db", tmp_path / "best.json"
+    out = tol("learn", "gecko7", "--db", db, "--json", "-o", w, *SMALL).json()
+    sim = tol("simulate", "gecko7", "--weights", w, "--duration", "3", "--json").json()
+    assert sim["fitness"] == out["best_fitness"]

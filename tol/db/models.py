@@ -1,0 +1,155 @@
+"""The database schema (SQLAlchemy 2 declarative models).
+
+genomes        one row per distinct body plan (graph JSON, deduplicated by hash)
+learning_runs  one learner on one body: algorithm, full configuration, seed, status,
+               times, result; optionally the individual it taught
+trials         every evaluation of a run: index, phase, parameters, fitness and parts,
+               simulated seconds, wall seconds of simulation and of the optimiser, failure
+experiments    an evolution run: configuration, seed, status
+individuals    a robot of an experiment: genome, generation of birth, parents, body
+               statistics, learned fitness and weights, generation of death
+population     who was alive in each generation
+scenario_runs  a test of a learned controller in a scenario, with its trajectories
+"""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import JSON, Float, ForeignKey, Index, Integer, String, Text, UniqueConstraint
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
+
+SCHEMA_VERSION = 1
+
+
+def now() -> datetime:
+    return datetime.now(UTC).replace(tzinfo=None)
+
+
+class Base(DeclarativeBase):
+    type_annotation_map = {dict[str, Any]: JSON, list[Any]: JSON}
+
+
+class Meta(Base):
+    __tablename__ = "meta"
+    key: Mapped[str] = mapped_column(String(64), primary_key=True)
+    value: Mapped[str] = mapped_column(Text)
+
+
+class GenomeRecord(Base):
+    __tablename__ = "genomes"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    hash: Mapped[str] = mapped_column(String(64), unique=True)
+    name: Mapped[str] = mapped_column(String(128))
+    graph: Mapped[dict[str, Any]] = mapped_column(JSON)
+    modules: Mapped[int] = mapped_column(Integer)
+    hinges: Mapped[int] = mapped_column(Integer)
+    bricks: Mapped[int] = mapped_column(Integer)
+
+
+class Experiment(Base):
+    __tablename__ = "experiments"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    name: Mapped[str] = mapped_column(String(128))
+    config: Mapped[dict[str, Any]] = mapped_column(JSON)
+    seed: Mapped[int] = mapped_column(Integer)
+    status: Mapped[str] = mapped_column(String(16), default="running")
+    generation: Mapped[int] = mapped_column(Integer, default=-1)  # last completed generation
+    created_at: Mapped[datetime] = mapped_column(default=now)
+    finished_at: Mapped[datetime | None] = mapped_column(default=None)
+    error: Mapped[str | None] = mapped_column(Text, default=None)
+
+
+class Individual(Base):
+    __tablename__ = "individuals"
+    __table_args__ = (UniqueConstraint("experiment_id", "key"),)
+    id: Mapped[int] = mapped_column(primary_key=True)
+    experiment_id: Mapped[int] = mapped_column(ForeignKey("experiments.id"), index=True)
+    key: Mapped[str] = mapped_column(String(64))  # identity within the experiment: "g3-i7"
+    genome_id: Mapped[int] = mapped_column(ForeignKey("genomes.id"))
+    born: Mapped[int] = mapped_column(Integer)  # generation of birth
+    died: Mapped[int | None] = mapped_column(Integer, default=None)  # first generation absent
+    parent1_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), default=None)
+    parent2_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), default=None)
+    origin: Mapped[str] = mapped_column(String(32))  # seed, random, crossover, mutation
+    modules: Mapped[int] = mapped_column(Integer)
+    hinges: Mapped[int] = mapped_column(Integer)
+    bricks: Mapped[int] = mapped_column(Integer)
+    limbs: Mapped[int] = mapped_column(Integer)
+    fitness: Mapped[float | None] = mapped_column(Float, default=None)
+    weights: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
+    inherited: Mapped[int] = mapped_column(Integer, default=0)  # weights taken from parents
+    status: Mapped[str] = mapped_column(String(16), default="learned")
+    failure: Mapped[str | None] = mapped_column(Text, default=None)
+    genome: Mapped[GenomeRecord] = relationship()
+
+
+class PopulationMember(Base):
+    __tablename__ = "population"
+    experiment_id: Mapped[int] = mapped_column(ForeignKey("experiments.id"), primary_key=True)
+    generation: Mapped[int] = mapped_column(Integer, primary_key=True)
+    individual_id: Mapped[int] = mapped_column(ForeignKey("individuals.id"), primary_key=True)
+
+
+class LearningRun(Base):
+    __tablename__ = "learning_runs"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    genome_id: Mapped[int] = mapped_column(ForeignKey("genomes.id"))
+    individual_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), index=True,
+                                                      default=None)
+    robot: Mapped[str] = mapped_column(String(128))
+    algorithm: Mapped[str] = mapped_column(String(16))
+    config: Mapped[dict[str, Any]] = mapped_column(JSON)
+    seed: Mapped[int] = mapped_column(Integer)
+    budget: Mapped[int] = mapped_column(Integer)
+    status: Mapped[str] = mapped_column(String(16), default="running")
+    created_at: Mapped[datetime] = mapped_column(default=now)
+    finished_at: Mapped[datetime | None] = mapped_column(default=None)
+    evaluations: Mapped[int] = mapped_column(Integer, default=0)
+    best_fitness: Mapped[float | None] = mapped_column(Float, default=None)
+    best_weights: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
+    switch_at: Mapped[int | None] = mapped_column(Integer, default=None)
+    wall_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    simulation_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    error: Mapped[str | None] = mapped_column(Text, default=None)
+    genome: Mapped[GenomeRecord] = relationship()
+
+
+class TrialRecord(Base):
+    __tablename__ = "trials"
+    __table_args__ = (UniqueConstraint("run_id", "index"), Index("ix_trials_run", "run_id"))
+    id: Mapped[int] = mapped_column(primary_key=True)
+    run_id: Mapped[int] = mapped_column(ForeignKey("learning_runs.id"))
+    index: Mapped[int] = mapped_column(Integer)
+    phase: Mapped[str] = mapped_column(String(8))
+    params: Mapped[list[Any]] = mapped_column(JSON)
+    fitness: Mapped[float] = mapped_column(Float)  # the value the learner saw
+    displacement: Mapped[float | None] = mapped_column(Float, default=None)
+    delta: Mapped[float | None] = mapped_column(Float, default=None)
+    path_length: Mapped[float | None] = mapped_column(Float, default=None)
+    e1: Mapped[float | None] = mapped_column(Float, default=None)
+    e2: Mapped[float | None] = mapped_column(Float, default=None)
+    e3: Mapped[float | None] = mapped_column(Float, default=None)
+    sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    wall_sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    wall_optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    failure: Mapped[str | None] = mapped_column(Text, default=None)
+
+
+class ScenarioRun(Base):
+    __tablename__ = "scenario_runs"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    scenario: Mapped[str] = mapped_column(String(16))
+    robot: Mapped[str] = mapped_column(String(128))
+    genome_id: Mapped[int] = mapped_column(ForeignKey("genomes.id"))
+    learning_run_id: Mapped[int | None] = mapped_column(ForeignKey("learning_runs.id"),
+                                                        default=None)
+    weights: Mapped[list[Any]] = mapped_column(JSON)
+    sensing: Mapped[str] = mapped_column(String(16))
+    settings: Mapped[dict[str, Any]] = mapped_column(JSON)
+    repetition: Mapped[int] = mapped_column(Integer)
+    metrics: Mapped[dict[str, Any]] = mapped_column(JSON)
+    trajectories: Mapped[dict[str, Any]] = mapped_column(JSON)
+    created_at: Mapped[datetime] = mapped_column(default=now)

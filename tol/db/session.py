@@ -1,0 +1,118 @@
+"""Opening a database: a URL (SQLite by default), WAL mode and a busy timeout.
+
+A notebook can read a running experiment: SQLite runs in WAL mode, so readers never
+block the writer, and every connection waits up to 30 s for a lock instead of failing.
+A plain path is taken as an SQLite file; ``postgresql://...`` works through the same
+models.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import networkx as nx
+from sqlalchemy import Engine, create_engine, event, inspect, select
+from sqlalchemy.exc import SQLAlchemyError
+from sqlalchemy.orm import Session, sessionmaker
+
+from tol.db.models import SCHEMA_VERSION, Base, GenomeRecord, Meta
+from tol.errors import InputError
+from tol.genome.io import genome_to_dict
+from tol.genome.modules import BRICK, HINGE
+
+DEFAULT_URL = "sqlite:///database/tol.db"
+BUSY_TIMEOUT_MS = 30_000
+
+
+def normalise_url(url: str | None) -> str:
+    """A SQLAlchemy URL from a URL or a file path."""
+    if not url:
+        return DEFAULT_URL
+    return url if "://" in url else f"sqlite:///{url}"
+
+
+def sqlite_path(url: str) -> Path | None:
+    if not url.startswith("sqlite:///"):
+        return None
+    rest = url[len("sqlite:///"):]
+    return None if rest in ("", ":memory:") else Path(rest)
+
+
+@dataclass
+class Database:
+    """An engine and a session factory over the tol schema."""
+
+    url: str
+    engine: Engine
+    sessions: sessionmaker[Session]
+
+    def session(self) -> Session:
+        return self.sessions()
+
+    def genome_id(self, session: Session, g: nx.DiGraph) -> int:
+        """The id of a genome's row, adding it on first sight."""
+        graph = genome_to_dict(g)
+        digest = hashlib.sha256(json.dumps(graph, sort_keys=True).encode()).hexdigest()
+        found = session.scalar(select(GenomeRecord.id).where(GenomeRecord.hash == digest))
+        if found is not None:
+            return found
+        kinds = [d["type"] for _, d in g.nodes(data=True)]
+        rec = GenomeRecord(hash=digest, name=graph["name"], graph=graph, modules=len(kinds),
+                           hinges=kinds.count(HINGE), bricks=kinds.count(BRICK))
+        session.add(rec)
+        session.flush()
+        return rec.id
+
+    def close(self) -> None:
+        self.engine.dispose()
+
+
+def open_database(url: str | None = None, create: bool = True) -> Database:
+    """Connect (creating the schema when ``create``); bad URLs raise InputError.
+
+    With ``create=False`` a missing SQLite file is an error and nothing is written.
+    """
+    url = normalise_url(url)
+    path = sqlite_path(url)
+    if path is not None:
+        if not create and not path.is_file():
+            raise InputError(f"database {path} does not exist")
+        if create:
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+            except OSError as e:
+                raise InputError(f"cannot create the database folder {path.parent}: "
+                                 f"{e.strerror}") from None
+    try:
+        engine = create_engine(url, connect_args={"timeout": BUSY_TIMEOUT_MS / 1000}
+                               if path is not None else {})
+    except (SQLAlchemyError, ImportError, ValueError) as e:
+        raise InputError(f"cannot open database {url}: {e}") from None
+    if engine.dialect.name == "sqlite":
+        event.listen(engine, "connect", _sqlite_pragmas)
+    try:
+        if create:
+            Base.metadata.create_all(engine)
+            with Session(engine) as s:
+                if s.get(Meta, "schema_version") is None:
+                    s.add(Meta(key="schema_version", value=str(SCHEMA_VERSION)))
+                    s.commit()
+        elif "learning_runs" not in inspect(engine).get_table_names():
+            raise InputError(f"{url} is not a tol database")
+    except SQLAlchemyError as e:
+        engine.dispose()
+        reason = getattr(e, "orig", None) or e
+        raise InputError(f"cannot use database {url}: {reason}") from None
+    return Database(url, engine, sessionmaker(engine, expire_on_commit=False))
+
+
+def _sqlite_pragmas(dbapi_connection, _record) -> None:
+    cur = dbapi_connection.cursor()
+    cur.execute("PRAGMA journal_mode=WAL")
+    cur.execute(f"PRAGMA busy_timeout={BUSY_TIMEOUT_MS}")
+    cur.execute("PRAGMA synchronous=NORMAL")
+    cur.execute("PRAGMA foreign_keys=ON")
+    cur.close()

@@ -1,0 +1,65 @@
+"""The ask/tell contract shared by every optimiser.
+
+An optimiser works in the unit cube [0, 1]^dim and maximises. ``ask()`` returns its
+next batch (one row per parameter vector: BO's batch size, an EA's generation);
+``tell(x, y)`` reports the fitness of rows of that batch, in order (a prefix is fine at
+the end of a budget). Every random choice derives from the seed and the optimiser's
+own history, so the same seed and the same fitness values give the same run, and an
+optimiser is rebuilt from stored trials by replaying them (:func:`replay`).
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+
+class Optimizer(Protocol):
+    """Anything with ask/tell over the unit cube."""
+
+    dim: int
+
+    @property
+    def phase(self) -> str:
+        """What produces the next batch: "BO" or "EA"."""
+        ...
+
+    def ask(self) -> np.ndarray: ...
+
+    def tell(self, x: np.ndarray, y: np.ndarray,
+             sim_seconds: np.ndarray | None = None) -> None:
+        """Fitness of rows of the last batch; ``sim_seconds`` is their simulation time."""
+        ...
+
+    def best(self) -> tuple[np.ndarray, float]: ...
+
+
+class ReplayMismatch(RuntimeError):
+    """Stored trials that this optimiser (with this seed and configuration) did not ask."""
+
+
+def replay(opt: Optimizer, x: np.ndarray, y: np.ndarray, atol: float = 1e-9) -> int:
+    """Feed stored (x, y) through ask/tell; returns how many were consumed.
+
+    The stored trials must be the ones the optimiser asks for; what is left of a batch
+    that was cut short (the process died mid-batch) is returned to the caller to run.
+    """
+    done = 0
+    while done < len(x):
+        fast = getattr(opt, "absorb", None)
+        if fast is not None:
+            taken = fast(x[done:], y[done:])
+            if taken:
+                done += taken
+                continue
+        batch = opt.ask()
+        k = min(len(batch), len(x) - done)
+        if not np.allclose(batch[:k], x[done:done + k], rtol=0, atol=atol):
+            raise ReplayMismatch(f"stored trial {done} is not what the optimiser asks for: "
+                                 "the seed or the configuration differ from the run's")
+        if k < len(batch):
+            return done  # a partial batch: the caller re-asks and runs the rest
+        opt.tell(x[done:done + k], y[done:done + k])
+        done += k
+    return done

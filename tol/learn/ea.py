@@ -1,0 +1,177 @@
+"""An evolution strategy with self-adaptive step sizes under gain control.
+
+Population 10, tournament selection of size 2, elitism 1, arithmetic crossover and,
+with probability 0.8, uncorrelated Gaussian mutation with one self-adaptive step size
+per dimension (sigma_i <- sigma_i exp(tau' N + tau N_i), tau' = 1/sqrt(2n),
+tau = 1/sqrt(2 sqrt(n))), as in the authors' code. Each generation keeps the best
+individual and breeds 9 children: the ask is one generation.
+
+Gain control (the paper gives the idea, this is the project's formula). Every step
+size is multiplied by a global factor g. After each generation the gain per evaluation
+over the last ``window`` generations, G_recent = (f*_now - f*_then) / evaluations, is
+compared with the gain per evaluation since the EA began, G_run:
+
+- G_recent > G_run (progress faster than usual): g <- g * shrink (exploit: smaller steps);
+- no improvement for ``patience`` generations (a stall): g <- g * grow (explore: larger
+  steps), once per ``patience`` generations of stalling;
+- otherwise g is unchanged; g stays in [g_min, g_max].
+
+Growth is deliberately slow: on an elitist ES with 9 children a generation, a few
+generations without a new best are normal, and growing on every one of them doubled the
+final error on 18-D sphere and Rastrigin tests (``benchmarks/ea_gain_control.py``).
+Evaluations are the unit of time: every trial costs the same simulated time and the EA's
+own cost is negligible, so gain per evaluation is gain per second up to a constant, and
+the run stays reproducible.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class EAConfig:
+    population: int = 10
+    tournament: int = 2
+    mutation_rate: float = 0.8
+    elitism: int = 1
+    sigma0: float = 0.1
+    sigma_min: float = 1e-3
+    sigma_max: float = 0.5
+    window: int = 3  # generations over which the recent gain is measured
+    patience: int = 10  # generations without improvement that count as a stall
+    shrink: float = 0.8
+    grow: float = 1.5
+    g_min: float = 0.25
+    g_max: float = 2.0
+
+
+class EvolutionStrategy:
+    """The ES over the unit cube; ask/tell, one generation per ask."""
+
+    phase = "EA"
+
+    def __init__(self, dim: int, seed: int = 0, config: EAConfig | None = None,
+                 initial: tuple[np.ndarray, np.ndarray] | None = None,
+                 first: np.ndarray | None = None) -> None:
+        """``initial`` = (x, fitness) of an already evaluated population (the BEA's seed);
+        ``first`` = points (inherited weights) that open the random first population."""
+        self.dim, self.seed = dim, seed
+        self.config = config or EAConfig()
+        c = self.config
+        self.tau_global = 1.0 / math.sqrt(2.0 * dim)
+        self.tau_local = 1.0 / math.sqrt(2.0 * math.sqrt(dim))
+        self.generation = 0
+        self.evaluations = 0
+        self.g = 1.0
+        self.best_history: list[float] = []  # best fitness after each generation
+        self.eval_history: list[int] = []
+        self.pop_x = np.empty((0, dim))
+        self.pop_sigma = np.empty((0, dim))
+        self.pop_f = np.empty(0)
+        self._pending_sigma: np.ndarray | None = None
+        self._first = np.empty((0, dim)) if first is None else np.atleast_2d(first)
+        if initial is not None:
+            x, f = initial
+            self.pop_x = np.array(x, dtype=float)
+            self.pop_f = np.array(f, dtype=float)
+            self.pop_sigma = np.full_like(self.pop_x, c.sigma0)
+            self._record()
+
+    def _rng(self) -> np.random.Generator:
+        return np.random.default_rng([self.seed, 0xEA, self.generation])
+
+    def ask(self) -> np.ndarray:
+        c = self.config
+        rng = self._rng()
+        if len(self.pop_f) == 0:  # no population yet: a random one
+            x = rng.random((c.population, self.dim))
+            k = min(len(self._first), c.population)
+            x[:k] = self._first[:k]
+            self._pending_sigma = np.full_like(x, c.sigma0)
+            return x
+        n_children = c.population - min(c.elitism, len(self.pop_f))
+        xs, sigmas = [], []
+        for _ in range(n_children):
+            a, b = self._tournament(rng), self._tournament(rng)
+            w = rng.random()
+            x = w * self.pop_x[a] + (1 - w) * self.pop_x[b]
+            sigma = 0.5 * (self.pop_sigma[a] + self.pop_sigma[b])
+            if rng.random() < c.mutation_rate:
+                sigma = sigma * np.exp(self.tau_global * rng.standard_normal()
+                                       + self.tau_local * rng.standard_normal(self.dim))
+                sigma = np.clip(sigma, c.sigma_min, c.sigma_max)
+                x = reflect(x + self.g * sigma * rng.standard_normal(self.dim))
+            xs.append(x)
+            sigmas.append(sigma)
+        self._pending_sigma = np.array(sigmas)
+        return np.array(xs)
+
+    def tell(self, x: np.ndarray, y: np.ndarray, sim_seconds: np.ndarray | None = None) -> None:
+        c = self.config
+        x, y = np.atleast_2d(x), np.atleast_1d(np.asarray(y, dtype=float))
+        sigma = self._pending_sigma[: len(x)] if self._pending_sigma is not None else \
+            np.full_like(x, c.sigma0)
+        self._pending_sigma = None
+        self.evaluations += len(x)
+        if len(self.pop_f) == 0:
+            self.pop_x, self.pop_sigma, self.pop_f = x.copy(), sigma.copy(), y.copy()
+        else:
+            keep = np.argsort(-self.pop_f, kind="stable")[: min(c.elitism, len(self.pop_f))]
+            self.pop_x = np.vstack([self.pop_x[keep], x])
+            self.pop_sigma = np.vstack([self.pop_sigma[keep], sigma])
+            self.pop_f = np.concatenate([self.pop_f[keep], y])
+        self.generation += 1
+        self._record()
+        self._control_gain()
+
+    def best(self) -> tuple[np.ndarray, float]:
+        i = int(np.argmax(self.pop_f))
+        return self.pop_x[i].copy(), float(self.pop_f[i])
+
+    def _tournament(self, rng: np.random.Generator) -> int:
+        entrants = rng.integers(len(self.pop_f), size=self.config.tournament)
+        return int(entrants[np.argmax(self.pop_f[entrants])])
+
+    def _record(self) -> None:
+        best = float(self.pop_f.max())
+        if self.best_history:
+            best = max(best, self.best_history[-1])
+        self.best_history.append(best)
+        self.eval_history.append(self.evaluations)
+
+    def _control_gain(self) -> None:
+        c = self.config
+        self.g = gain_step(self.g, self.best_history, self.eval_history, c)
+
+
+def gain_step(g: float, best: list[float], evals: list[int], c: EAConfig) -> float:
+    """One update of the step-size factor from the best-so-far history (see the module)."""
+    if len(best) <= c.window:
+        return g
+    span = evals[-1] - evals[-1 - c.window]
+    recent = (best[-1] - best[-1 - c.window]) / max(span, 1)
+    overall = (best[-1] - best[0]) / max(evals[-1] - evals[0], 1)
+    stalled = stall_length(best)
+    if recent > overall:
+        g *= c.shrink
+    elif stalled and stalled % c.patience == 0:
+        g *= c.grow
+    return float(min(max(g, c.g_min), c.g_max))
+
+
+def stall_length(best: list[float]) -> int:
+    """Generations since the best fitness last improved."""
+    k = 0
+    while k + 1 < len(best) and best[-1 - k] <= best[-2 - k]:
+        k += 1
+    return k
+
+
+def reflect(x: np.ndarray) -> np.ndarray:
+    """Fold values back into [0, 1] (mirror at the bounds)."""
+    x = np.mod(x, 2.0)
+    return np.where(x > 1.0, 2.0 - x, x)

@@ -1,0 +1,106 @@
+"""Learning runs in the database: create, append trials as they finish, finish, load."""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+from sqlalchemy import select
+
+from tol.db.models import LearningRun, TrialRecord, now
+from tol.db.session import Database
+from tol.errors import InputError
+from tol.genome.io import genome_from_dict
+from tol.learn.base import Optimizer
+from tol.learn.loop import LearnConfig, Outcome, TrialRow
+
+
+def create_run(db: Database, genome: nx.DiGraph, cfg: LearnConfig,
+               individual_id: int | None = None) -> int:
+    with db.session() as s:
+        run = LearningRun(genome_id=db.genome_id(s, genome), individual_id=individual_id,
+                          robot=str(genome.graph.get("name", "robot")),
+                          algorithm=cfg.algorithm, config=cfg.to_dict(), seed=cfg.seed,
+                          budget=cfg.budget)
+        s.add(run)
+        s.commit()
+        return run.id
+
+
+def trial_record(run_id: int, row: TrialRow) -> TrialRecord:
+    r = row.result
+    parts = r.fitness.to_dict() if r is not None and r.fitness is not None else {}
+    return TrialRecord(
+        run_id=run_id, index=row.index, phase=row.phase,
+        params=[float(v) for v in row.params], fitness=row.fitness,
+        displacement=parts.get("displacement"), delta=parts.get("delta"),
+        path_length=parts.get("path_length"), e1=parts.get("e1"), e2=parts.get("e2"),
+        e3=parts.get("e3"), sim_seconds=r.sim_seconds if r is not None else 0.0,
+        wall_sim_seconds=r.wall_seconds if r is not None else 0.0,
+        wall_optimizer_seconds=row.wall_optimizer_seconds,
+        failure=r.failure if r is not None else None)
+
+
+def run_sink(db: Database, run_id: int):
+    """A sink for :func:`tol.learn.loop.learn` that commits every batch at once."""
+
+    def sink(rows: list[TrialRow], opt: Optimizer | None) -> None:
+        with db.session() as s:
+            s.add_all(trial_record(run_id, row) for row in rows)
+            run = s.get(LearningRun, run_id)
+            run.evaluations = rows[-1].index + 1
+            best = max(row.fitness for row in rows)
+            if run.best_fitness is None or best > run.best_fitness:
+                i = int(np.argmax([row.fitness for row in rows]))
+                run.best_fitness = best
+                run.best_weights = [float(v) for v in rows[i].params]
+            switch = getattr(opt, "switch_at", None)
+            if switch is not None and run.switch_at is None:
+                run.switch_at = switch
+            s.commit()
+
+    return sink
+
+
+def finish_run(db: Database, run_id: int, outcome: Outcome | None, status: str,
+               error: str | None = None) -> None:
+    with db.session() as s:
+        run = s.get(LearningRun, run_id)
+        run.status = status
+        run.finished_at = now()
+        run.error = error
+        if outcome is not None:
+            run.evaluations = outcome.evaluations
+            run.best_fitness = outcome.best_fitness
+            run.best_weights = [float(v) for v in outcome.best_weights]
+            run.switch_at = outcome.switch_at
+            run.wall_seconds = outcome.wall_seconds
+            run.optimizer_seconds = outcome.optimizer_seconds
+            run.simulation_seconds = outcome.simulation_seconds
+        s.commit()
+
+
+def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, LearnConfig,
+                                                 list[tuple[np.ndarray, float]]]:
+    """A stored run, its genome, configuration and trials (in index order)."""
+    with db.session() as s:
+        run = s.get(LearningRun, run_id)
+        if run is None:
+            raise InputError(f"there is no learning run {run_id} in {db.url}")
+        genome = genome_from_dict(run.genome.graph)
+        trials = s.scalars(select(TrialRecord).where(TrialRecord.run_id == run_id)
+                           .order_by(TrialRecord.index)).all()
+        if [t.index for t in trials] != list(range(len(trials))):
+            raise InputError(f"learning run {run_id} has gaps in its trials")
+        history = [(np.array(t.params, dtype=float), t.fitness) for t in trials]
+        s.expunge(run)
+    return run, genome, LearnConfig.from_dict(run.config), history
+
+
+def spent_seconds(db: Database, run_id: int) -> tuple[float, float, float]:
+    """What the stored trials cost: (wall, optimiser, simulation) seconds."""
+    with db.session() as s:
+        rows = s.execute(select(TrialRecord.wall_sim_seconds, TrialRecord.wall_optimizer_seconds)
+                         .where(TrialRecord.run_id == run_id)).all()
+    sim = float(sum(r[0] for r in rows))
+    opt = float(sum(r[1] for r in rows))
+    return sim + opt, opt, sim

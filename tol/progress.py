@@ -1,0 +1,57 @@
+"""A progress bar on stderr that costs nothing when nobody watches it.
+
+On a terminal the bar redraws in place, at most a few times a second; otherwise
+(a log file, CI) it prints a plain line every tenth of the way.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import TextIO
+
+
+class Progress:
+    def __init__(self, total: int, label: str, stream: TextIO | None = None,
+                 enabled: bool = True) -> None:
+        self.total, self.label = max(total, 1), label
+        self.stream = stream or sys.stderr
+        self.enabled = enabled
+        self.tty = self.stream.isatty()
+        self.start = time.perf_counter()
+        self._last_draw = 0.0
+        self._last_tenth = -1
+
+    def update(self, done: int, note: str = "") -> None:
+        if not self.enabled:
+            return
+        now = time.perf_counter()
+        frac = min(done / self.total, 1.0)
+        elapsed = now - self.start
+        eta = elapsed / frac - elapsed if frac > 0 else 0.0
+        text = f"{self.label} {done}/{self.total} {note} {_clock(elapsed)} left {_clock(eta)}"
+        if self.tty:
+            if now - self._last_draw < 0.2 and done < self.total:
+                return
+            self._last_draw = now
+            width = 24
+            bar = "#" * int(width * frac) + "-" * (width - int(width * frac))
+            self.stream.write(f"\r[{bar}] {text}\x1b[K")
+        else:
+            tenth = int(10 * frac)
+            if tenth == self._last_tenth:
+                return
+            self._last_tenth = tenth
+            self.stream.write(text + "\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.enabled and self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _clock(seconds: float) -> str:
+    m, s = divmod(int(seconds), 60)
+    h, m = divmod(m, 60)
+    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
