@@ -190,7 +190,7 @@ def test_bea_switches_after_the_configured_evaluations():
     assert bea.switch_at == 20
     assert phases[:20] == ["BO"] * 20 and phases[20] == "EA"
     # the EA started from the K-means transfer of BO's samples
-    x0, y0 = transfer(bea.bo.gp.x, bea.bo.gp.y, 10, 0.5, 0)
+    x0, _ = transfer(bea.bo.gp.x, bea.bo.gp.y, 10, 0.5, 0)
     assert len(x0) == 10
 
 
@@ -200,11 +200,11 @@ def test_transfer_takes_the_best_of_each_cluster_of_the_top_half():
     x = np.vstack([c + 0.01 * rng.standard_normal((10, 2)) for c in centres])
     y = rng.random(30)
     y[[3, 14, 25]] = [5.0, 6.0, 7.0]  # one champion per cluster
-    x0, y0 = transfer(x, y, 3, 0.5, seed=0)
+    _, y0 = transfer(x, y, 3, 0.5, seed=0)
     assert sorted(y0.tolist()) == [5.0, 6.0, 7.0]
     assert y0[0] == 7.0  # best first
     # only the top half is clustered: the worst samples never come through
-    x1, y1 = transfer(x, y, 10, 0.5, seed=0)
+    _, y1 = transfer(x, y, 10, 0.5, seed=0)
     assert len(y1) == 10 and y1.min() >= np.sort(y)[15]
 
 
