@@ -10,10 +10,7 @@ from typing import Any
 
 import networkx as nx
 
-from tol.errors import InputError
-from tol.genome.io import load_genome
-
-GENOMES_DIR = Path("genomes")
+from tol.genome.io import find_genome, load_genome
 
 
 class Parser(argparse.ArgumentParser):
@@ -24,20 +21,9 @@ class Parser(argparse.ArgumentParser):
         raise SystemExit(2)
 
 
-def genome_path(arg: str) -> Path:
-    """A genome file, or the name of one in ``genomes/`` (``spider9``)."""
-    path = Path(arg)
-    if path.is_file():
-        return path
-    named = GENOMES_DIR / f"{arg}.json"
-    if path.suffix == "" and named.is_file():
-        return named
-    raise InputError(f"{arg}: no such genome file")
-
-
-def read_genome(arg: str) -> nx.DiGraph:
+def read_genome(arg: str | Path) -> nx.DiGraph:
     """Load a genome given as a path or a seed name."""
-    return load_genome(genome_path(arg))
+    return load_genome(find_genome(arg))
 
 
 def print_json(obj: Any) -> None:

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import sys
 
-from tol.cli import bench, body, learn, trial
+from tol.cli import bench, body, compare, learn, trial
 from tol.cli.common import Parser
 from tol.errors import InputError
 
-COMMANDS = [body, trial, learn, bench]
+COMMANDS = [body, trial, learn, compare, bench]
 
 
 def build_parser() -> Parser:

@@ -78,6 +78,20 @@ def save_genome(g: nx.DiGraph, path: str | Path) -> Path:
     return write_atomic(path, json.dumps(genome_to_dict(g), indent=2) + "\n")
 
 
+GENOMES_DIR = Path("genomes")
+
+
+def find_genome(name_or_path: str | Path) -> Path:
+    """A genome file, or the name of one in ``genomes/`` (``spider9``)."""
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    named = GENOMES_DIR / f"{name_or_path}.json"
+    if path.suffix == "" and named.is_file():
+        return named
+    raise GenomeError(f"{name_or_path}: no such genome file")
+
+
 def load_genome(path: str | Path) -> nx.DiGraph:
     """Read a genome from a tol JSON file or a Revolve YAML file."""
     path = Path(path)

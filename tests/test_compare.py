@@ -1,0 +1,59 @@
+"""``tol compare``: the BEA vs BO vs EA table and figures from one command."""
+
+from __future__ import annotations
+
+import csv
+
+import cv2
+
+from tests.cli import assert_refused, tol
+
+
+def write(tmp_path, body: str):
+    path = tmp_path / "cmp.toml"
+    path.write_text(body.replace("TMP", str(tmp_path)))
+    return path
+
+
+TINY = """
+[compare]
+robots = ["gecko7"]
+seeds = [1, 2]
+budget = 14
+duration = 2.0
+switch_after = 10
+workers = 2
+db = "TMP/cmp.db"
+output = "TMP/out"
+"""
+
+
+def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
+    path = write(tmp_path, TINY)
+    run = tol("compare", path)
+    assert run.code == 0, run.err
+    assert "0 runs stored, 6 to run" in run.err
+    out = tmp_path / "out"
+    md = (out / "table.md").read_text()
+    assert "| gecko7 |" in md and "BEA/BO fitness" in md
+    with open(out / "table.csv") as f:
+        (row,) = list(csv.DictReader(f))
+    for key in ("fitness_bea_over_bo", "fitness_bea_over_ea", "time_bea_over_bo",
+                "time_bea_over_ea", "bea_best", "bo_best", "ea_best"):
+        assert row[key] != ""
+    img = cv2.imread(str(out / "gecko7.png"))
+    assert img is not None and img.shape[0] > 200
+    again = tol("compare", path)
+    assert again.code == 0 and "6 runs stored, 0 to run" in again.err
+
+
+def test_compare_refuses_bad_files(tmp_path):
+    assert_refused(tol("compare", write(tmp_path, TINY + "colour = 3\n")), "unknown key",
+                   "compare.colour")
+    assert_refused(tol("compare", write(tmp_path, TINY.replace("budget = 14", "budget = 0"))),
+                   "compare.budget")
+    assert_refused(tol("compare", write(tmp_path, TINY.replace('"gecko7"', '"nobody"'))),
+                   "nobody")
+    assert_refused(tol("compare", write(tmp_path, TINY.replace("seeds = [1, 2]",
+                                                               'seeds = "x"'))), "compare.seeds")
+    assert_refused(tol("compare", tmp_path / "missing.toml"), "no such")

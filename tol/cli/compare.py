@@ -1,0 +1,41 @@
+"""``tol compare``: BEA against BO and the EA, as in the paper."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from tol.cli.common import print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("compare", help="compare BEA, BO and EA over robots and seeds",
+                       description="Run (or continue) the BEA vs BO vs EA comparison of an "
+                                   "experiment file and write its table (Markdown, CSV) and "
+                                   "one figure per robot.")
+    p.add_argument("experiment", metavar="EXPERIMENT.toml")
+    p.add_argument("--report-only", action="store_true",
+                   help="only write the report from the runs already stored")
+    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    p.set_defaults(func=compare)
+
+
+def compare(args: argparse.Namespace) -> None:
+    from tol.db.session import open_database
+    from tol.learn.compare import completed_runs, load_comparison, report, run_comparison
+
+    cmp = load_comparison(args.experiment)
+
+    def log(message: str) -> None:
+        sys.stderr.write(message + "\n")
+
+    if args.report_only:
+        runs = completed_runs(open_database(cmp.db), cmp)
+    else:
+        runs = run_comparison(cmp, log)
+    out = report(cmp, runs)
+    if args.json:
+        print_json(out)
+    else:
+        sys.stdout.write((cmp.output / "table.md").read_text())
+        print(f"figures: {', '.join(str(p) for p in sorted(cmp.output.glob('*.png')))}")
