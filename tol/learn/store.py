@@ -26,18 +26,22 @@ def create_run(db: Database, genome: nx.DiGraph, cfg: LearnConfig,
         return run.id
 
 
-def trial_record(run_id: int, row: TrialRow) -> TrialRecord:
+def trial_fields(row: TrialRow) -> dict:
+    """A trial's columns as plain values (picklable, for worker processes)."""
     r = row.result
     parts = r.fitness.to_dict() if r is not None and r.fitness is not None else {}
-    return TrialRecord(
-        run_id=run_id, index=row.index, phase=row.phase,
-        params=[float(v) for v in row.params], fitness=row.fitness,
-        displacement=parts.get("displacement"), delta=parts.get("delta"),
+    return dict(
+        index=row.index, phase=row.phase, params=[float(v) for v in row.params],
+        fitness=row.fitness, displacement=parts.get("displacement"), delta=parts.get("delta"),
         path_length=parts.get("path_length"), e1=parts.get("e1"), e2=parts.get("e2"),
         e3=parts.get("e3"), sim_seconds=r.sim_seconds if r is not None else 0.0,
         wall_sim_seconds=r.wall_seconds if r is not None else 0.0,
         wall_optimizer_seconds=row.wall_optimizer_seconds,
         failure=r.failure if r is not None else None)
+
+
+def trial_record(run_id: int, row: TrialRow) -> TrialRecord:
+    return TrialRecord(run_id=run_id, **trial_fields(row))
 
 
 def run_sink(db: Database, run_id: int):

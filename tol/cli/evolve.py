@@ -1,0 +1,77 @@
+"""``tol evolve``: the main job, generations of bodies and brains."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from tol.cli.common import print_json
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("evolve", help="run an evolution experiment (the main job)",
+                       description="Evolve bodies and brains: every newborn learns to walk "
+                                   "(BEA by default), the fittest mate. Everything goes to "
+                                   "the lineage database; --resume continues a killed run.")
+    p.add_argument("experiment", metavar="EXPERIMENT.toml")
+    p.add_argument("--db", metavar="URL", default=None,
+                   help="database URL or SQLite file (default: the file's db, or "
+                        "database/<name>.db)")
+    p.add_argument("--population", type=int, default=None, help="population size")
+    p.add_argument("--generations", type=int, default=None)
+    p.add_argument("--budget", type=int, default=None, help="learning evaluations per newborn")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (0: all cores)")
+    p.add_argument("--seed", type=int, default=None)
+    p.add_argument("--resume", action="store_true",
+                   help="continue the latest experiment of this name in the database")
+    p.add_argument("--quiet", action="store_true", help="only the final summary")
+    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    p.set_defaults(func=evolve_command)
+
+
+def evolve_command(args: argparse.Namespace) -> int | None:
+    from tol.db.queries import summary
+    from tol.db.session import open_database
+    from tol.evolution.executor import make_executor
+    from tol.evolution.experiment import load_experiment
+    from tol.evolution.loop import evolve
+
+    exp = load_experiment(args.experiment).with_overrides(
+        size=args.population, generations=args.generations, budget=args.budget,
+        workers=args.workers, seed=args.seed, db=args.db)
+    if args.population is not None and args.population < exp.offspring:
+        exp = exp.with_overrides(offspring=args.population)
+    db = open_database(exp.database)
+    executor = make_executor(exp.workers)
+
+    def log(message: str) -> None:
+        if not args.quiet:
+            sys.stderr.write(message + "\n")
+            sys.stderr.flush()
+
+    try:
+        exp_id = evolve(exp, db, executor, resume=args.resume, log=log)
+    except KeyboardInterrupt:
+        sys.stderr.write(f"interrupted: continue with tol evolve {args.experiment} --resume\n")
+        return 130
+    finally:
+        executor.close()
+    result = summary(db, exp_id)
+    if args.json:
+        print_json(result)
+    else:
+        print(format_summary(result))
+    return None
+
+
+def format_summary(result: dict) -> str:
+    lines = [f"experiment {result['experiment']} ({result['name']}, seed {result['seed']}): "
+             f"{result['status']}, {result['generations_completed']} generations"]
+    lines.append("generation  size  born    best    mean  median  bodies  diversity")
+    for g in result["generations"]:
+        lines.append(f"{g['generation']:>10}  {g['size']:>4}  {g['born']:>4}  {g['best']:>6.3f}"
+                     f"  {g['mean']:>6.3f}  {g['median']:>6.3f}  {g['distinct_bodies']:>6}"
+                     f"  {g['diversity']:>9.2f}")
+    if result.get("failed_individuals"):
+        lines.append(f"{result['failed_individuals']} newborns could not learn")
+    return "\n".join(lines)

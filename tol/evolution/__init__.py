@@ -1,0 +1,1 @@
+"""Mature life and the generations: reproduction, inheritance, selection and the loop."""

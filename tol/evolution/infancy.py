@@ -1,0 +1,57 @@
+"""Infancy as a job: a newborn learns in a worker process and reports back.
+
+The job and its result are plain data (picklable, and easy to ship to another machine);
+the worker never touches the database: the main process stores the individual, its
+learning run and its trials in one transaction when the result arrives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+from tol.body.layout import build_body
+from tol.genome.io import genome_from_dict
+from tol.learn.loop import LearnConfig, learn
+from tol.learn.store import trial_fields
+
+
+@dataclass(frozen=True)
+class InfancyJob:
+    key: str
+    genome: dict[str, Any]  # genome_to_dict form
+    learn: dict[str, Any]  # LearnConfig.to_dict form, seed included
+    initial: list[float] | None = None  # inherited weights, the learner's first sample
+
+
+@dataclass
+class InfancyResult:
+    key: str
+    best_fitness: float
+    best_weights: list[float]
+    evaluations: int
+    wall_seconds: float
+    optimizer_seconds: float
+    simulation_seconds: float
+    switch_at: int | None
+    trials: list[dict[str, Any]] = field(default_factory=list)
+
+
+def learn_newborn(job: InfancyJob) -> InfancyResult:
+    """Learn one newborn's controller; deterministic for the job, whatever the process."""
+    # BLAS summation order depends on its thread count: one thread everywhere keeps the
+    # GP's arithmetic, and so the whole run, identical across executors.
+    with threadpool_limits(limits=1):
+        body = build_body(genome_from_dict(job.genome))
+        cfg = LearnConfig.from_dict(job.learn)
+        trials: list[dict[str, Any]] = []
+        initial = None if job.initial is None else np.array([job.initial])
+        outcome = learn(body, cfg, workers=1, initial=initial,
+                        sink=lambda rows, _opt: trials.extend(trial_fields(r) for r in rows))
+    return InfancyResult(job.key, outcome.best_fitness,
+                         [float(v) for v in outcome.best_weights], outcome.evaluations,
+                         outcome.wall_seconds, outcome.optimizer_seconds,
+                         outcome.simulation_seconds, outcome.switch_at, trials)

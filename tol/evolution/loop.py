@@ -1,0 +1,222 @@
+"""The Triangle of Life, generation after generation.
+
+Generation 0 is the seed genomes and random ones. Then, every generation: parents are
+chosen by tournament, their genomes recombined and mutated into buildable children
+(morphogenesis), each child gets its frame of reference and CPG and learns with the
+BEA (infancy, in parallel behind an :class:`~tol.evolution.executor.Executor`), and
+survivors are selected (mature life). Every random choice derives from the experiment
+seed and the individual's identity (its generation and birth index), so the run is
+the same with any number of workers and in any order of arrival; a killed run resumes
+from the database and ends with the same population.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from tol.db.models import Individual
+from tol.db.session import Database
+from tol.errors import InputError
+from tol.evolution.executor import Executor
+from tol.evolution.experiment import Experiment
+from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
+from tol.evolution.inheritance import inherit
+from tol.evolution.reproduction import canonical, make_child
+from tol.evolution.store import (
+    finish_experiment,
+    genome_of,
+    population_of,
+    record_generation,
+    start_experiment,
+    store_newborn,
+    stored_individuals,
+    weights_of,
+)
+from tol.genome.io import find_genome, genome_to_dict, load_genome
+from tol.genome.random import random_genome
+
+RETRIES = 1  # a newborn whose learning crashed is tried once more, then marked failed
+
+
+@dataclass
+class Newborn:
+    """An individual before infancy: everything decided, nothing learned yet."""
+
+    key: str
+    generation: int
+    index: int
+    genome: nx.DiGraph
+    parents: tuple[int | None, int | None]
+    origin: str
+    initial: np.ndarray | None
+    inherited: int
+    learn_seed: int
+
+
+def rng_for(seed: int, generation: int, index: int, stream: int) -> np.random.Generator:
+    """An individual's own random stream: (experiment seed, identity, purpose)."""
+    return np.random.default_rng(np.random.SeedSequence([seed, generation, index, stream]))
+
+
+def learn_seed(seed: int, generation: int, index: int) -> int:
+    return int(np.random.SeedSequence([seed, generation, index, 3]).generate_state(1)[0])
+
+
+def initial_newborns(exp: Experiment) -> list[Newborn]:
+    out = []
+    for k in range(exp.size):
+        key = f"g0-i{k}"
+        if k < len(exp.initial):
+            g = load_genome(find_genome(exp.initial[k]))
+            origin = f"seed:{g.graph.get('name', exp.initial[k])}"
+        else:
+            g = random_genome(rng_for(exp.seed, 0, k, 0), exp.random_modules, name=key)
+            origin = "random"
+        out.append(Newborn(key, 0, k, canonical(g, key), (None, None), origin, None, 0,
+                           learn_seed(exp.seed, 0, k)))
+    return out
+
+
+def tournament(pop: list[Individual], size: int, rng: np.random.Generator,
+               exclude: int | None = None) -> Individual:
+    pool = [p for p in pop if p.id != exclude] or pop
+    entrants = [pool[int(i)] for i in rng.integers(len(pool), size=size)]
+    return max(entrants, key=rank_key)
+
+
+def rank_key(ind: Individual) -> tuple[float, int]:
+    """Best first: higher fitness, then the earlier-born (a deterministic tie-break)."""
+    return (ind.fitness if ind.fitness is not None else -np.inf, -ind.id)
+
+
+def offspring(exp: Experiment, pop: list[Individual], generation: int,
+              failures: Counter) -> list[Newborn]:
+    out = []
+    for k in range(exp.offspring):
+        rng = rng_for(exp.seed, generation, k, 1)
+        a = tournament(pop, exp.tournament, rng)
+        b = tournament(pop, exp.tournament, rng, exclude=a.id)
+        key = f"g{generation}-i{k}"
+        birth = make_child(genome_of(a), genome_of(b) if b.id != a.id else None, rng,
+                           exp.rates, name=key)
+        failures.update(birth.failures)
+        origin = "crossover" if birth.crossover else "clone"
+        if birth.mutations:
+            origin += "+" + "+".join(birth.mutations)
+        initial, inherited = None, 0
+        if exp.inherit:
+            w, inherited = inherit(birth.genome, [(genome_of(a), weights_of(a)),
+                                                  (genome_of(b), weights_of(b))],
+                                   rng_for(exp.seed, generation, k, 2))
+            initial = w if len(w) else None
+        parents = (a.id, b.id if birth.crossover else None)
+        out.append(Newborn(key, generation, k, birth.genome, parents, origin, initial,
+                           inherited, learn_seed(exp.seed, generation, k)))
+    return out
+
+
+def infancy(db: Database, exp_id: int, exp: Experiment, newborns: list[Newborn],
+            executor: Executor, log: Callable[[str], None]) -> list[Individual]:
+    """Learn every newborn not already stored; returns all of them as stored."""
+    stored = stored_individuals(db, exp_id, [n.key for n in newborns])
+    for n in newborns:
+        if n.key in stored and stored[n.key].genome.graph != genome_to_dict(n.genome):
+            raise InputError(f"stored individual {n.key} has another genome than this "
+                             "experiment makes: the database belongs to another run")
+    todo = [n for n in newborns if n.key not in stored]
+    done = dict(stored)
+    attempts = Counter()
+    while todo:
+        jobs = [InfancyJob(n.key, genome_to_dict(n.genome),
+                           exp.learn_config(n.learn_seed).to_dict(),
+                           None if n.initial is None else [float(v) for v in n.initial])
+                for n in todo]
+        retry = []
+        for i, result in executor.map_unordered(learn_newborn, jobs):
+            n = todo[i]
+            cfg = jobs[i].learn
+            if isinstance(result, InfancyResult):
+                done[n.key] = store_newborn(db, exp_id, n, result, cfg)
+                log(f"  {n.key}: fitness {result.best_fitness:.3f} ({n.origin}, "
+                    f"{n.genome.number_of_nodes()} modules, {result.wall_seconds:.0f} s)")
+            elif attempts[n.key] < RETRIES:
+                attempts[n.key] += 1
+                retry.append(n)
+                log(f"  {n.key}: learning failed ({type(result).__name__}: {result}); retrying")
+            else:
+                reason = f"{type(result).__name__}: {result}"
+                done[n.key] = store_newborn(db, exp_id, n, None, cfg, failure=reason)
+                log(f"  {n.key}: failed ({reason})")
+        todo = retry
+    return [done[n.key] for n in newborns]
+
+
+def survivors(exp: Experiment, pop: list[Individual], children: list[Individual]
+              ) -> list[Individual]:
+    viable = [c for c in children if c.fitness is not None]
+    if exp.survivors == "steady-state":
+        return sorted(pop + viable, key=rank_key, reverse=True)[: exp.size]
+    elite = sorted(pop, key=rank_key, reverse=True)[: exp.elitism]
+    fill = sorted(viable, key=rank_key, reverse=True)[: exp.size - len(elite)]
+    if len(elite) + len(fill) < exp.size:  # too few viable children: keep more parents
+        rest = [p for p in sorted(pop, key=rank_key, reverse=True) if p not in elite]
+        fill += rest[: exp.size - len(elite) - len(fill)]
+    return elite + fill
+
+
+def describe(generation: int, pop: list[Individual], seconds: float) -> str:
+    f = np.array([p.fitness for p in pop], dtype=float)
+    bodies = len({p.genome_id for p in pop})
+    return (f"generation {generation}: {len(pop)} alive, best {f.max():.3f}, mean "
+            f"{f.mean():.3f}, median {np.median(f):.3f}, {bodies} distinct bodies "
+            f"({seconds:.0f} s)")
+
+
+def evolve(exp: Experiment, db: Database, executor: Executor, resume: bool = False,
+           log: Callable[[str], None] | None = None) -> int:
+    """Run (or resume) an experiment; returns its id."""
+    log = log or (lambda m: sys.stderr.write(m + "\n"))
+    exp_id, last = start_experiment(db, exp, resume)
+    failures: Counter = Counter()
+    try:
+        if last < 0:
+            t = time.perf_counter()
+            log(f"experiment {exp_id} ({exp.name}): generation 0, {exp.size} newborns")
+            pop = [p for p in infancy(db, exp_id, exp, initial_newborns(exp), executor, log)]
+            dead = [p.id for p in pop if p.fitness is None]
+            pop = [p for p in pop if p.fitness is not None]
+            if not pop:
+                raise RuntimeError("no individual of generation 0 could learn")
+            record_generation(db, exp_id, 0, [p.id for p in pop], dead)
+            log(describe(0, pop, time.perf_counter() - t))
+            last = 0
+        else:
+            pop = population_of(db, exp_id, last)
+            log(f"experiment {exp_id} ({exp.name}): resuming after generation {last}")
+        for gen in range(last + 1, exp.generations + 1):
+            t = time.perf_counter()
+            log(f"generation {gen}: {exp.offspring} newborns")
+            children = infancy(db, exp_id, exp, offspring(exp, pop, gen, failures), executor,
+                               log)
+            new = survivors(exp, pop, children)
+            alive = {p.id for p in new}
+            died = [p.id for p in pop + children if p.id not in alive]
+            record_generation(db, exp_id, gen, [p.id for p in new], died)
+            pop = new
+            log(describe(gen, pop, time.perf_counter() - t))
+        if failures:
+            log("unbuildable children replaced: " + ", ".join(
+                f"{k} {v}" for k, v in failures.most_common()))
+    except BaseException as e:
+        finish_experiment(db, exp_id, "interrupted" if isinstance(e, KeyboardInterrupt)
+                          else "failed", f"{type(e).__name__}: {e}")
+        raise
+    finish_experiment(db, exp_id, "done")
+    return exp_id

@@ -1,0 +1,206 @@
+"""Making children: crossover of two genomes and mutation of one.
+
+Crossover exchanges subtrees at compatible attachment points: a random subtree of the
+second parent replaces a random subtree of the first at the same place (the first
+parent's slot), so a child can be most of a gecko with one leg of a spider, as babyA
+was. Mutation applies each operator with its own probability: ``add`` a limb (a hinge
+and a brick) or a single module at a free slot, ``remove`` a subtree, change a hinge's
+``orientation``, ``swap`` a brick for a hinge or back. A child is only born if it
+validates and its body builds; a failed attempt is counted by its reason and replaced
+by another attempt (see :func:`make_child`).
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import networkx as nx
+import numpy as np
+
+from tol.body.layout import build_body
+from tol.genome.graph import children_by_slot, root_of
+from tol.genome.modules import BRICK, CORE, HINGE, ORIENTATIONS
+from tol.genome.random import free_slots
+from tol.genome.validate import GenomeError, validate
+
+OPERATORS = ("add", "remove", "orientation", "swap")
+
+
+@dataclass(frozen=True)
+class Rates:
+    crossover: float = 0.7
+    add: float = 0.3
+    remove: float = 0.15
+    orientation: float = 0.2
+    swap: float = 0.15
+    max_modules: int = 25
+    attempts: int = 50
+
+
+@dataclass
+class Birth:
+    """A child genome and how it came about."""
+
+    genome: nx.DiGraph
+    crossover: bool
+    mutations: list[str]
+    failures: Counter = field(default_factory=Counter)  # reason -> failed attempts
+
+
+def canonical(g: nx.DiGraph, name: str) -> nx.DiGraph:
+    """Relabel nodes "core", "m1", "m2", ... in depth-first (slot) order.
+
+    Children get clean ids whatever their parents were called; colours, which belong to
+    a physical robot, are dropped.
+    """
+    root = root_of(g)
+    order, stack = [root], [root]
+    while stack:
+        node = stack.pop()
+        kids = [c for _, c in sorted(children_by_slot(g, node).items())]
+        order.extend(kids)
+        stack.extend(reversed(kids))
+    label = {n: ("core" if n == root else f"m{i}") for i, n in enumerate(order)}
+    out = nx.DiGraph(name=name)
+    for n in order:
+        out.add_node(label[n], **{k: v for k, v in g.nodes[n].items() if k != "color"})
+        for parent in g.predecessors(n):
+            out.add_edge(label[parent], label[n], slot=g.edges[parent, n]["slot"])
+    return out
+
+
+def subtree(g: nx.DiGraph, node: str) -> nx.DiGraph:
+    return g.subgraph(nx.descendants(g, node) | {node}).copy()
+
+
+def crossover(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator) -> nx.DiGraph:
+    """A's body with one of its subtrees replaced by one of B's, at A's attachment point.
+
+    When A is a bare core, B's subtree goes onto a free slot of A's core.
+    """
+    child = nx.relabel_nodes(a, {n: f"a.{n}" for n in a}, copy=True)
+    donor_nodes = [n for n in b if b.nodes[n]["type"] != CORE]
+    if not donor_nodes:
+        return child
+    donor = donor_nodes[int(rng.integers(len(donor_nodes)))]
+    graft = nx.relabel_nodes(subtree(b, donor), lambda n: f"b.{n}", copy=True)
+    targets = [n for n in child if child.nodes[n]["type"] != CORE]
+    if targets:
+        cut = targets[int(rng.integers(len(targets)))]
+        (parent,) = child.predecessors(cut)
+        slot = child.edges[parent, cut]["slot"]
+        child.remove_nodes_from(nx.descendants(child, cut) | {cut})
+    else:
+        parent, slot = free_slots(child)[int(rng.integers(len(free_slots(child))))]
+    child.update(graft)
+    child.add_edge(parent, f"b.{donor}", slot=slot)
+    return child
+
+
+def mutate(g: nx.DiGraph, rng: np.random.Generator, rates: Rates) -> tuple[nx.DiGraph, list[str]]:
+    """Apply each operator with its probability; returns the genome and what was done."""
+    g = g.copy()
+    done = []
+    for op in OPERATORS:
+        if rng.random() < getattr(rates, op) and _OPS[op](g, rng):
+            done.append(op)
+    return g, done
+
+
+def _fresh(g: nx.DiGraph, stem: str = "n") -> str:
+    i = g.number_of_nodes()
+    while f"{stem}{i}" in g:
+        i += 1
+    return f"{stem}{i}"
+
+
+def _add(g: nx.DiGraph, rng: np.random.Generator) -> bool:
+    slots = free_slots(g)
+    if not slots:
+        return False
+    parent, slot = slots[int(rng.integers(len(slots)))]
+    if rng.random() < 0.5:  # a limb: a hinge with a brick at its end
+        h = _fresh(g, "h")
+        g.add_node(h, type=HINGE, orientation=int(rng.choice((0, 90))))
+        g.add_edge(parent, h, slot=slot)
+        b = _fresh(g, "b")
+        g.add_node(b, type=BRICK, orientation=0)
+        g.add_edge(h, b, slot=1)
+    else:
+        kind = HINGE if rng.random() < 0.5 else BRICK
+        n = _fresh(g)
+        g.add_node(n, type=kind, orientation=int(rng.choice((0, 90) if kind == HINGE
+                                                           else ORIENTATIONS)))
+        g.add_edge(parent, n, slot=slot)
+    return True
+
+
+def _remove(g: nx.DiGraph, rng: np.random.Generator) -> bool:
+    nodes = [n for n in g if g.nodes[n]["type"] != CORE]
+    if not nodes:
+        return False
+    cut = nodes[int(rng.integers(len(nodes)))]
+    g.remove_nodes_from(nx.descendants(g, cut) | {cut})
+    return True
+
+
+def _orientation(g: nx.DiGraph, rng: np.random.Generator) -> bool:
+    hinges = [n for n in g if g.nodes[n]["type"] == HINGE]
+    if not hinges:
+        return False
+    h = hinges[int(rng.integers(len(hinges)))]
+    current = g.nodes[h]["orientation"]
+    g.nodes[h]["orientation"] = int(rng.choice([o for o in ORIENTATIONS if o != current]))
+    return True
+
+
+def _swap(g: nx.DiGraph, rng: np.random.Generator) -> bool:
+    """A brick becomes a hinge (only if its children hang from its front) or back."""
+    options = [n for n in g if g.nodes[n]["type"] == HINGE or (
+        g.nodes[n]["type"] == BRICK and set(children_by_slot(g, n)) <= {1})]
+    if not options:
+        return False
+    n = options[int(rng.integers(len(options)))]
+    g.nodes[n]["type"] = BRICK if g.nodes[n]["type"] == HINGE else HINGE
+    g.nodes[n]["orientation"] = 0 if g.nodes[n]["type"] == HINGE else g.nodes[n]["orientation"]
+    g.nodes[n].pop("reversed", None)
+    return True
+
+
+_OPS = {"add": _add, "remove": _remove, "orientation": _orientation, "swap": _swap}
+
+
+def make_child(a: nx.DiGraph, b: nx.DiGraph | None, rng: np.random.Generator, rates: Rates,
+               name: str = "child") -> Birth:
+    """Crossover (with probability ``rates.crossover`` when there is a second parent) and
+    mutation, repeated until the child is buildable (at most ``rates.attempts`` times).
+
+    Raises GenomeError when no attempt succeeds.
+    """
+    failures: Counter = Counter()
+    for _ in range(rates.attempts):
+        crossed = b is not None and rng.random() < rates.crossover
+        child = crossover(a, b, rng) if crossed else a.copy()
+        child, ops = mutate(child, rng, rates)
+        reason = _unbuildable(child, rates.max_modules)
+        if reason is None:
+            return Birth(canonical(child, name), crossed, ops, failures)
+        failures[reason] += 1
+    raise GenomeError(f"no buildable child in {rates.attempts} attempts "
+                      f"({', '.join(f'{k}: {v}' for k, v in failures.most_common())})")
+
+
+def _unbuildable(g: nx.DiGraph, max_modules: int) -> str | None:
+    """Why a genome cannot be born, as a short category, or None."""
+    try:
+        validate(g, max_modules=max_modules)
+        build_body(g)
+    except GenomeError as e:
+        text = str(e)
+        for key, reason in (("maximum", "too many modules"), ("grid cell", "grid collision"),
+                            ("overlap in space", "parts overlap")):
+            if key in text:
+                return reason
+        return "invalid genome"
+    return None

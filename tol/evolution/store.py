@@ -1,0 +1,138 @@
+"""The lineage database side of evolution: experiments, individuals, populations.
+
+Only the main process writes. An individual, its learning run and all its trials go in
+one transaction, so a killed run has either all of a newborn or none of it.
+"""
+
+from __future__ import annotations
+
+import json
+
+import networkx as nx
+import numpy as np
+from sqlalchemy import select
+
+from tol.db.models import (
+    Experiment,
+    Individual,
+    LearningRun,
+    PopulationMember,
+    TrialRecord,
+    now,
+)
+from tol.db.session import Database
+from tol.errors import InputError
+from tol.evolution.experiment import Experiment as ExperimentConfig
+from tol.genome.graph import root_of
+from tol.genome.io import genome_from_dict
+from tol.genome.modules import BRICK, HINGE
+
+
+def body_stats(g: nx.DiGraph) -> dict[str, int]:
+    kinds = [d["type"] for _, d in g.nodes(data=True)]
+    return {"modules": len(kinds), "hinges": kinds.count(HINGE), "bricks": kinds.count(BRICK),
+            "limbs": g.out_degree(root_of(g))}
+
+
+def start_experiment(db: Database, exp: ExperimentConfig, resume: bool) -> tuple[int, int]:
+    """(experiment id, last completed generation); a new experiment unless ``resume``."""
+    config = json.loads(json.dumps(exp.to_dict()))
+    with db.session() as s:
+        if resume:
+            row = s.scalars(select(Experiment).where(Experiment.name == exp.name)
+                            .order_by(Experiment.id.desc())).first()
+            if row is None:
+                raise InputError(f"no experiment {exp.name!r} to resume in {db.url}")
+            if row.config != config:
+                changed = sorted(k for k in config if config[k] != row.config.get(k))
+                raise InputError(f"experiment {exp.name!r} in {db.url} was run with other "
+                                 f"settings ({', '.join(changed)}); resume it with the same "
+                                 "file and overrides, or start a new one without --resume")
+            row.status = "running"
+            s.commit()
+            return row.id, row.generation
+        row = Experiment(name=exp.name, config=config, seed=exp.seed)
+        s.add(row)
+        s.commit()
+        return row.id, -1
+
+
+def stored_individuals(db: Database, exp_id: int, keys: list[str]) -> dict[str, Individual]:
+    with db.session() as s:
+        rows = s.scalars(select(Individual).where(Individual.experiment_id == exp_id,
+                                                  Individual.key.in_(keys))).all()
+        for r in rows:
+            _ = r.genome  # load the relationship before the session closes
+        return {r.key: r for r in rows}
+
+
+def store_newborn(db: Database, exp_id: int, newborn, result, learn_config: dict,
+                  failure: str | None = None) -> Individual:
+    """One transaction: the genome, the individual, its learning run and its trials."""
+    with db.session() as s:
+        gid = db.genome_id(s, newborn.genome)
+        ind = Individual(
+            experiment_id=exp_id, key=newborn.key, genome_id=gid, born=newborn.generation,
+            parent1_id=newborn.parents[0], parent2_id=newborn.parents[1],
+            origin=newborn.origin, inherited=newborn.inherited, **body_stats(newborn.genome),
+            fitness=None if result is None else result.best_fitness,
+            weights=None if result is None else result.best_weights,
+            status="failed" if result is None else "learned", failure=failure,
+            died=newborn.generation if result is None else None)
+        s.add(ind)
+        s.flush()
+        if result is not None:
+            run = LearningRun(
+                genome_id=gid, individual_id=ind.id, robot=newborn.key,
+                algorithm=learn_config["algorithm"], config=learn_config,
+                seed=learn_config["seed"], budget=learn_config["budget"], status="done",
+                finished_at=now(), evaluations=result.evaluations,
+                best_fitness=result.best_fitness, best_weights=result.best_weights,
+                switch_at=result.switch_at, wall_seconds=result.wall_seconds,
+                optimizer_seconds=result.optimizer_seconds,
+                simulation_seconds=result.simulation_seconds)
+            s.add(run)
+            s.flush()
+            s.add_all(TrialRecord(run_id=run.id, **t) for t in result.trials)
+        s.commit()
+        _ = ind.genome
+        return ind
+
+
+def record_generation(db: Database, exp_id: int, generation: int, alive: list[int],
+                      died: list[int]) -> None:
+    """The population of a generation, the deaths it brought, the experiment's progress."""
+    with db.session() as s:
+        s.add_all(PopulationMember(experiment_id=exp_id, generation=generation,
+                                   individual_id=i) for i in alive)
+        for i in died:
+            s.get(Individual, i).died = generation
+        s.get(Experiment, exp_id).generation = generation
+        s.commit()
+
+
+def population_of(db: Database, exp_id: int, generation: int) -> list[Individual]:
+    with db.session() as s:
+        rows = s.scalars(select(Individual).join(
+            PopulationMember, PopulationMember.individual_id == Individual.id).where(
+            PopulationMember.experiment_id == exp_id,
+            PopulationMember.generation == generation).order_by(Individual.id)).all()
+        for r in rows:
+            _ = r.genome
+        return list(rows)
+
+
+def finish_experiment(db: Database, exp_id: int, status: str, error: str | None = None) -> None:
+    with db.session() as s:
+        row = s.get(Experiment, exp_id)
+        row.status, row.error = status, error
+        row.finished_at = now()
+        s.commit()
+
+
+def genome_of(ind: Individual) -> nx.DiGraph:
+    return genome_from_dict(ind.genome.graph)
+
+
+def weights_of(ind: Individual) -> np.ndarray | None:
+    return None if ind.weights is None else np.array(ind.weights, dtype=float)
