@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import sys
 
-from tol.cli import bench, body, compare, db, evolve, learn, trial, vision
+from tol.cli import bench, body, compare, db, evolve, learn, trial
 from tol.cli.common import Parser
 from tol.errors import InputError
 
-COMMANDS = [body, trial, learn, compare, evolve, db, vision, bench]
+COMMANDS = [body, trial, learn, compare, evolve, db, bench]
 
 
 def build_parser() -> Parser:
