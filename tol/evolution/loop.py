@@ -91,13 +91,22 @@ def tournament(pop: list[Individual], size: int, rng: np.random.Generator,
     return max(entrants, key=rank_key)
 
 
-def rank_key(ind: Individual) -> tuple[float, int]:
+def birth_order(ind: Individual) -> tuple[int, int]:
+    """(generation, index) from the key "g3-i7": fixed, unlike database ids, which follow
+    the order in which results arrived."""
+    gen, index = ind.key[1:].split("-i")
+    return int(gen), int(index)
+
+
+def rank_key(ind: Individual) -> tuple[float, int, int]:
     """Best first: higher fitness, then the earlier-born (a deterministic tie-break)."""
-    return (ind.fitness if ind.fitness is not None else -np.inf, -ind.id)
+    gen, index = birth_order(ind)
+    return (ind.fitness if ind.fitness is not None else -np.inf, -gen, -index)
 
 
 def offspring(exp: Experiment, pop: list[Individual], generation: int,
               failures: Counter) -> list[Newborn]:
+    pop = sorted(pop, key=birth_order)  # the same order however the population was loaded
     out = []
     for k in range(exp.offspring):
         rng = rng_for(exp.seed, generation, k, 1)
@@ -123,7 +132,8 @@ def offspring(exp: Experiment, pop: list[Individual], generation: int,
 
 
 def infancy(db: Database, exp_id: int, exp: Experiment, newborns: list[Newborn],
-            executor: Executor, log: Callable[[str], None]) -> list[Individual]:
+            executor: Executor, log: Callable[[str], None],
+            learner: Callable[[InfancyJob], InfancyResult] = learn_newborn) -> list[Individual]:
     """Learn every newborn not already stored; returns all of them as stored."""
     stored = stored_individuals(db, exp_id, [n.key for n in newborns])
     for n in newborns:
@@ -139,7 +149,7 @@ def infancy(db: Database, exp_id: int, exp: Experiment, newborns: list[Newborn],
                            None if n.initial is None else [float(v) for v in n.initial])
                 for n in todo]
         retry = []
-        for i, result in executor.map_unordered(learn_newborn, jobs):
+        for i, result in executor.map_unordered(learner, jobs):
             n = todo[i]
             cfg = jobs[i].learn
             if isinstance(result, InfancyResult):
@@ -180,8 +190,12 @@ def describe(generation: int, pop: list[Individual], seconds: float) -> str:
 
 
 def evolve(exp: Experiment, db: Database, executor: Executor, resume: bool = False,
-           log: Callable[[str], None] | None = None) -> int:
-    """Run (or resume) an experiment; returns its id."""
+           log: Callable[[str], None] | None = None,
+           learner: Callable[[InfancyJob], InfancyResult] = learn_newborn) -> int:
+    """Run (or resume) an experiment; returns its id.
+
+    ``learner`` is what a worker runs for each newborn (a picklable function).
+    """
     log = log or (lambda m: sys.stderr.write(m + "\n"))
     exp_id, last = start_experiment(db, exp, resume)
     failures: Counter = Counter()
@@ -189,7 +203,7 @@ def evolve(exp: Experiment, db: Database, executor: Executor, resume: bool = Fal
         if last < 0:
             t = time.perf_counter()
             log(f"experiment {exp_id} ({exp.name}): generation 0, {exp.size} newborns")
-            pop = [p for p in infancy(db, exp_id, exp, initial_newborns(exp), executor, log)]
+            pop = infancy(db, exp_id, exp, initial_newborns(exp), executor, log, learner)
             dead = [p.id for p in pop if p.fitness is None]
             pop = [p for p in pop if p.fitness is not None]
             if not pop:
@@ -204,7 +218,7 @@ def evolve(exp: Experiment, db: Database, executor: Executor, resume: bool = Fal
             t = time.perf_counter()
             log(f"generation {gen}: {exp.offspring} newborns")
             children = infancy(db, exp_id, exp, offspring(exp, pop, gen, failures), executor,
-                               log)
+                               log, learner)
             new = survivors(exp, pop, children)
             alive = {p.id for p in new}
             died = [p.id for p in pop + children if p.id not in alive]

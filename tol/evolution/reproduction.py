@@ -71,7 +71,16 @@ def canonical(g: nx.DiGraph, name: str) -> nx.DiGraph:
 
 
 def subtree(g: nx.DiGraph, node: str) -> nx.DiGraph:
-    return g.subgraph(nx.descendants(g, node) | {node}).copy()
+    """The subtree hanging from ``node``, its nodes in the genome's own order.
+
+    (A networkx subgraph of a set would follow the set's order, which changes with
+    Python's string hashing from one process to the next.)
+    """
+    keep = nx.descendants(g, node) | {node}
+    out = nx.DiGraph()
+    out.add_nodes_from((n, g.nodes[n]) for n in g if n in keep)
+    out.add_edges_from((u, v, d) for u, v, d in g.edges(data=True) if u in keep and v in keep)
+    return out
 
 
 def crossover(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator) -> nx.DiGraph:

@@ -1,0 +1,229 @@
+"""The generational loop: selection, determinism, resume after kill -9, faults, queries."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import sqlite3
+import subprocess
+import sys
+import time
+
+import pytest
+
+from tests import faults
+from tests.cli import ROOT, assert_refused, tol
+from tol.db.session import open_database
+from tol.evolution.executor import ProcessExecutor, SerialExecutor
+from tol.evolution.experiment import load_experiment
+from tol.evolution.loop import evolve, survivors
+
+TINY = """
+name = "tiny"
+seed = 5
+generations = 2
+workers = WORKERS
+[population]
+size = 4
+offspring = 4
+initial = ["spider9", "gecko7"]
+random_modules = [5, 9]
+[learning]
+budget = 10
+switch_after = 6
+duration = 2.0
+"""
+
+
+def experiment_file(tmp_path, workers=1, extra="", name="tiny.toml"):
+    path = tmp_path / name
+    path.write_text(TINY.replace("WORKERS", str(workers)) + extra)
+    return path
+
+
+def individuals(db_path):
+    """Everything about each individual, by key (database ids follow arrival order)."""
+    with sqlite3.connect(db_path) as con:
+        return con.execute(
+            "SELECT i.key, i.fitness, i.weights, g.hash, p1.key, p2.key, i.born, i.died,"
+            " i.status FROM individuals i JOIN genomes g ON g.id = i.genome_id"
+            " LEFT JOIN individuals p1 ON p1.id = i.parent1_id"
+            " LEFT JOIN individuals p2 ON p2.id = i.parent2_id ORDER BY i.key").fetchall()
+
+
+def final_population(db_path):
+    with sqlite3.connect(db_path) as con:
+        return con.execute(
+            "SELECT i.key, i.fitness FROM population p JOIN individuals i ON"
+            " i.id = p.individual_id WHERE p.generation = (SELECT MAX(generation) FROM"
+            " population) ORDER BY i.key").fetchall()
+
+
+@pytest.fixture(scope="module")
+def serial_run(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("serial")
+    db = tmp / "s.db"
+    run = tol("evolve", experiment_file(tmp, workers=1), "--db", db, "--json")
+    assert run.code == 0, run.err
+    return db, run
+
+
+def test_evolve_runs_and_stores_everything(serial_run):
+    db, run = serial_run
+    summary = run.json()
+    assert summary["status"] == "done" and summary["generations_completed"] == 3
+    assert [g["size"] for g in summary["generations"]] == [4, 4, 4]
+    rows = individuals(db)
+    assert len(rows) == 12  # 4 initial + 2 generations of 4 newborns
+    with sqlite3.connect(db) as con:
+        runs = con.execute("SELECT COUNT(*), SUM(evaluations) FROM learning_runs").fetchone()
+        trials = con.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+        linked = con.execute("SELECT COUNT(*) FROM learning_runs WHERE individual_id IS NOT"
+                             " NULL").fetchone()[0]
+        stats = con.execute("SELECT modules, hinges, bricks, limbs FROM individuals WHERE"
+                            " key = 'g0-i0'").fetchone()
+    assert runs == (12, 120) and trials == 120 and linked == 12
+    assert stats == (17, 8, 8, 4)  # spider9
+    children = [r for r in rows if r[6] > 0]
+    assert all(r[4] is not None for r in children)  # every child has a parent
+
+
+def test_same_seed_same_results_with_one_or_two_workers(serial_run, tmp_path):
+    db1, _ = serial_run
+    db2 = tmp_path / "p.db"
+    assert tol("evolve", experiment_file(tmp_path, workers=2), "--db", db2, "--quiet").code == 0
+    assert individuals(db1) == individuals(db2)
+
+
+def test_resume_after_kill_9_ends_like_an_uninterrupted_run(serial_run, tmp_path):
+    db_ref, _ = serial_run
+    db = tmp_path / "k.db"
+    path = experiment_file(tmp_path, workers=1)
+    cmd = [sys.executable, "-m", "tol.cli.main", "evolve", str(path), "--db", str(db),
+           "--quiet"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        time.sleep(0.1)
+        try:
+            with sqlite3.connect(db) as con:
+                n = con.execute("SELECT COUNT(*) FROM individuals WHERE born = 1").fetchone()[0]
+            if n >= 1:
+                break
+        except sqlite3.OperationalError:
+            pass
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = individuals(db)
+    assert 5 <= len(before) < 12
+    resumed = tol("evolve", path, "--db", db, "--resume", "--quiet")
+    assert resumed.code == 0, resumed.err
+    after = individuals(db)
+    assert [r[0] for r in after] == sorted({r[0] for r in after})  # no key stored twice
+    assert after[: len(before)] != [] and len(after) == 12
+    ref = individuals(db_ref)
+    assert [r[:3] for r in after] == [r[:3] for r in ref]
+    assert final_population(db) == final_population(db_ref)
+
+
+def test_a_crashed_worker_is_retried_and_a_failing_newborn_marked(tmp_path, monkeypatch):
+    monkeypatch.setenv("TOL_TEST_MARKER", str(tmp_path / "marker"))
+    exp = load_experiment(experiment_file(tmp_path)).with_overrides(generations=1,
+                                                                    db=str(tmp_path / "c.db"))
+    db = open_database(exp.database)
+    executor = ProcessExecutor(2)
+    try:
+        evolve(exp, db, executor, log=lambda m: None, learner=faults.crash_once)
+    finally:
+        executor.close()
+    assert (tmp_path / "marker").exists()  # the worker did die once
+    assert all(r[8] == "learned" for r in individuals(tmp_path / "c.db"))
+    exp2 = exp.with_overrides(db=str(tmp_path / "f.db"))
+    evolve(exp2, open_database(exp2.database), SerialExecutor(), log=lambda m: None,
+           learner=faults.always_fails)
+    rows = {r[0]: r for r in individuals(tmp_path / "f.db")}
+    assert rows["g1-i1"][8] == "failed" and rows["g1-i1"][1] is None
+    assert rows["g1-i1"][7] == 1  # dead at birth, never in a population
+    with sqlite3.connect(tmp_path / "f.db") as con:
+        failure = con.execute("SELECT failure FROM individuals WHERE key = 'g1-i1'").fetchone()
+        status = con.execute("SELECT status FROM experiments").fetchone()
+    assert "refused this body" in failure[0] and status[0] == "done"
+
+
+def test_survivor_selection(tmp_path):
+    class Ind:
+        def __init__(self, i, f):
+            self.id, self.fitness, self.key = i, f, f"g0-i{i}"
+
+    pop = [Ind(1, 0.5), Ind(2, 0.9), Ind(3, 0.1)]
+    kids = [Ind(4, 0.2), Ind(5, 0.8), Ind(6, None), Ind(7, 0.3)]
+    exp = load_experiment(experiment_file(tmp_path)).with_overrides(size=3, offspring=4)
+    gen = survivors(exp.with_overrides(elitism=1), pop, kids)
+    assert [p.id for p in gen] == [2, 5, 7]  # the elite, then the best children
+    steady = survivors(exp.with_overrides(survivors="steady-state"), pop, kids)
+    assert [p.id for p in steady] == [2, 5, 1]  # the best of parents and children
+
+
+def test_db_summary_lineage_and_best(serial_run, tmp_path):
+    db, _ = serial_run
+    s = tol("db", "summary", db, "--json").json()
+    assert [g["generation"] for g in s["generations"]] == [0, 1, 2]
+    for g in s["generations"]:
+        assert {"size", "best", "mean", "median", "diversity", "distinct_bodies"} <= g.keys()
+        assert g["best"] >= g["median"]
+    text = tol("db", "summary", db).out
+    assert "generation" in text and "diversity" in text
+    lineage = tol("db", "lineage", db, "g2-i0", "--json").json()
+
+    def depth(n):
+        return 1 + max((depth(p) for p in n["parents"]), default=0)
+
+    def generations(n):
+        return {n["generation"]} | set().union(*(generations(p) for p in n["parents"]))
+
+    assert depth(lineage) >= 2 and 0 in generations(lineage)
+    assert "g2-i0" in tol("db", "lineage", db, "g2-i0").out
+    out = tmp_path / "best"
+    best = tol("db", "best", db, "-n", "2", "--export", out, "--json").json()
+    assert len(best) == 2 and best[0]["fitness"] >= best[1]["fitness"]
+    replay = tol("simulate", best[0]["genome_file"], "--weights", best[0]["weights_file"],
+                 "--duration", "2", "--json").json()
+    assert replay["fitness"] == pytest.approx(best[0]["fitness"], abs=1e-12)
+    assert_refused(tol("db", "lineage", db, "g9-i9"), "no individual")
+    assert_refused(tol("db", "summary", tmp_path / "none.db"), "does not exist")
+
+
+@pytest.mark.parametrize(("extra", "needle"), [
+    ("colour = 3\n", "colour"),
+    ("[selection]\nsurvivors = 'lottery'\n", "selection.survivors"),
+    ("[learning.x]\ny = 1\n", "learning.x"),
+])
+def test_malformed_experiments_are_refused_before_anything_is_written(tmp_path, extra, needle):
+    db = tmp_path / "m.db"
+    assert_refused(tol("evolve", experiment_file(tmp_path, extra=extra), "--db", db), needle)
+    assert not db.exists()
+
+
+@pytest.mark.parametrize(("old", "new", "needle"), [
+    ("size = 4", "size = 0", "population.size"),
+    ("size = 4", 'size = "four"', "population.size"),
+    ('"gecko7"]', '"dodo"]', "dodo"),
+    ("budget = 10", "budget = -1", "budget"),
+])
+def test_bad_values_name_their_key(tmp_path, old, new, needle):
+    path = tmp_path / "bad.toml"
+    path.write_text(TINY.replace("WORKERS", "1").replace(old, new))
+    db = tmp_path / "m.db"
+    assert_refused(tol("evolve", path, "--db", db), needle)
+    assert not db.exists()
+
+
+def test_resume_refuses_other_settings(serial_run, tmp_path):
+    db, _ = serial_run
+    before = individuals(db)
+    run = tol("evolve", experiment_file(tmp_path), "--db", db, "--resume", "--budget", "11")
+    assert_refused(run, "other settings", "budget")
+    assert individuals(db) == before
+    json.dumps(before)
