@@ -110,8 +110,12 @@ class Recording:
 
 def run_closed_loop(sim: SimModel, agents: list[Agent], steps_per_control: int,
                     control_hz: float, movers: list[Mover] | None = None,
-                    on_step: Callable[[mujoco.MjData, int], None] | None = None) -> Recording:
-    """Run all agents for as many controller steps as their outputs have."""
+                    on_step: Callable[[mujoco.MjData, int], None] | None = None,
+                    until: Callable[[mujoco.MjData], bool] | None = None) -> Recording:
+    """Run all agents for as many controller steps as their outputs have.
+
+    ``until(data)`` ends the run early (a target reached, say); the recording stops there.
+    """
     start = time.perf_counter()
     model = sim.model
     movers = movers or []
@@ -144,7 +148,13 @@ def run_closed_loop(sim: SimModel, agents: list[Agent], steps_per_control: int,
         if on_step is not None:
             on_step(data, k)
         _record(data, agents, movers, qpos, paths, k + 1)
-    return Recording(times, qpos, alpha, seen, paths, time.perf_counter() - start)
+        if until is not None and until(data):
+            n = k + 1
+            break
+    cut = slice(0, n + 1)
+    return Recording(times[cut], [q[cut] for q in qpos], [a[cut] for a in alpha],
+                     [s[cut] for s in seen], [p[cut] for p in paths],
+                     time.perf_counter() - start)
 
 
 def _place(model: mujoco.MjModel, data: mujoco.MjData, mover: Mover, t: float) -> None:

@@ -1,7 +1,7 @@
 """Labelled camera images rendered from the project's own worlds, for training and testing.
 
 One world holds everything a scene may need: an observer robot whose core camera takes
-the picture (babyA, whose front brick would fill the view, so its own geoms are hidden
+the picture (babyA, whose front hinge would fill the view, so its own geoms are hidden
 as the sensor hides them), the red target, the three seed robots, and a pool of
 distractors: red objects of other shapes (balls, a flat box, a cube, a pole, a disc, a
 bar), orange, pink and brown objects (a cylinder of the target's shape among them, so
@@ -21,7 +21,8 @@ that one compiled world (compiling and making a renderer are what is slow):
 Ground truth is geometric. For the target: the bearing, in the camera's frame, of the
 cylinder's centre. For a robot (not a symmetric object): the middle of its angular
 extent, from the corners of all its boxes, which is where a perfect box would put it.
-The ground-truth box (used only to match detections) comes from a segmentation render.
+The ground-truth box (which labels the ROIs for training and matches detections in the
+evaluation) comes from a segmentation render.
 
 Every scene is drawn from ``numpy.random.default_rng([seed, kind, split])``: the same
 seed gives the same images; the training and held-out splits never share a stream.

@@ -2,8 +2,8 @@
 
 1. ROI search. The image is downscaled (if wider than ``roi_width``), thresholded in
    HSV for the colour of the kind of thing sought (red for the target, the modules'
-   blue for a robot), split into connected regions (the regions that the outer
-   contours bound; the component statistics give each one's box and pixel count in one
+   blue for a robot), split into 8-connected regions (the blobs the paper outlines with
+   contours; connected-component statistics give each one's box and pixel count in one
    call) and specks are dropped. Boxes near each other, relative to their size, are
    grouped: a robot's blue bricks are separated by white hinges, so its modules come
    out as several boxes that belong to one object.
@@ -28,7 +28,7 @@ from tol.vision.camera import angle_from_column
 KINDS = ("target", "robot")
 
 # OpenCV HSV: hue 0..180 (degrees / 2), saturation and value 0..255. The target is
-# (0.85, 0.05, 0.05): hue 0. The modules are (0.04, 0.26, 0.72): hue ~109. Saturation
+# (0.85, 0.05, 0.05): hue 0. The modules are (0.04, 0.26, 0.72): hue ~110. Saturation
 # keeps out the grey floor, the pale sky and the white hinges; the value floor keeps
 # out near-black pixels whose hue is noise.
 HSV_RANGES: dict[str, list[tuple[tuple[int, int, int], tuple[int, int, int]]]] = {
@@ -49,8 +49,13 @@ class DetectorParams:
     margin: float = 0.15  # extra border around an ROI, as a fraction of its longer side
     roi_width: int = 160  # the ROI search runs on images at most this wide
     min_pixels: int = 2  # smaller regions are specks
-    gap: dict[str, float] = field(default_factory=lambda: {"target": 0.5, "robot": 1.5})
-    size_ratio: float = 4.0  # boxes whose heights differ more than this are not grouped
+    # grouping: boxes closer than gap x the smaller one's height (or min_gap pixels) merge
+    gap: dict[str, float] = field(default_factory=lambda: {"target": 0.15, "robot": 2.0})
+    min_gap: int = 3
+    size_ratio: float = 2.5  # apart boxes whose heights differ more are not grouped
+    # ROIs shorter than this (at roi_width) are not classified: HOG has nothing to see;
+    # at 160 pixels a target 4 m away is still ~7 pixels tall, a robot ~15 wide
+    min_side: int = 5
     hsv: dict[str, list] = field(default_factory=lambda: {k: [list(map(list, r)) for r in v]
                                                           for k, v in HSV_RANGES.items()})
 
@@ -102,13 +107,14 @@ class Box:
     def height(self) -> int:
         return self.y1 - self.y0
 
-    def iou(self, other: Box) -> float:
-        w = min(self.x1, other.x1) - max(self.x0, other.x0)
-        h = min(self.y1, other.y1) - max(self.y0, other.y0)
-        if w <= 0 or h <= 0:
+    def column_iou(self, other: Box) -> float:
+        """Overlap of the two boxes' column ranges (0 if they share no row)."""
+        if min(self.y1, other.y1) <= max(self.y0, other.y0):
             return 0.0
-        inter = w * h
-        return inter / (self.width * self.height + other.width * other.height - inter)
+        inter = min(self.x1, other.x1) - max(self.x0, other.x0)
+        if inter <= 0:
+            return 0.0
+        return inter / (max(self.x1, other.x1) - min(self.x0, other.x0))
 
 
 @dataclass(frozen=True)
@@ -136,12 +142,13 @@ def find_rois(image: np.ndarray, kind: str, params: DetectorParams) -> list[Box]
         image, (image.shape[1] // scale, image.shape[0] // scale),
         interpolation=cv2.INTER_AREA)
     mask = colour_mask(small, kind, params)
-    n, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    _, _, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     boxes = [Box(int(x), int(y), int(x + w), int(y + h), int(a))
              for x, y, w, h, a in stats[1:] if a >= params.min_pixels]
     if len(boxes) > 200:  # a flood of specks: keep the biggest, grouping is quadratic
         boxes = sorted(boxes, key=lambda b: -b.pixels)[:200]
-    boxes = group_boxes(boxes, params.gap[kind], params.size_ratio)
+    boxes = group_boxes(boxes, params.gap[kind], params.size_ratio, params.min_gap)
+    boxes = [b for b in boxes if max(b.width, b.height) >= params.min_side]
     if scale > 1:
         h, w = image.shape[:2]
         boxes = [Box(b.x0 * scale, b.y0 * scale, min(w, b.x1 * scale), min(h, b.y1 * scale),
@@ -149,13 +156,17 @@ def find_rois(image: np.ndarray, kind: str, params: DetectorParams) -> list[Box]
     return boxes
 
 
-def group_boxes(boxes: list[Box], gap: float, size_ratio: float) -> list[Box]:
-    """Merge boxes closer than ``gap`` times the smaller one's size, until none are.
+def group_boxes(boxes: list[Box], gap: float, size_ratio: float = 2.5,
+                min_gap: int = 3) -> list[Box]:
+    """Merge boxes that are close for their size, until no two are.
 
-    The gap is the larger of the horizontal and vertical empty space between two boxes
-    (0 when they overlap); the size is the smaller box's longer side. Boxes whose
-    heights differ by more than ``size_ratio`` are not merged, so a near object does
-    not swallow the specks of a far one that happens to be beside it.
+    Two boxes are close when the empty space between them, horizontally and vertically,
+    is at most ``gap`` times the smaller one's height (or ``min_gap`` pixels for specks).
+    Height, not width, is the robot's module size in a camera at module height: a robot
+    seen edge on is a wide, low row of blue bricks with white hinges between them, about
+    a brick apart. Boxes apart from each other whose heights differ by more than
+    ``size_ratio`` are not merged, so a robot does not swallow a blue box beside it
+    (blue distractors are several modules tall).
     """
     boxes = list(boxes)
     merged = True
@@ -164,11 +175,12 @@ def group_boxes(boxes: list[Box], gap: float, size_ratio: float) -> list[Box]:
         for i in range(len(boxes)):
             for j in range(i + 1, len(boxes)):
                 a, b = boxes[i], boxes[j]
-                space = max(max(a.x0, b.x0) - min(a.x1, b.x1), max(a.y0, b.y0) - min(a.y1, b.y1),
-                            0)
-                size = min(max(a.width, a.height), max(b.width, b.height))
+                sx = max(a.x0, b.x0) - min(a.x1, b.x1)  # <= 0 when they overlap
+                sy = max(a.y0, b.y0) - min(a.y1, b.y1)
+                limit = max(min_gap, gap * min(a.height, b.height))
                 ratio = max(a.height, b.height) / max(1, min(a.height, b.height))
-                if space <= gap * size and ratio <= size_ratio:
+                alike = ratio <= size_ratio or min(a.height, b.height) <= min_gap
+                if sx <= limit and sy <= limit and (max(sx, sy) <= 0 or alike):
                     boxes[i] = Box(min(a.x0, b.x0), min(a.y0, b.y0), max(a.x1, b.x1),
                                    max(a.y1, b.y1), a.pixels + b.pixels)
                     del boxes[j]

@@ -9,15 +9,17 @@ in numpy, with no pickled or XML classifier to load. (OpenCV 5 has no ``cv2.ml``
 module in the installed wheel anyway, and no HOGDescriptor: see ``detect.hog``.)
 
 Training examples are the ROIs that the ROI search itself proposes on training renders
-(labelled positive when they overlap the ground-truth box with IoU >= 0.5, negative
-below 0.3), the ground-truth boxes slightly jittered (more positives), and random
-background patches (negatives), so the SVM learns on what it will be shown.
+(labelled positive when they cover the ground-truth box's columns with IoU >= 0.5,
+negative below 0.3; see :func:`match`), the ground-truth boxes slightly jittered (more
+positives), and random background patches (negatives), so the SVM learns on what it
+will be shown.
 """
 
 from __future__ import annotations
 
 import json
 import time
+import zipfile
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -61,6 +63,15 @@ class Examples:
         self.labels.extend([label] * len(features))
 
 
+def match(truth: Box | None, box: Box) -> float:
+    """How well ``box`` stands for the ground truth: the IoU of their column ranges.
+
+    Columns, not areas: the angle depends only on them, and a far robot is a strip one
+    or two pixels tall whose exact rows mean nothing. Boxes sharing no row score 0.
+    """
+    return 0.0 if truth is None else truth.column_iou(box)
+
+
 def gather(model: VisionModel, kind: str, items: Iterable[Scene],
            rng: np.random.Generator) -> Examples:
     """Training examples of one kind from labelled scenes."""
@@ -70,7 +81,7 @@ def gather(model: VisionModel, kind: str, items: Iterable[Scene],
         rois = find_rois(s.image, kind, model.params)
         pos, neg = [], []
         for r in rois:
-            iou = s.box.iou(r) if s.box is not None else 0.0
+            iou = match(s.box, r)
             if iou >= POSITIVE_IOU:
                 pos.append(r)
             elif iou < NEGATIVE_IOU:
@@ -98,7 +109,7 @@ def _background(box: Box | None, w: int, h: int, rng: np.random.Generator) -> Bo
         bw, bh = int(rng.integers(4, w // 2)), int(rng.integers(3, h // 2))
         x0, y0 = int(rng.integers(0, w - bw)), int(rng.integers(0, h - bh))
         patch = Box(x0, y0, x0 + bw, y0 + bh)
-        if box is None or box.iou(patch) < 0.1:
+        if box is None or match(box, patch) < 0.1:
             return patch
     return patch
 
@@ -144,8 +155,8 @@ def evaluate(model: VisionModel, seed: int = 0, n_scenes: int = EVAL_SCENES,
              kinds: tuple[str, ...] = KINDS, world: VisionWorld | None = None) -> dict:
     """Precision, recall and angle error per kind on held-out renders.
 
-    A detection is correct when its box overlaps the positive's ground-truth box with
-    IoU >= 0.5. Precision counts every accepted detection; recall counts the scenes
+    A detection is correct when it matches the positive's ground-truth box with
+    IoU >= 0.5 (:func:`match`). Precision counts every accepted detection; recall counts the scenes
     with a positive where some detection was correct. The angle error is that of the
     best detection (what the sensor returns), over the positive scenes with any.
     """
@@ -172,7 +183,7 @@ def _evaluate_kind(model: VisionModel, kind: str, items: Iterable[Scene]) -> dic
         t = time.perf_counter()
         dets = detect(s.image, kind, model)
         ms.append(1000 * (time.perf_counter() - t))
-        good = [d for d in dets if s.box is not None and s.box.iou(d.box) >= MATCH_IOU]
+        good = [d for d in dets if match(s.box, d.box) >= MATCH_IOU]
         tp += len(good)
         fp += len(dets) - len(good)
         if s.box is not None:
@@ -234,7 +245,7 @@ def load_model(path: str | Path | None = None) -> VisionModel:
                                          float(f[f"{k}.bias"]), float(f[f"{k}.threshold"]))
                            for k in kinds}
             meta = json.loads(str(f["meta"]))
-    except (OSError, ValueError, KeyError) as e:
+    except (OSError, ValueError, KeyError, zipfile.BadZipFile) as e:
         if isinstance(e, InputError):
             raise
         raise InputError(f"{path}: not a readable vision model ({e})") from None

@@ -1,0 +1,114 @@
+"""The three scenarios with learned controllers, in oracle and camera mode."""
+
+from __future__ import annotations
+
+import json
+import sqlite3
+
+import cv2
+import numpy as np
+import pytest
+
+from tests.cli import ROOT, assert_refused, tol
+from tol.body import build_body
+from tol.brain.weights import load_weights
+from tol.genome.io import load_genome
+from tol.scenario.run import Controller, Settings, measure, run_repetition
+
+LEARNED = ROOT / "experiments" / "learned"
+
+
+def controller(name: str) -> Controller:
+    return Controller(build_body(load_genome(ROOT / "genomes" / f"{name}.json")),
+                      load_weights(LEARNED / f"{name}.json"))
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_oracle_fixed_target_is_reached(side):
+    rep = run_repetition(Settings("fixed", target=side, distance=0.6, duration=40.0),
+                         [controller("spider9")], 0)
+    assert rep.metrics["reached"] and rep.metrics["final_distance"] <= 0.2
+    assert rep.times[-1] == pytest.approx(rep.metrics["time_to_reach"], abs=0.1)
+    # it turned to the target's side
+    assert np.sign(rep.robots[0][-1, 0]) == (-1 if side == "left" else 1)
+
+
+def test_camera_fixed_target_is_seen_and_steered_to():
+    rep = run_repetition(Settings("fixed", sensing="camera", target="left", distance=0.6,
+                                  duration=6.0), [controller("gecko7")], 0)
+    assert rep.metrics["seen_fraction"] > 0.8
+    assert rep.metrics["final_distance"] < 0.6  # getting closer
+
+
+def test_camera_double_scenario_runs():
+    rep = run_repetition(Settings("double", sensing="camera", duration=4.0),
+                         [controller("gecko7"), controller("spider9")], 0)
+    assert len(rep.robots) == 2
+    for key in ("mean_distance", "max_distance", "follower_mean_distance",
+                "follower_max_distance", "follower_seen_fraction"):
+        assert key in rep.metrics
+    assert rep.metrics["follower_seen_fraction"] > 0.5  # B sees A, a modular robot
+
+
+def test_moving_target_drives_right_then_left():
+    rep = run_repetition(Settings("moving", duration=20.0), [controller("gecko7")], 0)
+    path = rep.target
+    turn = len(path) // 2
+    assert path[turn, 0] > path[0, 0] + 0.2  # right first
+    assert path[-1, 0] < path[turn, 0] - 0.2  # then left
+    assert rep.metrics["max_distance"] < 1.0  # the follower keeps up
+
+
+def test_measure_follows_the_definitions():
+    t = np.linspace(0, 2, 5)
+    robot = np.column_stack([np.zeros(5), np.linspace(0, 0.8, 5)])
+    target = np.tile([0.0, 1.0], (5, 1))
+    m = measure(Settings("fixed"), t, [robot], target, [np.ones(5, dtype=bool)])
+    assert m["reached"] and m["time_to_reach"] == pytest.approx(2.0)
+    assert m["final_distance"] == pytest.approx(0.2)
+    assert m["max_distance"] == pytest.approx(1.0)
+
+
+def test_scenario_command_prints_stores_and_plots(tmp_path):
+    db, plot = tmp_path / "s.db", tmp_path / "fig.png"
+    run = tol("scenario", "moving", "--robot", "gecko7", "--weights", LEARNED / "gecko7.json",
+              "--reps", "2", "--duration", "8", "--db", db, "--plot", plot, "--json")
+    assert run.code == 0, run.err
+    out = run.json()
+    group = out["groups"]["moving"]
+    assert len(group["repetitions"]) == 2
+    assert {"mean_distance_mean", "max_distance"} <= group["summary"].keys()
+    img = cv2.imread(str(plot))
+    assert img is not None and img.shape[0] > 300
+    with sqlite3.connect(db) as con:
+        rows = con.execute("SELECT scenario, repetition, trajectories FROM scenario_runs").fetchall()
+    assert [(r[0], r[1]) for r in rows] == [("moving", 0), ("moving", 1)]
+    traj = json.loads(rows[0][2])
+    assert len(traj["robots"][0]) == len(traj["times"]) == len(traj["target"])
+
+
+def test_scenario_fixed_all_sides_and_video(tmp_path):
+    video = tmp_path / "v.mp4"
+    run = tol("scenario", "fixed", "--robot", "spider9", "--weights", LEARNED / "spider9.json",
+              "--target", "all", "--reps", "1", "--duration", "3", "--db", tmp_path / "s.db",
+              "--video", video, "--json")
+    assert run.code == 0, run.err
+    assert set(run.json()["groups"]) == {"left", "ahead", "right"}
+    cap = cv2.VideoCapture(str(video))
+    assert cap.read()[0]
+
+
+def test_scenario_refuses_bad_arguments(tmp_path):
+    w = LEARNED / "spider9.json"
+    db = tmp_path / "s.db"
+    assert_refused(tol("scenario", "circus", "--robot", "spider9", "--weights", w, "--db", db),
+                   "unknown scenario")
+    assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--db", db), "--weights")
+    assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--weights", w,
+                       "--target-angle", "40", "--db", db), "field of view")
+    assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--weights",
+                       LEARNED / "gecko7.json", "--db", db), "13 weights")
+    assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--run", "99",
+                       "--db", tmp_path / "none.db"), "does not exist")
+    assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--weights", w,
+                       "--sensing", "sonar", "--db", db), "sensing")

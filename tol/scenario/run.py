@@ -1,0 +1,213 @@
+"""Running a scenario: the learned controller, never retuned, steering towards what it sees.
+
+Each repetition starts the robot(s) a little differently (a few millimetres and degrees,
+seeded by the repetition), as the real robots never started twice the same way. A run
+ends when the fixed target is reached (core within ``reach`` of it) or at ``duration``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from tol.body.layout import Body
+from tol.brain.cpg import CPGNetwork
+from tol.brain.steering import BETA_DEG
+from tol.errors import InputError
+from tol.scenario.worlds import FixedTarget, Path, add_wheeled_robot, s_curve, standing
+from tol.sim.model import add_robot, compile_world, new_world
+from tol.sim.render import TrialFilm
+from tol.sim.world import add_target
+from tol.trial.closed_loop import Agent, Mover, OracleSensor, SteeringMemory, run_closed_loop
+from tol.trial.config import TrialConfig
+
+SCENARIOS = ("fixed", "moving", "double")
+SIDES = {"left": -20.0, "ahead": 0.0, "right": 20.0}
+SENSING = ("camera", "oracle")
+SAMPLE_HZ = 10.0  # stored trajectories
+
+
+@dataclass(frozen=True)
+class Settings:
+    scenario: str
+    sensing: str = "oracle"
+    duration: float = 90.0
+    reps: int = 5
+    seed: int = 0
+    target: str = "ahead"  # fixed: left, ahead or right
+    target_angle: float | None = None  # fixed: overrides the side's angle (degrees)
+    distance: float = 1.0  # fixed: metres from the robot's start
+    reach: float = 0.2  # metres between the core and the target's centre
+    speed: float = 0.03  # m/s of the wheeled robot and of the hand-held target
+    lead: float = 0.35  # metres between a follower's core and what it follows, at the start
+    start_noise: tuple[float, float] = (0.01, 2.0)  # m and degrees
+    camera_size: tuple[int, int] = (160, 120)
+
+    def __post_init__(self) -> None:
+        if self.scenario not in SCENARIOS:
+            raise InputError(f"unknown scenario {self.scenario!r} "
+                             f"(choose from {', '.join(SCENARIOS)})")
+        if self.sensing not in SENSING:
+            raise InputError(f"unknown sensing {self.sensing!r} (camera or oracle)")
+        if self.target not in SIDES:
+            raise InputError(f"--target must be left, ahead or right, not {self.target!r}")
+        if not (math.isfinite(self.duration) and self.duration > 0) or self.reps < 1:
+            raise InputError("the duration and the number of repetitions must be positive")
+        if self.scenario == "fixed":
+            if abs(self.angle) > BETA_DEG:
+                raise InputError(f"the fixed target at {self.angle:g} degrees is outside the "
+                                 f"camera's field of view (+-{BETA_DEG} degrees)")
+            if not self.distance > self.reach:
+                raise InputError("the fixed target must be farther than the reach distance")
+
+    @property
+    def angle(self) -> float:
+        return SIDES[self.target] if self.target_angle is None else self.target_angle
+
+    def to_dict(self) -> dict[str, Any]:
+        d = dict(self.__dict__)
+        d["angle"] = self.angle
+        return d
+
+
+@dataclass
+class Controller:
+    """A robot that takes part: its body and learned weights (unit cube)."""
+
+    body: Body
+    weights: np.ndarray
+
+    def __post_init__(self) -> None:
+        n = CPGNetwork.from_body(self.body).n_params
+        if len(self.weights) != n:
+            raise InputError(f"{len(self.weights)} weights, but {self.body.name}'s brain takes {n}")
+
+
+@dataclass
+class Repetition:
+    """One repetition: sampled trajectories and what they measure."""
+
+    index: int
+    times: np.ndarray
+    robots: list[np.ndarray]  # per robot: (T, 2)
+    target: np.ndarray  # (T, 2) what the first robot follows
+    metrics: dict[str, Any] = field(default_factory=dict)
+
+
+def _sensor(settings: Settings, kind: str, target_body: int):
+    if settings.sensing == "oracle":
+        return OracleSensor(target_body)
+    from tol.vision.sensor import CameraSensor
+
+    w, h = settings.camera_size
+    return CameraSensor(kind=kind, width=w, height=h)
+
+
+def _start(rng: np.random.Generator, settings: Settings, xy: tuple[float, float]):
+    dxy, dh = settings.start_noise
+    x, y = np.asarray(xy) + rng.normal(0.0, dxy, 2)
+    heading = math.pi / 2 + math.radians(rng.normal(0.0, dh))
+    return (float(x), float(y)), heading
+
+
+def run_repetition(settings: Settings, robots: list[Controller], index: int,
+                   config: TrialConfig | None = None, video: str | None = None) -> Repetition:
+    """One repetition of a scenario; ``robots`` = [the robot] or [robot A, robot B].
+
+    With ``video`` the run is filmed from a camera that follows the first robot.
+    """
+    config = (config or TrialConfig()).with_(duration=settings.duration)
+    rng = np.random.default_rng([settings.seed, index])
+    spec = new_world(config.physics)
+    followers = robots if settings.scenario == "double" else robots[:1]
+    prefixes = ["a/", "b/"][: len(followers)]
+    starts = [(0.0, 0.0), (0.0, -(settings.lead + 0.1))]
+    for prefix, ctrl, xy in zip(prefixes, followers, starts, strict=False):
+        pos, heading = _start(rng, settings, xy)
+        add_robot(spec, ctrl.body, prefix=prefix, xy=pos, heading=heading)
+    if settings.scenario == "fixed":
+        goal = FixedTarget(settings.target, settings.angle, settings.distance)
+        path: Path = standing(goal.xy)
+        add_target(spec, "target", xy=goal.xy)
+        mover_name = "target"
+    elif settings.scenario == "moving":
+        path = s_curve((0.0, settings.lead), settings.speed, settings.duration / 2)
+        mover_name = add_wheeled_robot(spec, "robobo", xy=(0.0, settings.lead))
+    else:
+        path = s_curve((0.0, settings.lead), settings.speed, settings.duration / 2)
+        add_target(spec, "target", xy=(0.0, settings.lead), solid=True)
+        mover_name = "target"
+    sim = compile_world(spec, [(p, c.body) for p, c in zip(prefixes, followers, strict=False)])
+    model = sim.model
+    mover_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, mover_name)
+    agents = []
+    for i, (handle, ctrl) in enumerate(zip(sim.robots, followers, strict=True)):
+        net = CPGNetwork.from_body(ctrl.body)
+        outputs = config.cpg(net).outputs(ctrl.weights, config.n_controls)[0]
+        # robot B of "double" follows robot A's core; everyone else follows the target
+        watched, kind = (sim.robots[0].root, "robot") if i == 1 else (mover_body, "target")
+        agents.append(Agent(handle, outputs, net.sides, ctrl.body.hardware.joint_range,
+                            _sensor(settings, kind, watched), SteeringMemory()))
+    movers = [Mover(mover_body, path)]
+    until = None
+    if settings.scenario == "fixed":
+        target_xy = np.array(path(0.0))
+        root = sim.robots[0].root
+
+        def until(data: mujoco.MjData) -> bool:
+            return bool(np.linalg.norm(data.xpos[root, :2] - target_xy) <= settings.reach)
+
+    if video is None:
+        rec = run_closed_loop(sim, agents, config.steps_per_control, config.control_hz,
+                              movers, until=until)
+    else:
+        with TrialFilm(model, sim.robots[0].root, video, config.control_hz, distance=1.6,
+                       elevation=-50.0) as film:
+            rec = run_closed_loop(sim, agents, config.steps_per_control, config.control_hz,
+                                  movers, on_step=film.capture, until=until)
+    step = max(1, round(config.control_hz / SAMPLE_HZ))
+    keep = slice(0, None, step)
+    rep = Repetition(index, rec.times[keep], [q[keep, :2].copy() for q in rec.qpos],
+                     rec.movers[0][keep].copy())
+    rep.metrics = measure(settings, rec.times, [q[:, :2] for q in rec.qpos], rec.movers[0],
+                          rec.seen)
+    return rep
+
+
+def measure(settings: Settings, times: np.ndarray, robots: list[np.ndarray],
+            target: np.ndarray, seen: list[np.ndarray]) -> dict[str, Any]:
+    """Reached or not, time to reach, final distance, mean and maximum following distance."""
+    out: dict[str, Any] = {}
+    leaders = [target, *robots[:-1]]  # robot B follows robot A
+    for i, (xy, lead) in enumerate(zip(robots, leaders, strict=False)):
+        d = np.linalg.norm(xy - lead, axis=1)
+        tag = "" if i == 0 else "follower_"
+        m = {"final_distance": float(d[-1]), "min_distance": float(d.min()),
+             "mean_distance": float(d.mean()), "max_distance": float(d.max()),
+             "seen_fraction": float(np.mean(seen[i][1:])) if len(seen[i]) > 1 else 0.0}
+        if i == 0 and settings.scenario == "fixed":
+            reached = d <= settings.reach
+            m["reached"] = bool(reached.any())
+            m["time_to_reach"] = float(times[np.argmax(reached)]) if reached.any() else None
+        out.update({f"{tag}{k}": v for k, v in m.items()})
+    out["seconds"] = float(times[-1])
+    return out
+
+
+def summarise(reps: list[Repetition]) -> dict[str, Any]:
+    """Means over repetitions (and the success rate for a fixed target)."""
+    keys = reps[0].metrics.keys()
+    out: dict[str, Any] = {"repetitions": len(reps)}
+    for k in keys:
+        values = [r.metrics[k] for r in reps if r.metrics[k] is not None]
+        if k == "reached":
+            out["reached_fraction"] = float(np.mean(values))
+        elif values and isinstance(values[0], float):
+            out[f"{k}_mean"] = float(np.mean(values))
+            if k in ("max_distance", "follower_max_distance"):
+                out[k] = float(np.max(values))
+    return out
