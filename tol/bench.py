@@ -34,42 +34,57 @@ def machine() -> dict[str, Any]:
             "mujoco": mujoco.__version__, "system": platform.platform()}
 
 
-def trial_speed(body: Body, config: TrialConfig, reps: int = 5, seed: int = 0) -> dict[str, float]:
-    """Median wall time of one trial on one core, and of its bare physics in C.
+def trial_speed(body: Body, config: TrialConfig, reps: int = 9, seed: int = 0) -> dict[str, float]:
+    """Median wall time of one trial on one core, and what the physics in it costs.
 
-    Bare physics is ``mujoco.rollout`` stepping the very same controls with nothing
-    else: no CPG, no control expansion, no trajectory analysis. The ratio is what the
-    rest of a trial costs on top of the physics.
+    The overhead is measured inside each trial (the C rollout against everything else:
+    the CPG, the control expansion, the trajectory and fitness), so the machine's noise
+    cancels out. As a cross-check, the same controls are also stepped on their own by
+    ``mujoco.rollout`` (bare physics, nothing else), interleaved with the trials.
     """
     ev = Evaluator(body, config, threads=1)
     params = np.random.default_rng(seed).random((reps, ev.n_params))
     ev.evaluate(params[:1])  # warm up
-    trial, bare = [], []
+    trial, inside, bare = [], [], []
     for p in params:
         t = time.perf_counter()
         ev.evaluate(p)
         trial.append(time.perf_counter() - t)
+        inside.append(ev.last_physics_seconds)
         controls = np.repeat(ev.controls(p), config.steps_per_control, axis=1)
         data = mujoco.MjData(ev.sim.model)
         t = time.perf_counter()
         rollout.rollout(ev.sim.model, data, ev._initial, controls)
         bare.append(time.perf_counter() - t)
-    t_trial, t_bare = statistics.median(trial), statistics.median(bare)
+    overhead = statistics.median(t / i - 1.0 for t, i in zip(trial, inside, strict=True))
     steps = config.n_controls * config.steps_per_control
-    return {"trial_seconds": t_trial, "bare_physics_seconds": t_bare,
-            "overhead": t_trial / t_bare - 1.0, "physics_steps": steps,
+    t_bare = statistics.median(bare)
+    return {"trial_seconds": statistics.median(trial), "bare_physics_seconds": t_bare,
+            "overhead": overhead, "physics_steps": steps,
             "microseconds_per_step": 1e6 * t_bare / steps}
 
 
-def throughput(body: Body, config: TrialConfig, workers: int, batch: int = 8,
-               seed: int = 1) -> float:
-    """Trials per second when a batch is spread over ``workers`` threads."""
-    ev = Evaluator(body, config, threads=workers)
-    params = np.random.default_rng(seed).random((batch, ev.n_params))
-    ev.evaluate(params[:workers])
-    t = time.perf_counter()
-    ev.evaluate(params)
-    return batch / (time.perf_counter() - t)
+def throughput(body: Body, config: TrialConfig, batch: int = 16, pairs: int = 5,
+               seed: int = 1) -> dict[str, float]:
+    """Trials per second with 1 and 2 worker threads, and the speedup.
+
+    The two are timed back to back, ``pairs`` times, and the speedup is the median of
+    the paired ratios: on a shared virtual machine a single pair can be off by 20 %.
+    """
+    evs = {w: Evaluator(body, config, threads=w) for w in (1, 2)}
+    params = np.random.default_rng(seed).random((batch, evs[1].n_params))
+    for w, ev in evs.items():
+        ev.evaluate(params[:w])
+    rates: dict[int, list[float]] = {1: [], 2: []}
+    for _ in range(pairs):
+        for w, ev in evs.items():
+            t = time.perf_counter()
+            ev.evaluate(params)
+            rates[w].append(batch / (time.perf_counter() - t))
+    ratios = [b / a for a, b in zip(rates[1], rates[2], strict=True)]
+    return {"trials_per_second_1_worker": statistics.median(rates[1]),
+            "trials_per_second_2_workers": statistics.median(rates[2]),
+            "speedup_2_workers": statistics.median(ratios)}
 
 
 def fidelity(body: Body, config: TrialConfig, n: int = 20, seed: int = 12345,
@@ -87,7 +102,7 @@ def fidelity(body: Body, config: TrialConfig, n: int = 20, seed: int = 12345,
 
 
 def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
-              with_fidelity: bool = True, reps: int = 5) -> dict[str, Any]:
+              with_fidelity: bool = True, reps: int = 9) -> dict[str, Any]:
     """Everything ``tol bench`` reports, per robot."""
     config = config or TrialConfig()
     out: dict[str, Any] = {"machine": machine(), "physics": DEFAULT_PHYSICS.__dict__,
@@ -95,10 +110,7 @@ def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
                            "robots": {}}
     for name, body in bodies.items():
         row = trial_speed(body, config, reps)
-        one = throughput(body, config, 1)
-        two = throughput(body, config, 2)
-        row.update(trials_per_second_1_worker=one, trials_per_second_2_workers=two,
-                   speedup_2_workers=two / one)
+        row.update(throughput(body, config))
         if with_fidelity:
             row["fidelity"] = fidelity(body, config, workers=2)
         out["robots"][name] = row

@@ -21,7 +21,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("genomes", nargs="*", metavar="GENOME",
                    help="robots to measure (default: spider9 gecko7 babyA)")
     p.add_argument("--duration", type=float, default=60.0, metavar="S")
-    p.add_argument("--reps", type=int, default=5, help="trials timed per robot (median)")
+    p.add_argument("--reps", type=int, default=9, help="trials timed per robot (median)")
     p.add_argument("--no-fidelity", action="store_true",
                    help="skip the fidelity measurement (the slow part)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -49,7 +49,7 @@ def bench(args: argparse.Namespace) -> None:
           f"{args.duration:g}-s trials")
     for name, r in result["robots"].items():
         line = (f"{name:<8} trial {r['trial_seconds']:.3f} s, bare physics "
-                f"{r['bare_physics_seconds']:.3f} s (overhead {100 * r['overhead']:+.1f} %), "
+                f"{r['bare_physics_seconds']:.3f} s, overhead {100 * r['overhead']:+.1f} %, "
                 f"{r['trials_per_second_1_worker']:.2f} trials/s on 1 worker, "
                 f"{r['trials_per_second_2_workers']:.2f} on 2 "
                 f"({r['speedup_2_workers']:.2f}x)")

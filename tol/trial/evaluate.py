@@ -60,6 +60,7 @@ class Evaluator:
         mujoco.mj_forward(self.sim.model, data)
         self._initial = np.empty(mujoco.mj_stateSize(self.sim.model, _STATE))
         mujoco.mj_getState(self.sim.model, data, self._initial, _STATE)
+        self.last_physics_seconds = 0.0  # wall time of the C rollout in the last evaluate
 
     @property
     def n_params(self) -> int:
@@ -77,8 +78,10 @@ class Evaluator:
         cfg = self.config
         targets = self.controls(p)
         per_step = np.repeat(targets, cfg.steps_per_control, axis=1)
+        t = time.perf_counter()
         states, _ = rollout.rollout(self.sim.model, self._datas, self._initial, per_step,
                                     persistent_pool=self.threads > 1)
+        self.last_physics_seconds = time.perf_counter() - t
         wall = (time.perf_counter() - start) / len(p)
         return [self._result(self._initial, states[b], wall) for b in range(len(p))]
 
