@@ -24,6 +24,7 @@ WHITE = (0.98, 0.98, 0.98)
 CAMERA_HFOV = 62.2  # degrees, Raspberry Pi camera v2
 CAMERA_ASPECT = 4 / 3
 SPAWN_CLEARANCE = 0.0005  # m between the lowest part and the floor at the start
+NEAR_CLIP = 0.01  # m; MuJoCo's default (1 % of a 20-m world's extent) hid nearby robots
 
 
 def vertical_fov(hfov_deg: float = CAMERA_HFOV, aspect: float = CAMERA_ASPECT) -> float:
@@ -146,6 +147,7 @@ def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
 def compile_world(spec: mujoco.MjSpec, robots: list[tuple[str, Body]]) -> SimModel:
     """Compile a spec and find each robot's parts by its prefix."""
     model = spec.compile()
+    model.vis.map.znear = NEAR_CLIP / model.stat.extent  # znear is relative to the extent
     handles = []
     for prefix, body in robots:
         h = RobotHandle(prefix, body)

@@ -30,9 +30,11 @@ class Sensor(Protocol):
                  robot: RobotHandle) -> float | None: ...
 
 
-def bearing(data: mujoco.MjData, robot: RobotHandle, point: np.ndarray) -> float:
-    """Angle in degrees from the robot's heading to ``point``, positive to the right."""
-    origin = data.xpos[robot.root, :2]
+def bearing(data: mujoco.MjData, robot: RobotHandle, point: np.ndarray,
+            origin: np.ndarray | None = None) -> float:
+    """Angle in degrees from the robot's heading to ``point``, positive to the right,
+    seen from ``origin`` (default: the core's centre)."""
+    origin = data.xpos[robot.root, :2] if origin is None else np.asarray(origin)[:2]
     heading = data.xmat[robot.root].reshape(3, 3)[:2, 1]  # the camera looks along body +y
     v = np.asarray(point[:2]) - origin
     cross = heading[0] * v[1] - heading[1] * v[0]  # > 0 when the point is to the left
@@ -41,7 +43,8 @@ def bearing(data: mujoco.MjData, robot: RobotHandle, point: np.ndarray) -> float
 
 @dataclass
 class OracleSensor:
-    """The geometric angle to a body, from the simulator's state.
+    """The geometric angle to a body, from the simulator's state, seen from the camera
+    (at the core's front face, as the real camera is).
 
     With ``fov_limited`` it sees only what the camera would (|alpha| <= beta), so the
     steering memory behaves as with the camera.
@@ -53,7 +56,8 @@ class OracleSensor:
 
     def __call__(self, model: mujoco.MjModel, data: mujoco.MjData,
                  robot: RobotHandle) -> float | None:
-        alpha = bearing(data, robot, data.xpos[self.target_body])
+        eye = data.cam_xpos[robot.camera] if robot.camera >= 0 else None
+        alpha = bearing(data, robot, data.xpos[self.target_body], eye)
         if self.fov_limited and abs(alpha) > self.beta_deg:
             return None
         return alpha
