@@ -28,9 +28,16 @@ def test_info_json(name, weights):
     assert all({"id", "x", "y", "side"} <= j.keys() for j in info["joints"])
 
 
-def test_info_reads_revolve_yaml_and_seed_names():
+def test_info_reads_revolve_yaml_and_seed_names(tmp_path):
     assert tol("body", "info", SEED_YAML / "gecko7.yaml", "--json").json()["modules"] == 13
     assert "babyA: 16 modules" in tol("body", "info", "babyA").out
+    assert "babyA: 16 modules" in tol("body", "info", "babyA", cwd=tmp_path).out
+
+
+def test_unwritable_outputs_are_one_line(tmp_path):
+    (tmp_path / "file").write_text("")
+    assert_refused(tol("body", "picture", "babyA", "-o", tmp_path / "file" / "x.png"))
+    assert_refused(tol("body", "export", "babyA", "--mjcf", tmp_path / "file" / "x.xml"))
 
 
 def test_import_revolve(tmp_path):

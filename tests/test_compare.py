@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import sqlite3
 
 import cv2
 
@@ -45,6 +46,15 @@ def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
     assert img is not None and img.shape[0] > 200
     again = tol("compare", path)
     assert again.code == 0 and "6 runs stored, 0 to run" in again.err
+    # a comparison killed mid-run: its unfinished run continues from its trials
+    with sqlite3.connect(tmp_path / "cmp.db") as con:
+        con.execute("DELETE FROM trials WHERE run_id = 2 AND \"index\" >= 9")
+        con.execute("UPDATE learning_runs SET status = 'running' WHERE id = 2")
+    resumed = tol("compare", path)
+    assert resumed.code == 0 and "5 runs stored, 1 to run (1 resumed)" in resumed.err
+    with sqlite3.connect(tmp_path / "cmp.db") as con:
+        assert con.execute("SELECT COUNT(*) FROM trials WHERE run_id = 2").fetchone()[0] == 14
+        assert con.execute("SELECT COUNT(*) FROM learning_runs").fetchone()[0] == 6
 
 
 def test_compare_refuses_bad_files(tmp_path):

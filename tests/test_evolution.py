@@ -220,6 +220,27 @@ def test_bad_values_name_their_key(tmp_path, old, new, needle):
     assert not db.exists()
 
 
+def test_resume_with_other_workers_is_fine_but_not_other_settings(serial_run, tmp_path):
+    db, _ = serial_run
+    done = tol("evolve", experiment_file(tmp_path, workers=2), "--db", db, "--resume",
+               "--quiet")
+    assert done.code == 0, done.err  # nothing left to do, and the worker count is free
+    assert_refused(tol("evolve", experiment_file(tmp_path), "--db", tmp_path / "new.db",
+                       "--resume"), "does not exist")
+    assert not (tmp_path / "new.db").exists()
+    assert_refused(tol("evolve", experiment_file(tmp_path), "--db", db, "--seed", "-1"), "seed")
+
+
+def test_identical_bodies_share_one_genome_row(serial_run):
+    db, _ = serial_run
+    with sqlite3.connect(db) as con:
+        n_rows = con.execute("SELECT COUNT(*) FROM genomes").fetchone()[0]
+        distinct = con.execute("SELECT COUNT(DISTINCT genome_id) FROM individuals").fetchone()[0]
+        graphs = [json.loads(g)["modules"] for (g,) in con.execute("SELECT graph FROM genomes")]
+    assert n_rows == distinct
+    assert len({json.dumps(g) for g in graphs}) == n_rows  # no two rows hold the same body
+
+
 def test_resume_refuses_other_settings(serial_run, tmp_path):
     db, _ = serial_run
     before = individuals(db)

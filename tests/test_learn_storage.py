@@ -74,18 +74,22 @@ def test_kill_mid_run_then_resume_loses_and_repeats_nothing(tmp_path):
 
 
 def test_bad_input_leaves_the_database_untouched(tmp_path):
+    (tmp_path / "file").write_text("")
     db = tmp_path / "u.db"
     assert tol("learn", "gecko7", "--db", db, *SMALL).code == 0
     before = db.read_bytes()
     assert_refused(tol("learn", "gecko7", "--db", db, "--budget", "0"), "budget")
     assert_refused(tol("learn", "gecko7", "--db", db, "--algorithm", "sgd"), "invalid choice")
     assert_refused(tol("learn", "--resume", "99", "--db", db), "no learning run 99")
-    assert_refused(tol("learn", "gecko7", "--db", db, "--duration", "-1"), "--duration")
+    assert_refused(tol("learn", "gecko7", "--db", db, "--duration", "-1"), "duration")
+    assert_refused(tol("learn", "gecko7", "--db", db, "--seed", "-3"), "seed")
+    assert_refused(tol("learn", "gecko7", "--db", db, "--target-angle", "nan"), "direction")
+    assert_refused(tol("learn", "gecko7", "--db", db, "-o", tmp_path / "file" / "w.json"),
+                   "cannot write")
     assert db.read_bytes() == before
     assert_refused(tol("learn", "--resume", "1", "--db", tmp_path / "none.db"), "does not exist")
     assert not (tmp_path / "none.db").exists()
     blocked = tmp_path / "file"
-    blocked.write_text("")
     assert_refused(tol("learn", "gecko7", "--db", blocked / "x.db", *SMALL), "database")
 
 

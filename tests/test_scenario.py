@@ -81,7 +81,8 @@ def test_scenario_command_prints_stores_and_plots(tmp_path):
     img = cv2.imread(str(plot))
     assert img is not None and img.shape[0] > 300
     with sqlite3.connect(db) as con:
-        rows = con.execute("SELECT scenario, repetition, trajectories FROM scenario_runs").fetchall()
+        rows = con.execute("SELECT scenario, repetition, trajectories FROM scenario_runs"
+                           ).fetchall()
     assert [(r[0], r[1]) for r in rows] == [("moving", 0), ("moving", 1)]
     traj = json.loads(rows[0][2])
     assert len(traj["robots"][0]) == len(traj["times"]) == len(traj["target"])

@@ -7,6 +7,7 @@ path, e.g. ``population.size: expected an integer, got "ten"``.
 
 from __future__ import annotations
 
+import math
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -58,7 +59,16 @@ def _is(value: Any, types: tuple[type, ...]) -> bool:
     return False
 
 
+MAX_SEED = 2**63 - 1
+
+
+def check_seed(name: str, value: int) -> None:
+    """Seeds feed numpy's SeedSequence, which takes non-negative integers."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEED:
+        raise InputError(f"{name} must be an integer from 0 to 2**63 - 1, got {value!r}")
+
+
 def positive(name: str, value: float, allow_zero: bool = False) -> None:
-    if value < 0 or (value == 0 and not allow_zero):
+    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
         raise InputError(f"{name} must be {'non-negative' if allow_zero else 'positive'}, "
                          f"got {value}")

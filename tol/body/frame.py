@@ -25,11 +25,6 @@ def couplings(body: Body) -> list[tuple[int, int]]:
     return pairs
 
 
-def n_cpg_weights(body: Body) -> int:
-    """One weight per oscillator plus one per coupled pair."""
-    return len(body.joints) + len(couplings(body))
-
-
 def frame_of_reference(body: Body) -> dict[str, Any]:
     """The body summary printed by ``tol body info``."""
     modules = [

@@ -17,7 +17,7 @@ import numpy as np
 from tol.body.hardware import HARDWARE, Hardware
 from tol.genome.graph import children_by_slot, root_of
 from tol.genome.lattice import SLOT_DIRECTION, Cell, lattice
-from tol.genome.modules import BRICK, CORE, FRONT, HINGE
+from tol.genome.modules import BRICK, FRONT
 from tol.genome.validate import GenomeError, validate
 
 LEFT, RIGHT, MIDDLE = "left", "right", "middle"
@@ -89,11 +89,6 @@ class Body:
     def n_bricks(self) -> int:
         return sum(1 for _, d in self.genome.nodes(data=True) if d["type"] == BRICK)
 
-    def link_parent(self) -> dict[str, str | None]:
-        """Each link's parent link (None for the core)."""
-        parents: dict[str, str | None] = {self.core: None}
-        parents.update({j.module: j.parent_link for j in self.joints})
-        return parents
 
 
 def side_of(x: int) -> str:
@@ -184,11 +179,3 @@ def _check_overlaps(body: Body) -> None:
             continue
         raise BodyError(f"modules {a!r} and {b!r} overlap in space "
                         f"(their parts interpenetrate at rest)")
-
-
-def module_counts(g: nx.DiGraph) -> dict[str, int]:
-    """How many modules of each kind a genome has."""
-    counts = {CORE: 0, BRICK: 0, HINGE: 0}
-    for _, d in g.nodes(data=True):
-        counts[d["type"]] += 1
-    return counts

@@ -7,6 +7,7 @@ import shlex
 from pathlib import Path
 
 from tol.cli.common import print_json
+from tol.errors import InputError
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -67,6 +68,8 @@ def best_command(args: argparse.Namespace) -> None:
     from tol.files import write_atomic
     from tol.genome.io import genome_from_dict, genome_to_dict
 
+    if args.n < 1:
+        raise InputError("-n must be at least 1")
     db = _open(args.db)
     exp = experiment_id(db, args.experiment)
     rows = best(db, args.n, exp)
@@ -81,11 +84,14 @@ def best_command(args: argparse.Namespace) -> None:
         save_weights(wfile, r["weights"], genome=r["key"], fitness=r["fitness"],
                      individual=r["id"], learning_run=r["learning_run"])
         duration = f" --duration {r['duration']:g}" if r["duration"] else ""
+        if r["target_angle"]:
+            duration += f" --target-angle {r['target_angle']:g}"
         r["genome_file"], r["weights_file"] = str(gfile), str(wfile)
         r["simulate"] = (f"tol simulate {shlex.quote(str(gfile))} --weights "
                          f"{shlex.quote(str(wfile))}{duration}")
+        seconds = f" --duration {r['duration']:g}" if r["duration"] else ""
         r["render"] = (f"tol render {shlex.quote(str(gfile))} --weights "
-                       f"{shlex.quote(str(wfile))}{duration} -o {r['key']}.mp4")
+                       f"{shlex.quote(str(wfile))}{seconds} -o {r['key']}.mp4")
         del r["genome"]
     if args.json:
         print_json(rows)

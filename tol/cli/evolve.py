@@ -17,7 +17,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--db", metavar="URL", default=None,
                    help="database URL or SQLite file (default: the file's db, or "
                         "database/<name>.db)")
-    p.add_argument("--population", type=int, default=None, help="population size")
+    p.add_argument("--population", type=int, default=None,
+                   help="population size and newborns per generation")
     p.add_argument("--generations", type=int, default=None)
     p.add_argument("--budget", type=int, default=None, help="learning evaluations per newborn")
     p.add_argument("--workers", type=int, default=None, help="worker processes (0: all cores)")
@@ -37,11 +38,9 @@ def evolve_command(args: argparse.Namespace) -> int | None:
     from tol.evolution.loop import evolve
 
     exp = load_experiment(args.experiment).with_overrides(
-        size=args.population, generations=args.generations, budget=args.budget,
-        workers=args.workers, seed=args.seed, db=args.db)
-    if args.population is not None and args.population < exp.offspring:
-        exp = exp.with_overrides(offspring=args.population)
-    db = open_database(exp.database)
+        size=args.population, offspring=args.population, generations=args.generations,
+        budget=args.budget, workers=args.workers, seed=args.seed, db=args.db)
+    db = open_database(exp.database, create=not args.resume)
     executor = make_executor(exp.workers)
 
     def log(message: str) -> None:

@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 import argparse
-import math
 import shlex
 import sys
 
 from tol.body import build_body
 from tol.cli.common import print_json, read_genome
+from tol.db.session import genome_hash
 from tol.errors import InputError
-from tol.genome.io import genome_to_dict
+from tol.files import writable_output
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -37,7 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--switch-after", type=int, default=300, metavar="N",
                    help="BEA: BO evaluations before the switch, the most in gain mode")
     p.add_argument("--resume", type=int, metavar="RUN_ID", default=None,
-                   help="continue a stored run from its trials")
+                   help="continue a stored run from its trials (with its stored settings: "
+                        "--algorithm, --budget, --seed and the trial options are not used)")
     p.add_argument("-o", "--output", metavar="FILE.json", default=None,
                    help="also write the best controller as a weights file")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -48,73 +49,78 @@ def register(sub: argparse._SubParsersAction) -> None:
 def learn_command(args: argparse.Namespace) -> int | None:
     from tol.db.session import open_database
     from tol.learn.bea import BEAConfig
-    from tol.learn.loop import LearnConfig, learn
-    from tol.learn.store import create_run, finish_run, load_run, run_sink, spent_seconds
+    from tol.learn.loop import LearnConfig
+    from tol.learn.store import continue_run, create_run, load_run
     from tol.progress import Progress
     from tol.trial.config import TrialConfig
 
     if args.workers < 1:
         raise InputError("--workers must be at least 1")
+    if args.output:
+        writable_output(args.output)
     if args.resume is None:
         if args.genome is None:
             raise InputError("a GENOME is needed (or --resume RUN_ID)")
-        if not (math.isfinite(args.duration) and args.duration > 0):
-            raise InputError(f"--duration must be a positive number of seconds, "
-                             f"got {args.duration}")
-        if args.switch_after < 1:
-            raise InputError("--switch-after must be at least 1")
         genome = read_genome(args.genome)
-        body = build_body(genome)
+        build_body(genome)
         cfg = LearnConfig(args.algorithm, args.budget, args.seed,
                           TrialConfig(duration=args.duration, gamma_deg=args.target_angle),
                           BEAConfig(switch=args.switch, switch_after=args.switch_after))
         db = open_database(args.db)
         run_id = create_run(db, genome, cfg)
-        history, switch_at, spent = [], None, (0.0, 0.0, 0.0)
     else:
         db = open_database(args.db, create=False)
         run, genome, cfg, history = load_run(db, args.resume)
-        if args.genome is not None and genome_to_dict(read_genome(args.genome))["modules"] \
-                != run.genome.graph["modules"]:
+        if args.genome is not None and genome_hash(read_genome(args.genome)) != run.genome.hash:
             raise InputError(f"run {args.resume} learned another genome")
-        body = build_body(genome)
-        run_id, switch_at = run.id, run.switch_at
-        spent = spent_seconds(db, run_id)
-    progress = Progress(cfg.budget, f"{cfg.algorithm} {body.name} run {run_id}",
-                        enabled=not args.quiet)
-    progress.update(len(history))
-    try:
-        outcome = learn(body, cfg, workers=args.workers, history=history, switch_at=switch_at,
-                        sink=run_sink(db, run_id), progress=progress, spent=spent)
-    except KeyboardInterrupt:
-        progress.close()
-        finish_run(db, run_id, None, "interrupted")
-        sys.stderr.write(f"interrupted: resume with tol learn --resume {run_id}"
-                         f"{' --db ' + args.db if args.db else ''}\n")
-        return 130
-    except BaseException as e:
-        progress.close()
-        finish_run(db, run_id, None, "failed", error=f"{type(e).__name__}: {e}")
-        raise
-    progress.close()
-    finish_run(db, run_id, outcome, "done")
-    summary = {"run_id": run_id, "robot": body.name, "algorithm": cfg.algorithm,
-               "seed": cfg.seed, "budget": cfg.budget, **outcome.summary(),
-               "optimizer_share": outcome.optimizer_seconds / max(outcome.wall_seconds, 1e-12),
-               "database": db.url}
+        run_id = run.id
+    name = str(genome.graph.get("name", "robot"))
+    if args.resume is not None and run.status == "done" and len(history) >= cfg.budget:
+        sys.stderr.write(f"run {run_id} is complete; nothing to do\n")
+        summary = stored_summary(db, run_id)
+    else:
+        progress = Progress(cfg.budget, f"{cfg.algorithm} {name} run {run_id}",
+                            enabled=not args.quiet)
+        try:
+            continue_run(db, run_id, args.workers, progress)
+        except KeyboardInterrupt:
+            progress.close()
+            sys.stderr.write(f"interrupted: resume with tol learn --resume {run_id}"
+                             f"{' --db ' + args.db if args.db else ''}\n")
+            return 130
+        finally:
+            progress.close()
+        summary = stored_summary(db, run_id)
     if args.output:
         from tol.brain.weights import save_weights
 
-        save_weights(args.output, outcome.best_weights, genome=body.name,
-                     fitness=outcome.best_fitness, algorithm=cfg.algorithm, seed=cfg.seed,
+        save_weights(args.output, summary["best_weights"], genome=name,
+                     fitness=summary["best_fitness"], algorithm=cfg.algorithm, seed=cfg.seed,
                      budget=cfg.budget, run_id=run_id,
                      command="tol " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
     if args.json:
         print_json(summary)
     else:
-        print(f"run {run_id}: best fitness {outcome.best_fitness:.4f} after "
-              f"{outcome.evaluations} evaluations in {outcome.wall_seconds:.1f} s "
-              f"(optimiser {outcome.optimizer_seconds:.1f} s, simulation "
-              f"{outcome.simulation_seconds:.1f} s)"
-              + (f", switched to the EA at {outcome.switch_at}" if outcome.switch_at else ""))
+        print(f"run {run_id}: best fitness {summary['best_fitness']:.4f} after "
+              f"{summary['evaluations']} evaluations in {summary['wall_seconds']:.1f} s "
+              f"(optimiser {summary['optimizer_seconds']:.1f} s, simulation "
+              f"{summary['simulation_seconds']:.1f} s)"
+              + (f", switched to the EA at {summary['switch_at']}"
+                 if summary["switch_at"] else ""))
     return None
+
+
+def stored_summary(db, run_id: int) -> dict:
+    """What ``tol learn --json`` prints, read back from the run's row."""
+    from tol.db.models import LearningRun
+
+    with db.session() as s:
+        run = s.get(LearningRun, run_id)
+        return {"run_id": run.id, "robot": run.robot, "algorithm": run.algorithm,
+                "seed": run.seed, "budget": run.budget, "status": run.status,
+                "best_fitness": run.best_fitness, "best_weights": run.best_weights,
+                "evaluations": run.evaluations, "wall_seconds": run.wall_seconds,
+                "optimizer_seconds": run.optimizer_seconds,
+                "simulation_seconds": run.simulation_seconds, "switch_at": run.switch_at,
+                "optimizer_share": run.optimizer_seconds / max(run.wall_seconds, 1e-12),
+                "database": db.url}

@@ -25,11 +25,15 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         code = args.func(args)
+    except BrokenPipeError:  # pragma: no cover - e.g. piped into head
+        return 0
     except InputError as e:
         sys.stderr.write(f"tol: error: {e}\n")
         return 2
-    except BrokenPipeError:  # pragma: no cover - e.g. piped into head
-        return 0
+    except OSError as e:  # an output that cannot be written, a device that is not there
+        where = f": {e.filename}" if getattr(e, "filename", None) else ""
+        sys.stderr.write(f"tol: error: {e.strerror or e}{where}\n")
+        return 2
     return code or 0
 
 

@@ -11,6 +11,7 @@ from tol.body import build_body
 from tol.brain.cpg import CPGNetwork
 from tol.brain.weights import load_weights
 from tol.cli.common import print_json, read_genome
+from tol.config import check_seed
 from tol.errors import InputError
 from tol.trial.config import TrialConfig
 
@@ -54,6 +55,8 @@ def controller(args: argparse.Namespace):
                          f"got {args.duration}")
     if args.duration > 3600:
         raise InputError("--duration is limited to 3600 s")
+    if args.seed is not None:
+        check_seed("--seed", args.seed)
     body = build_body(read_genome(args.genome))
     n = CPGNetwork.from_body(body).n_params
     if args.weights is not None:
@@ -98,16 +101,14 @@ def simulate(args: argparse.Namespace) -> None:
 def render(args: argparse.Namespace) -> None:
     from tol.sim.model import build_model
     from tol.sim.render import TrialFilm
-    from tol.trial.closed_loop import Agent, run_closed_loop
+    from tol.trial.closed_loop import make_agent, run_closed_loop
 
     if not (16 <= args.width <= 1920 and 16 <= args.height <= 1080):
         raise InputError("video size must be between 16x16 and 1920x1080")
     body, params = controller(args)
     config = TrialConfig(duration=args.duration)
     sim = build_model(body, config.physics)
-    network = CPGNetwork.from_body(body)
-    outputs = config.cpg(network).outputs(params, config.n_controls)[0]
-    agent = Agent(sim.robot, outputs, network.sides, body.hardware.joint_range)
+    agent = make_agent(sim.robot, body, params, config)
     with TrialFilm(sim.model, sim.robot.root, args.output, config.control_hz, args.width,
                    args.height) as film:
         run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz,

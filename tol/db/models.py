@@ -1,6 +1,6 @@
 """The database schema (SQLAlchemy 2 declarative models).
 
-genomes        one row per distinct body plan (graph JSON, deduplicated by hash)
+genomes        one row per distinct body plan (graph JSON; the hash leaves out the name)
 learning_runs  one learner on one body: algorithm, full configuration, seed, status,
                times, result; optionally the individual it taught
 trials         every evaluation of a run: index, phase, parameters, fitness and parts,
@@ -17,7 +17,7 @@ from __future__ import annotations
 from datetime import UTC, datetime
 from typing import Any, ClassVar
 
-from sqlalchemy import JSON, Float, ForeignKey, Index, Integer, String, Text, UniqueConstraint
+from sqlalchemy import JSON, Float, ForeignKey, Integer, String, Text, UniqueConstraint
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 SCHEMA_VERSION = 1
@@ -119,7 +119,7 @@ class LearningRun(Base):
 
 class TrialRecord(Base):
     __tablename__ = "trials"
-    __table_args__ = (UniqueConstraint("run_id", "index"), Index("ix_trials_run", "run_id"))
+    __table_args__ = (UniqueConstraint("run_id", "index"),)
     id: Mapped[int] = mapped_column(primary_key=True)
     run_id: Mapped[int] = mapped_column(ForeignKey("learning_runs.id"))
     index: Mapped[int] = mapped_column(Integer)

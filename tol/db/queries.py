@@ -149,5 +149,6 @@ def best(db: Database, n: int = 5, experiment: int | None = None) -> list[dict[s
                         "fitness": ind.fitness, "modules": ind.modules, "hinges": ind.hinges,
                         "origin": ind.origin, "weights": ind.weights,
                         "genome": ind.genome.graph, "learning_run": run.id if run else None,
-                        "duration": (run.config["trial"]["duration"] if run else None)})
+                        "duration": (run.config["trial"]["duration"] if run else None),
+                        "target_angle": (run.config["trial"]["gamma_deg"] if run else None)})
     return out

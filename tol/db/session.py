@@ -20,11 +20,18 @@ from sqlalchemy.orm import Session, sessionmaker
 
 from tol.db.models import SCHEMA_VERSION, Base, GenomeRecord, Meta
 from tol.errors import InputError
+from tol.genome.graph import module_stats
 from tol.genome.io import genome_to_dict
-from tol.genome.modules import BRICK, HINGE
 
 DEFAULT_URL = "sqlite:///database/tol.db"
 BUSY_TIMEOUT_MS = 30_000
+
+
+def genome_hash(g: nx.DiGraph) -> str:
+    """Identity of a body plan: its modules and connections, whatever its name."""
+    graph = genome_to_dict(g)
+    graph.pop("name", None)
+    return hashlib.sha256(json.dumps(graph, sort_keys=True).encode()).hexdigest()
 
 
 def normalise_url(url: str | None) -> str:
@@ -53,15 +60,15 @@ class Database:
         return self.sessions()
 
     def genome_id(self, session: Session, g: nx.DiGraph) -> int:
-        """The id of a genome's row, adding it on first sight."""
-        graph = genome_to_dict(g)
-        digest = hashlib.sha256(json.dumps(graph, sort_keys=True).encode()).hexdigest()
+        """The id of a genome's row, adding it on first sight (the first name is kept)."""
+        digest = genome_hash(g)
         found = session.scalar(select(GenomeRecord.id).where(GenomeRecord.hash == digest))
         if found is not None:
             return found
-        kinds = [d["type"] for _, d in g.nodes(data=True)]
-        rec = GenomeRecord(hash=digest, name=graph["name"], graph=graph, modules=len(kinds),
-                           hinges=kinds.count(HINGE), bricks=kinds.count(BRICK))
+        stats = module_stats(g)
+        rec = GenomeRecord(hash=digest, name=str(g.graph.get("name", "robot")),
+                           graph=genome_to_dict(g), modules=stats["modules"],
+                           hinges=stats["hinges"], bricks=stats["bricks"])
         session.add(rec)
         session.flush()
         return rec.id

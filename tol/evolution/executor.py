@@ -62,7 +62,9 @@ class ProcessExecutor:
             try:
                 yield futures[fut], fut.result()
             except BrokenProcessPool as e:  # a worker died: start a fresh pool next time
-                self._pool = None
+                if self._pool is not None:
+                    self._pool.shutdown(wait=False, cancel_futures=True)
+                    self._pool = None
                 yield futures[fut], e
             except Exception as e:
                 yield futures[fut], e

@@ -15,15 +15,17 @@ Generation 0 is the initial population; ``generations`` more follow it. With
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from tol.body.layout import build_body
-from tol.config import check, load_toml, positive
+from tol.config import check, check_seed, load_toml, positive
 from tol.errors import InputError
 from tol.evolution.reproduction import Rates
 from tol.genome.io import find_genome, load_genome
+from tol.genome.modules import DEFAULT_MAX_MODULES
 from tol.learn.bea import BEAConfig
 from tol.learn.loop import ALGORITHMS, LearnConfig
 from tol.trial.config import TrialConfig
@@ -87,6 +89,13 @@ class Experiment:
         for key in ("size", "offspring", "budget", "duration", "tournament"):
             positive(key if key != "size" else "population.size", getattr(self, key))
         positive("generations", self.generations, allow_zero=True)
+        check_seed("seed", self.seed)
+        positive("learning.switch_after", self.switch_after)
+        if not math.isfinite(self.target_angle):
+            raise InputError(f"world.target_angle must be a number, got {self.target_angle}")
+        if not 1 <= self.rates.max_modules <= DEFAULT_MAX_MODULES:
+            raise InputError(f"reproduction.max_modules must be from 1 to "
+                             f"{DEFAULT_MAX_MODULES}, got {self.rates.max_modules}")
         positive("workers", self.workers, allow_zero=True)
         if self.survivors not in ("generational", "steady-state"):
             raise InputError(f"selection.survivors: {self.survivors!r} is not 'generational' "

@@ -16,19 +16,20 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Callable
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
 
 from tol.db.models import Individual
-from tol.db.session import Database
+from tol.db.session import Database, genome_hash
 from tol.errors import InputError
 from tol.evolution.executor import Executor
 from tol.evolution.experiment import Experiment
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
 from tol.evolution.inheritance import inherit
-from tol.evolution.reproduction import canonical, make_child
+from tol.evolution.reproduction import Birth, canonical, make_child
 from tol.evolution.store import (
     finish_experiment,
     genome_of,
@@ -41,8 +42,12 @@ from tol.evolution.store import (
 )
 from tol.genome.io import find_genome, genome_to_dict, load_genome
 from tol.genome.random import random_genome
+from tol.genome.validate import GenomeError
 
-RETRIES = 1  # a newborn whose learning crashed is tried once more, then marked failed
+RETRIES = 1  # a newborn whose learning raised is tried once more, then marked failed
+# A dead worker process breaks its whole pool: every job in flight fails with it, the
+# culprit and its innocent neighbours alike, so these failures get more chances.
+POOL_RETRIES = 3
 
 
 @dataclass
@@ -113,8 +118,12 @@ def offspring(exp: Experiment, pop: list[Individual], generation: int,
         a = tournament(pop, exp.tournament, rng)
         b = tournament(pop, exp.tournament, rng, exclude=a.id)
         key = f"g{generation}-i{k}"
-        birth = make_child(genome_of(a), genome_of(b) if b.id != a.id else None, rng,
-                           exp.rates, name=key)
+        try:
+            birth = make_child(genome_of(a), genome_of(b) if b.id != a.id else None, rng,
+                               exp.rates, name=key)
+        except GenomeError:  # nothing buildable came of these parents: the first, unchanged
+            failures["no buildable child: cloned the first parent"] += 1
+            birth = Birth(canonical(genome_of(a), key), False, [])
         failures.update(birth.failures)
         origin = "crossover" if birth.crossover else "clone"
         if birth.mutations:
@@ -137,7 +146,7 @@ def infancy(db: Database, exp_id: int, exp: Experiment, newborns: list[Newborn],
     """Learn every newborn not already stored; returns all of them as stored."""
     stored = stored_individuals(db, exp_id, [n.key for n in newborns])
     for n in newborns:
-        if n.key in stored and stored[n.key].genome.graph != genome_to_dict(n.genome):
+        if n.key in stored and stored[n.key].genome.hash != genome_hash(n.genome):
             raise InputError(f"stored individual {n.key} has another genome than this "
                              "experiment makes: the database belongs to another run")
     todo = [n for n in newborns if n.key not in stored]
@@ -156,7 +165,8 @@ def infancy(db: Database, exp_id: int, exp: Experiment, newborns: list[Newborn],
                 done[n.key] = store_newborn(db, exp_id, n, result, cfg)
                 log(f"  {n.key}: fitness {result.best_fitness:.3f} ({n.origin}, "
                     f"{n.genome.number_of_nodes()} modules, {result.wall_seconds:.0f} s)")
-            elif attempts[n.key] < RETRIES:
+            elif attempts[n.key] < (POOL_RETRIES if isinstance(result, BrokenProcessPool)
+                                    else RETRIES):
                 attempts[n.key] += 1
                 retry.append(n)
                 log(f"  {n.key}: learning failed ({type(result).__name__}: {result}); retrying")

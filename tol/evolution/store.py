@@ -23,28 +23,24 @@ from tol.db.models import (
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.evolution.experiment import Experiment as ExperimentConfig
-from tol.genome.graph import root_of
+from tol.genome.graph import module_stats
 from tol.genome.io import genome_from_dict
-from tol.genome.modules import BRICK, HINGE
-
-
-def body_stats(g: nx.DiGraph) -> dict[str, int]:
-    kinds = [d["type"] for _, d in g.nodes(data=True)]
-    return {"modules": len(kinds), "hinges": kinds.count(HINGE), "bricks": kinds.count(BRICK),
-            "limbs": g.out_degree(root_of(g))}
 
 
 def start_experiment(db: Database, exp: ExperimentConfig, resume: bool) -> tuple[int, int]:
     """(experiment id, last completed generation); a new experiment unless ``resume``."""
     config = json.loads(json.dumps(exp.to_dict()))
+    for where in ("workers", "db"):  # where it runs does not change what it computes
+        config.pop(where, None)
     with db.session() as s:
         if resume:
             row = s.scalars(select(Experiment).where(Experiment.name == exp.name)
                             .order_by(Experiment.id.desc())).first()
             if row is None:
                 raise InputError(f"no experiment {exp.name!r} to resume in {db.url}")
-            if row.config != config:
-                changed = sorted(k for k in config if config[k] != row.config.get(k))
+            stored = {k: v for k, v in row.config.items() if k not in ("workers", "db")}
+            if stored != config:
+                changed = sorted(k for k in config if config[k] != stored.get(k))
                 raise InputError(f"experiment {exp.name!r} in {db.url} was run with other "
                                  f"settings ({', '.join(changed)}); resume it with the same "
                                  "file and overrides, or start a new one without --resume")
@@ -74,7 +70,7 @@ def store_newborn(db: Database, exp_id: int, newborn, result, learn_config: dict
         ind = Individual(
             experiment_id=exp_id, key=newborn.key, genome_id=gid, born=newborn.generation,
             parent1_id=newborn.parents[0], parent2_id=newborn.parents[1],
-            origin=newborn.origin, inherited=newborn.inherited, **body_stats(newborn.genome),
+            origin=newborn.origin, inherited=newborn.inherited, **module_stats(newborn.genome),
             fitness=None if result is None else result.best_fitness,
             weights=None if result is None else result.best_weights,
             status="failed" if result is None else "learned", failure=failure,

@@ -37,6 +37,13 @@ def root_of(g: nx.DiGraph) -> str:
     raise ValueError("genome has no core")
 
 
+def module_stats(g: nx.DiGraph) -> dict[str, int]:
+    """Body statistics: modules, hinges, bricks and limbs (subtrees on the core)."""
+    kinds = [d["type"] for _, d in g.nodes(data=True)]
+    return {"modules": len(kinds), "hinges": kinds.count("hinge"),
+            "bricks": kinds.count("brick"), "limbs": g.out_degree(root_of(g))}
+
+
 def children_by_slot(g: nx.DiGraph, node: str) -> dict[int, str]:
     """The children of ``node`` keyed by the parent's slot they hang from."""
     return {g.edges[node, c]["slot"]: c for c in g.successors(node)}

@@ -64,7 +64,7 @@ def genome_from_dict(data: Any, max_modules: int | None = None) -> nx.DiGraph:
         if not isinstance(c, dict) or not {"parent", "child", "slot"} <= c.keys():
             raise GenomeError(f"connections[{i}] needs 'parent', 'child' and 'slot'")
         for end in ("parent", "child"):
-            if c[end] not in g:
+            if not isinstance(c[end], str) or c[end] not in g:
                 raise GenomeError(f"connections[{i}]: unknown {end} module {c[end]!r}")
         if g.has_edge(c["parent"], c["child"]):
             raise GenomeError(f"connections[{i}]: {c['parent']!r} -> {c['child']!r} appears twice")
@@ -78,7 +78,8 @@ def save_genome(g: nx.DiGraph, path: str | Path) -> Path:
     return write_atomic(path, json.dumps(genome_to_dict(g), indent=2) + "\n")
 
 
-GENOMES_DIR = Path("genomes")
+# Seed genomes by name: ./genomes first, then the project's own genomes/ folder.
+GENOMES_DIRS = (Path("genomes"), Path(__file__).resolve().parents[2] / "genomes")
 
 
 def find_genome(name_or_path: str | Path) -> Path:
@@ -86,9 +87,11 @@ def find_genome(name_or_path: str | Path) -> Path:
     path = Path(name_or_path)
     if path.is_file():
         return path
-    named = GENOMES_DIR / f"{name_or_path}.json"
-    if path.suffix == "" and named.is_file():
-        return named
+    if path.suffix == "":
+        for folder in GENOMES_DIRS:
+            named = folder / f"{name_or_path}.json"
+            if named.is_file():
+                return named
     raise GenomeError(f"{name_or_path}: no such genome file")
 
 

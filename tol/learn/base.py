@@ -14,6 +14,8 @@ from typing import Protocol
 
 import numpy as np
 
+from tol.errors import InputError
+
 
 class Optimizer(Protocol):
     """Anything with ask/tell over the unit cube."""
@@ -35,7 +37,7 @@ class Optimizer(Protocol):
     def best(self) -> tuple[np.ndarray, float]: ...
 
 
-class ReplayMismatch(RuntimeError):
+class ReplayMismatch(InputError):
     """Stored trials that this optimiser (with this seed and configuration) did not ask."""
 
 

@@ -4,7 +4,7 @@ The paper used Limbo: Matern 5/2 with length scale 0.2, GP-UCB, observation nois
 0.01, fixed hyperparameters, 10 random initial samples. Here the initial design is a
 Latin hypercube (space filling), and the acquisition maximiser scores many candidates
 at once (uniform ones and Gaussian clouds around the best observations) and then
-refines the best few with L-BFGS-B on the analytic gradient.
+refines the best few by gradient ascent on the analytic gradient.
 
 The local refinement is projected gradient ascent run on all starts at once (a step
 that does not improve is halved, one that does grows): scipy's L-BFGS-B spent most of

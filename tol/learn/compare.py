@@ -22,15 +22,15 @@ import numpy as np
 from sqlalchemy import select
 
 from tol.body.layout import build_body
-from tol.config import check, load_toml, positive
+from tol.config import check, check_seed, load_toml, positive
 from tol.db.models import LearningRun, TrialRecord
 from tol.db.session import open_database
 from tol.errors import InputError
 from tol.files import atomic_path, write_atomic
 from tol.genome.io import find_genome, load_genome
 from tol.learn.bea import BEAConfig
-from tol.learn.loop import ALGORITHMS, LearnConfig, learn
-from tol.learn.store import create_run, finish_run, run_sink
+from tol.learn.loop import ALGORITHMS, LearnConfig
+from tol.learn.store import continue_run, create_run
 from tol.trial.config import TrialConfig
 
 SCHEMA = {"compare": {
@@ -70,6 +70,8 @@ def load_comparison(path: str | Path) -> Comparison:
             raise InputError(f"compare.algorithms: unknown algorithm {a!r}")
     if not all(isinstance(s, int) and not isinstance(s, bool) for s in seeds) or not seeds:
         raise InputError("compare.seeds: expected a non-empty list of integers")
+    for s in seeds:
+        check_seed("compare.seeds", s)
     for r in robots:
         if not isinstance(r, str):
             raise InputError(f"compare.robots: expected genome names or files, got {r!r}")
@@ -85,18 +87,10 @@ def load_comparison(path: str | Path) -> Comparison:
     return cmp
 
 
-def _job(args: tuple[str, int, str, dict[str, Any]]) -> int:
+def _job(args: tuple[str, int]) -> int:
     """One learning run in a worker process; it writes its own trials (SQLite WAL)."""
-    db_url, run_id, robot, cfg_dict = args
-    cfg = LearnConfig.from_dict(cfg_dict)
-    db = open_database(db_url)
-    genome = load_genome(find_genome(robot))
-    try:
-        outcome = learn(build_body(genome), cfg, workers=1, sink=run_sink(db, run_id))
-    except BaseException as e:
-        finish_run(db, run_id, None, "failed", f"{type(e).__name__}: {e}")
-        raise
-    finish_run(db, run_id, outcome, "done")
+    db_url, run_id = args
+    continue_run(open_database(db_url), run_id, workers=1)
     return run_id
 
 
@@ -104,31 +98,46 @@ def run_comparison(cmp: Comparison, log=print) -> dict[tuple[str, str, int], int
     """Run what is missing; returns the run id of every (robot, algorithm, seed)."""
     db = open_database(cmp.db)
     done = completed_runs(db, cmp)
-    todo = []
+    unfinished = completed_runs(db, cmp, status=("running", "interrupted", "failed"))
+    todo, labels, resumed = [], [], 0
     # BO runs are the longest: start them first so the pool drains evenly
     for algorithm in sorted(cmp.algorithms, key=["bo", "bea", "ea"].index):
         for robot in cmp.robots:
             genome = load_genome(find_genome(robot))
             for seed in cmp.seeds:
-                if (genome.graph.get("name", robot), algorithm, seed) in done:
+                key = (genome.graph.get("name", robot), algorithm, seed)
+                if key in done:
                     continue
-                cfg = cmp.config(algorithm, seed)
-                # runs are created here, so only the main process adds genomes and runs
-                todo.append((db.url, create_run(db, genome, cfg), robot, cfg.to_dict()))
-    log(f"{len(done)} runs stored, {len(todo)} to run with {cmp.workers} workers")
+                if key in unfinished:  # killed before: go on from its stored trials
+                    run_id = unfinished[key]
+                    resumed += 1
+                else:  # created here, so only the main process adds genomes and runs
+                    run_id = create_run(db, genome, cmp.config(algorithm, seed))
+                todo.append((db.url, run_id))
+                labels.append(f"{robot} {algorithm} seed {seed}")
+    log(f"{len(done)} runs stored, {len(todo)} to run ({resumed} resumed) with "
+        f"{cmp.workers} workers")
     if todo:
         with ProcessPoolExecutor(max_workers=cmp.workers) as pool:
-            for job, run_id in zip(todo, pool.map(_job, todo), strict=True):
-                log(f"  run {run_id}: {job[2]} {job[3]['algorithm']} seed {job[3]['seed']} done")
+            for label, run_id in zip(labels, pool.map(_job, todo), strict=True):
+                log(f"  run {run_id}: {label} done")
     return completed_runs(db, cmp)
 
 
-def completed_runs(db, cmp: Comparison) -> dict[tuple[str, str, int], int]:
+def completed_runs(db, cmp: Comparison, status: tuple[str, ...] = ("done",)
+                   ) -> dict[tuple[str, str, int], int]:
+    """The comparison's stored runs with one of these statuses, by (robot, algorithm, seed)."""
+    robots = {load_genome(find_genome(r)).graph.get("name", r) for r in cmp.robots}
     out = {}
     with db.session() as s:
-        for run in s.scalars(select(LearningRun).where(LearningRun.status == "done")):
+        rows = s.scalars(select(LearningRun).where(LearningRun.status.in_(status))
+                         .order_by(LearningRun.id))
+        for run in rows:
+            if run.robot not in robots or run.algorithm not in cmp.algorithms \
+                    or run.seed not in cmp.seeds:
+                continue
             want = json.loads(json.dumps(cmp.config(run.algorithm, run.seed).to_dict()))
-            if run.config == want and run.algorithm in cmp.algorithms and run.seed in cmp.seeds:
+            if run.config == want:
                 out.setdefault((run.robot, run.algorithm, run.seed), run.id)
     return out
 
@@ -152,8 +161,8 @@ def report(cmp: Comparison, runs: dict[tuple[str, str, int], int]) -> dict[str, 
     with db.session() as s:
         meta = {r.id: r for r in s.scalars(select(LearningRun).where(
             LearningRun.id.in_(list(runs.values()))))}
-    robot_names = sorted({k[0] for k in runs}, key=lambda r: [
-        load_genome(find_genome(x)).graph.get("name") for x in cmp.robots].index(r))
+    order = [load_genome(find_genome(x)).graph.get("name", x) for x in cmp.robots]
+    robot_names = sorted({k[0] for k in runs}, key=order.index)
     for robot in robot_names:
         stats[robot] = {}
         for algo in cmp.algorithms:

@@ -17,8 +17,9 @@ from typing import Any
 import numpy as np
 
 from tol.body.layout import Body
+from tol.config import check_seed
 from tol.errors import InputError
-from tol.learn.base import Optimizer, replay
+from tol.learn.base import Optimizer, ReplayMismatch, replay
 from tol.learn.bea import BEA, BEAConfig
 from tol.learn.bo import BayesianOptimizer, BOConfig
 from tol.learn.ea import EAConfig, EvolutionStrategy
@@ -47,6 +48,9 @@ class LearnConfig:
         if not isinstance(self.budget, int) or self.budget < 1:
             raise InputError(f"the budget must be a positive number of evaluations, "
                              f"got {self.budget!r}")
+        check_seed("the seed", self.seed)
+        if self.bea.switch_after < 1:
+            raise InputError(f"switch_after must be at least 1, got {self.bea.switch_after}")
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -133,7 +137,8 @@ def learn(body: Body, cfg: LearnConfig, *, workers: int = 1,
         known = pending[: len(batch)]
         for (px, _), bx in zip(known, batch, strict=False):
             if not np.allclose(px, bx, rtol=0, atol=1e-9):
-                raise RuntimeError("stored trials do not match the optimiser's batch")
+                raise ReplayMismatch("stored trials do not match the optimiser's batch: the "
+                                     "seed or the configuration differ from the run's")
         pending = pending[len(known):]
         t = time.perf_counter()
         results = ev.evaluate(batch[len(known):]) if len(batch) > len(known) else []

@@ -6,12 +6,14 @@ import networkx as nx
 import numpy as np
 from sqlalchemy import select
 
+from tol.body.layout import build_body
 from tol.db.models import LearningRun, TrialRecord, now
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
 from tol.learn.base import Optimizer
-from tol.learn.loop import LearnConfig, Outcome, TrialRow
+from tol.learn.loop import LearnConfig, Outcome, TrialRow, learn
+from tol.progress import Progress
 
 
 def create_run(db: Database, genome: nx.DiGraph, cfg: LearnConfig,
@@ -108,3 +110,28 @@ def spent_seconds(db: Database, run_id: int) -> tuple[float, float, float]:
     sim = float(sum(r[0] for r in rows))
     opt = float(sum(r[1] for r in rows))
     return sim + opt, opt, sim
+
+
+def continue_run(db: Database, run_id: int, workers: int = 1,
+                 progress: Progress | None = None) -> Outcome:
+    """Run a stored learning run to its budget, from wherever its trials stop.
+
+    A new run (no trials yet) starts from scratch; an interrupted one is replayed and
+    goes on. The run's status says how it ended: done, interrupted or failed (with the
+    error).
+    """
+    run, genome, cfg, history = load_run(db, run_id)
+    if progress is not None:
+        progress.update(len(history))
+    try:
+        outcome = learn(build_body(genome), cfg, workers=workers, history=history,
+                        switch_at=run.switch_at, sink=run_sink(db, run_id),
+                        progress=progress, spent=spent_seconds(db, run_id))
+    except KeyboardInterrupt:
+        finish_run(db, run_id, None, "interrupted")
+        raise
+    except BaseException as e:
+        finish_run(db, run_id, None, "failed", error=f"{type(e).__name__}: {e}")
+        raise
+    finish_run(db, run_id, outcome, "done")
+    return outcome

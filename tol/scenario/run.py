@@ -17,12 +17,13 @@ import numpy as np
 from tol.body.layout import Body
 from tol.brain.cpg import CPGNetwork
 from tol.brain.steering import BETA_DEG
+from tol.config import check_seed
 from tol.errors import InputError
 from tol.scenario.worlds import FixedTarget, Path, add_wheeled_robot, s_curve, standing
 from tol.sim.model import add_robot, compile_world, new_world
 from tol.sim.render import TrialFilm
 from tol.sim.world import add_target
-from tol.trial.closed_loop import Agent, Mover, OracleSensor, SteeringMemory, run_closed_loop
+from tol.trial.closed_loop import Mover, OracleSensor, make_agent, run_closed_loop
 from tol.trial.config import TrialConfig
 
 SCENARIOS = ("fixed", "moving", "double")
@@ -57,6 +58,10 @@ class Settings:
             raise InputError(f"--target must be left, ahead or right, not {self.target!r}")
         if not (math.isfinite(self.duration) and self.duration > 0) or self.reps < 1:
             raise InputError("the duration and the number of repetitions must be positive")
+        check_seed("--seed", self.seed)
+        if not (math.isfinite(self.distance) and self.distance <= 100):
+            raise InputError(f"--distance must be a number of metres up to 100, "
+                             f"got {self.distance}")
         if self.scenario == "fixed":
             if abs(self.angle) > BETA_DEG:
                 raise InputError(f"the fixed target at {self.angle:g} degrees is outside the "
@@ -146,12 +151,10 @@ def run_repetition(settings: Settings, robots: list[Controller], index: int,
     mover_body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, mover_name)
     agents = []
     for i, (handle, ctrl) in enumerate(zip(sim.robots, followers, strict=True)):
-        net = CPGNetwork.from_body(ctrl.body)
-        outputs = config.cpg(net).outputs(ctrl.weights, config.n_controls)[0]
         # robot B of "double" follows robot A's core; everyone else follows the target
         watched, kind = (sim.robots[0].root, "robot") if i == 1 else (mover_body, "target")
-        agents.append(Agent(handle, outputs, net.sides, ctrl.body.hardware.joint_range,
-                            _sensor(settings, kind, watched), SteeringMemory()))
+        agents.append(make_agent(handle, ctrl.body, ctrl.weights, config,
+                                 _sensor(settings, kind, watched)))
     movers = [Mover(mover_body, path)]
     until = None
     if settings.scenario == "fixed":

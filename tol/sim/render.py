@@ -71,14 +71,15 @@ class TrialFilm:
         self._atomic = atomic_path(self.path)
 
     def __enter__(self) -> TrialFilm:
-        self._tmp = self._atomic.__enter__()
         w, h = self.size
+        self._renderer = mujoco.Renderer(self.model, h, w)  # first: it is what fails
+        self._tmp = self._atomic.__enter__()
         self._writer = cv2.VideoWriter(str(self._tmp), cv2.VideoWriter_fourcc(*"mp4v"),
                                        self.fps, (w, h))
         if not self._writer.isOpened():
+            self._renderer.close()
             self._atomic.__exit__(OSError, None, None)
             raise OSError(f"could not open a video writer for {self.path}")
-        self._renderer = mujoco.Renderer(self.model, h, w)
         return self
 
     def capture(self, data: mujoco.MjData, step: int | None = None) -> None:

@@ -91,6 +91,17 @@ class Agent:
     memory: SteeringMemory = field(default_factory=SteeringMemory)
 
 
+def make_agent(handle: RobotHandle, body, params: np.ndarray, config,
+               sensor: Sensor | None = None, memory: SteeringMemory | None = None) -> Agent:
+    """An agent for a robot of ``body`` with these weights (unit cube) and trial settings."""
+    from tol.brain.cpg import CPGNetwork
+
+    net = CPGNetwork.from_body(body)
+    outputs = config.cpg(net).outputs(params, config.n_controls)[0]
+    return Agent(handle, outputs, net.sides, body.hardware.joint_range, sensor,
+                 memory or SteeringMemory())
+
+
 @dataclass
 class Mover:
     """A mocap body that follows a scripted path ``path(t) -> (x, y)``."""

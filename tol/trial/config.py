@@ -2,11 +2,15 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from tol.brain.cpg import CPG, CPGNetwork
+from tol.errors import InputError
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
+
+MAX_DURATION = 3600.0  # s; a longer trial is almost surely a typo
 
 
 @dataclass(frozen=True)
@@ -22,10 +26,14 @@ class TrialConfig:
     physics: Physics = field(default_factory=lambda: DEFAULT_PHYSICS)
 
     def __post_init__(self) -> None:
-        if not self.duration > 0:
-            raise ValueError(f"duration must be positive, got {self.duration}")
-        if not self.control_hz > 0:
-            raise ValueError(f"control_hz must be positive, got {self.control_hz}")
+        if not (math.isfinite(self.duration) and 0 < self.duration <= MAX_DURATION):
+            raise InputError(f"the trial duration must be between 0 and {MAX_DURATION:g} s, "
+                             f"got {self.duration}")
+        if not (math.isfinite(self.control_hz) and self.control_hz > 0):
+            raise InputError(f"control_hz must be positive, got {self.control_hz}")
+        if not math.isfinite(self.gamma_deg):
+            raise InputError(f"the target direction must be a number of degrees, "
+                             f"got {self.gamma_deg}")
         spc = 1.0 / (self.control_hz * self.physics.timestep)
         if abs(spc - round(spc)) > 1e-6:
             raise ValueError(f"the control period 1/{self.control_hz} s is not a whole number "

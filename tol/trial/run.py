@@ -1,4 +1,4 @@
-"""One trial, open or closed loop: the entry point for commands and scenarios."""
+"""One trial of one controller, open loop or steering towards a target point."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from tol.body.layout import Body
 from tol.brain.cpg import CPGNetwork
 from tol.sim.model import add_robot, compile_world, new_world
 from tol.sim.world import add_target
-from tol.trial.closed_loop import Agent, OracleSensor, SteeringMemory, run_closed_loop
+from tol.trial.closed_loop import OracleSensor, make_agent, run_closed_loop
 from tol.trial.config import TrialConfig
 from tol.trial.evaluate import Evaluator, check_params, finish
 from tol.trial.result import TrialResult
@@ -31,8 +31,6 @@ def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
     add_target(spec, xy=target_xy)
     sim = compile_world(spec, [("", body)])
     target = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "target")
-    outputs = config.cpg(network).outputs(p, config.n_controls)[0]
-    agent = Agent(sim.robot, outputs, network.sides, body.hardware.joint_range,
-                  OracleSensor(target), SteeringMemory())
+    agent = make_agent(sim.robot, body, p, config, OracleSensor(target))
     rec = run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz)
     return finish(rec.times, rec.qpos[0], config, time.perf_counter() - start)
