@@ -10,7 +10,7 @@ import pytest
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 ROOT = Path(__file__).resolve().parents[1]
-SEED_YAML = ROOT.parent / "shared" / "seed-robots"
+SEED_YAML = ROOT / "tests" / "data" / "revolve"  # the paper's robots, as Revolve wrote them
 GENOMES = ROOT / "genomes"
 SEEDS = ("spider9", "gecko7", "babyA")
 
