@@ -184,7 +184,9 @@ def test_db_summary_lineage_and_best(serial_run, tmp_path):
         return {n["generation"]} | set().union(*(generations(p) for p in n["parents"]))
 
     assert depth(lineage) >= 2 and 0 in generations(lineage)
-    assert "g2-i0" in tol("db", "lineage", db, "g2-i0").out
+    picture = tmp_path / "lineage.png"
+    drawn = tol("db", "lineage", db, "g2-i0", "--plot", picture)
+    assert "g2-i0" in drawn.out and picture.stat().st_size > 10_000
     out = tmp_path / "best"
     best = tol("db", "best", db, "-n", "2", "--export", out, "--json").json()
     assert len(best) == 2 and best[0]["fitness"] >= best[1]["fitness"]

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from tol.cli.common import print_json
 from tol.errors import InputError
+from tol.files import writable_output
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -27,6 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("db", metavar="DB")
     q.add_argument("individual", metavar="INDIVIDUAL", help="database id or key (g3-i2)")
     q.add_argument("--experiment", type=int, default=None)
+    q.add_argument("--plot", metavar="OUT.png", default=None,
+                   help="also draw the ancestry, one row per generation")
     q.add_argument("--json", action="store_true")
     q.set_defaults(func=lineage_command)
 
@@ -56,9 +59,13 @@ def summary_command(args: argparse.Namespace) -> None:
 
 
 def lineage_command(args: argparse.Namespace) -> None:
-    from tol.db.queries import lineage, render_tree
+    from tol.db.queries import draw_lineage, lineage, render_tree
 
+    if args.plot:
+        writable_output(args.plot)
     tree = lineage(_open(args.db), args.individual, args.experiment)
+    if args.plot:
+        draw_lineage(tree, args.plot)
     print_json(tree) if args.json else print(render_tree(tree))
 
 
