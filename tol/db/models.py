@@ -17,7 +17,16 @@ from __future__ import annotations
 from datetime import UTC, datetime
 from typing import Any, ClassVar
 
-from sqlalchemy import JSON, Float, ForeignKey, Integer, String, Text, UniqueConstraint
+from sqlalchemy import (
+    JSON,
+    BigInteger,
+    Float,
+    ForeignKey,
+    Integer,
+    String,
+    Text,
+    UniqueConstraint,
+)
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
 SCHEMA_VERSION = 1
@@ -41,7 +50,7 @@ class GenomeRecord(Base):
     __tablename__ = "genomes"
     id: Mapped[int] = mapped_column(primary_key=True)
     hash: Mapped[str] = mapped_column(String(64), unique=True)
-    name: Mapped[str] = mapped_column(String(128))
+    name: Mapped[str] = mapped_column(String(255))
     graph: Mapped[dict[str, Any]] = mapped_column(JSON)
     modules: Mapped[int] = mapped_column(Integer)
     hinges: Mapped[int] = mapped_column(Integer)
@@ -51,9 +60,9 @@ class GenomeRecord(Base):
 class Experiment(Base):
     __tablename__ = "experiments"
     id: Mapped[int] = mapped_column(primary_key=True)
-    name: Mapped[str] = mapped_column(String(128))
+    name: Mapped[str] = mapped_column(String(255))
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
-    seed: Mapped[int] = mapped_column(Integer)
+    seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
     status: Mapped[str] = mapped_column(String(16), default="running")
     generation: Mapped[int] = mapped_column(Integer, default=-1)  # last completed generation
     created_at: Mapped[datetime] = mapped_column(default=now)
@@ -72,7 +81,7 @@ class Individual(Base):
     died: Mapped[int | None] = mapped_column(Integer, default=None)  # first generation absent
     parent1_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), default=None)
     parent2_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), default=None)
-    origin: Mapped[str] = mapped_column(String(32))  # seed, random, crossover, mutation
+    origin: Mapped[str] = mapped_column(String(255))  # seed:..., random, crossover+add+...
     modules: Mapped[int] = mapped_column(Integer)
     hinges: Mapped[int] = mapped_column(Integer)
     bricks: Mapped[int] = mapped_column(Integer)
@@ -98,10 +107,10 @@ class LearningRun(Base):
     genome_id: Mapped[int] = mapped_column(ForeignKey("genomes.id"))
     individual_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), index=True,
                                                       default=None)
-    robot: Mapped[str] = mapped_column(String(128))
+    robot: Mapped[str] = mapped_column(String(255))
     algorithm: Mapped[str] = mapped_column(String(16))
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
-    seed: Mapped[int] = mapped_column(Integer)
+    seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
     budget: Mapped[int] = mapped_column(Integer)
     status: Mapped[str] = mapped_column(String(16), default="running")
     created_at: Mapped[datetime] = mapped_column(default=now)
@@ -142,7 +151,7 @@ class ScenarioRun(Base):
     __tablename__ = "scenario_runs"
     id: Mapped[int] = mapped_column(primary_key=True)
     scenario: Mapped[str] = mapped_column(String(16))
-    robot: Mapped[str] = mapped_column(String(128))
+    robot: Mapped[str] = mapped_column(String(255))
     genome_id: Mapped[int] = mapped_column(ForeignKey("genomes.id"))
     learning_run_id: Mapped[int | None] = mapped_column(ForeignKey("learning_runs.id"),
                                                         default=None)

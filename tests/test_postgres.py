@@ -1,0 +1,60 @@
+"""The same models on PostgreSQL, through the database URL (when a server is at hand:
+``.ci/run`` starts the machine's PostgreSQL and sets TOL_TEST_POSTGRES_URL)."""
+
+from __future__ import annotations
+
+import os
+import sqlite3
+
+import pytest
+from sqlalchemy import create_engine, text
+
+from tests.cli import tol
+
+URL = os.environ.get("TOL_TEST_POSTGRES_URL")
+pytestmark = pytest.mark.skipif(not URL, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
+
+TINY = """
+name = "pg"
+seed = 4
+generations = 1
+workers = 1
+[population]
+size = 3
+offspring = 3
+initial = ["gecko7"]
+random_modules = [5, 8]
+[learning]
+budget = 6
+switch_after = 4
+duration = 2.0
+"""
+
+
+@pytest.fixture()
+def pg():
+    engine = create_engine(URL)
+    with engine.begin() as con:
+        con.execute(text("DROP SCHEMA public CASCADE"))
+        con.execute(text("CREATE SCHEMA public"))
+    engine.dispose()
+    return URL
+
+
+def test_learn_and_evolve_on_postgres_match_sqlite(pg, tmp_path):
+    args = ["gecko7", "--budget", "8", "--switch-after", "5", "--duration", "2", "--quiet",
+            "--json", "--seed", "9"]
+    on_pg = tol("learn", *args, "--db", pg)
+    on_sqlite = tol("learn", *args, "--db", tmp_path / "l.db")
+    assert on_pg.code == 0, on_pg.err
+    assert on_pg.json()["best_fitness"] == on_sqlite.json()["best_fitness"]
+    exp = tmp_path / "pg.toml"
+    exp.write_text(TINY)
+    assert tol("evolve", exp, "--db", pg, "--quiet").code == 0, "evolve on PostgreSQL"
+    assert tol("evolve", exp, "--db", tmp_path / "e.db", "--quiet").code == 0
+    pg_summary = tol("db", "summary", pg, "--json").json()["generations"]
+    lite_summary = tol("db", "summary", tmp_path / "e.db", "--json").json()["generations"]
+    assert pg_summary == lite_summary
+    assert "g1-i0" in tol("db", "lineage", pg, "g1-i0").out
+    with sqlite3.connect(tmp_path / "e.db") as con:
+        assert con.execute("SELECT COUNT(*) FROM individuals").fetchone()[0] == 6
