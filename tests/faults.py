@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import os
+import signal
+import subprocess
+import sys
 from pathlib import Path
 
+from tests.cli import ROOT
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
 
 
@@ -22,3 +26,48 @@ def always_fails(job: InfancyJob) -> InfancyResult:
     if job.key == "g1-i1":
         raise RuntimeError("the simulator refused this body")
     return learn_newborn(job)
+
+
+def run_killed(*args: object, after_newborn: str | None = None,
+               after_trials: int | None = None) -> int:
+    """Run ``tol ARGS`` in a subprocess that SIGKILLs itself at an exact moment: right
+    after newborn ``after_newborn`` is stored, or right after the commit that brings the
+    learning run to ``after_trials`` trials. Returns the exit status (-SIGKILL)."""
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"),
+               TOL_TEST_KILL_NEWBORN=after_newborn or "",
+               TOL_TEST_KILL_TRIALS=str(after_trials or 0))
+    code = "import sys; from tests.faults import _main_killed; _main_killed(sys.argv[1:])"
+    p = subprocess.run([sys.executable, "-c", code, *map(str, args)], cwd=ROOT, env=env,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=300)
+    return p.returncode
+
+
+def _main_killed(argv: list[str]) -> None:
+    """The real ``tol`` main, with its storage wrapped to die by SIGKILL at the moment
+    :func:`run_killed` asked for (a hard kill, as by ``kill -9``: no clean-up runs)."""
+    import tol.evolution.loop as loop
+    import tol.learn.store as store
+    from tol.cli.main import main
+
+    newborn = os.environ["TOL_TEST_KILL_NEWBORN"]
+    n_trials = int(os.environ["TOL_TEST_KILL_TRIALS"])
+    store_newborn, run_sink = loop.store_newborn, store.run_sink
+
+    def storing(db, exp_id, born, *rest, **kw):
+        stored = store_newborn(db, exp_id, born, *rest, **kw)
+        if born.key == newborn:
+            os.kill(os.getpid(), signal.SIGKILL)
+        return stored
+
+    def sink_for(db, run_id):
+        sink = run_sink(db, run_id)
+
+        def sink_and_die(rows, opt):
+            sink(rows, opt)
+            if n_trials and rows[-1].index + 1 >= n_trials:
+                os.kill(os.getpid(), signal.SIGKILL)
+
+        return sink_and_die
+
+    loop.store_newborn, store.run_sink = storing, sink_for
+    sys.exit(main(argv))

@@ -20,12 +20,16 @@ TINY = """
 [compare]
 robots = ["gecko7"]
 seeds = [1, 2]
-budget = 14
-duration = 2.0
-switch_after = 10
-workers = 2
 db = "TMP/cmp.db"
 output = "TMP/out"
+[learning]
+budget = 14
+[learning.trial]
+duration = 2.0
+[learning.bea]
+switch_after = 10
+[execution]
+workers = 2
 """
 
 
@@ -59,9 +63,12 @@ def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
 
 def test_compare_refuses_bad_files(tmp_path):
     assert_refused(tol("compare", write(tmp_path, TINY + "colour = 3\n")), "unknown key",
-                   "compare.colour")
+                   "execution.colour")
     assert_refused(tol("compare", write(tmp_path, TINY.replace("budget = 14", "budget = 0"))),
-                   "compare.budget")
+                   "learning.budget")
+    assert_refused(tol("compare", write(tmp_path, TINY.replace("[learning.bea]",
+                                                               "[learning.bea]\nswich = 1"))),
+                   "learning.bea.swich: unknown key")
     assert_refused(tol("compare", write(tmp_path, TINY.replace('"gecko7"', '"nobody"'))),
                    "nobody")
     assert_refused(tol("compare", write(tmp_path, TINY.replace("seeds = [1, 2]",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.linalg import expm
@@ -9,12 +11,16 @@ from scipy.linalg import expm
 from tol.body import build_body, frame_of_reference
 from tol.brain.cpg import CPG, INITIAL_STATE, CPGNetwork, weights_from_unit
 from tol.brain.steering import BETA_DEG, steering_gain, steering_scale
+from tol.errors import InputError
+from tol.genome.io import load_genome
 from tol.genome.random import random_genome
+from tol.trial.config import TrialConfig
 
 
 def single_oscillator(weight: float, **kw) -> tuple[CPG, np.ndarray]:
     net = CPGNetwork(("h",), np.array([0]), np.zeros((0, 2), dtype=int))
-    return CPG(net, **kw), np.array([(weight + 1) / 2])  # unit-cube sample for the weight
+    u = np.array([(weight + 1) / 2])  # the unit-cube sample for the weight
+    return replace(TrialConfig(), **kw).cpg(net), u
 
 
 def test_parameter_count_matches_body_info(seed_bodies):
@@ -45,10 +51,10 @@ def test_system_matrix_is_the_papers_and_skew_symmetric(seed_bodies):
 
 def test_exact_update_is_the_matrix_exponential(seed_bodies):
     net = CPGNetwork.from_body(seed_bodies["spider9"])
-    cpg = CPG(net, control_hz=20.0, hz_per_weight=1.0)
+    cpg = TrialConfig(control_hz=20.0, hz_per_weight=1.0).cpg(net)
     u = np.random.default_rng(1).random(net.n_params)
     out = cpg.outputs(u, 300)[0]
-    a = net.system_matrix(weights_from_unit(u))
+    a = net.system_matrix(weights_from_unit(u, (-1.0, 1.0)))
     n = net.n_oscillators
     z0 = np.r_[np.full(n, INITIAL_STATE[0]), np.full(n, INITIAL_STATE[1])]
     for k in (0, 1, 17, 299):
@@ -58,7 +64,7 @@ def test_exact_update_is_the_matrix_exponential(seed_bodies):
 
 def test_exact_update_conserves_amplitude(seed_bodies):
     net = CPGNetwork.from_body(seed_bodies["babyA"])
-    cpg = CPG(net)
+    cpg = TrialConfig().cpg(net)
     u = np.random.default_rng(2).random(net.n_params)
     out = cpg.outputs(u, 20 * 600)[0]  # ten minutes
     assert np.isfinite(out).all()
@@ -74,7 +80,7 @@ def test_time_scale_gives_the_documented_frequency():
 
 
 def test_literal_update_grows_by_twelve_percent_per_step():
-    cpg, u = single_oscillator(0.5, update="literal")
+    cpg, u = single_oscillator(0.5, cpg_update="literal")
     x = np.arctanh(np.clip(cpg.outputs(u, 3)[0, :, 0], -1 + 1e-15, 1 - 1e-15))
     # one step of (I + A) from (x0, y0) = (-0.707, 0.707): x1 = x0 + 0.5 * y0 ... per paper
     assert x[0] == pytest.approx(INITIAL_STATE[0])
@@ -85,19 +91,22 @@ def test_literal_update_grows_by_twelve_percent_per_step():
 
 
 def test_literal_update_saturates_without_overflow():
-    cpg, u = single_oscillator(0.7, update="literal")
+    cpg, u = single_oscillator(0.7, cpg_update="literal")
     out = cpg.outputs(u, 20 * 600)[0, :, 0]
     assert np.isfinite(out).all()
     assert np.mean(np.abs(out[-200:]) > 0.999) > 0.9  # a square wave
 
 
 def test_unknown_update_is_refused():
+    with pytest.raises(InputError, match="cpg_update: must be one of 'exact', 'literal'"):
+        single_oscillator(0.5, cpg_update="euler")
     with pytest.raises(ValueError, match="unknown CPG update"):
-        single_oscillator(0.5, update="euler")
+        CPG(CPGNetwork.from_body(build_body(load_genome("genomes/gecko7.json"))), 20.0, 1.0,
+            "euler", (-1.0, 1.0))
 
 
 def test_weights_map_the_unit_cube_onto_the_range():
-    np.testing.assert_allclose(weights_from_unit([0, 0.5, 1]), [-1, 0, 1])
+    np.testing.assert_allclose(weights_from_unit([0, 0.5, 1], (-1.0, 1.0)), [-1, 0, 1])
     np.testing.assert_allclose(weights_from_unit([0, 1], (-1.5, 1.5)), [-1.5, 1.5])
 
 

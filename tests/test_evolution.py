@@ -3,17 +3,14 @@
 from __future__ import annotations
 
 import json
-import os
 import signal
 import sqlite3
-import subprocess
-import sys
-import time
 
 import pytest
 
 from tests import faults
-from tests.cli import ROOT, assert_refused, tol
+from tests.cli import assert_refused, tol
+from tol.config import override
 from tol.db.session import open_database
 from tol.evolution.executor import ProcessExecutor, SerialExecutor
 from tol.evolution.experiment import load_experiment
@@ -23,7 +20,6 @@ TINY = """
 name = "tiny"
 seed = 5
 generations = 2
-workers = WORKERS
 [population]
 size = 4
 offspring = 4
@@ -31,8 +27,12 @@ initial = ["spider9", "gecko7"]
 random_modules = [5, 9]
 [learning]
 budget = 10
-switch_after = 6
+[learning.trial]
 duration = 2.0
+[learning.bea]
+switch_after = 6
+[execution]
+workers = WORKERS
 """
 
 
@@ -100,24 +100,10 @@ def test_resume_after_kill_9_ends_like_an_uninterrupted_run(serial_run, tmp_path
     db_ref, _ = serial_run
     db = tmp_path / "k.db"
     path = experiment_file(tmp_path, workers=1)
-    cmd = [sys.executable, "-m", "tol.cli.main", "evolve", str(path), "--db", str(db),
-           "--quiet"]
-    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        time.sleep(0.1)
-        try:
-            with sqlite3.connect(db) as con:
-                n = con.execute("SELECT COUNT(*) FROM individuals WHERE born = 1").fetchone()[0]
-            if n >= 1:
-                break
-        except sqlite3.OperationalError:
-            pass
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    killed = faults.run_killed("evolve", path, "--db", db, "--quiet", after_newborn="g1-i1")
+    assert killed == -signal.SIGKILL
     before = individuals(db)
-    assert 5 <= len(before) < 12
+    assert [r[0] for r in before] == ["g0-i0", "g0-i1", "g0-i2", "g0-i3", "g1-i0", "g1-i1"]
     resumed = tol("evolve", path, "--db", db, "--resume", "--quiet")
     assert resumed.code == 0, resumed.err
     after = individuals(db)
@@ -130,8 +116,8 @@ def test_resume_after_kill_9_ends_like_an_uninterrupted_run(serial_run, tmp_path
 
 def test_a_crashed_worker_is_retried_and_a_failing_newborn_marked(tmp_path, monkeypatch):
     monkeypatch.setenv("TOL_TEST_MARKER", str(tmp_path / "marker"))
-    exp = load_experiment(experiment_file(tmp_path)).with_overrides(generations=1,
-                                                                    db=str(tmp_path / "c.db"))
+    exp = override(load_experiment(experiment_file(tmp_path)),
+                   {"generations": 1, "db": str(tmp_path / "c.db")})
     db = open_database(exp.database)
     executor = ProcessExecutor(2)
     try:
@@ -140,7 +126,7 @@ def test_a_crashed_worker_is_retried_and_a_failing_newborn_marked(tmp_path, monk
         executor.close()
     assert (tmp_path / "marker").exists()  # the worker did die once
     assert all(r[8] == "learned" for r in individuals(tmp_path / "c.db"))
-    exp2 = exp.with_overrides(db=str(tmp_path / "f.db"))
+    exp2 = override(exp, {"db": str(tmp_path / "f.db")})
     evolve(exp2, open_database(exp2.database), SerialExecutor(), log=lambda m: None,
            learner=faults.always_fails)
     rows = {r[0]: r for r in individuals(tmp_path / "f.db")}
@@ -159,10 +145,11 @@ def test_survivor_selection(tmp_path):
 
     pop = [Ind(1, 0.5), Ind(2, 0.9), Ind(3, 0.1)]
     kids = [Ind(4, 0.2), Ind(5, 0.8), Ind(6, None), Ind(7, 0.3)]
-    exp = load_experiment(experiment_file(tmp_path)).with_overrides(size=3, offspring=4)
-    gen = survivors(exp.with_overrides(elitism=1), pop, kids)
+    exp = override(load_experiment(experiment_file(tmp_path)),
+                   {"population.size": 3, "population.offspring": 4})
+    gen = survivors(override(exp, {"selection.elitism": 1}), pop, kids)
     assert [p.id for p in gen] == [2, 5, 7]  # the elite, then the best children
-    steady = survivors(exp.with_overrides(survivors="steady-state"), pop, kids)
+    steady = survivors(override(exp, {"selection.survivors": "steady-state"}), pop, kids)
     assert [p.id for p in steady] == [2, 5, 1]  # the best of parents and children
 
 

@@ -32,7 +32,7 @@ def drive(opt, f, budget: int) -> list[np.ndarray]:
 OPTIMISERS = {
     "bo": lambda seed: BayesianOptimizer(D, seed, BOConfig(candidates=200)),
     "ea": lambda seed: EvolutionStrategy(D, seed),
-    "bea": lambda seed: BEA(D, seed, BEAConfig(switch_after=15, bo=BOConfig(candidates=200))),
+    "bea": lambda seed: BEA(D, seed, BEAConfig(switch_after=15), BOConfig(candidates=200)),
 }
 
 
@@ -71,7 +71,7 @@ def test_rebuilt_from_stored_trials(name):
 
 
 def test_bo_initial_design_is_a_latin_hypercube():
-    bo = BayesianOptimizer(4, 0, BOConfig(n_init=10))
+    bo = BayesianOptimizer(4, 0, BOConfig(initial_samples=10))
     x = np.vstack([bo.ask() for _ in range(1)] + [bo._design])
     design = bo._design
     for dim in range(4):
@@ -81,7 +81,7 @@ def test_bo_initial_design_is_a_latin_hypercube():
 
 def test_bo_inherited_points_open_the_design():
     first = np.full((2, D), 0.25)
-    bo = BayesianOptimizer(D, 0, BOConfig(n_init=5), initial=first)
+    bo = BayesianOptimizer(D, 0, BOConfig(initial_samples=5), initial=first)
     got = [bo.ask() for _ in range(1)]
     np.testing.assert_array_equal(got[0][0], first[0])
     assert len(bo._design) == 5
@@ -104,7 +104,7 @@ def test_bo_beats_random_search():
 
 
 def test_bo_batch_is_diverse():
-    bo = BayesianOptimizer(D, 0, BOConfig(n_init=4, batch=3, candidates=200))
+    bo = BayesianOptimizer(D, 0, BOConfig(initial_samples=4, batch=3, candidates=200))
     drive(bo, sphere, 8)
     x = bo.ask()
     assert len(x) == 3
@@ -179,7 +179,7 @@ def test_reflect_folds_into_the_unit_cube():
 
 
 def test_bea_switches_after_the_configured_evaluations():
-    bea = BEA(D, 0, BEAConfig(switch_after=20, bo=BOConfig(candidates=200)))
+    bea = BEA(D, 0, BEAConfig(switch_after=20), BOConfig(candidates=200))
     phases = []
     n = 0
     while n < 40:
@@ -222,8 +222,8 @@ def test_gain_switch_rule():
 
 def test_bea_gain_mode_switches_early_on_a_plateau():
     plateau = lambda x: np.minimum(sphere(x), -0.5)  # noqa: E731 - nothing to gain beyond -0.5
-    bea = BEA(D, 0, BEAConfig(switch="gain", switch_after=200, window=10, min_bo=20,
-                              bo=BOConfig(candidates=100)))
+    bea = BEA(D, 0, BEAConfig(switch="gain", switch_after=200, window=10, min_bo=20),
+              BOConfig(candidates=100))
     n = 0
     while n < 120 and bea.phase == "BO":
         x = bea.ask()

@@ -2,15 +2,12 @@
 
 from __future__ import annotations
 
-import os
 import signal
 import sqlite3
-import subprocess
-import sys
-import time
 from pathlib import Path
 
-from tests.cli import ROOT, assert_refused, tol
+from tests import faults
+from tests.cli import assert_refused, tol
 
 SMALL = ["--budget", "40", "--switch-after", "20", "--duration", "3", "--quiet"]
 
@@ -48,20 +45,9 @@ def test_kill_mid_run_then_resume_loses_and_repeats_nothing(tmp_path):
     db = tmp_path / "k.db"
     args = ["learn", "babyA", "--db", str(db), "--seed", "7", "--budget", "60",
             "--switch-after", "25", "--duration", "3", "--quiet", "--workers", "1"]
-    proc = subprocess.Popen([sys.executable, "-m", "tol.cli.main", *args], cwd=ROOT,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        time.sleep(0.2)
-        try:
-            if len(trials(db)) >= 30:  # well into the EA, mid-batch most likely
-                break
-        except sqlite3.OperationalError:
-            pass
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    killed_at = len(trials(db))
-    assert 30 <= killed_at < 60
+    # killed right after the first EA generation (trials 25-33) is committed
+    assert faults.run_killed(*args, after_trials=34) == -signal.SIGKILL
+    assert len(trials(db)) == 34
     resumed = tol("learn", "--resume", "1", "--db", db, "--json", "--quiet")
     assert resumed.code == 0, resumed.err
     rows = trials(db)
@@ -83,7 +69,7 @@ def test_bad_input_leaves_the_database_untouched(tmp_path):
     assert_refused(tol("learn", "--resume", "99", "--db", db), "no learning run 99")
     assert_refused(tol("learn", "gecko7", "--db", db, "--duration", "-1"), "duration")
     assert_refused(tol("learn", "gecko7", "--db", db, "--seed", "-3"), "seed")
-    assert_refused(tol("learn", "gecko7", "--db", db, "--target-angle", "nan"), "direction")
+    assert_refused(tol("learn", "gecko7", "--db", db, "--target-angle", "nan"), "--target-angle")
     assert_refused(tol("learn", "gecko7", "--db", db, "-o", tmp_path / "file" / "w.json"),
                    "cannot write")
     assert db.read_bytes() == before

@@ -18,7 +18,6 @@ TINY = """
 name = "pg"
 seed = 4
 generations = 1
-workers = 1
 [population]
 size = 3
 offspring = 3
@@ -26,8 +25,12 @@ initial = ["gecko7"]
 random_modules = [5, 8]
 [learning]
 budget = 6
-switch_after = 4
+[learning.trial]
 duration = 2.0
+[learning.bea]
+switch_after = 4
+[execution]
+workers = 1
 """
 
 

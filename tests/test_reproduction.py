@@ -11,7 +11,15 @@ import pytest
 from tol.body import build_body
 from tol.brain.cpg import CPGNetwork
 from tol.evolution.inheritance import brain_map, inherit
-from tol.evolution.reproduction import OPERATORS, Rates, canonical, crossover, make_child, mutate
+from tol.evolution.reproduction import (
+    OPERATORS,
+    MutationConfig,
+    ReproductionConfig,
+    canonical,
+    crossover,
+    make_child,
+    mutate,
+)
 from tol.genome import validate
 
 
@@ -43,7 +51,7 @@ def test_crossover_can_make_a_babyA_like_child(seed_genomes):
 
 def test_children_are_always_buildable_and_within_size(seed_genomes):
     rng = np.random.default_rng(2)
-    rates = Rates(max_modules=20)
+    rates = ReproductionConfig(max_modules=20)
     names = list(seed_genomes)
     for i in range(40):
         a = seed_genomes[names[i % 3]]
@@ -55,14 +63,15 @@ def test_children_are_always_buildable_and_within_size(seed_genomes):
 
 
 def test_failed_attempts_are_counted_by_reason(seed_genomes):
-    rates = Rates(crossover=0.0, add=1.0, remove=0.0, orientation=0.0, swap=0.0,
-                  max_modules=17, attempts=5)
+    rates = ReproductionConfig(crossover=0.0, max_modules=17, attempts=5,
+                               mutation=MutationConfig(add=1.0, remove=0.0, orientation=0.0,
+                                                       swap=0.0))
     with pytest.raises(Exception, match="too many modules: 5"):
         make_child(seed_genomes["spider9"], None, np.random.default_rng(0), rates)
 
 
 def test_mutation_rates_are_respected(seed_genomes):
-    rates = Rates(add=0.3, remove=0.1, orientation=0.5, swap=0.2)
+    rates = MutationConfig(add=0.3, remove=0.1, orientation=0.5, swap=0.2)
     rng = np.random.default_rng(3)
     counts = Counter()
     n = 3000
@@ -75,7 +84,7 @@ def test_mutation_rates_are_respected(seed_genomes):
 
 def test_each_mutation_does_what_it_says(seed_genomes):
     g = seed_genomes["gecko7"]
-    only = {op: Rates(**{o: float(o == op) for o in OPERATORS}) for op in OPERATORS}
+    only = {op: MutationConfig(**{o: float(o == op) for o in OPERATORS}) for op in OPERATORS}
     rng = np.random.default_rng(4)
     added, ops = mutate(g, rng, only["add"])
     assert ops == ["add"] and added.number_of_nodes() in (14, 15)
@@ -135,10 +144,10 @@ def test_children_do_not_depend_on_string_hashing():
     import sys
 
     code = ("import numpy as np, json; from tol.genome.io import load_genome, genome_to_dict;"
-            "from tol.evolution.reproduction import make_child, Rates;"
+            "from tol.evolution.reproduction import make_child, ReproductionConfig;"
             "a = load_genome('genomes/gecko7.json'); b = load_genome('genomes/spider9.json');"
             "rng = np.random.default_rng(0);"
-            "print(json.dumps([genome_to_dict(make_child(a, b, rng, Rates()).genome)"
+            "print(json.dumps([genome_to_dict(make_child(a, b, rng, ReproductionConfig()).genome)"
             " for _ in range(20)]))")
     from tests.cli import ROOT
 

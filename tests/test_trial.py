@@ -10,10 +10,11 @@ import pytest
 from tests.conftest import SEEDS
 from tol.body import Hardware, build_body
 from tol.brain.cpg import CPGNetwork
+from tol.errors import InputError
 from tol.sim.model import build_model
 from tol.sim.physics import Physics
 from tol.trial.closed_loop import Agent, SteeringMemory, bearing, run_closed_loop
-from tol.trial.config import TrialConfig
+from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.evaluate import Evaluator, ParameterError, finish
 from tol.trial.result import FAILED_FITNESS, divergence
 from tol.trial.run import run_trial
@@ -112,7 +113,8 @@ def test_divergence_reasons():
     jump = xy.copy()
     jump[4] = [2.0, 0.0]
     assert "diverged" in divergence(t, jump, z)
-    failed = finish(t, np.column_stack([bad, z, np.ones(5), np.zeros((5, 3))]), SHORT, 0.0)
+    failed = finish(t, np.column_stack([bad, z, np.ones(5), np.zeros((5, 3))]), WorldConfig(),
+                    0.0)
     assert failed.failed and failed.value == FAILED_FITNESS
 
 
@@ -124,10 +126,12 @@ def test_bad_parameters_are_refused(gecko, params):
 
 
 def test_config_refuses_bad_durations_and_step_ratios():
-    with pytest.raises(ValueError, match="duration"):
+    with pytest.raises(InputError, match="duration: must be positive"):
         TrialConfig(duration=-1)
-    with pytest.raises(ValueError, match="whole number"):
+    with pytest.raises(InputError, match=r"control_hz: .* whole number"):
         TrialConfig(physics=Physics(timestep=0.003))
+    with pytest.raises(InputError, match=r"duration: .* shorter than one controller step"):
+        TrialConfig(duration=0.01)
 
 
 @pytest.mark.parametrize("name", SEEDS)

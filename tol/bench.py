@@ -8,6 +8,7 @@ import os
 import platform
 import statistics
 import time
+from dataclasses import replace
 from typing import Any
 
 import mujoco
@@ -16,7 +17,8 @@ from mujoco import rollout
 from scipy.stats import spearmanr
 
 from tol.body.layout import Body
-from tol.sim.physics import DEFAULT_PHYSICS, REFERENCE_PHYSICS, Physics
+from tol.config import to_dict
+from tol.sim.physics import REFERENCE_PHYSICS, Physics
 from tol.trial.config import TrialConfig
 from tol.trial.evaluate import Evaluator
 
@@ -93,7 +95,7 @@ def fidelity(body: Body, config: TrialConfig, n: int = 20, seed: int = 12345,
     ev = Evaluator(body, config, threads=workers)
     params = np.random.default_rng(seed).random((n, ev.n_params))
     fast = np.array([r.value for r in ev.evaluate(params)])
-    ref_ev = Evaluator(body, config.with_(physics=reference), threads=workers)
+    ref_ev = Evaluator(body, replace(config, physics=reference), threads=workers)
     fine = np.array([r.value for r in ref_ev.evaluate(params)])
     rho = float(spearmanr(fast, fine).statistic)
     return {"spearman": rho, "controllers": n, "seed": seed,
@@ -105,7 +107,7 @@ def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
               with_fidelity: bool = True, reps: int = 9) -> dict[str, Any]:
     """Everything ``tol bench`` reports, per robot."""
     config = config or TrialConfig()
-    out: dict[str, Any] = {"machine": machine(), "physics": DEFAULT_PHYSICS.__dict__,
+    out: dict[str, Any] = {"machine": machine(), "physics": to_dict(config.physics),
                            "duration": config.duration, "control_hz": config.control_hz,
                            "robots": {}}
     for name, body in bodies.items():

@@ -1,74 +1,366 @@
-"""Checking experiment files (TOML): unknown keys and wrong types are refused by name.
+"""The configuration tree's machinery: every setting declared once, the rest derived.
 
-A schema maps each key to the type it must have (or a tuple of types); a nested
-dict is a sub-table. The first problem found is raised as InputError naming the key
-path, e.g. ``population.size: expected an integer, got "ten"``.
+Each table of an experiment file is a frozen dataclass, a *node*, whose fields are its
+keys. A field's type hint says what its value may be (``int``, ``float``, ``str``,
+``bool``, a ``Literal`` of choices, a tuple, another node), and :func:`setting` gives its
+default, a one-line help and its bounds. From the fields alone come: checking when a
+node is made (from a file or from Python), parsing with the full key path in every
+error (``learning.bo.kapa: unknown key``), :func:`to_dict` / :func:`from_dict` for jobs
+and the database, :func:`differences` for ``--resume``, :func:`to_toml` for
+``tol config``, and the defaults and choices the command line shows.
+
+Rules that join several fields of a node live in its ``check`` method, which raises
+:class:`ConfigError` naming the key relative to the node; the parser puts the node's
+path in front.
 """
 
 from __future__ import annotations
 
 import math
 import tomllib
+import types
+import typing
+from dataclasses import MISSING, Field, field, fields, is_dataclass
+from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, TypeVar
 
 from tol.errors import InputError
 
-_NAMES = {int: "an integer", float: "a number", str: "a string", bool: "true or false",
-          list: "a list"}
+MAX_SEED = 2**63 - 1  # numpy's SeedSequence takes any non-negative integer; SQL a BIGINT
+
+N = TypeVar("N", bound="Node")
 
 
-def load_toml(path: str | Path) -> dict[str, Any]:
+class ConfigError(InputError):
+    """A bad key or value; ``key`` is its dotted path, lengthened as the error rises."""
+
+    def __init__(self, key: str, message: str) -> None:
+        self.key, self.message = key, message
+        super().__init__(f"{key}: {message}" if key else message)
+
+    def under(self, prefix: str) -> ConfigError:
+        if not prefix:
+            return self
+        return ConfigError(f"{prefix}.{self.key}" if self.key else prefix, self.message)
+
+
+def setting(default: Any, help: str, *, low: float | None = None, high: float | None = None,
+            positive: bool = False) -> Any:
+    """A field of a node: its default, what it means (one line), its bounds.
+
+    ``low``/``high`` are inclusive; ``positive`` means above zero. On a tuple they apply
+    to every element. A node class as ``default`` makes a sub-table.
+    """
+    meta = {"help": help, "low": low, "high": high, "positive": positive}
+    if isinstance(default, type):
+        return field(default_factory=default, metadata=meta)
+    if isinstance(default, list | dict | set):
+        raise TypeError("settings are immutable: use a tuple")
+    return field(default=default, metadata=meta)
+
+
+class Node:
+    """A table of the configuration tree; checks and normalises its fields when made."""
+
+    def __post_init__(self) -> None:
+        for f in fields(self):  # type: ignore[arg-type]
+            value = _convert(getattr(self, f.name), hints(type(self))[f.name], f.name)
+            _check_bounds(value, f)
+            object.__setattr__(self, f.name, value)
+        self.check()
+
+    def check(self) -> None:
+        """Rules between the fields of this node (raise :class:`ConfigError`)."""
+
+
+def hints(cls: type) -> dict[str, Any]:
+    return _hints(cls)
+
+
+@cache
+def _hints(cls: type) -> dict[str, Any]:
+    return typing.get_type_hints(cls)
+
+
+def is_node(hint: Any) -> bool:
+    return isinstance(hint, type) and issubclass(hint, Node) and is_dataclass(hint)
+
+
+# -- values -------------------------------------------------------------------------------
+
+def _convert(value: Any, hint: Any, key: str) -> Any:
+    """The value in its canonical form (floats as float, sequences as tuples), or raise."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if is_node(hint):
+        if isinstance(value, hint):
+            return value
+        raise ConfigError(key, f"expected a {hint.__name__}, got {value!r}")
+    if origin is Literal:
+        if isinstance(value, str) and value in args:
+            return value
+        raise ConfigError(key, f"must be one of {', '.join(map(repr, args))}, got {value!r}")
+    if origin in (typing.Union, types.UnionType):
+        for option in args:
+            try:
+                return _convert(value, option, key)
+            except ConfigError:
+                continue
+        raise ConfigError(key, f"expected {describe(hint)}, got {value!r}")
+    if origin is tuple:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(key, f"expected {describe(hint)}, got {value!r}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_convert(v, args[0], key) for v in value)
+        if len(value) != len(args):
+            raise ConfigError(key, f"expected {describe(hint)}, got {value!r}")
+        return tuple(_convert(v, a, key) for v, a in zip(value, args, strict=True))
+    if hint is bool:
+        if isinstance(value, bool):
+            return value
+    elif hint is int:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+    elif hint is float:
+        if isinstance(value, int | float) and not isinstance(value, bool):
+            if not math.isfinite(value):
+                raise ConfigError(key, f"must be a finite number, got {value!r}")
+            return float(value)
+    elif hint is str:
+        if isinstance(value, str):
+            return value
+    else:  # pragma: no cover - a node declared with a type this module does not know
+        raise TypeError(f"{key}: unsupported setting type {hint!r}")
+    raise ConfigError(key, f"expected {describe(hint)}, got {value!r}")
+
+
+def describe(hint: Any) -> str:
+    """What a type hint accepts, in words."""
+    origin, args = typing.get_origin(hint), typing.get_args(hint)
+    if origin is Literal:
+        return " or ".join(map(repr, args))
+    if origin in (typing.Union, types.UnionType):
+        return " or ".join(describe(a) for a in args)
+    if origin is tuple:
+        if len(args) == 2 and args[1] is Ellipsis:
+            return f"a list of {_plural(args[0])}"
+        return f"a list of {len(args)} {_plural(args[0])}"
+    return {bool: "true or false", int: "an integer", float: "a number",
+            str: "a string"}.get(hint, getattr(hint, "__name__", str(hint)))
+
+
+def _plural(hint: Any) -> str:
+    return {int: "integers", float: "numbers", str: "strings"}.get(hint, describe(hint))
+
+
+def _check_bounds(value: Any, f: Field) -> None:
+    low, high, positive = (f.metadata.get(k) for k in ("low", "high", "positive"))
+    for v in value if isinstance(value, tuple) else (value,):
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            continue
+        if positive and not v > 0:
+            raise ConfigError(f.name, f"must be positive, got {v!r}")
+        if low is not None and v < low:
+            raise ConfigError(f.name, f"must be at least {_number(low)}, got {v!r}")
+        if high is not None and v > high:
+            raise ConfigError(f.name, f"must be at most {_number(high)}, got {v!r}")
+
+
+def _number(v: float) -> str:
+    return "2**63 - 1" if v == MAX_SEED else f"{v:g}" if isinstance(v, float) else str(v)
+
+
+def choices(cls: type, name: str) -> tuple[str, ...]:
+    """The choices of a ``Literal`` field (for the CLI and for messages)."""
+    hint = hints(cls)[name]
+    for h in (hint, *typing.get_args(hint)):
+        if typing.get_origin(h) is Literal:
+            return typing.get_args(h)
+    raise TypeError(f"{cls.__name__}.{name} is not a choice")
+
+
+# -- the tree -----------------------------------------------------------------------------
+
+def from_dict(cls: type[N], data: Any, where: str = "") -> N:
+    """A node from plain data (a TOML table, a stored configuration); missing keys take
+    their defaults, unknown ones are refused with their full path."""
+    if not isinstance(data, dict):
+        raise ConfigError(where, "expected a table")
+    known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
+    kwargs = {}
+    for key, value in data.items():
+        path = f"{where}.{key}" if where else str(key)
+        if key not in known:
+            raise ConfigError(path, f"unknown key (known here: {', '.join(sorted(known))})")
+        hint = hints(cls)[key]
+        kwargs[key] = from_dict(hint, value, path) if is_node(hint) else value
+    try:
+        return cls(**kwargs)
+    except ConfigError as e:
+        raise e.under(where) from None
+
+
+def to_dict(node: Node) -> dict[str, Any]:
+    """Plain data (JSON and TOML types only): lists for tuples, dicts for sub-tables."""
+    return {f.name: _plain(getattr(node, f.name)) for f in fields(node)}  # type: ignore[arg-type]
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Node):
+        return to_dict(value)
+    if isinstance(value, tuple):
+        return [_plain(v) for v in value]
+    return value
+
+
+def override(node: N, changes: dict[str, Any]) -> N:
+    """A copy with dotted keys set (``{"learning.bo.kappa": 2.0}``), checked as a whole."""
+    data = to_dict(node)
+    for dotted, value in changes.items():
+        *parents, last = dotted.split(".")
+        table = data
+        for i, part in enumerate(parents):
+            path = ".".join(parents[: i + 1])
+            if part not in table:
+                raise ConfigError(path, f"unknown key (known here: {', '.join(sorted(table))})")
+            table = table[part]
+            if not isinstance(table, dict):
+                raise ConfigError(path, "is a value, not a table")
+        table[last] = value
+    return from_dict(type(node), data)
+
+
+def flatten(data: dict[str, Any], where: str = "") -> dict[str, Any]:
+    """Dotted key -> value, for every leaf."""
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        path = f"{where}.{key}" if where else key
+        if isinstance(value, dict):
+            out.update(flatten(value, path))
+        else:
+            out[path] = value
+    return out
+
+
+def differences(a: dict[str, Any], b: dict[str, Any]) -> list[str]:
+    """The dotted keys whose values differ between two configurations (as plain data)."""
+    fa, fb = flatten(a), flatten(b)
+    return sorted(k for k in fa.keys() | fb.keys() if fa.get(k, MISSING) != fb.get(k, MISSING))
+
+
+def default_of(cls: type, dotted: str) -> Any:
+    """The default of a dotted key of a node class (what ``--help`` shows)."""
+    node: Any = _default_node(cls)
+    for part in dotted.split("."):
+        node = getattr(node, part)
+    return _plain(node)
+
+
+@cache
+def _default_node(cls: type) -> Node:
+    return cls()
+
+
+def field_of(cls: type, dotted: str) -> tuple[type, Field]:
+    """The node class that holds a dotted key, and the key's field."""
+    *parents, last = dotted.split(".")
+    for part in parents:
+        cls = hints(cls)[part]
+    for f in fields(cls):
+        if f.name == last:
+            return cls, f
+    raise KeyError(dotted)
+
+
+# -- files ----------------------------------------------------------------------------------
+
+def load_toml(path: str | Path, what: str = "experiment") -> dict[str, Any]:
     path = Path(path)
     if not path.is_file():
-        raise InputError(f"{path}: no such experiment file")
+        raise InputError(f"{path}: no such {what} file")
     try:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise InputError(f"{path}: not valid TOML ({e})") from None
 
 
-def check(data: dict[str, Any], schema: dict[str, Any], where: str = "") -> dict[str, Any]:
-    """Validate ``data`` against ``schema``; returns ``data``."""
-    for key, value in data.items():
-        name = f"{where}{key}"
-        if key not in schema:
-            known = ", ".join(sorted(schema))
-            raise InputError(f"unknown key {name!r} (known here: {known})")
-        expected = schema[key]
-        if isinstance(expected, dict):
-            if not isinstance(value, dict):
-                raise InputError(f"{name}: expected a table")
-            check(value, expected, f"{name}.")
+def in_file(path: str | Path, cls: type[N], data: dict[str, Any]) -> N:
+    """``from_dict`` for data read from a file: errors name the file, then the key."""
+    try:
+        return from_dict(cls, data)
+    except ConfigError as e:
+        raise InputError(f"{path}: {e}") from None
+
+
+def to_toml(node: Node, comments: bool = False) -> str:
+    """The node as a TOML document: keys first, then each sub-table as ``[a.b]``.
+
+    With ``comments`` every key carries its help, and every table its docstring's first
+    line: the template users copy. Parsing the output gives the same node.
+    """
+    lines: list[str] = []
+    _toml_table(node, "", comments, lines)
+    return "\n".join(lines).strip("\n") + "\n"
+
+
+def _toml_table(node: Node, where: str, comments: bool, lines: list[str]) -> None:
+    subs = []
+    body = []
+    for f in fields(node):  # type: ignore[arg-type]
+        value = getattr(node, f.name)
+        if isinstance(value, Node):
+            subs.append((f, value))
             continue
-        types = expected if isinstance(expected, tuple) else (expected,)
-        if not _is(value, types):
-            want = " or ".join(_NAMES.get(t, t.__name__) for t in types)
-            raise InputError(f"{name}: expected {want}, got {value!r}")
-    return data
+        text = f"{f.name} = {toml_value(_plain(value))}"
+        if comments:
+            text = f"{text:<40} # {f.metadata['help']}"
+        body.append(text)
+    if where and (body or not subs):
+        lines.append("")
+        if comments and type(node).__doc__:
+            lines.append(f"# {type(node).__doc__.strip().splitlines()[0]}")
+        lines.append(f"[{where}]")
+    lines.extend(body)
+    for f, value in subs:
+        _toml_table(value, f"{where}.{f.name}" if where else f.name, comments, lines)
 
 
-def _is(value: Any, types: tuple[type, ...]) -> bool:
-    for t in types:
-        if t is float and isinstance(value, int | float) and not isinstance(value, bool):
-            return True
-        if t is int and isinstance(value, int) and not isinstance(value, bool):
-            return True
-        if t not in (int, float) and isinstance(value, t):
-            return True
-    return False
+def toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, str):
+        return _toml_string(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    raise TypeError(f"no TOML form for {v!r}")
 
 
-MAX_SEED = 2**63 - 1
+def _toml_string(s: str) -> str:
+    out = []
+    for ch in s:
+        if ch in '"\\':
+            out.append("\\" + ch)
+        elif ch == "\t" or (ord(ch) >= 0x20 and ord(ch) != 0x7F):
+            out.append(ch)
+        else:
+            out.append(f"\\u{ord(ch):04x}")
+    return '"' + "".join(out) + '"'
+
+
+def parse_value(text: str) -> Any:
+    """A value given on the command line (``--set key=VALUE``): TOML if it parses, else
+    the plain string."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
 
 
 def check_seed(name: str, value: int) -> None:
     """Seeds feed numpy's SeedSequence, which takes non-negative integers."""
     if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEED:
         raise InputError(f"{name} must be an integer from 0 to 2**63 - 1, got {value!r}")
-
-
-def positive(name: str, value: float, allow_zero: bool = False) -> None:
-    if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
-        raise InputError(f"{name} must be {'non-negative' if allow_zero else 'positive'}, "
-                         f"got {value}")

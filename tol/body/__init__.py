@@ -2,7 +2,7 @@
 
 from tol.body.frame import couplings, frame_of_reference
 from tol.body.hardware import HARDWARE, Hardware
-from tol.body.layout import Body, BodyError, Box, Joint, build_body, side_of
+from tol.body.layout import Body, BodyError, Box, Joint, build_body
 
 __all__ = [
     "HARDWARE",
@@ -14,5 +14,4 @@ __all__ = [
     "build_body",
     "couplings",
     "frame_of_reference",
-    "side_of",
 ]

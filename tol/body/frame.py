@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from tol.body.layout import Body
+from tol.body.layout import JOINT_SIDES, Body
 
 
 def couplings(body: Body) -> list[tuple[int, int]]:
@@ -43,8 +43,7 @@ def frame_of_reference(body: Body) -> dict[str, Any]:
         "bricks": body.n_bricks,
         "coupled_pairs": len(pairs),
         "cpg_weights": len(body.joints) + len(pairs),
-        "sides": {s: sum(1 for j in body.joints if j.side == s)
-                  for s in ("left", "right", "middle")},
+        "sides": {s: sum(1 for j in body.joints if j.side == s) for s in JOINT_SIDES.values()},
         "joints": joints,
         "couplings": [[body.joints[i].module, body.joints[j].module] for i, j in pairs],
         "grid": modules,

@@ -2,7 +2,9 @@
 
 One frozen dataclass so that an experiment can change the hardware in one place
 (for example Revolve2's wider joint range) and so that every number has a name.
-Sizes are full box extents in metres along (forward, left, up) of the module.
+Sizes are full box extents in metres along (forward, left, up) of the module. Each part
+a module kind is made of (:attr:`tol.genome.modules.ModuleKind.parts`) has a
+``<part>_size`` and a ``<part>_mass``, found by :meth:`Hardware.part`.
 """
 
 from __future__ import annotations
@@ -33,6 +35,10 @@ class Hardware:
     servo_kp: float = 5.0  # N m / rad, Revolve2's position gain
     joint_armature: float = 0.002  # kg m^2, the gearbox's reflected rotor inertia
     friction: float = 1.0
+
+    def part(self, name: str) -> tuple[tuple[float, float, float], float]:
+        """Size and mass of a part by the name its module kind gives it."""
+        return getattr(self, f"{name}_size"), getattr(self, f"{name}_mass")
 
     @property
     def joint_damping(self) -> float:

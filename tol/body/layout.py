@@ -15,12 +15,12 @@ import networkx as nx
 import numpy as np
 
 from tol.body.hardware import HARDWARE, Hardware
-from tol.genome.graph import children_by_slot, root_of
+from tol.genome.graph import children_by_slot, kind_of, module_stats, root_of
 from tol.genome.lattice import SLOT_DIRECTION, Cell, lattice
-from tol.genome.modules import BRICK, FRONT
 from tol.genome.validate import GenomeError, validate
 
-LEFT, RIGHT, MIDDLE = "left", "right", "middle"
+# A joint's side of the spine by the sign of its grid x (the paper's rule), in report order.
+JOINT_SIDES = {-1: "left", 1: "right", 0: "middle"}
 OVERLAP_TOLERANCE = 1e-6  # m; boxes that only touch are fine
 
 
@@ -33,7 +33,7 @@ class Box:
     """One solid part: a module, or one half of a hinge."""
 
     module: str
-    part: str  # "core", "brick", "frame" (hinge, fixed side) or "servo" (hinge, moving side)
+    part: str  # one of its kind's parts (tol.genome.modules.ModuleKind.parts)
     link: str  # id of the rigid link it belongs to: the core's id or a hinge's id
     center: np.ndarray
     rot: np.ndarray  # columns: forward, left, up
@@ -51,7 +51,6 @@ class Joint:
 
     module: str
     grid: tuple[int, int, int]
-    side: str  # left (x < 0), right (x > 0) or middle (x == 0)
     position: np.ndarray  # m, a point on the axis
     axis: np.ndarray  # unit vector; positive rotation follows the right-hand rule
     parent_link: str
@@ -63,6 +62,16 @@ class Joint:
     @property
     def y(self) -> int:
         return self.grid[1]
+
+    @property
+    def sign(self) -> int:
+        """-1 left of the spine, +1 right, 0 on it; a target's angle has the same signs."""
+        return (self.x > 0) - (self.x < 0)
+
+    @property
+    def side(self) -> str:
+        """left (x < 0), right (x > 0) or middle (x == 0)."""
+        return JOINT_SIDES[self.sign]
 
 
 @dataclass(frozen=True)
@@ -87,13 +96,7 @@ class Body:
 
     @property
     def n_bricks(self) -> int:
-        return sum(1 for _, d in self.genome.nodes(data=True) if d["type"] == BRICK)
-
-
-
-def side_of(x: int) -> str:
-    """The paper's rule: left if x < 0, right if x > 0, middle on the spine."""
-    return LEFT if x < 0 else RIGHT if x > 0 else MIDDLE
+        return module_stats(self.genome)["bricks"]
 
 
 def joint_order(grid: tuple[int, int, int]) -> tuple[int, int, int]:
@@ -103,65 +106,52 @@ def joint_order(grid: tuple[int, int, int]) -> tuple[int, int, int]:
 
 
 def build_body(g: nx.DiGraph, hardware: Hardware = HARDWARE) -> Body:
-    """Validate a genome and place its parts; raises GenomeError or BodyError."""
+    """Validate a genome and place its parts; raises GenomeError or BodyError.
+
+    Every kind is laid out alike: its parts in a row from the middle of its back face
+    outwards, a joint in the part that holds it, its children at the middle of the faces
+    of the box its parts make. The core, which hangs from nothing, is centred on the origin.
+    """
     validate(g)
     cells = lattice(g)
     core = root_of(g)
     hw = hardware
     boxes: list[Box] = []
     joints: list[Joint] = []
-    # (node, attachment point, link it joins)
-    core_rot = cells[core].rot
-    boxes.append(Box(core, "core", core, np.zeros(3), core_rot, np.array(hw.core_size),
-                     hw.core_mass))
-    stack: list[tuple[str, np.ndarray, str]] = []
-    for slot, child in children_by_slot(g, core).items():
-        stack.append((child, _core_slot_point(core_rot, slot, hw), core))
+    core_rot = cells[core].rot.astype(float)
+    # (node, the middle of its back face, the rigid link it joins)
+    core_length = sum(hw.part(p)[0][0] for p in kind_of(g, core).parts)
+    stack = [(core, -core_rot[:, 0] * core_length / 2, core)]
     while stack:
         node, origin, link = stack.pop()
-        kind = g.nodes[node]["type"]
+        kind = kind_of(g, node)
         rot = cells[node].rot.astype(float)
-        f, left = rot[:, 0], rot[:, 1]
-        if kind == BRICK:
-            length = hw.brick_size[0]
-            boxes.append(Box(node, "brick", link, origin + f * length / 2, rot,
-                             np.array(hw.brick_size), hw.brick_mass))
-            ends = {
-                1: origin + f * length,
-                2: origin + f * length / 2 + left * hw.brick_size[1] / 2,
-                3: origin + f * length / 2 - left * hw.brick_size[1] / 2,
-            }
-            child_link = link
-        else:  # hinge: the first half is fixed to the parent, the second moves
-            first, second = ("servo", "frame") if g.nodes[node].get("reversed") else (
-                "frame", "servo")
-            sizes = {"frame": np.array(hw.frame_size), "servo": np.array(hw.servo_size)}
-            masses = {"frame": hw.frame_mass, "servo": hw.servo_mass}
-            l1, l2 = sizes[first][0], sizes[second][0]
-            boxes.append(Box(node, first, link, origin + f * l1 / 2, rot, sizes[first],
-                             masses[first]))
-            boxes.append(Box(node, second, node, origin + f * (l1 + l2 / 2), rot,
-                             sizes[second], masses[second]))
-            servo_center = l1 + l2 / 2 if second == "servo" else l1 / 2
-            toward_frame = -1.0 if second == "servo" else 1.0
-            pivot = origin + f * (servo_center + toward_frame * hw.joint_offset)
-            grid = cells[node].pos
-            joints.append(Joint(node, grid, side_of(grid[0]), pivot, left.copy(), link))
-            ends = {1: origin + f * (l1 + l2)}
-            child_link = node
+        f = rot[:, 0]
+        parts = kind.parts[::-1] if g.nodes[node].get("reversed") else kind.parts
+        along = 0.0  # from the back face to the start of the part
+        for i, part in enumerate(parts):
+            size, mass = hw.part(part)
+            center = along + size[0] / 2
+            moves = kind.joint is not None and i > 0  # parts past the first turn on the joint
+            boxes.append(Box(node, part, node if moves else link, origin + f * center, rot,
+                             np.array(size), mass))
+            if part == kind.joint:
+                # The axis lies joint_offset from the servo's centre towards the other part.
+                toward = 1.0 if i == 0 else -1.0
+                pivot = origin + f * (center + toward * hw.joint_offset)
+                joints.append(Joint(node, cells[node].pos, pivot, rot[:, 1].copy(), link))
+            along += size[0]
+        width = max(hw.part(p)[0][1] for p in parts)
+        child_link = node if kind.joint is not None else link
         for slot, child in children_by_slot(g, node).items():
-            stack.append((child, ends[slot], child_link))
+            # The middle of the slot's face: (1 + dx) / 2 lengths on, dy / 2 widths across.
+            face = np.array([along, width, 0.0]) * (SLOT_DIRECTION[slot] + (1, 0, 0)) / 2
+            stack.append((child, origin + rot @ face, child_link))
     joints.sort(key=lambda j: joint_order(j.grid))
     body = Body(str(g.graph.get("name", "robot")), g, cells, tuple(boxes), tuple(joints), core,
                 hw)
     _check_overlaps(body)
     return body
-
-
-def _core_slot_point(core_rot: np.ndarray, slot: int, hw: Hardware) -> np.ndarray:
-    direction = core_rot @ SLOT_DIRECTION[slot]
-    half = hw.core_size[0] / 2 if slot in (0, FRONT) else hw.core_size[1] / 2
-    return direction.astype(float) * half
 
 
 def _check_overlaps(body: Body) -> None:

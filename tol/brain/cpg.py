@@ -26,13 +26,13 @@ default), so weights in [-1, 1] span gaits from standstill to 1 Hz alone and up 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal, get_args
 
 import numpy as np
 from scipy.linalg import expm
 
 from tol.body.frame import couplings
-from tol.body.layout import LEFT, RIGHT, Body
-from tol.brain.steering import LEFT_SIDE, MIDDLE_SIDE, RIGHT_SIDE
+from tol.body.layout import Body
 
 INITIAL_STATE = (-np.sqrt(0.5), np.sqrt(0.5))  # the paper's (x0, y0)
 _LITERAL_LIMIT, _LITERAL_SHRINK = 1e100, 1e-90  # keep the literal update's growth finite
@@ -43,13 +43,12 @@ class CPGNetwork:
     """The topology of a body's CPG: which joint drives what, and who is coupled."""
 
     joints: tuple[str, ...]  # module ids in oscillator order
-    sides: np.ndarray  # -1 left, 0 middle, +1 right
+    sides: np.ndarray  # -1 left, 0 middle, +1 right (see Joint.sign)
     pairs: np.ndarray  # (m, 2) coupled oscillator indices, i < j
 
     @classmethod
     def from_body(cls, body: Body) -> CPGNetwork:
-        sides = np.array([LEFT_SIDE if j.side == LEFT else RIGHT_SIDE if j.side == RIGHT
-                          else MIDDLE_SIDE for j in body.joints], dtype=int)
+        sides = np.array([j.sign for j in body.joints], dtype=int)
         pairs = np.array(couplings(body), dtype=int).reshape(-1, 2)
         return cls(tuple(j.module for j in body.joints), sides, pairs)
 
@@ -78,10 +77,13 @@ class CPGNetwork:
         return a
 
 
-def weights_from_unit(u: np.ndarray, weight_range: tuple[float, float] = (-1.0, 1.0)) -> np.ndarray:
+def weights_from_unit(u: np.ndarray, weight_range: tuple[float, float]) -> np.ndarray:
     """Map learner samples in [0, 1]^d linearly onto the weight range."""
     lo, hi = weight_range
     return lo + (hi - lo) * np.asarray(u, dtype=float)
+
+
+CPGUpdate = Literal["exact", "literal"]  # the matrix exponential, or the paper's Euler step
 
 
 @dataclass(frozen=True)
@@ -89,13 +91,13 @@ class CPG:
     """A running recipe: a network, its weights mapping, and how time advances."""
 
     network: CPGNetwork
-    control_hz: float = 20.0
-    hz_per_weight: float = 1.0
-    update: str = "exact"  # "exact" or "literal"
-    weight_range: tuple[float, float] = (-1.0, 1.0)
+    control_hz: float
+    hz_per_weight: float
+    update: CPGUpdate
+    weight_range: tuple[float, float]
 
     def __post_init__(self) -> None:
-        if self.update not in ("exact", "literal"):
+        if self.update not in get_args(CPGUpdate):
             raise ValueError(f"unknown CPG update {self.update!r} (exact or literal)")
 
     def outputs(self, unit_params: np.ndarray, n_steps: int) -> np.ndarray:

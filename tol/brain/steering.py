@@ -12,7 +12,6 @@ import numpy as np
 
 BETA_DEG = 31.1  # half the Raspberry Pi camera v2's 62.2-degree horizontal field of view
 P = 7.0
-LEFT_SIDE, MIDDLE_SIDE, RIGHT_SIDE = -1, 0, 1
 
 
 def steering_gain(alpha_deg: np.ndarray | float, beta_deg: float = BETA_DEG,
@@ -26,9 +25,10 @@ def steering_scale(alpha_deg: np.ndarray | float, sides: np.ndarray, beta_deg: f
                    p: float = P) -> np.ndarray:
     """Per-joint factors ``sen`` for one or many angles: shape (..., n_joints).
 
-    ``sides`` holds -1 (left), 0 (middle) or +1 (right) per joint.
+    ``sides`` holds -1 (left), 0 (middle) or +1 (right) per joint, the signs alpha has
+    on those sides: a joint is scaled when it is on the target's side.
     """
     alpha = np.asarray(alpha_deg, dtype=float)[..., None]
     d = steering_gain(alpha, beta_deg, p)
-    scaled = ((sides == LEFT_SIDE) & (alpha < 0)) | ((sides == RIGHT_SIDE) & (alpha > 0))
+    scaled = (sides != 0) & (sides == np.sign(alpha))
     return np.where(scaled, d, 1.0)

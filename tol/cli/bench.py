@@ -5,10 +5,10 @@ from __future__ import annotations
 import argparse
 
 from tol.body import build_body
-from tol.cli.common import print_json, read_genome
+from tol.cli.common import add_setting, configured, print_json, read_genome
 from tol.errors import InputError
-
-SEEDS = ("spider9", "gecko7", "babyA")
+from tol.genome.io import SEED_ROBOTS
+from tol.trial.config import TrialConfig
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "against the fine reference (0.001 s, RK4).")
     p.add_argument("genomes", nargs="*", metavar="GENOME",
                    help="robots to measure (default: spider9 gecko7 babyA)")
-    p.add_argument("--duration", type=float, default=60.0, metavar="S")
+    add_setting(p, "--duration", TrialConfig, "duration", metavar="S")
     p.add_argument("--reps", type=int, default=9, help="trials timed per robot (median)")
     p.add_argument("--no-fidelity", action="store_true",
                    help="skip the fidelity measurement (the slow part)")
@@ -30,23 +30,23 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def bench(args: argparse.Namespace) -> None:
     from tol.bench import run_bench
-    from tol.trial.config import TrialConfig
 
-    if not args.duration > 0 or args.reps < 1:
-        raise InputError("--duration and --reps must be positive")
-    names = args.genomes or list(SEEDS)
+    if args.reps < 1:
+        raise InputError("--reps must be positive")
+    config = configured(TrialConfig(), args, {"--duration": "duration"})
+    names = args.genomes or list(SEED_ROBOTS)
     bodies = {}
     for name in names:
         body = build_body(read_genome(name))
         bodies[body.name] = body
-    result = run_bench(bodies, TrialConfig(duration=args.duration),
+    result = run_bench(bodies, config,
                        with_fidelity=not args.no_fidelity, reps=args.reps)
     if args.json:
         print_json(result)
         return
     m = result["machine"]
     print(f"{m['cpu']}, {m['cores']} cores, MuJoCo {m['mujoco']}; "
-          f"{args.duration:g}-s trials")
+          f"{config.duration:g}-s trials")
     for name, r in result["robots"].items():
         line = (f"{name:<8} trial {r['trial_seconds']:.3f} s, bare physics "
                 f"{r['bare_physics_seconds']:.3f} s, overhead {100 * r['overhead']:+.1f} %, "

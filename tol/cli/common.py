@@ -10,6 +10,17 @@ from typing import Any
 
 import networkx as nx
 
+from tol.config import (
+    ConfigError,
+    N,
+    choices,
+    default_of,
+    field_of,
+    hints,
+    override,
+    parse_value,
+    toml_value,
+)
 from tol.genome.io import find_genome, load_genome
 
 
@@ -19,6 +30,62 @@ class Parser(argparse.ArgumentParser):
     def error(self, message: str) -> None:  # type: ignore[override]
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(2)
+
+
+def add_setting(p: argparse.ArgumentParser, flag: str, root: type, key: str,
+                from_file: bool = False, **kw: Any) -> None:
+    """An option that sets ``key`` of the configuration tree ``root``: its type, choices,
+    help and shown default all come from the tree. The option's own default is None, so
+    that only what the user typed overrides a file or the tree."""
+    cls, f = field_of(root, key)
+    hint = hints(cls)[f.name]
+    try:
+        kw.setdefault("choices", choices(cls, f.name))
+    except TypeError:
+        if hint in (int, float, str):
+            kw.setdefault("type", hint)
+            kw.setdefault("metavar", {int: "N", float: "X", str: "TEXT"}[hint])
+    default = toml_value(default_of(root, key))
+    shown = f"the file's {key}, else {default}" if from_file else f"default: {default}"
+    action = p.add_argument(flag, default=None, help=f"{kw.pop('help', f.metadata['help'])} "
+                            f"({shown})", **kw)
+    action.setting = key  # type: ignore[attr-defined]  # read by the CLI-defaults test
+
+
+def add_set_option(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help=f"set any key of the {what} (e.g. learning.bo.kappa=2.0); repeatable")
+
+
+def settings_given(args: argparse.Namespace, flags: dict[str, str],
+                   sets: bool = True) -> dict[str, Any]:
+    """The tree keys set on the command line: the flags typed, then (with ``sets``) every
+    ``--set``."""
+    out = {}
+    for flag, key in flags.items():
+        value = getattr(args, flag.lstrip("-").replace("-", "_"))
+        if value is not None:
+            out[key] = value
+    for item in getattr(args, "set", []) if sets else []:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError("--set", f"expected KEY=VALUE, got {item!r}")
+        out[key.strip()] = parse_value(text.strip())
+    return out
+
+
+def configured(node: N, args: argparse.Namespace, flags: dict[str, str],
+               extra: dict[str, Any] | None = None, sets: bool = True) -> N:
+    """``node`` with the keys that these flags (and ``--set`` with ``sets``, and ``extra``)
+    gave on the command line; a bad value is reported by the flag the user typed."""
+    changes = settings_given(args, flags, sets) | (extra or {})
+    try:
+        return override(node, changes)
+    except ConfigError as e:
+        typed = [f for f, k in flags.items() if k == e.key and changes.get(k) is not None]
+        if typed:
+            raise ConfigError(typed[0], e.message) from None
+        raise
 
 
 def read_genome(arg: str | Path) -> nx.DiGraph:

@@ -5,15 +5,21 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tol.cli.common import print_json
+from tol.cli.common import add_set_option, add_setting, configured, print_json
+from tol.comparison.config import ComparisonConfig
+
+FLAGS = {"--workers": "execution.workers"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help="compare BEA, BO and EA over robots and seeds",
-                       description="Run (or continue) the BEA vs BO vs EA comparison of an "
-                                   "experiment file and write its table (Markdown, CSV) and "
+                       description="Run (or continue) the BEA vs BO vs EA comparison of a "
+                                   "comparison file and write its table (Markdown, CSV) and "
                                    "one figure per robot.")
-    p.add_argument("experiment", metavar="EXPERIMENT.toml")
+    p.add_argument("experiment", metavar="COMPARISON.toml")
+    for flag, key in FLAGS.items():
+        add_setting(p, flag, ComparisonConfig, key, from_file=True)
+    add_set_option(p, "comparison (compare.*, learning.*, world.*, execution.*)")
     p.add_argument("--report-only", action="store_true",
                    help="only write the report from the runs already stored")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
@@ -21,16 +27,18 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def compare(args: argparse.Namespace) -> None:
+    from tol.comparison.config import load_comparison
+    from tol.comparison.report import report
+    from tol.comparison.run import completed_runs, run_comparison
     from tol.db.session import open_database
-    from tol.learn.compare import completed_runs, load_comparison, report, run_comparison
 
-    cmp = load_comparison(args.experiment)
+    cmp = configured(load_comparison(args.experiment), args, FLAGS)
 
     def log(message: str) -> None:
         sys.stderr.write(message + "\n")
 
     if args.report_only:
-        runs = completed_runs(open_database(cmp.db), cmp)
+        runs = completed_runs(open_database(cmp.compare.db, create=False), cmp)
     else:
         runs = run_comparison(cmp, log)
     out = report(cmp, runs)

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import shlex
-from pathlib import Path
 
 from tol.cli.common import print_json
 from tol.errors import InputError
@@ -59,7 +57,8 @@ def summary_command(args: argparse.Namespace) -> None:
 
 
 def lineage_command(args: argparse.Namespace) -> None:
-    from tol.db.queries import draw_lineage, lineage, render_tree
+    from tol.analysis.lineage import draw_lineage
+    from tol.db.queries import lineage, render_tree
 
     if args.plot:
         writable_output(args.plot)
@@ -70,36 +69,11 @@ def lineage_command(args: argparse.Namespace) -> None:
 
 
 def best_command(args: argparse.Namespace) -> None:
-    from tol.brain.weights import save_weights
-    from tol.db.queries import best, experiment_id
-    from tol.files import write_atomic
-    from tol.genome.io import genome_from_dict, genome_to_dict
+    from tol.db.export import export_best
 
     if args.n < 1:
         raise InputError("-n must be at least 1")
-    db = _open(args.db)
-    exp = experiment_id(db, args.experiment)
-    rows = best(db, args.n, exp)
-    folder = Path(args.export or f"database/best/experiment-{exp}")
-    import json
-
-    for r in rows:
-        genome = genome_from_dict(r["genome"])
-        gfile = folder / f"{r['key']}.genome.json"
-        wfile = folder / f"{r['key']}.weights.json"
-        write_atomic(gfile, json.dumps(genome_to_dict(genome), indent=2) + "\n")
-        save_weights(wfile, r["weights"], genome=r["key"], fitness=r["fitness"],
-                     individual=r["id"], learning_run=r["learning_run"])
-        duration = f" --duration {r['duration']:g}" if r["duration"] else ""
-        if r["target_angle"]:
-            duration += f" --target-angle {r['target_angle']:g}"
-        r["genome_file"], r["weights_file"] = str(gfile), str(wfile)
-        r["simulate"] = (f"tol simulate {shlex.quote(str(gfile))} --weights "
-                         f"{shlex.quote(str(wfile))}{duration}")
-        seconds = f" --duration {r['duration']:g}" if r["duration"] else ""
-        r["render"] = (f"tol render {shlex.quote(str(gfile))} --weights "
-                       f"{shlex.quote(str(wfile))}{seconds} -o {r['key']}.mp4")
-        del r["genome"]
+    rows = export_best(_open(args.db), args.n, args.experiment, args.export)
     if args.json:
         print_json(rows)
         return

@@ -5,7 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tol.cli.common import print_json
+from tol.cli.common import add_set_option, add_setting, configured, print_json
+from tol.evolution.experiment import ExperimentConfig
+
+# Options that override a key of the experiment file (--population sets two).
+FLAGS = {"--generations": "generations", "--budget": "learning.budget",
+         "--workers": "execution.workers", "--seed": "seed", "--db": "db"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -14,15 +19,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "(BEA by default), the fittest mate. Everything goes to "
                                    "the lineage database; --resume continues a killed run.")
     p.add_argument("experiment", metavar="EXPERIMENT.toml")
-    p.add_argument("--db", metavar="URL", default=None,
-                   help="database URL or SQLite file (default: the file's db, or "
-                        "database/<name>.db)")
-    p.add_argument("--population", type=int, default=None,
-                   help="population size and newborns per generation")
-    p.add_argument("--generations", type=int, default=None)
-    p.add_argument("--budget", type=int, default=None, help="learning evaluations per newborn")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (0: all cores)")
-    p.add_argument("--seed", type=int, default=None)
+    add_setting(p, "--population", ExperimentConfig, "population.size", from_file=True,
+                type=int, help="population size and newborns per generation")
+    for flag, key in FLAGS.items():
+        add_setting(p, flag, ExperimentConfig, key, from_file=True,
+                    metavar="URL" if flag == "--db" else None)
+    add_set_option(p, "experiment")
     p.add_argument("--resume", action="store_true",
                    help="continue the latest experiment of this name in the database")
     p.add_argument("--quiet", action="store_true", help="only the final summary")
@@ -37,11 +39,11 @@ def evolve_command(args: argparse.Namespace) -> int | None:
     from tol.evolution.experiment import load_experiment
     from tol.evolution.loop import evolve
 
-    exp = load_experiment(args.experiment).with_overrides(
-        size=args.population, offspring=args.population, generations=args.generations,
-        budget=args.budget, workers=args.workers, seed=args.seed, db=args.db)
+    population = {} if args.population is None else {
+        "population.size": args.population, "population.offspring": args.population}
+    exp = configured(load_experiment(args.experiment), args, FLAGS, population)
     db = open_database(exp.database, create=not args.resume)
-    executor = make_executor(exp.workers)
+    executor = make_executor(exp.execution)
 
     def log(message: str) -> None:
         if not args.quiet:

@@ -7,10 +7,18 @@ import shlex
 import sys
 
 from tol.body import build_body
-from tol.cli.common import print_json, read_genome
+from tol.cli.common import add_set_option, add_setting, configured, print_json, read_genome
 from tol.db.session import genome_hash
 from tol.errors import InputError
+from tol.evolution.executor import ExecutionConfig
 from tol.files import writable_output
+from tol.learn.config import RunConfig, load_run_config
+
+# The options that set the learning run's configuration, and the keys they set.
+RUN_FLAGS = {"--algorithm": "learning.algorithm", "--budget": "learning.budget",
+             "--duration": "learning.trial.duration", "--switch": "learning.bea.switch",
+             "--switch-after": "learning.bea.switch_after", "--target-angle": "world.target_angle",
+             "--seed": "seed"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -21,24 +29,19 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "--resume continues an interrupted run.")
     p.add_argument("genome", nargs="?", metavar="GENOME",
                    help="genome file or a name in genomes/ (not needed with --resume)")
-    p.add_argument("--algorithm", choices=("bea", "bo", "ea"), default="bea")
-    p.add_argument("--budget", type=int, default=1500, help="evaluations (default 1500)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--config", metavar="FILE.toml", default=None,
+                   help="read the [learning] and [world] tables of an experiment or "
+                        "comparison file; options given here override it")
+    for flag, key in RUN_FLAGS.items():
+        add_setting(p, flag, RunConfig, key, metavar=_METAVARS.get(flag))
+    add_set_option(p, "learning run (learning.*, world.*)")
     p.add_argument("--db", metavar="URL", default=None,
                    help="database URL or SQLite file (default database/tol.db)")
-    p.add_argument("--workers", type=int, default=2,
-                   help="threads that run a batch of trials (default 2)")
-    p.add_argument("--duration", type=float, default=60.0, metavar="S",
-                   help="simulated seconds per trial (default 60)")
-    p.add_argument("--target-angle", type=float, default=0.0, metavar="DEG",
-                   help="direction to learn, degrees clockwise from the initial heading")
-    p.add_argument("--switch", choices=("evaluations", "gain"), default="evaluations",
-                   help="BEA switch rule (default: after --switch-after evaluations)")
-    p.add_argument("--switch-after", type=int, default=300, metavar="N",
-                   help="BEA: BO evaluations before the switch, the most in gain mode")
+    add_setting(p, "--workers", ExecutionConfig, "workers",
+                help="threads that run a batch of trials (0: one per core)")
     p.add_argument("--resume", type=int, metavar="RUN_ID", default=None,
                    help="continue a stored run from its trials (with its stored settings: "
-                        "--algorithm, --budget, --seed and the trial options are not used)")
+                        "the learning options are not used)")
     p.add_argument("-o", "--output", metavar="FILE.json", default=None,
                    help="also write the best controller as a weights file")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -46,16 +49,16 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=learn_command)
 
 
+_METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N"}
+
+
 def learn_command(args: argparse.Namespace) -> int | None:
     from tol.db.session import open_database
-    from tol.learn.bea import BEAConfig
-    from tol.learn.loop import LearnConfig
     from tol.learn.store import continue_run, create_run, load_run
     from tol.progress import Progress
-    from tol.trial.config import TrialConfig
 
-    if args.workers < 1:
-        raise InputError("--workers must be at least 1")
+    workers = configured(ExecutionConfig(), args, {"--workers": "workers"},
+                         sets=False).processes
     if args.output:
         writable_output(args.output)
     if args.resume is None:
@@ -63,9 +66,7 @@ def learn_command(args: argparse.Namespace) -> int | None:
             raise InputError("a GENOME is needed (or --resume RUN_ID)")
         genome = read_genome(args.genome)
         build_body(genome)
-        cfg = LearnConfig(args.algorithm, args.budget, args.seed,
-                          TrialConfig(duration=args.duration, gamma_deg=args.target_angle),
-                          BEAConfig(switch=args.switch, switch_after=args.switch_after))
+        cfg = configured(load_run_config(args.config), args, RUN_FLAGS)
         db = open_database(args.db)
         run_id = create_run(db, genome, cfg)
     else:
@@ -75,14 +76,15 @@ def learn_command(args: argparse.Namespace) -> int | None:
             raise InputError(f"run {args.resume} learned another genome")
         run_id = run.id
     name = str(genome.graph.get("name", "robot"))
-    if args.resume is not None and run.status == "done" and len(history) >= cfg.budget:
+    algorithm, budget = cfg.learning.algorithm, cfg.learning.budget
+    if args.resume is not None and run.status == "done" and len(history) >= budget:
         sys.stderr.write(f"run {run_id} is complete; nothing to do\n")
         summary = stored_summary(db, run_id)
     else:
-        progress = Progress(cfg.budget, f"{cfg.algorithm} {name} run {run_id}",
+        progress = Progress(budget, f"{algorithm} {name} run {run_id}",
                             enabled=not args.quiet)
         try:
-            continue_run(db, run_id, args.workers, progress)
+            continue_run(db, run_id, workers, progress)
         except KeyboardInterrupt:
             progress.close()
             sys.stderr.write(f"interrupted: resume with tol learn --resume {run_id}"
@@ -95,8 +97,8 @@ def learn_command(args: argparse.Namespace) -> int | None:
         from tol.brain.weights import save_weights
 
         save_weights(args.output, summary["best_weights"], genome=name,
-                     fitness=summary["best_fitness"], algorithm=cfg.algorithm, seed=cfg.seed,
-                     budget=cfg.budget, run_id=run_id,
+                     fitness=summary["best_fitness"], algorithm=algorithm, seed=cfg.seed,
+                     budget=budget, run_id=run_id,
                      command="tol " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
     if args.json:
         print_json(summary)

@@ -46,44 +46,32 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _controller(genome_arg: str, weights: str | None, run: int | None, db_url: str | None):
+    """The robot named on the command line, with the weights of a file or a stored run."""
     from tol.body import build_body
     from tol.brain.cpg import CPGNetwork
     from tol.brain.weights import load_weights
     from tol.scenario.run import Controller
 
     body = build_body(read_genome(genome_arg))
-    n = CPGNetwork.from_body(body).n_params
     if weights is not None:
-        return Controller(body, load_weights(weights, n)), None
+        return Controller(body, load_weights(weights, CPGNetwork.from_body(body).n_params))
     from tol.db.session import open_database
-    from tol.learn.store import load_run
+    from tol.scenario.store import stored_controller
 
-    stored, _, _, _ = load_run(open_database(db_url, create=False), run)
-    if stored.best_weights is None:
-        raise InputError(f"learning run {run} has no weights yet")
-    if len(stored.best_weights) != n:
-        raise InputError(f"learning run {run} learned {len(stored.best_weights)} weights, "
-                         f"but {body.name}'s brain takes {n}")
-    import numpy as np
-
-    return Controller(body, np.array(stored.best_weights)), run
+    return stored_controller(open_database(db_url, create=False), body, run)
 
 
 def scenario_command(args: argparse.Namespace) -> None:
     from tol.db.session import open_database
-    from tol.scenario.plot import draw
-    from tol.scenario.run import SCENARIOS, SIDES, Settings, run_repetition, summarise
-    from tol.scenario.store import store_repetition
+    from tol.scenario.run import SIDES, Settings
+    from tol.scenario.study import brief, run_study
 
-    if args.scenario not in SCENARIOS:
-        raise InputError(f"unknown scenario {args.scenario!r} (choose from "
-                         f"{', '.join(SCENARIOS)})")
     sides = list(SIDES) if args.target == "all" else [args.target]
     if args.target_angle is not None and args.target == "all":
         raise InputError("--target-angle names one target; do not combine it with --target all")
     settings = [Settings(args.scenario, args.sensing, args.duration, args.reps, args.seed,
                          side, args.target_angle, args.distance) for side in sides]
-    robot, run_id = _controller(args.robot, args.weights, args.run, args.db)
+    robot = _controller(args.robot, args.weights, args.run, args.db)
     robots = [robot]
     if args.scenario == "double":
         if args.follower is None and args.follower_weights is None:
@@ -92,49 +80,15 @@ def scenario_command(args: argparse.Namespace) -> None:
             if args.follower_weights is None:
                 raise InputError("--follower needs --follower-weights")
             robots.append(_controller(args.follower or args.robot, args.follower_weights,
-                                      None, None)[0])
-    db = open_database(args.db)
-    result = {"scenario": args.scenario, "robot": robot.body.name, "sensing": args.sensing,
-              "robots": [r.body.name for r in robots], "groups": {}}
-    groups = {}
-    for s in settings:
-        reps = []
-        for i in range(s.reps):
-            first = s is settings[0] and i == 0
-            rep = run_repetition(s, robots, i, video=args.video if first else None)
-            store_repetition(db, s, robot, rep, run_id)
-            reps.append(rep)
-            sys.stderr.write(f"{args.scenario} {s.target if args.scenario == 'fixed' else ''} "
-                             f"repetition {i}: {_short(rep.metrics)}\n")
-        label = s.target if args.scenario == "fixed" else ""
-        groups[label] = reps
-        result["groups"][label or args.scenario] = {
-            "settings": s.to_dict(), "repetitions": [r.metrics for r in reps],
-            "summary": summarise(reps)}
-    if args.plot:
-        names = " -> ".join(r.body.name for r in robots)
-        title = {"fixed": f"{robot.body.name}: fixed target ({args.sensing})",
-                 "moving": f"{robot.body.name} follows a wheeled robot ({args.sensing})",
-                 "double": f"{names} follow a moving target ({args.sensing})"}[args.scenario]
-        draw(args.plot, args.scenario, title, groups, settings[0].reach)
-        result["plot"] = args.plot
-    if args.video:
-        result["video"] = args.video
+                                      None, None))
+
+    def log(message: str) -> None:
+        sys.stderr.write(message + "\n")
+
+    result = run_study(open_database(args.db), settings, robots, args.run, args.plot,
+                       args.video, log)
     if args.json:
         print_json(result)
     else:
         for label, g in result["groups"].items():
-            print(f"{label}: {_short(g['summary'])}")
-
-
-def _short(metrics: dict) -> str:
-    keys = ("reached", "reached_fraction", "time_to_reach", "time_to_reach_mean",
-            "final_distance", "final_distance_mean", "mean_distance", "mean_distance_mean",
-            "max_distance", "follower_mean_distance", "follower_mean_distance_mean",
-            "follower_max_distance")
-    parts = []
-    for k in keys:
-        if k in metrics and metrics[k] is not None:
-            v = metrics[k]
-            parts.append(f"{k} {v:.2f}" if isinstance(v, float) else f"{k} {v}")
-    return ", ".join(parts)
+            print(f"{label}: {brief(g['summary'])}")

@@ -10,10 +10,10 @@ import numpy as np
 from tol.body import build_body
 from tol.brain.cpg import CPGNetwork
 from tol.brain.weights import load_weights
-from tol.cli.common import print_json, read_genome
+from tol.cli.common import add_setting, configured, print_json, read_genome
 from tol.config import check_seed
 from tol.errors import InputError
-from tol.trial.config import TrialConfig
+from tol.trial.config import TrialConfig, WorldConfig
 
 
 def add_controller_args(p: argparse.ArgumentParser) -> None:
@@ -24,8 +24,7 @@ def add_controller_args(p: argparse.ArgumentParser) -> None:
                      help="controller file (weights in [0, 1]); default: --seed 0")
     src.add_argument("--seed", type=int, default=None,
                      help="a random controller from this seed")
-    p.add_argument("--duration", type=float, default=60.0, metavar="S",
-                   help="simulated seconds (default 60)")
+    add_setting(p, "--duration", TrialConfig, "duration", metavar="S")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -33,8 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Run one open-loop trial of a controller and score it "
                                    "with the directed-locomotion fitness.")
     add_controller_args(p)
-    p.add_argument("--target-angle", type=float, default=0.0, metavar="DEG",
-                   help="target direction, degrees clockwise from the initial heading")
+    add_setting(p, "--target-angle", WorldConfig, "target_angle", metavar="DEG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=simulate)
 
@@ -49,12 +47,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def controller(args: argparse.Namespace):
-    """The body, its trial settings and the parameter vector the arguments name."""
-    if not (math.isfinite(args.duration) and args.duration > 0):
-        raise InputError(f"--duration must be a positive number of seconds, "
-                         f"got {args.duration}")
-    if args.duration > 3600:
-        raise InputError("--duration is limited to 3600 s")
+    """The body and the parameter vector the arguments name."""
     if args.seed is not None:
         check_seed("--seed", args.seed)
     body = build_body(read_genome(args.genome))
@@ -69,11 +62,10 @@ def controller(args: argparse.Namespace):
 def simulate(args: argparse.Namespace) -> None:
     from tol.trial.evaluate import Evaluator
 
-    if not math.isfinite(args.target_angle):
-        raise InputError("--target-angle must be a number of degrees")
+    config = configured(TrialConfig(), args, {"--duration": "duration"})
+    world = configured(WorldConfig(), args, {"--target-angle": "target_angle"})
     body, params = controller(args)
-    config = TrialConfig(duration=args.duration, gamma_deg=args.target_angle)
-    result = Evaluator(body, config).evaluate(params)[0]
+    result = Evaluator(body, config, world=world).evaluate(params)[0]
     out = {
         "genome": body.name,
         "fitness": result.value,
@@ -105,8 +97,8 @@ def render(args: argparse.Namespace) -> None:
 
     if not (16 <= args.width <= 1920 and 16 <= args.height <= 1080):
         raise InputError("video size must be between 16x16 and 1920x1080")
+    config = configured(TrialConfig(), args, {"--duration": "duration"})
     body, params = controller(args)
-    config = TrialConfig(duration=args.duration)
     sim = build_model(body, config.physics)
     agent = make_agent(sim.robot, body, params, config)
     with TrialFilm(sim.model, sim.robot.root, args.output, config.control_hz, args.width,

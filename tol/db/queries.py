@@ -4,17 +4,15 @@ notebooks): per-generation summaries, an individual's ancestry, the best individ
 
 from __future__ import annotations
 
-from itertools import combinations
 from typing import Any
 
 import numpy as np
 from sqlalchemy import func, select
 
+from tol.body.morphology import diversity
 from tol.db.models import Experiment, GenomeRecord, Individual, LearningRun, PopulationMember
 from tol.db.session import Database
 from tol.errors import InputError
-from tol.genome.io import genome_from_dict
-from tol.genome.lattice import lattice
 
 
 def experiment_id(db: Database, experiment: int | None = None) -> int:
@@ -28,24 +26,6 @@ def experiment_id(db: Database, experiment: int | None = None) -> int:
     if latest is None:
         raise InputError(f"{db.url} holds no evolution experiment")
     return latest
-
-
-def descriptor(graph: dict[str, Any]) -> np.ndarray:
-    """A body's shape in numbers: modules, hinges, bricks, limbs, width, length, height."""
-    g = genome_from_dict(graph)
-    cells = np.array([c.pos for c in lattice(g).values()])
-    kinds = [d["type"] for _, d in g.nodes(data=True)]
-    extent = cells.max(axis=0) - cells.min(axis=0) + 1
-    return np.array([len(kinds), kinds.count("hinge"), kinds.count("brick"),
-                     g.out_degree("core") if "core" in g else 0, *extent], dtype=float)
-
-
-def diversity(graphs: list[dict[str, Any]]) -> float:
-    """Mean pairwise L1 distance between body descriptors (0 when all bodies match)."""
-    if len(graphs) < 2:
-        return 0.0
-    d = [descriptor(g) for g in graphs]
-    return float(np.mean([np.abs(a - b).sum() for a, b in combinations(d, 2)]))
 
 
 def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
@@ -149,54 +129,6 @@ def best(db: Database, n: int = 5, experiment: int | None = None) -> list[dict[s
                         "fitness": ind.fitness, "modules": ind.modules, "hinges": ind.hinges,
                         "origin": ind.origin, "weights": ind.weights,
                         "genome": ind.genome.graph, "learning_run": run.id if run else None,
-                        "duration": (run.config["trial"]["duration"] if run else None),
-                        "target_angle": (run.config["trial"]["gamma_deg"] if run else None)})
+                        "duration": (run.config["learning"]["trial"]["duration"] if run else None),
+                        "target_angle": (run.config["world"]["target_angle"] if run else None)})
     return out
-
-
-def draw_lineage(tree: dict[str, Any], path: str) -> str:
-    """A picture of an ancestry: one row per generation (newest at the top), nodes
-    coloured by learned fitness, edges from parent to child."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import networkx as nx
-
-    from tol.files import atomic_path
-
-    g = nx.DiGraph()
-
-    def add(n: dict[str, Any]) -> None:
-        g.add_node(n["id"], key=n["key"], generation=n["generation"], fitness=n["fitness"])
-        for p in n["parents"]:
-            add(p)
-            g.add_edge(p["id"], n["id"])
-
-    add(tree)
-    rows: dict[int, list[int]] = {}
-    for node, data in g.nodes(data=True):
-        rows.setdefault(data["generation"], []).append(node)
-    pos = {}
-    for gen, nodes in rows.items():
-        for i, node in enumerate(sorted(nodes, key=lambda n: g.nodes[n]["key"])):
-            pos[node] = (i - (len(nodes) - 1) / 2, gen)
-    fit = [g.nodes[n]["fitness"] if g.nodes[n]["fitness"] is not None else np.nan for n in g]
-    width = max(len(v) for v in rows.values())
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.4 * width), 1.1 * len(rows) + 1.5))
-    nx.draw_networkx_edges(g, pos, ax=ax, arrows=True, edge_color="0.55", arrowsize=12,
-                           connectionstyle="arc3,rad=0.18", node_size=900)
-    drawn = nx.draw_networkx_nodes(g, pos, ax=ax, node_color=fit, cmap="viridis",
-                                   node_size=900, edgecolors="black")
-    nx.draw_networkx_labels(g, pos, {n: g.nodes[n]["key"] for n in g}, ax=ax, font_size=7,
-                            font_color="white")
-    fig.colorbar(drawn, ax=ax, label="learned fitness", shrink=0.8)
-    ax.set_yticks(sorted(rows))
-    ax.set_ylabel("generation")
-    ax.tick_params(left=True, labelleft=True)
-    ax.set_title(f"ancestry of {tree['key']}")
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    return path

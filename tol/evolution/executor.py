@@ -13,7 +13,23 @@ import os
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
-from typing import Any, Protocol
+from dataclasses import dataclass
+from typing import Any, Literal, Protocol
+
+from tol.config import Node, setting
+
+
+@dataclass(frozen=True)
+class ExecutionConfig(Node):
+    """Where the work runs; it never changes what is computed."""
+
+    engine: Literal["local"] = setting("local", "'local': worker processes on this machine")
+    workers: int = setting(0, "parallel workers (0: one per core)", low=0)
+
+    @property
+    def processes(self) -> int:
+        """How many workers run at once."""
+        return self.workers or os.cpu_count() or 1
 
 
 class Executor(Protocol):
@@ -43,10 +59,10 @@ class SerialExecutor:
 
 
 class ProcessExecutor:
-    """A pool of local worker processes (default: one per core)."""
+    """A pool of local worker processes."""
 
-    def __init__(self, workers: int | None = None) -> None:
-        self.workers = workers or os.cpu_count() or 1
+    def __init__(self, workers: int) -> None:
+        self.workers = workers
         self._pool: ProcessPoolExecutor | None = None
 
     def _get_pool(self) -> ProcessPoolExecutor:
@@ -75,8 +91,8 @@ class ProcessExecutor:
             self._pool = None
 
 
-def make_executor(workers: int) -> Executor:
+def make_executor(execution: ExecutionConfig) -> Executor:
     """Serial for one worker, local processes for more (0 = all cores)."""
-    if workers == 1:
+    if execution.processes == 1:
         return SerialExecutor()
-    return ProcessExecutor(workers or None)
+    return ProcessExecutor(execution.processes)

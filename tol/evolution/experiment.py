@@ -1,12 +1,10 @@
-"""Experiment files: a TOML description of an evolution run, checked before anything runs.
+"""Experiment files: the configuration tree of an evolution run, checked before it runs.
 
-    name = "quick"          seed = 1        generations = 5     workers = 0 (all cores)
-    [population]  size, offspring, initial (seed genomes), random_modules = [min, max]
-    [selection]   tournament, survivors = "generational" | "steady-state", elitism
-    [reproduction] crossover, max_modules; [reproduction.mutation] add, remove,
-                  orientation, swap
-    [learning]    algorithm, budget, switch_after, duration, inherit
-    [world]       target_angle
+The tree's shape is the TOML file's: top-level keys, then ``[population]``,
+``[selection]``, ``[reproduction]`` (``[reproduction.mutation]``), ``[learning]`` (with
+``[learning.trial]``, ``[learning.trial.physics]``, ``[learning.bo]``, ``[learning.ea]``,
+``[learning.bea]``), ``[world]`` and ``[execution]``. ``tol config --defaults`` prints
+every key with its default and meaning.
 
 Generation 0 is the initial population; ``generations`` more follow it. With
 "generational" survivors the best ``elitism`` parents stay and offspring fill the rest;
@@ -15,153 +13,132 @@ Generation 0 is the initial population; ``generations`` more follow it. With
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from tol.body.layout import build_body
-from tol.config import check, check_seed, load_toml, positive
+from tol.config import (
+    MAX_SEED,
+    ConfigError,
+    Node,
+    in_file,
+    load_toml,
+    setting,
+    to_dict,
+    to_toml,
+)
 from tol.errors import InputError
-from tol.evolution.reproduction import Rates
-from tol.genome.io import find_genome, load_genome
-from tol.genome.modules import DEFAULT_MAX_MODULES
-from tol.learn.bea import BEAConfig
-from tol.learn.loop import ALGORITHMS, LearnConfig
-from tol.trial.config import TrialConfig
+from tol.evolution.executor import ExecutionConfig
+from tol.evolution.reproduction import ReproductionConfig
+from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
+from tol.learn.config import LearningConfig, RunConfig
+from tol.trial.config import WorldConfig
 
-SCHEMA: dict[str, Any] = {
-    "name": str, "seed": int, "generations": int, "workers": int, "db": str,
-    "population": {"size": int, "offspring": int, "initial": list, "random_modules": list},
-    "selection": {"tournament": int, "survivors": str, "elitism": int},
-    "reproduction": {"crossover": float, "max_modules": int,
-                     "mutation": {"add": float, "remove": float, "orientation": float,
-                                  "swap": float}},
-    "learning": {"algorithm": str, "budget": int, "switch_after": int, "duration": float,
-                 "inherit": bool},
-    "world": {"target_angle": float},
-}
+# Keys that say where and how an experiment runs, not what it computes: a run may be
+# resumed with other values of these.
+WHERE = ("db", "execution")
 
 
 @dataclass(frozen=True)
-class Experiment:
-    name: str = "experiment"
-    seed: int = 0
-    generations: int = 5
-    workers: int = 0  # 0: one per core
-    db: str = ""  # empty: database/<name>.db
-    size: int = 8
-    offspring: int = 8
-    initial: tuple[str, ...] = ("spider9", "gecko7", "babyA")
-    random_modules: tuple[int, int] = (6, 16)
-    tournament: int = 2
-    survivors: str = "generational"
-    elitism: int = 1
-    rates: Rates = field(default_factory=Rates)
-    algorithm: str = "bea"
-    budget: int = 100
-    switch_after: int = 30
-    duration: float = 30.0
-    inherit: bool = True
-    target_angle: float = 0.0
+class PopulationConfig(Node):
+    """Generation 0 and the size of every generation."""
+
+    size: int = setting(8, "individuals alive in every generation", low=1)
+    offspring: int = setting(8, "newborns per generation", low=1)
+    initial: tuple[str, ...] = setting(SEED_ROBOTS,
+                                       "seed genomes (names or files); random ones fill the rest")
+    random_modules: tuple[int, int] = setting((6, 16), "[min, max] modules of a random genome",
+                                              low=1)
+
+    def check(self) -> None:
+        lo, hi = self.random_modules
+        if lo > hi:
+            raise ConfigError("random_modules", f"must be [min, max] with min <= max, got "
+                              f"{list(self.random_modules)}")
+        if len(self.initial) > self.size:
+            raise ConfigError("initial", f"lists {len(self.initial)} genomes, more than size "
+                              f"({self.size})")
+
+
+@dataclass(frozen=True)
+class SelectionConfig(Node):
+    """Mature life: who mates, who survives."""
+
+    tournament: int = setting(2, "entrants per parent tournament", low=1)
+    survivors: Literal["generational", "steady-state"] = setting(
+        "generational", "'generational' (elitism parents + the best offspring) or "
+        "'steady-state' (the best of parents and offspring, mu + lambda)")
+    elitism: int = setting(1, "parents that survive a generational replacement", low=0)
+
+
+@dataclass(frozen=True)
+class ExperimentConfig(Node):
+    """An evolution experiment: bodies and brains over generations."""
+
+    name: str = setting("experiment", "the experiment's name in the database")
+    seed: int = setting(0, "the experiment's random seed", low=0, high=MAX_SEED)
+    generations: int = setting(5, "generations after generation 0", low=0)
+    db: str = setting("", "database URL or SQLite file (empty: database/<name>.db)")
+    population: PopulationConfig = setting(PopulationConfig, "generation 0 and sizes")
+    selection: SelectionConfig = setting(SelectionConfig, "mating and survival")
+    reproduction: ReproductionConfig = setting(ReproductionConfig, "morphogenesis")
+    learning: LearningConfig = setting(LearningConfig, "infancy")
+    world: WorldConfig = setting(WorldConfig, "the task")
+    execution: ExecutionConfig = setting(ExecutionConfig, "where the work runs")
+
+    def check(self) -> None:
+        pop, sel = self.population, self.selection
+        if not self.name:
+            raise ConfigError("name", "must not be empty")
+        if pop.random_modules[1] > self.reproduction.max_modules:
+            raise ConfigError("population.random_modules", f"max {pop.random_modules[1]} is "
+                              "above reproduction.max_modules "
+                              f"({self.reproduction.max_modules})")
+        if sel.elitism > pop.size:
+            raise ConfigError("selection.elitism", f"must be at most population.size "
+                              f"({pop.size}), got {sel.elitism}")
+        if sel.survivors == "generational" and sel.elitism + pop.offspring < pop.size:
+            raise ConfigError("selection", "elitism + population.offspring must reach "
+                              "population.size with generational survivors")
+        for g in pop.initial:
+            _check_seed_genome(g)
 
     @property
     def database(self) -> str:
         return self.db or f"database/{self.name}.db"
 
-    def learn_config(self, seed: int) -> LearnConfig:
-        return LearnConfig(self.algorithm, self.budget, seed,
-                           TrialConfig(duration=self.duration, gamma_deg=self.target_angle),
-                           BEAConfig(switch_after=self.switch_after))
+    def run_config(self, seed: int) -> RunConfig:
+        """A newborn's learning run."""
+        return RunConfig(self.learning, self.world, seed)
 
-    def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d["initial"] = list(self.initial)
-        d["random_modules"] = list(self.random_modules)
-        return d
-
-    def with_overrides(self, **changes: Any) -> Experiment:
-        exp = replace(self, **{k: v for k, v in changes.items() if v is not None})
-        exp.check()
-        return exp
-
-    def check(self) -> None:
-        for key in ("size", "offspring", "budget", "duration", "tournament"):
-            positive(key if key != "size" else "population.size", getattr(self, key))
-        positive("generations", self.generations, allow_zero=True)
-        check_seed("seed", self.seed)
-        positive("learning.switch_after", self.switch_after)
-        if not math.isfinite(self.target_angle):
-            raise InputError(f"world.target_angle must be a number, got {self.target_angle}")
-        if not 1 <= self.rates.max_modules <= DEFAULT_MAX_MODULES:
-            raise InputError(f"reproduction.max_modules must be from 1 to "
-                             f"{DEFAULT_MAX_MODULES}, got {self.rates.max_modules}")
-        positive("workers", self.workers, allow_zero=True)
-        if self.survivors not in ("generational", "steady-state"):
-            raise InputError(f"selection.survivors: {self.survivors!r} is not 'generational' "
-                             "or 'steady-state'")
-        if self.survivors == "generational" and self.elitism + self.offspring < self.size:
-            raise InputError("selection: elitism + population.offspring must reach "
-                             "population.size with generational survivors")
-        if not 0 <= self.elitism <= self.size:
-            raise InputError("selection.elitism must be between 0 and population.size")
-        if self.algorithm not in ALGORITHMS:
-            raise InputError(f"learning.algorithm: unknown algorithm {self.algorithm!r}")
-        if len(self.initial) > self.size:
-            raise InputError("population.initial lists more genomes than population.size")
-        lo, hi = self.random_modules
-        if not 1 <= lo <= hi <= self.rates.max_modules:
-            raise InputError("population.random_modules must be [min, max] with "
-                             "1 <= min <= max <= reproduction.max_modules")
-        for name in ("crossover", "add", "remove", "orientation", "swap"):
-            p = getattr(self.rates, name)
-            if not 0.0 <= p <= 1.0:
-                raise InputError(f"reproduction rate {name} = {p} is not a probability")
-        for g in self.initial:
-            try:
-                build_body(load_genome(find_genome(g)))
-            except InputError as e:
-                raise InputError(f"population.initial: seed genome {g!r}: {e}") from None
+    def stored(self) -> dict[str, Any]:
+        """What is stored with the experiment and compared on resume: what it computes."""
+        return {k: v for k, v in to_dict(self).items() if k not in WHERE}
 
 
-def load_experiment(path: str | Path) -> Experiment:
-    """Read and check an experiment file; every problem names its key."""
-    data = check(load_toml(path), SCHEMA)
-    pop, sel = data.get("population", {}), data.get("selection", {})
-    rep, lrn = data.get("reproduction", {}), data.get("learning", {})
-    mut = rep.get("mutation", {})
-    base = Experiment()
-    rm = pop.get("random_modules", list(base.random_modules))
-    if len(rm) != 2 or not all(isinstance(v, int) and not isinstance(v, bool) for v in rm):
-        raise InputError("population.random_modules: expected [min, max] integers")
-    initial = pop.get("initial", list(base.initial))
-    if not all(isinstance(v, str) for v in initial):
-        raise InputError("population.initial: expected a list of genome names or files")
-    rates = Rates(crossover=float(rep.get("crossover", base.rates.crossover)),
-                  max_modules=rep.get("max_modules", base.rates.max_modules),
-                  **{k: float(mut.get(k, getattr(base.rates, k)))
-                     for k in ("add", "remove", "orientation", "swap")})
-    exp = Experiment(
-        name=data.get("name", Path(path).stem), seed=data.get("seed", base.seed),
-        generations=data.get("generations", base.generations),
-        workers=data.get("workers", base.workers), db=data.get("db", ""),
-        size=pop.get("size", base.size), offspring=pop.get("offspring", base.offspring),
-        initial=tuple(initial), random_modules=(rm[0], rm[1]),
-        tournament=sel.get("tournament", base.tournament),
-        survivors=sel.get("survivors", base.survivors),
-        elitism=sel.get("elitism", base.elitism), rates=rates,
-        algorithm=lrn.get("algorithm", base.algorithm), budget=lrn.get("budget", base.budget),
-        switch_after=lrn.get("switch_after", base.switch_after),
-        duration=float(lrn.get("duration", base.duration)),
-        inherit=lrn.get("inherit", base.inherit),
-        target_angle=float(data.get("world", {}).get("target_angle", base.target_angle)))
-    exp.check()
-    return exp
+@cache
+def _check_seed_genome(name: str) -> None:
+    """A seed genome must load and build (files are read once per process)."""
+    try:
+        build_body(load_genome(find_genome(name)))
+    except InputError as e:
+        raise ConfigError("population.initial", f"seed genome {name!r}: {e}") from None
 
 
-def experiment_from_dict(d: dict[str, Any]) -> Experiment:
-    d = dict(d)
-    d["rates"] = Rates(**d["rates"])
-    d["initial"] = tuple(d["initial"])
-    d["random_modules"] = tuple(d["random_modules"])
-    return Experiment(**d)
+def load_experiment(path: str | Path) -> ExperimentConfig:
+    """Read and check an experiment file; every problem names its key path.
+
+    ``name`` defaults to the file's stem.
+    """
+    data = load_toml(path)
+    data.setdefault("name", Path(path).stem)
+    return in_file(path, ExperimentConfig, data)
+
+
+def experiment_template() -> str:
+    """The default experiment as a commented TOML file: the template users copy."""
+    return ("# An experiment file with every key at its default (tol config --defaults).\n"
+            "# Keys left out of a file take these values.\n\n"
+            + to_toml(ExperimentConfig(), comments=True))

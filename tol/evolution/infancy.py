@@ -14,8 +14,10 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from tol.body.layout import build_body
+from tol.config import from_dict
 from tol.genome.io import genome_from_dict
-from tol.learn.loop import LearnConfig, learn
+from tol.learn.config import RunConfig
+from tol.learn.loop import learn
 from tol.learn.store import trial_fields
 
 
@@ -23,7 +25,7 @@ from tol.learn.store import trial_fields
 class InfancyJob:
     key: str
     genome: dict[str, Any]  # genome_to_dict form
-    learn: dict[str, Any]  # LearnConfig.to_dict form, seed included
+    learn: dict[str, Any]  # a RunConfig as plain data (to_dict), seed included
     initial: list[float] | None = None  # inherited weights, the learner's first sample
 
 
@@ -46,7 +48,7 @@ def learn_newborn(job: InfancyJob) -> InfancyResult:
     # GP's arithmetic, and so the whole run, identical across executors.
     with threadpool_limits(limits=1):
         body = build_body(genome_from_dict(job.genome))
-        cfg = LearnConfig.from_dict(job.learn)
+        cfg = from_dict(RunConfig, job.learn)
         trials: list[dict[str, Any]] = []
         initial = None if job.initial is None else np.array([job.initial])
         outcome = learn(body, cfg, workers=1, initial=initial,

@@ -22,11 +22,12 @@ from dataclasses import dataclass
 import networkx as nx
 import numpy as np
 
+from tol.config import to_dict
 from tol.db.models import Individual
 from tol.db.session import Database, genome_hash
 from tol.errors import InputError
 from tol.evolution.executor import Executor
-from tol.evolution.experiment import Experiment
+from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
 from tol.evolution.inheritance import inherit
 from tol.evolution.reproduction import Birth, canonical, make_child
@@ -74,15 +75,15 @@ def learn_seed(seed: int, generation: int, index: int) -> int:
     return int(np.random.SeedSequence([seed, generation, index, 3]).generate_state(1)[0])
 
 
-def initial_newborns(exp: Experiment) -> list[Newborn]:
+def initial_newborns(exp: ExperimentConfig) -> list[Newborn]:
     out = []
-    for k in range(exp.size):
+    for k in range(exp.population.size):
         key = f"g0-i{k}"
-        if k < len(exp.initial):
-            g = load_genome(find_genome(exp.initial[k]))
-            origin = f"seed:{g.graph.get('name', exp.initial[k])}"
+        if k < len(exp.population.initial):
+            g = load_genome(find_genome(exp.population.initial[k]))
+            origin = f"seed:{g.graph.get('name', exp.population.initial[k])}"
         else:
-            g = random_genome(rng_for(exp.seed, 0, k, 0), exp.random_modules, name=key)
+            g = random_genome(rng_for(exp.seed, 0, k, 0), exp.population.random_modules, name=key)
             origin = "random"
         out.append(Newborn(key, 0, k, canonical(g, key), (None, None), origin, None, 0,
                            learn_seed(exp.seed, 0, k)))
@@ -109,18 +110,18 @@ def rank_key(ind: Individual) -> tuple[float, int, int]:
     return (ind.fitness if ind.fitness is not None else -np.inf, -gen, -index)
 
 
-def offspring(exp: Experiment, pop: list[Individual], generation: int,
+def offspring(exp: ExperimentConfig, pop: list[Individual], generation: int,
               failures: Counter) -> list[Newborn]:
     pop = sorted(pop, key=birth_order)  # the same order however the population was loaded
     out = []
-    for k in range(exp.offspring):
+    for k in range(exp.population.offspring):
         rng = rng_for(exp.seed, generation, k, 1)
-        a = tournament(pop, exp.tournament, rng)
-        b = tournament(pop, exp.tournament, rng, exclude=a.id)
+        a = tournament(pop, exp.selection.tournament, rng)
+        b = tournament(pop, exp.selection.tournament, rng, exclude=a.id)
         key = f"g{generation}-i{k}"
         try:
             birth = make_child(genome_of(a), genome_of(b) if b.id != a.id else None, rng,
-                               exp.rates, name=key)
+                               exp.reproduction, name=key)
         except GenomeError:  # nothing buildable came of these parents: the first, unchanged
             failures["no buildable child: cloned the first parent"] += 1
             birth = Birth(canonical(genome_of(a), key), False, [])
@@ -129,7 +130,7 @@ def offspring(exp: Experiment, pop: list[Individual], generation: int,
         if birth.mutations:
             origin += "+" + "+".join(birth.mutations)
         initial, inherited = None, 0
-        if exp.inherit:
+        if exp.reproduction.inherit:
             w, inherited = inherit(birth.genome, [(genome_of(a), weights_of(a)),
                                                   (genome_of(b), weights_of(b))],
                                    rng_for(exp.seed, generation, k, 2))
@@ -140,7 +141,7 @@ def offspring(exp: Experiment, pop: list[Individual], generation: int,
     return out
 
 
-def infancy(db: Database, exp_id: int, exp: Experiment, newborns: list[Newborn],
+def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[Newborn],
             executor: Executor, log: Callable[[str], None],
             learner: Callable[[InfancyJob], InfancyResult] = learn_newborn) -> list[Individual]:
     """Learn every newborn not already stored; returns all of them as stored."""
@@ -154,7 +155,7 @@ def infancy(db: Database, exp_id: int, exp: Experiment, newborns: list[Newborn],
     attempts = Counter()
     while todo:
         jobs = [InfancyJob(n.key, genome_to_dict(n.genome),
-                           exp.learn_config(n.learn_seed).to_dict(),
+                           to_dict(exp.run_config(n.learn_seed)),
                            None if n.initial is None else [float(v) for v in n.initial])
                 for n in todo]
         retry = []
@@ -178,16 +179,16 @@ def infancy(db: Database, exp_id: int, exp: Experiment, newborns: list[Newborn],
     return [done[n.key] for n in newborns]
 
 
-def survivors(exp: Experiment, pop: list[Individual], children: list[Individual]
+def survivors(exp: ExperimentConfig, pop: list[Individual], children: list[Individual]
               ) -> list[Individual]:
     viable = [c for c in children if c.fitness is not None]
-    if exp.survivors == "steady-state":
-        return sorted(pop + viable, key=rank_key, reverse=True)[: exp.size]
-    elite = sorted(pop, key=rank_key, reverse=True)[: exp.elitism]
-    fill = sorted(viable, key=rank_key, reverse=True)[: exp.size - len(elite)]
-    if len(elite) + len(fill) < exp.size:  # too few viable children: keep more parents
+    if exp.selection.survivors == "steady-state":
+        return sorted(pop + viable, key=rank_key, reverse=True)[: exp.population.size]
+    elite = sorted(pop, key=rank_key, reverse=True)[: exp.selection.elitism]
+    fill = sorted(viable, key=rank_key, reverse=True)[: exp.population.size - len(elite)]
+    if len(elite) + len(fill) < exp.population.size:  # too few viable children: keep more parents
         rest = [p for p in sorted(pop, key=rank_key, reverse=True) if p not in elite]
-        fill += rest[: exp.size - len(elite) - len(fill)]
+        fill += rest[: exp.population.size - len(elite) - len(fill)]
     return elite + fill
 
 
@@ -199,7 +200,7 @@ def describe(generation: int, pop: list[Individual], seconds: float) -> str:
             f"({seconds:.0f} s)")
 
 
-def evolve(exp: Experiment, db: Database, executor: Executor, resume: bool = False,
+def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool = False,
            log: Callable[[str], None] | None = None,
            learner: Callable[[InfancyJob], InfancyResult] = learn_newborn) -> int:
     """Run (or resume) an experiment; returns its id.
@@ -212,7 +213,7 @@ def evolve(exp: Experiment, db: Database, executor: Executor, resume: bool = Fal
     try:
         if last < 0:
             t = time.perf_counter()
-            log(f"experiment {exp_id} ({exp.name}): generation 0, {exp.size} newborns")
+            log(f"experiment {exp_id} ({exp.name}): generation 0, {exp.population.size} newborns")
             pop = infancy(db, exp_id, exp, initial_newborns(exp), executor, log, learner)
             dead = [p.id for p in pop if p.fitness is None]
             pop = [p for p in pop if p.fitness is not None]
@@ -226,7 +227,7 @@ def evolve(exp: Experiment, db: Database, executor: Executor, resume: bool = Fal
             log(f"experiment {exp_id} ({exp.name}): resuming after generation {last}")
         for gen in range(last + 1, exp.generations + 1):
             t = time.perf_counter()
-            log(f"generation {gen}: {exp.offspring} newborns")
+            log(f"generation {gen}: {exp.population.offspring} newborns")
             children = infancy(db, exp_id, exp, offspring(exp, pop, gen, failures), executor,
                                log, learner)
             new = survivors(exp, pop, children)

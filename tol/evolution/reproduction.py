@@ -13,29 +13,53 @@ by another attempt (see :func:`make_child`).
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import networkx as nx
 import numpy as np
 
 from tol.body.layout import build_body
-from tol.genome.graph import children_by_slot, root_of
-from tol.genome.modules import BRICK, CORE, HINGE, ORIENTATIONS
-from tol.genome.random import free_slots
+from tol.config import Node, setting
+from tol.genome.graph import children_by_slot, kind_of, root_of
+from tol.genome.modules import (
+    BRICK,
+    DEFAULT_MAX_MODULES,
+    FRONT_SLOT,
+    HINGE,
+    KINDS,
+    ModuleKind,
+)
+from tol.genome.random import free_slots, random_module
 from tol.genome.validate import GenomeError, validate
-
-OPERATORS = ("add", "remove", "orientation", "swap")
 
 
 @dataclass(frozen=True)
-class Rates:
-    crossover: float = 0.7
-    add: float = 0.3
-    remove: float = 0.15
-    orientation: float = 0.2
-    swap: float = 0.15
-    max_modules: int = 25
-    attempts: int = 50
+class MutationConfig(Node):
+    """Probability of each mutation operator per child (applied independently)."""
+
+    add: float = setting(0.3, "add a limb (hinge and brick) or a module at a free slot",
+                         low=0.0, high=1.0)
+    remove: float = setting(0.15, "remove a subtree", low=0.0, high=1.0)
+    orientation: float = setting(0.2, "turn a hinge", low=0.0, high=1.0)
+    swap: float = setting(0.15, "swap a brick for a hinge or back", low=0.0, high=1.0)
+
+
+OPERATORS = tuple(f.name for f in fields(MutationConfig))
+
+
+@dataclass(frozen=True)
+class ReproductionConfig(Node):
+    """Morphogenesis: how parents' genomes become a child's, and what it inherits."""
+
+    crossover: float = setting(0.7, "probability of crossover when there are two parents",
+                               low=0.0, high=1.0)
+    max_modules: int = setting(25, "largest body a child may have", low=1,
+                               high=DEFAULT_MAX_MODULES)
+    attempts: int = setting(50, "tries at a buildable child before cloning the first parent",
+                            low=1)
+    inherit: bool = setting(True, "start learning from the parents' weights (Lamarckian); "
+                            "false: from scratch (Darwinian)")
+    mutation: MutationConfig = setting(MutationConfig, "mutation operators")
 
 
 @dataclass
@@ -89,12 +113,12 @@ def crossover(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator) -> nx.DiGr
     When A is a bare core, B's subtree goes onto a free slot of A's core.
     """
     child = nx.relabel_nodes(a, {n: f"a.{n}" for n in a}, copy=True)
-    donor_nodes = [n for n in b if b.nodes[n]["type"] != CORE]
+    donor_nodes = _hanging(b)
     if not donor_nodes:
         return child
     donor = donor_nodes[int(rng.integers(len(donor_nodes)))]
     graft = nx.relabel_nodes(subtree(b, donor), lambda n: f"b.{n}", copy=True)
-    targets = [n for n in child if child.nodes[n]["type"] != CORE]
+    targets = _hanging(child)
     if targets:
         cut = targets[int(rng.integers(len(targets)))]
         (parent,) = child.predecessors(cut)
@@ -107,7 +131,8 @@ def crossover(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator) -> nx.DiGr
     return child
 
 
-def mutate(g: nx.DiGraph, rng: np.random.Generator, rates: Rates) -> tuple[nx.DiGraph, list[str]]:
+def mutate(g: nx.DiGraph, rng: np.random.Generator,
+           rates: MutationConfig) -> tuple[nx.DiGraph, list[str]]:
     """Apply each operator with its probability; returns the genome and what was done."""
     g = g.copy()
     done = []
@@ -124,6 +149,16 @@ def _fresh(g: nx.DiGraph, stem: str = "n") -> str:
     return f"{stem}{i}"
 
 
+def _hanging(g: nx.DiGraph) -> list[str]:
+    """Every module that hangs from a parent (all but the core): what can be cut or grafted."""
+    return [n for n in g if kind_of(g, n).attach_slots]
+
+
+def _swapped(g: nx.DiGraph, node: str) -> ModuleKind:
+    """The kind the swap mutation turns ``node`` into."""
+    return KINDS[kind_of(g, node).swap]
+
+
 def _add(g: nx.DiGraph, rng: np.random.Generator) -> bool:
     slots = free_slots(g)
     if not slots:
@@ -131,22 +166,21 @@ def _add(g: nx.DiGraph, rng: np.random.Generator) -> bool:
     parent, slot = slots[int(rng.integers(len(slots)))]
     if rng.random() < 0.5:  # a limb: a hinge with a brick at its end
         h = _fresh(g, "h")
-        g.add_node(h, type=HINGE, orientation=int(rng.choice((0, 90))))
+        g.add_node(h, type=HINGE.name, orientation=int(rng.choice(HINGE.grown_orientations)))
         g.add_edge(parent, h, slot=slot)
         b = _fresh(g, "b")
-        g.add_node(b, type=BRICK, orientation=0)
-        g.add_edge(h, b, slot=1)
+        g.add_node(b, type=BRICK.name, orientation=0)
+        g.add_edge(h, b, slot=FRONT_SLOT)
     else:
-        kind = HINGE if rng.random() < 0.5 else BRICK
+        kind, orientation = random_module(rng)
         n = _fresh(g)
-        g.add_node(n, type=kind, orientation=int(rng.choice((0, 90) if kind == HINGE
-                                                           else ORIENTATIONS)))
+        g.add_node(n, type=kind, orientation=orientation)
         g.add_edge(parent, n, slot=slot)
     return True
 
 
 def _remove(g: nx.DiGraph, rng: np.random.Generator) -> bool:
-    nodes = [n for n in g if g.nodes[n]["type"] != CORE]
+    nodes = _hanging(g)
     if not nodes:
         return False
     cut = nodes[int(rng.integers(len(nodes)))]
@@ -155,24 +189,27 @@ def _remove(g: nx.DiGraph, rng: np.random.Generator) -> bool:
 
 
 def _orientation(g: nx.DiGraph, rng: np.random.Generator) -> bool:
-    hinges = [n for n in g if g.nodes[n]["type"] == HINGE]
+    hinges = [n for n in g if kind_of(g, n).joint is not None]  # turning one turns its axis
     if not hinges:
         return False
     h = hinges[int(rng.integers(len(hinges)))]
     current = g.nodes[h]["orientation"]
-    g.nodes[h]["orientation"] = int(rng.choice([o for o in ORIENTATIONS if o != current]))
+    turns = [o for o in kind_of(g, h).orientations if o != current]
+    g.nodes[h]["orientation"] = int(rng.choice(turns))
     return True
 
 
 def _swap(g: nx.DiGraph, rng: np.random.Generator) -> bool:
     """A brick becomes a hinge (only if its children hang from its front) or back."""
-    options = [n for n in g if g.nodes[n]["type"] == HINGE or (
-        g.nodes[n]["type"] == BRICK and set(children_by_slot(g, n)) <= {1})]
+    options = [n for n in g if kind_of(g, n).swap is not None
+               and set(children_by_slot(g, n)) <= set(_swapped(g, n).child_slots)]
     if not options:
         return False
     n = options[int(rng.integers(len(options)))]
-    g.nodes[n]["type"] = BRICK if g.nodes[n]["type"] == HINGE else HINGE
-    g.nodes[n]["orientation"] = 0 if g.nodes[n]["type"] == HINGE else g.nodes[n]["orientation"]
+    new = _swapped(g, n)
+    g.nodes[n]["type"] = new.name
+    if new.joint is not None:  # a new joint starts unturned; a new brick keeps the turn
+        g.nodes[n]["orientation"] = 0
     g.nodes[n].pop("reversed", None)
     return True
 
@@ -180,7 +217,8 @@ def _swap(g: nx.DiGraph, rng: np.random.Generator) -> bool:
 _OPS = {"add": _add, "remove": _remove, "orientation": _orientation, "swap": _swap}
 
 
-def make_child(a: nx.DiGraph, b: nx.DiGraph | None, rng: np.random.Generator, rates: Rates,
+def make_child(a: nx.DiGraph, b: nx.DiGraph | None, rng: np.random.Generator,
+               rates: ReproductionConfig,
                name: str = "child") -> Birth:
     """Crossover (with probability ``rates.crossover`` when there is a second parent) and
     mutation, repeated until the child is buildable (at most ``rates.attempts`` times).
@@ -191,7 +229,7 @@ def make_child(a: nx.DiGraph, b: nx.DiGraph | None, rng: np.random.Generator, ra
     for _ in range(rates.attempts):
         crossed = b is not None and rng.random() < rates.crossover
         child = crossover(a, b, rng) if crossed else a.copy()
-        child, ops = mutate(child, rng, rates)
+        child, ops = mutate(child, rng, rates.mutation)
         reason = _unbuildable(child, rates.max_modules)
         if reason is None:
             return Birth(canonical(child, name), crossed, ops, failures)

@@ -6,12 +6,11 @@ one transaction, so a killed run has either all of a newborn or none of it.
 
 from __future__ import annotations
 
-import json
-
 import networkx as nx
 import numpy as np
 from sqlalchemy import select
 
+from tol.config import differences
 from tol.db.models import (
     Experiment,
     Individual,
@@ -22,25 +21,22 @@ from tol.db.models import (
 )
 from tol.db.session import Database
 from tol.errors import InputError
-from tol.evolution.experiment import Experiment as ExperimentConfig
+from tol.evolution.experiment import ExperimentConfig
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_from_dict
 
 
 def start_experiment(db: Database, exp: ExperimentConfig, resume: bool) -> tuple[int, int]:
     """(experiment id, last completed generation); a new experiment unless ``resume``."""
-    config = json.loads(json.dumps(exp.to_dict()))
-    for where in ("workers", "db"):  # where it runs does not change what it computes
-        config.pop(where, None)
+    config = exp.stored()
     with db.session() as s:
         if resume:
             row = s.scalars(select(Experiment).where(Experiment.name == exp.name)
                             .order_by(Experiment.id.desc())).first()
             if row is None:
                 raise InputError(f"no experiment {exp.name!r} to resume in {db.url}")
-            stored = {k: v for k, v in row.config.items() if k not in ("workers", "db")}
-            if stored != config:
-                changed = sorted(k for k in config if config[k] != stored.get(k))
+            changed = differences(row.config, config)
+            if changed:
                 raise InputError(f"experiment {exp.name!r} in {db.url} was run with other "
                                  f"settings ({', '.join(changed)}); resume it with the same "
                                  "file and overrides, or start a new one without --resume")
@@ -80,8 +76,9 @@ def store_newborn(db: Database, exp_id: int, newborn, result, learn_config: dict
         if result is not None:
             run = LearningRun(
                 genome_id=gid, individual_id=ind.id, robot=newborn.key,
-                algorithm=learn_config["algorithm"], config=learn_config,
-                seed=learn_config["seed"], budget=learn_config["budget"], status="done",
+                algorithm=learn_config["learning"]["algorithm"], config=learn_config,
+                seed=learn_config["seed"], budget=learn_config["learning"]["budget"],
+                status="done",
                 finished_at=now(), evaluations=result.evaluations,
                 best_fitness=result.best_fitness, best_weights=result.best_weights,
                 switch_at=result.switch_at, wall_seconds=result.wall_seconds,

@@ -2,19 +2,19 @@
 
 Nodes are modules (``core``, ``brick``, ``hinge``) with an ``orientation`` in degrees
 about their attachment axis; an edge goes from parent to child and carries the
-parent's ``slot``. See :mod:`tol.genome.modules` for the slot rules.
+parent's ``slot``. See :mod:`tol.genome.modules` for the kinds and their slots.
 """
 
 from tol.genome.graph import add_module, new_genome, root_of
 from tol.genome.io import genome_from_dict, genome_to_dict, load_genome, save_genome
-from tol.genome.modules import BRICK, CORE, HINGE, MODULE_TYPES
+from tol.genome.modules import BRICK, CORE, HINGE, KINDS
 from tol.genome.validate import GenomeError, validate
 
 __all__ = [
     "BRICK",
     "CORE",
     "HINGE",
-    "MODULE_TYPES",
+    "KINDS",
     "GenomeError",
     "add_module",
     "genome_from_dict",

@@ -8,14 +8,14 @@ from __future__ import annotations
 
 import networkx as nx
 
-from tol.genome.modules import CORE, DEFAULT_CAMERA_SLOT
+from tol.genome.modules import BRICK, CORE, DEFAULT_CAMERA_SLOT, HINGE, KINDS, ModuleKind
 
 
 def new_genome(name: str = "robot", core_id: str = "core",
                camera_slot: int = DEFAULT_CAMERA_SLOT) -> nx.DiGraph:
     """A genome holding only its core; ``camera_slot`` is the face the camera looks out of."""
     g = nx.DiGraph(name=name)
-    g.add_node(core_id, type=CORE, orientation=0, camera_slot=camera_slot)
+    g.add_node(core_id, type=CORE.name, orientation=0, camera_slot=camera_slot)
     return g
 
 
@@ -32,7 +32,7 @@ def add_module(g: nx.DiGraph, parent: str, slot: int, node_id: str, type: str,
 def root_of(g: nx.DiGraph) -> str:
     """The core's node id (the genome's root)."""
     for n, data in g.nodes(data=True):
-        if data.get("type") == CORE:
+        if data.get("type") == CORE.name:
             return n
     raise ValueError("genome has no core")
 
@@ -40,8 +40,13 @@ def root_of(g: nx.DiGraph) -> str:
 def module_stats(g: nx.DiGraph) -> dict[str, int]:
     """Body statistics: modules, hinges, bricks and limbs (subtrees on the core)."""
     kinds = [d["type"] for _, d in g.nodes(data=True)]
-    return {"modules": len(kinds), "hinges": kinds.count("hinge"),
-            "bricks": kinds.count("brick"), "limbs": g.out_degree(root_of(g))}
+    return {"modules": len(kinds), "hinges": kinds.count(HINGE.name),
+            "bricks": kinds.count(BRICK.name), "limbs": g.out_degree(root_of(g))}
+
+
+def kind_of(g: nx.DiGraph, node: str) -> ModuleKind:
+    """What kind of module ``node`` is, for a genome whose types are known (validated)."""
+    return KINDS[g.nodes[node]["type"]]
 
 
 def children_by_slot(g: nx.DiGraph, node: str) -> dict[int, str]:

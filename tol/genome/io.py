@@ -82,6 +82,9 @@ def save_genome(g: nx.DiGraph, path: str | Path) -> Path:
 GENOMES_DIRS = (Path("genomes"), Path(__file__).resolve().parents[2] / "genomes")
 
 
+SEED_ROBOTS = ("spider9", "gecko7", "babyA")  # the paper's robots, shipped in genomes/
+
+
 def find_genome(name_or_path: str | Path) -> Path:
     """A genome file, or the name of one in ``genomes/`` (``spider9``)."""
     path = Path(name_or_path)

@@ -15,22 +15,22 @@ import networkx as nx
 import numpy as np
 
 from tol.genome.graph import children_by_slot, root_of
-from tol.genome.modules import BACK, DEFAULT_CAMERA_SLOT, FRONT, LEFT, RIGHT
+from tol.genome.modules import BACK_SLOT, DEFAULT_CAMERA_SLOT, FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT
 
 # Slot directions in a module's own (forward, left, up) frame.
 SLOT_DIRECTION = {
-    BACK: np.array([-1, 0, 0]),
-    FRONT: np.array([1, 0, 0]),
-    LEFT: np.array([0, 1, 0]),
-    RIGHT: np.array([0, -1, 0]),
+    BACK_SLOT: np.array([-1, 0, 0]),
+    FRONT_SLOT: np.array([1, 0, 0]),
+    LEFT_SLOT: np.array([0, 1, 0]),
+    RIGHT_SLOT: np.array([0, -1, 0]),
 }
 
 _YAW_TO_NORTH = {
     # Rotation about z that turns the core's slot-1 frame so the camera slot faces North.
-    FRONT: np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]]),
-    BACK: np.array([[0, 1, 0], [-1, 0, 0], [0, 0, 1]]),
-    LEFT: np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1]]),
-    RIGHT: np.array([[-1, 0, 0], [0, -1, 0], [0, 0, 1]]),
+    FRONT_SLOT: np.array([[0, -1, 0], [1, 0, 0], [0, 0, 1]]),
+    BACK_SLOT: np.array([[0, 1, 0], [-1, 0, 0], [0, 0, 1]]),
+    LEFT_SLOT: np.array([[1, 0, 0], [0, 1, 0], [0, 0, 1]]),
+    RIGHT_SLOT: np.array([[-1, 0, 0], [0, -1, 0], [0, 0, 1]]),
 }
 
 

@@ -11,17 +11,17 @@ import networkx as nx
 import numpy as np
 
 from tol.body.layout import build_body
-from tol.genome.graph import add_module, new_genome
-from tol.genome.modules import BRICK, CHILD_SLOTS, HINGE, ORIENTATIONS
+from tol.genome.graph import add_module, kind_of, new_genome
+from tol.genome.modules import BRICK, HINGE
 from tol.genome.validate import GenomeError
 
 
 def free_slots(g: nx.DiGraph) -> list[tuple[str, int]]:
     """Every (module, slot) where a child could attach, in a stable order."""
     out = []
-    for n, data in g.nodes(data=True):
+    for n in g.nodes:
         used = {g.edges[n, c]["slot"] for c in g.successors(n)}
-        out.extend((n, s) for s in CHILD_SLOTS[data["type"]] if s not in used)
+        out.extend((n, s) for s in kind_of(g, n).child_slots if s not in used)
     return out
 
 
@@ -37,10 +37,9 @@ def buildable(g: nx.DiGraph, max_modules: int | None = None) -> bool:
 
 
 def random_module(rng: np.random.Generator, p_hinge: float = 0.5) -> tuple[str, int]:
-    """A random module type and orientation (hinges lift or swing, 0 or 90 degrees)."""
-    if rng.random() < p_hinge:
-        return HINGE, int(rng.choice((0, 90)))
-    return BRICK, int(rng.choice(ORIENTATIONS))
+    """A random module type and one of the orientations its kind is grown with."""
+    kind = HINGE if rng.random() < p_hinge else BRICK
+    return kind.name, int(rng.choice(kind.grown_orientations))
 
 
 def grow(g: nx.DiGraph, rng: np.random.Generator, n_new: int, p_hinge: float = 0.5,

@@ -2,10 +2,12 @@
 
 Revolve's body is a tree of parts with ``id``, ``type``, optional ``orientation``
 (degrees), ``children`` keyed by the parent's slot and, optionally, ``slot``: the
-child's own slot that faces its parent. A brick hanging from a slot other than 0 is
-the same square brick turned about the vertical, so its children's slots are renamed
-to the ones seen from its parent; a hinge hanging from its slot 1 (servo side) is kept
-as a ``reversed`` hinge. Colours (``params``) are kept as metadata; the brain is ignored.
+child's own slot that faces its parent. A module hanging from a slot other than its
+back is the same module turned about the vertical, so its children's slots are renamed
+to the ones seen from its parent; a kind whose ends differ (a hinge hanging from its
+servo side) is kept as ``reversed`` as well; which slots each kind may hang from is
+in :data:`tol.genome.modules.KINDS`. Colours (``params``) are kept as metadata; the
+brain is ignored.
 """
 
 from __future__ import annotations
@@ -14,9 +16,11 @@ import math
 from typing import Any
 
 import networkx as nx
+import numpy as np
 import yaml
 
-from tol.genome.modules import BRICK, CORE, HINGE
+from tol.genome.lattice import SLOT_DIRECTION
+from tol.genome.modules import BACK_SLOT, BRICK, CORE, HINGE, SLOTS
 from tol.genome.validate import GenomeError, validate
 
 REVOLVE_TYPES = {
@@ -24,14 +28,6 @@ REVOLVE_TYPES = {
     "CoreComponent": CORE,
     "FixedBrick": BRICK,
     "ActiveHinge": HINGE,
-}
-
-# For a brick hanging from its own slot k: brick slot j -> slot seen from the parent.
-_BRICK_RENAME = {
-    0: {1: 1, 2: 2, 3: 3},
-    1: {0: 1, 2: 3, 3: 2},
-    2: {0: 3, 1: 2, 3: 1},
-    3: {0: 2, 1: 3, 2: 1},
 }
 
 
@@ -75,33 +71,29 @@ def _add_part(g: nx.DiGraph, part: Any, parent: str | None, parent_slot: int | N
                           f"(supported: {', '.join(REVOLVE_TYPES)})")
     kind = REVOLVE_TYPES[rtype]
     orientation = _orientation(node, part.get("orientation", 0))
-    attrs: dict[str, Any] = {"type": kind, "orientation": orientation}
+    attrs: dict[str, Any] = {"type": kind.name, "orientation": orientation}
     color = _color(part.get("params"))
     if color is not None:
         attrs["color"] = color
 
     own_slot = _slot(node, part.get("slot", 0), "its own 'slot'")
     if parent is None:
-        if kind != CORE:
+        if kind is not CORE:
             raise GenomeError(f"module {node!r}: the root of a Revolve body must be a core, "
                               f"not {rtype}")
         if "slot" in part:
             raise GenomeError(f"module {node!r}: the core hangs from nothing, "
                               "so it cannot have a 'slot'")
-    rename = {0: 0, 1: 1, 2: 2, 3: 3}
-    if kind == BRICK:
-        rename = _BRICK_RENAME[own_slot]
-    elif kind == HINGE:
-        if own_slot not in (0, 1):
-            raise GenomeError(f"module {node!r}: a hinge attaches by slot 0 or 1, "
-                              f"not {own_slot}")
-        if own_slot == 1:
+        rename = {s: s for s in kind.child_slots}
+    elif not kind.attach_slots:
+        raise GenomeError(f"module {node!r}: a {kind.name} cannot hang from another module")
+    elif own_slot not in kind.attach_slots:
+        raise GenomeError(f"module {node!r}: a {kind.name} attaches by slot "
+                          f"{' or '.join(map(str, kind.attach_slots))}, not {own_slot}")
+    else:
+        rename = {s: seen for s, seen in _turned(own_slot).items() if seen in kind.child_slots}
+        if kind.reversible and own_slot != BACK_SLOT:
             attrs["reversed"] = True
-            rename = {0: 1}
-        else:
-            rename = {1: 1}
-    elif parent is not None:
-        raise GenomeError(f"module {node!r}: a core cannot hang from another module")
     g.add_node(node, **attrs)
     if parent is not None:
         g.add_edge(parent, node, slot=parent_slot)
@@ -118,6 +110,20 @@ def _add_part(g: nx.DiGraph, part: Any, parent: str | None, parent_slot: int | N
         _add_part(g, child, node, rename[slot], f"{path}.children.{slot}")
 
 
+def _turned(own_slot: int) -> dict[int, int]:
+    """Each other slot of a module hanging from ``own_slot``, as seen from its parent.
+
+    Hanging from another face is hanging from the back after a turn about the vertical:
+    the one that takes the direction of ``own_slot`` to the back's.
+    """
+    a, b = SLOT_DIRECTION[own_slot][:2], SLOT_DIRECTION[BACK_SLOT][:2]
+    cos, sin = a @ b, a[0] * b[1] - a[1] * b[0]
+    turn = np.array([[cos, -sin], [sin, cos]])
+    slot_at = {tuple(d[:2].tolist()): s for s, d in SLOT_DIRECTION.items()}
+    return {s: slot_at[tuple((turn @ d[:2]).tolist())]
+            for s, d in SLOT_DIRECTION.items() if s != own_slot}
+
+
 def _slot(node: str, value: Any, what: str) -> int:
     if isinstance(value, bool):
         raise GenomeError(f"module {node!r}: {what} {value!r} is not a slot number")
@@ -125,7 +131,7 @@ def _slot(node: str, value: Any, what: str) -> int:
         slot = int(str(value).strip())
     except ValueError:
         raise GenomeError(f"module {node!r}: {what} {value!r} is not a slot number") from None
-    if slot not in (0, 1, 2, 3):
+    if slot not in SLOTS:
         raise GenomeError(f"module {node!r}: {what} {slot} is not a slot 0-3")
     return slot
 

@@ -9,14 +9,9 @@ from __future__ import annotations
 import networkx as nx
 
 from tol.errors import InputError
+from tol.genome.graph import kind_of
 from tol.genome.lattice import lattice
-from tol.genome.modules import (
-    CHILD_SLOTS,
-    CORE,
-    DEFAULT_MAX_MODULES,
-    MODULE_TYPES,
-    ORIENTATIONS,
-)
+from tol.genome.modules import CORE, DEFAULT_CAMERA_SLOT, DEFAULT_MAX_MODULES, KINDS, ORIENTATIONS
 
 
 class GenomeError(InputError):
@@ -43,10 +38,11 @@ def validate(g: nx.DiGraph, max_modules: int = DEFAULT_MAX_MODULES) -> nx.DiGrap
 
 def _check_modules(g: nx.DiGraph) -> None:
     for n, data in g.nodes(data=True):
-        kind = data.get("type")
-        if kind not in MODULE_TYPES:
+        name = data.get("type")
+        kind = KINDS.get(name) if isinstance(name, str) else None
+        if kind is None:
             raise GenomeError(
-                f"module {n!r}: unknown type {kind!r} (expected one of {', '.join(MODULE_TYPES)})"
+                f"module {n!r}: unknown type {name!r} (expected one of {', '.join(KINDS)})"
             )
         orientation = data.get("orientation", 0)
         if (not isinstance(orientation, int) or isinstance(orientation, bool)
@@ -55,16 +51,17 @@ def _check_modules(g: nx.DiGraph) -> None:
                 f"module {n!r}: orientation {orientation!r} is not one of "
                 f"{', '.join(map(str, ORIENTATIONS))} degrees"
             )
-        if kind == CORE:
-            if orientation != 0:
-                raise GenomeError(f"module {n!r}: a core's orientation must be 0")
-            camera = data.get("camera_slot", 1)
-            if camera not in CHILD_SLOTS[CORE] or isinstance(camera, bool):
-                raise GenomeError(f"module {n!r}: camera_slot {camera!r} is not a slot 0-3")
+        if orientation not in kind.orientations:
+            raise GenomeError(f"module {n!r}: a {kind.name}'s orientation must be "
+                              f"{' or '.join(map(str, kind.orientations))}")
+        camera = data.get("camera_slot", DEFAULT_CAMERA_SLOT)
+        if kind.camera and (camera not in kind.child_slots or isinstance(camera, bool)):
+            raise GenomeError(f"module {n!r}: camera_slot {camera!r} is not a slot "
+                              f"{kind.child_slots[0]}-{kind.child_slots[-1]}")
 
 
 def _check_core(g: nx.DiGraph) -> str:
-    cores = [n for n, d in g.nodes(data=True) if d["type"] == CORE]
+    cores = [n for n in g if kind_of(g, n) is CORE]
     if not cores:
         raise GenomeError("genome has no core")
     if len(cores) > 1:
@@ -102,14 +99,14 @@ def _check_tree(g: nx.DiGraph, root: str) -> None:
 
 def _check_slots(g: nx.DiGraph) -> None:
     for n in g.nodes:
-        kind = g.nodes[n]["type"]
+        kind = kind_of(g, n)
         used: dict[int, str] = {}
         for child in g.successors(n):
             slot = g.edges[n, child].get("slot")
-            valid = CHILD_SLOTS[kind]
+            valid = kind.child_slots
             if not isinstance(slot, int) or isinstance(slot, bool) or slot not in valid:
                 raise GenomeError(
-                    f"module {child!r}: slot {slot!r} is not a child slot of {kind} {n!r} "
+                    f"module {child!r}: slot {slot!r} is not a child slot of {kind.name} {n!r} "
                     f"(valid: {', '.join(map(str, valid))})"
                 )
             if slot in used:

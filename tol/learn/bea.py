@@ -20,25 +20,33 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from sklearn.cluster import KMeans
 
+from tol.config import Node, setting
 from tol.learn.bo import BayesianOptimizer, BOConfig
 from tol.learn.ea import EAConfig, EvolutionStrategy
 
 
 @dataclass(frozen=True)
-class BEAConfig:
-    switch: str = "evaluations"  # or "gain"
-    switch_after: int = 300
-    top_fraction: float = 0.5
-    window: int = 30  # evaluations, for the gain switch
-    ea_efficiency: float = 0.5
-    min_bo: int = 50  # the gain switch never fires before this many evaluations
-    bo: BOConfig = field(default_factory=BOConfig)
-    ea: EAConfig = field(default_factory=EAConfig)
+class BEAConfig(Node):
+    """The BEA's switch from BO to the ES and its K-means transfer."""
+
+    switch: Literal["evaluations", "gain"] = setting(
+        "evaluations", "switch rule: after switch_after evaluations, or when BO's gain per "
+        "second falls below the EA's expected gain")
+    switch_after: int = setting(300, "BO evaluations before the switch (the most, with "
+                                "'gain')", low=1)
+    top_fraction: float = setting(0.5, "share of BO's best samples that K-means clusters",
+                                  positive=True, high=1.0)
+    window: int = setting(30, "gain switch: evaluations over which BO's recent gain is "
+                          "measured", low=1)
+    ea_efficiency: float = setting(0.5, "gain switch: the EA's expected gain per evaluation "
+                                   "as a share of BO's", positive=True)
+    min_bo: int = setting(50, "gain switch: BO evaluations before it may fire", low=1)
 
 
 def transfer(x: np.ndarray, y: np.ndarray, k: int, top_fraction: float = 0.5,
@@ -60,12 +68,14 @@ class BEA:
     """BO, then the ES seeded by a K-means transfer; ask/tell."""
 
     def __init__(self, dim: int, seed: int = 0, config: BEAConfig | None = None,
+                 bo: BOConfig | None = None, ea: EAConfig | None = None,
                  switch_at: int | None = None, initial: np.ndarray | None = None) -> None:
         """``switch_at`` replays a recorded switch point (for resuming a run); ``initial``
         points (inherited weights) open BO's initial design."""
         self.dim, self.seed = dim, seed
         self.config = config or BEAConfig()
-        self.bo = BayesianOptimizer(dim, seed, self.config.bo, initial=initial)
+        self.ea_config = ea or EAConfig()
+        self.bo = BayesianOptimizer(dim, seed, bo, initial=initial)
         self.ea: EvolutionStrategy | None = None
         self.switch_at: int | None = None
         self._forced_switch = switch_at
@@ -137,17 +147,18 @@ class BEA:
             return n >= self._forced_switch
         if n >= c.switch_after:
             return True
-        if c.switch != "gain" or n < max(c.min_bo, c.bo.n_init + c.window) \
+        n_init = self.bo.config.initial_samples
+        if c.switch != "gain" or n < max(c.min_bo, n_init + c.window) \
                 or len(self._times) < c.window:
             return False
-        return gain_switch(self._best, self._times, self._sim_seconds, c.bo.n_init, c.window,
+        return gain_switch(self._best, self._times, self._sim_seconds, n_init, c.window,
                            c.ea_efficiency)
 
     def _switch(self) -> None:
         c = self.config
-        x0, y0 = transfer(self.bo.gp.x, self.bo.gp.y, c.ea.population, c.top_fraction,
-                          self.seed)
-        self.ea = EvolutionStrategy(self.dim, self.seed, c.ea, initial=(x0, y0))
+        x0, y0 = transfer(self.bo.gp.x, self.bo.gp.y, self.ea_config.population,
+                          c.top_fraction, self.seed)
+        self.ea = EvolutionStrategy(self.dim, self.seed, self.ea_config, population=(x0, y0))
         self.switch_at = self.bo.n
 
 

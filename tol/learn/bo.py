@@ -11,7 +11,7 @@ that does not improve is halved, one that does grows): scipy's L-BFGS-B spent mo
 the optimiser's time in its own bookkeeping for these small problems.
 
 GP-UCB's exploration weight follows Limbo: kappa = sqrt(2 log(n^(d/2 + 2) pi^2 / (3 delta)))
-with delta = 0.1, unless ``kappa`` is set. The randomness of each ask derives from the
+with delta = 0.1, unless ``kappa`` is a number. The randomness of each ask derives from the
 seed and the number of observations, so an ask depends only on the data told so far:
 stored trials rebuild the optimiser exactly, without re-running its asks.
 """
@@ -20,26 +20,35 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from scipy.stats import qmc
 
+from tol.config import Node, setting
 from tol.learn.gp import GaussianProcess
 
 
 @dataclass(frozen=True)
-class BOConfig:
-    length_scale: float = 0.2
-    variance: float = 1.0
-    noise: float = 0.01
-    normalize: bool = True
-    n_init: int = 10
-    delta: float = 0.1
-    kappa: float | None = None  # fixed exploration weight instead of the GP-UCB schedule
-    candidates: int = 1000
-    refine: int = 5  # gradient-ascent starts from the best candidates
-    refine_iterations: int = 40
-    batch: int = 1  # points per ask (kriging believer beyond the first)
+class BOConfig(Node):
+    """Bayesian optimisation: the GP surrogate and GP-UCB's acquisition."""
+
+    length_scale: float = setting(0.2, "Matern 5/2 length scale, in units of the unit cube",
+                                  positive=True)
+    variance: float = setting(1.0, "kernel signal variance (of the standardised data)",
+                              positive=True)
+    noise: float = setting(0.01, "observation noise variance", positive=True)
+    normalize: bool = setting(True, "standardise the observations before the kernel applies")
+    initial_samples: int = setting(10, "Latin-hypercube samples before the GP chooses", low=1)
+    delta: float = setting(0.1, "confidence parameter of Limbo's kappa schedule",
+                           positive=True, high=1.0)
+    kappa: float | Literal["limbo"] = setting(
+        "limbo", "GP-UCB exploration weight: a number, or 'limbo' for Limbo's schedule "
+        "sqrt(2 log(n^(d/2+2) pi^2 / (3 delta)))", low=0.0)
+    candidates: int = setting(1000, "random candidates scored per ask", low=1)
+    refine: int = setting(5, "gradient-ascent starts, from the best candidates", low=1)
+    refine_iterations: int = setting(40, "gradient-ascent steps per start", low=0)
+    batch: int = setting(1, "points per ask (kriging believer beyond the first)", low=1)
 
 
 class BayesianOptimizer:
@@ -50,14 +59,14 @@ class BayesianOptimizer:
     def __init__(self, dim: int, seed: int = 0, config: BOConfig | None = None,
                  initial: np.ndarray | None = None) -> None:
         """``initial`` points (inherited weights, say) open the initial design; a Latin
-        hypercube fills the rest of its ``n_init`` samples."""
+        hypercube fills the rest of its ``initial_samples``."""
         self.dim = dim
         self.seed = seed
         self.config = config or BOConfig()
         c = self.config
         self.gp = GaussianProcess(dim, c.length_scale, c.variance, c.noise, c.normalize)
         first = np.empty((0, dim)) if initial is None else np.atleast_2d(initial)
-        n_lhs = max(c.n_init - len(first), 0)
+        n_lhs = max(c.initial_samples - len(first), 0)
         sampler = qmc.LatinHypercube(d=dim, seed=np.random.default_rng([seed, 0x1A5]))
         lhs = sampler.random(n_lhs) if n_lhs else np.empty((0, dim))
         self._design = np.vstack([first, lhs])
@@ -68,8 +77,8 @@ class BayesianOptimizer:
 
     def kappa(self, n: int | None = None) -> float:
         c = self.config
-        if c.kappa is not None:
-            return c.kappa
+        if c.kappa != "limbo":
+            return float(c.kappa)
         n = max(self.n if n is None else n, 1)
         return math.sqrt(2.0 * math.log(n ** (self.dim / 2 + 2) * math.pi**2 / (3 * c.delta)))
 

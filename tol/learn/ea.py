@@ -31,22 +31,40 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from tol.config import ConfigError, Node, setting
+
 
 @dataclass(frozen=True)
-class EAConfig:
-    population: int = 10
-    tournament: int = 2
-    mutation_rate: float = 0.8
-    elitism: int = 1
-    sigma0: float = 0.1
-    sigma_min: float = 1e-3
-    sigma_max: float = 0.5
-    window: int = 3  # generations over which the recent gain is measured
-    patience: int = 10  # generations without improvement that count as a stall
-    shrink: float = 0.8
-    grow: float = 1.5
-    g_min: float = 0.25
-    g_max: float = 2.0
+class EAConfig(Node):
+    """The evolution strategy and its gain control."""
+
+    population: int = setting(10, "individuals per generation", low=2)
+    tournament: int = setting(2, "entrants per tournament", low=1)
+    mutation_rate: float = setting(0.8, "probability that a child is mutated", low=0.0,
+                                   high=1.0)
+    elitism: int = setting(1, "best individuals kept unchanged each generation", low=0)
+    sigma0: float = setting(0.1, "initial step size, in units of the unit cube", positive=True)
+    sigma_min: float = setting(1e-3, "smallest self-adapted step size", positive=True)
+    sigma_max: float = setting(0.5, "largest self-adapted step size", positive=True)
+    window: int = setting(3, "gain control: generations over which the recent gain is "
+                          "measured", low=1)
+    patience: int = setting(10, "gain control: generations without a new best that make "
+                            "a stall", low=1)
+    shrink: float = setting(0.8, "gain control: factor on g when progress is fast",
+                            positive=True, high=1.0)
+    grow: float = setting(1.5, "gain control: factor on g after a stall", low=1.0)
+    g_min: float = setting(0.25, "gain control: smallest step-size factor g", positive=True)
+    g_max: float = setting(2.0, "gain control: largest step-size factor g", positive=True)
+
+    def check(self) -> None:
+        if self.elitism >= self.population:
+            raise ConfigError("elitism", f"must be below population ({self.population}), "
+                              f"got {self.elitism}")
+        if not self.sigma_min <= self.sigma0 <= self.sigma_max:
+            raise ConfigError("sigma0", f"must lie in [sigma_min, sigma_max] = "
+                              f"[{self.sigma_min:g}, {self.sigma_max:g}], got {self.sigma0:g}")
+        if not self.g_min <= 1.0 <= self.g_max:
+            raise ConfigError("g_min", "g starts at 1, so g_min <= 1 <= g_max is needed")
 
 
 class EvolutionStrategy:
@@ -55,10 +73,10 @@ class EvolutionStrategy:
     phase = "EA"
 
     def __init__(self, dim: int, seed: int = 0, config: EAConfig | None = None,
-                 initial: tuple[np.ndarray, np.ndarray] | None = None,
-                 first: np.ndarray | None = None) -> None:
-        """``initial`` = (x, fitness) of an already evaluated population (the BEA's seed);
-        ``first`` = points (inherited weights) that open the random first population."""
+                 initial: np.ndarray | None = None,
+                 population: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        """``initial`` = points (inherited weights) that open the random first population;
+        ``population`` = (x, fitness) of an already evaluated one (the BEA's transfer)."""
         self.dim, self.seed = dim, seed
         self.config = config or EAConfig()
         c = self.config
@@ -73,9 +91,9 @@ class EvolutionStrategy:
         self.pop_sigma = np.empty((0, dim))
         self.pop_f = np.empty(0)
         self._pending_sigma: np.ndarray | None = None
-        self._first = np.empty((0, dim)) if first is None else np.atleast_2d(first)
-        if initial is not None:
-            x, f = initial
+        self._initial = np.empty((0, dim)) if initial is None else np.atleast_2d(initial)
+        if population is not None:
+            x, f = population
             self.pop_x = np.array(x, dtype=float)
             self.pop_f = np.array(f, dtype=float)
             self.pop_sigma = np.full_like(self.pop_x, c.sigma0)
@@ -89,8 +107,8 @@ class EvolutionStrategy:
         rng = self._rng()
         if len(self.pop_f) == 0:  # no population yet: a random one
             x = rng.random((c.population, self.dim))
-            k = min(len(self._first), c.population)
-            x[:k] = self._first[:k]
+            k = min(len(self._initial), c.population)
+            x[:k] = self._initial[:k]
             self._pending_sigma = np.full_like(x, c.sigma0)
             return x
         n_children = c.population - min(c.elitism, len(self.pop_f))

@@ -11,66 +11,29 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
-from typing import Any
+from dataclasses import dataclass
 
 import numpy as np
 
 from tol.body.layout import Body
-from tol.config import check_seed
-from tol.errors import InputError
 from tol.learn.base import Optimizer, ReplayMismatch, replay
-from tol.learn.bea import BEA, BEAConfig
-from tol.learn.bo import BayesianOptimizer, BOConfig
-from tol.learn.ea import EAConfig, EvolutionStrategy
+from tol.learn.bea import BEA
+from tol.learn.bo import BayesianOptimizer
+from tol.learn.config import RunConfig
+from tol.learn.ea import EvolutionStrategy
 from tol.progress import Progress
-from tol.trial.config import TrialConfig
 from tol.trial.evaluate import Evaluator
 from tol.trial.result import TrialResult
 
-ALGORITHMS = ("bea", "bo", "ea")
 
-
-@dataclass(frozen=True)
-class LearnConfig:
-    """Everything that decides a learning run's outcome (stored with the run)."""
-
-    algorithm: str = "bea"
-    budget: int = 1500
-    seed: int = 0
-    trial: TrialConfig = field(default_factory=TrialConfig)
-    bea: BEAConfig = field(default_factory=BEAConfig)  # its bo and ea also set the baselines
-
-    def __post_init__(self) -> None:
-        if self.algorithm not in ALGORITHMS:
-            raise InputError(f"unknown algorithm {self.algorithm!r} "
-                             f"(choose from {', '.join(ALGORITHMS)})")
-        if not isinstance(self.budget, int) or self.budget < 1:
-            raise InputError(f"the budget must be a positive number of evaluations, "
-                             f"got {self.budget!r}")
-        check_seed("the seed", self.seed)
-        if self.bea.switch_after < 1:
-            raise InputError(f"switch_after must be at least 1, got {self.bea.switch_after}")
-
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> LearnConfig:
-        bea = dict(d.get("bea", {}))
-        bea["bo"] = BOConfig(**bea.get("bo", {}))
-        bea["ea"] = EAConfig(**bea.get("ea", {}))
-        return cls(algorithm=d["algorithm"], budget=d["budget"], seed=d["seed"],
-                   trial=TrialConfig.from_dict(d.get("trial", {})), bea=BEAConfig(**bea))
-
-
-def make_optimizer(cfg: LearnConfig, dim: int, switch_at: int | None = None,
+def make_optimizer(run: RunConfig, dim: int, switch_at: int | None = None,
                    initial: np.ndarray | None = None) -> Optimizer:
+    cfg, seed = run.learning, run.seed
     if cfg.algorithm == "bo":
-        return BayesianOptimizer(dim, cfg.seed, cfg.bea.bo, initial=initial)
+        return BayesianOptimizer(dim, seed, cfg.bo, initial=initial)
     if cfg.algorithm == "ea":
-        return EvolutionStrategy(dim, cfg.seed, cfg.bea.ea, first=initial)
-    return BEA(dim, cfg.seed, cfg.bea, switch_at=switch_at, initial=initial)
+        return EvolutionStrategy(dim, seed, cfg.ea, initial=initial)
+    return BEA(dim, seed, cfg.bea, cfg.bo, cfg.ea, switch_at=switch_at, initial=initial)
 
 
 @dataclass
@@ -94,45 +57,39 @@ class Outcome:
     optimizer_seconds: float
     simulation_seconds: float
     switch_at: int | None
-    curve: list[float]  # best fitness so far after each evaluation
-
-    def summary(self) -> dict[str, Any]:
-        return {"best_fitness": self.best_fitness, "best_weights": self.best_weights.tolist(),
-                "evaluations": self.evaluations, "wall_seconds": self.wall_seconds,
-                "optimizer_seconds": self.optimizer_seconds,
-                "simulation_seconds": self.simulation_seconds, "switch_at": self.switch_at}
 
 
-def learn(body: Body, cfg: LearnConfig, *, workers: int = 1,
+def learn(body: Body, run: RunConfig, *, workers: int = 1,
           history: Sequence[tuple[np.ndarray, float]] = (), switch_at: int | None = None,
           initial: np.ndarray | None = None,
           sink: Callable[[list[TrialRow], Optimizer], None] | None = None,
           progress: Progress | None = None, evaluator: Evaluator | None = None,
           spent: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Outcome:
-    """Run (or continue) a learning run of ``cfg.budget`` evaluations.
+    """Run (or continue) a learning run of ``run.learning.budget`` evaluations.
 
     ``history`` = stored (params, fitness) in index order; ``spent`` = the stored run's
     (wall, optimiser, simulation) seconds, so that resumed runs report their total cost.
     """
     start = time.perf_counter()
-    ev = evaluator or Evaluator(body, cfg.trial, threads=workers)
+    budget = run.learning.budget
+    ev = evaluator or Evaluator(body, run.learning.trial, threads=workers, world=run.world)
     dim = ev.n_params
     opt_seconds, sim_seconds = spent[1], spent[2]
     if dim == 0:
-        return _nothing_to_learn(ev, cfg, history, sink, start, spent)
-    opt = make_optimizer(cfg, dim, switch_at, initial)
+        return _nothing_to_learn(ev, history, sink, start, spent)
+    opt = make_optimizer(run, dim, switch_at, initial)
     xs = np.array([h[0] for h in history], dtype=float).reshape(len(history), dim)
     ys = np.array([h[1] for h in history], dtype=float)
-    curve = list(np.maximum.accumulate(ys)) if len(ys) else []
+    best = float(ys.max()) if len(ys) else -np.inf
     t = time.perf_counter()
     done = replay(opt, xs, ys)
     opt_seconds += time.perf_counter() - t
     pending = list(zip(xs[done:], ys[done:], strict=True))  # the start of a cut batch
     n = len(history)
-    while n < cfg.budget:
+    while n < budget:
         t = time.perf_counter()
         phase = opt.phase
-        batch = opt.ask()[: cfg.budget - (n - len(pending))]
+        batch = opt.ask()[: budget - (n - len(pending))]
         asked = time.perf_counter() - t
         known = pending[: len(batch)]
         for (px, _), bx in zip(known, batch, strict=False):
@@ -154,19 +111,18 @@ def learn(body: Body, cfg: LearnConfig, *, workers: int = 1,
         rows = [TrialRow(n + i, phase, batch[len(known) + i], r, r.value, share)
                 for i, r in enumerate(results)]
         n += len(results)
-        for r in results:
-            curve.append(max(r.value, curve[-1]) if curve else r.value)
+        best = max([best, *(r.value for r in results)])
         if sink is not None and rows:
             sink(rows, opt)
         if progress is not None:
-            progress.update(n, f"{phase} best {curve[-1]:.3f}")
+            progress.update(n, f"{phase} best {best:.3f}")
     best_x, best_y = opt.best()
     wall = spent[0] + time.perf_counter() - start
     return Outcome(best_y, best_x, n, wall, opt_seconds, sim_seconds,
-                   getattr(opt, "switch_at", None), curve)
+                   getattr(opt, "switch_at", None))
 
 
-def _nothing_to_learn(ev: Evaluator, cfg: LearnConfig, history, sink, start: float,
+def _nothing_to_learn(ev: Evaluator, history, sink, start: float,
                       spent: tuple[float, float, float]) -> Outcome:
     """A body without hinges has no weights: one trial says how it fares."""
     empty = np.zeros(0)
@@ -180,5 +136,4 @@ def _nothing_to_learn(ev: Evaluator, cfg: LearnConfig, history, sink, start: flo
         value = r.value
         if sink is not None:
             sink([TrialRow(0, "none", empty, r, r.value)], None)
-    return Outcome(value, empty, 1, spent[0] + time.perf_counter() - start, 0.0, sim, None,
-                   [value])
+    return Outcome(value, empty, 1, spent[0] + time.perf_counter() - start, 0.0, sim, None)

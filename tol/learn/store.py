@@ -7,22 +7,24 @@ import numpy as np
 from sqlalchemy import select
 
 from tol.body.layout import build_body
+from tol.config import ConfigError, from_dict, to_dict
 from tol.db.models import LearningRun, TrialRecord, now
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
 from tol.learn.base import Optimizer
-from tol.learn.loop import LearnConfig, Outcome, TrialRow, learn
+from tol.learn.config import RunConfig
+from tol.learn.loop import Outcome, TrialRow, learn
 from tol.progress import Progress
 
 
-def create_run(db: Database, genome: nx.DiGraph, cfg: LearnConfig,
+def create_run(db: Database, genome: nx.DiGraph, cfg: RunConfig,
                individual_id: int | None = None) -> int:
     with db.session() as s:
         run = LearningRun(genome_id=db.genome_id(s, genome), individual_id=individual_id,
                           robot=str(genome.graph.get("name", "robot")),
-                          algorithm=cfg.algorithm, config=cfg.to_dict(), seed=cfg.seed,
-                          budget=cfg.budget)
+                          algorithm=cfg.learning.algorithm, config=to_dict(cfg), seed=cfg.seed,
+                          budget=cfg.learning.budget)
         s.add(run)
         s.commit()
         return run.id
@@ -85,7 +87,7 @@ def finish_run(db: Database, run_id: int, outcome: Outcome | None, status: str,
         s.commit()
 
 
-def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, LearnConfig,
+def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, RunConfig,
                                                  list[tuple[np.ndarray, float]]]:
     """A stored run, its genome, configuration and trials (in index order)."""
     with db.session() as s:
@@ -99,7 +101,12 @@ def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, LearnC
             raise InputError(f"learning run {run_id} has gaps in its trials")
         history = [(np.array(t.params, dtype=float), t.fitness) for t in trials]
         s.expunge(run)
-    return run, genome, LearnConfig.from_dict(run.config), history
+    try:
+        cfg = from_dict(RunConfig, run.config)
+    except ConfigError as e:
+        raise InputError(f"learning run {run_id} in {db.url} was stored with a configuration "
+                         f"this version of tol does not read ({e})") from None
+    return run, genome, cfg, history
 
 
 def spent_seconds(db: Database, run_id: int) -> tuple[float, float, float]:

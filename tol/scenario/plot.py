@@ -3,7 +3,8 @@
 Hexagonal bins count the positions of all repetitions, sampled every 0.5 s as in the
 paper; solid lines are the mean trajectories over the repetitions (time-aligned, each
 run held at its last position once it ended); the target is a circle (fixed) or its
-path a red line (moving, double: the leader in red, the chaser in blue).
+path a red line (moving, double: the leader in red, the chaser in blue). The figure is a
+matplotlib ``Figure`` of its own, so drawing it never switches a notebook's backend.
 """
 
 from __future__ import annotations
@@ -11,6 +12,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle
 
 from tol.files import atomic_path
 from tol.scenario.run import Repetition
@@ -29,15 +32,18 @@ def _every_half_second(rep: Repetition, track: np.ndarray) -> np.ndarray:
     return track[::step]
 
 
-def draw(path: str | Path, scenario: str, title: str,
-         groups: dict[str, list[Repetition]], reach: float = 0.2) -> Path:
+def title(scenario: str, robots: list[str], sensing: str) -> str:
+    """What the figure shows: who follows what, and how the robots sensed it."""
+    return {"fixed": f"{robots[0]}: fixed target ({sensing})",
+            "moving": f"{robots[0]} follows a wheeled robot ({sensing})",
+            "double": f"{' -> '.join(robots)} follow a moving target ({sensing})"}[scenario]
+
+
+def scenario_figure(scenario: str, title: str, groups: dict[str, list[Repetition]],
+                    reach: float = 0.2) -> Figure:
     """``groups`` maps a label (a fixed target's side, or "") to its repetitions."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    fig = Figure(figsize=(5.5, 5.5))
+    ax = fig.subplots()
     points = [_every_half_second(r, t) for reps in groups.values() for r in reps
               for t in r.robots]
     allp = np.vstack(points)
@@ -57,8 +63,8 @@ def draw(path: str | Path, scenario: str, title: str,
             ax.plot(mean[:, 0], mean[:, 1], color=colour, linewidth=2, label=name)
         if scenario == "fixed":
             tx, ty = reps[0].target[0]
-            ax.add_patch(plt.Circle((tx, ty), reach, color=SIDE_COLOURS.get(label, "tab:red"),
-                                    fill=False, linestyle="--"))
+            ax.add_patch(Circle((tx, ty), reach, color=SIDE_COLOURS.get(label, "tab:red"),
+                                fill=False, linestyle="--"))
             ax.plot(tx, ty, "o", color=SIDE_COLOURS.get(label, "tab:red"), markersize=9)
         else:
             target = _padded([r.target for r in reps]).mean(axis=0)
@@ -72,7 +78,12 @@ def draw(path: str | Path, scenario: str, title: str,
     ax.set_title(title)
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
+    return fig
+
+
+def draw(path: str | Path, scenario: str, title: str,
+         groups: dict[str, list[Repetition]], reach: float = 0.2) -> Path:
+    """The figure of :func:`scenario_figure` as a picture file (written atomically)."""
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120)
-    plt.close(fig)
+        scenario_figure(scenario, title, groups, reach).savefig(tmp, dpi=120)
     return Path(path)

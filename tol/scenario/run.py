@@ -8,7 +8,7 @@ ends when the fixed target is reached (core within ``reach`` of it) or at ``dura
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import mujoco
@@ -125,7 +125,7 @@ def run_repetition(settings: Settings, robots: list[Controller], index: int,
 
     With ``video`` the run is filmed from a camera that follows the first robot.
     """
-    config = (config or TrialConfig()).with_(duration=settings.duration)
+    config = replace(config or TrialConfig(), duration=settings.duration)
     rng = np.random.default_rng([settings.seed, index])
     spec = new_world(config.physics)
     followers = robots if settings.scenario == "double" else robots[:1]

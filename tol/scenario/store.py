@@ -1,10 +1,29 @@
-"""Scenario runs in the database, with their trajectories."""
+"""Scenario runs in the database, with their trajectories, and the stored learning runs
+whose controllers they test."""
 
 from __future__ import annotations
 
+import numpy as np
+
+from tol.body.layout import Body
+from tol.brain.cpg import CPGNetwork
 from tol.db.models import ScenarioRun
 from tol.db.session import Database
+from tol.errors import InputError
+from tol.learn.store import load_run
 from tol.scenario.run import Controller, Repetition, Settings
+
+
+def stored_controller(db: Database, body: Body, learning_run: int) -> Controller:
+    """``body`` with the best weights that a stored learning run found."""
+    stored, _, _, _ = load_run(db, learning_run)
+    if stored.best_weights is None:
+        raise InputError(f"learning run {learning_run} has no weights yet")
+    n = CPGNetwork.from_body(body).n_params
+    if len(stored.best_weights) != n:
+        raise InputError(f"learning run {learning_run} learned {len(stored.best_weights)} "
+                         f"weights, but {body.name}'s brain takes {n}")
+    return Controller(body, np.array(stored.best_weights))
 
 
 def store_repetition(db: Database, settings: Settings, robot: Controller, rep: Repetition,

@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from tol.body.layout import Body
+from tol.genome.graph import kind_of
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 
 CAMERA = "camera"  # name of the core's camera
@@ -122,15 +123,16 @@ def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
     for i, box in enumerate(body.boxes):
         link, origin = links[box.link]
         color = body.genome.nodes[box.module].get("color")
-        if color is None:
-            color = WHITE if box.part in ("frame", "servo") else BLUE
+        if color is None:  # servos are white, the passive parts blue
+            color = WHITE if kind_of(body.genome, box.module).joint is not None else BLUE
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(box.rot, dtype=float).ravel())
         link.add_geom(name=f"{prefix}{box.module}/{box.part}/{i}",
                       type=mujoco.mjtGeom.mjGEOM_BOX, size=(box.size / 2).tolist(),
                       pos=(box.center - origin).tolist(), quat=quat.tolist(), mass=box.mass,
                       rgba=[*color, 1.0], friction=[hw.friction, 0.005, 0.0001])
-    half = body.hardware.core_size[1] / 2
+    # On the core's camera face, which looks North (+y).
+    half = next(b for b in body.boxes if b.module == body.core).extents()[1]
     root.add_camera(name=f"{prefix}{CAMERA}", pos=[0, half + 0.001, 0],
                     xyaxes=[1, 0, 0, 0, 0, 1], fovy=vertical_fov())
     for joint in body.joints:

@@ -7,31 +7,36 @@ cost of a trial and how well its fitness ranking agrees with the fine reference
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
+from typing import Literal
 
 import mujoco
 
+from tol.config import Node, setting
+
 
 @dataclass(frozen=True)
-class Physics:
+class Physics(Node):
     """How MuJoCo advances the world."""
 
-    timestep: float = 0.0025
+    timestep: float = setting(0.0025, "seconds per physics step", positive=True, high=0.1)
     # Semi-implicit Euler already treats joint damping implicitly, and the model has no
     # other velocity-dependent forces, so "implicitfast" gives the same trajectories here
     # (checked to 4 digits of fitness) at about 2 % more instructions per step.
-    integrator: str = "Euler"  # Euler, RK4, implicit, implicitfast
-    solver: str = "Newton"  # PGS, CG, Newton
-    iterations: int = 20
-    ls_iterations: int = 10
-    tolerance: float = 1e-8
-    cone: str = "pyramidal"
-    jacobian: str = "dense"  # dense, sparse or auto; dense is faster below ~60 dofs
-    islands: bool = False  # island discovery only costs time for one or two robots
-    midphase: bool = False  # a link has at most a few boxes: its BVH costs more than it saves
-
-    def with_(self, **changes) -> Physics:
-        return replace(self, **changes)
+    integrator: Literal["Euler", "RK4", "implicit", "implicitfast"] = setting(
+        "Euler", "numerical integrator")
+    solver: Literal["PGS", "CG", "Newton"] = setting("Newton", "constraint solver")
+    iterations: int = setting(20, "solver iterations per step", low=1)
+    ls_iterations: int = setting(10, "line-search iterations per solver iteration", low=1)
+    tolerance: float = setting(1e-8, "solver tolerance (0: always run every iteration)",
+                               low=0.0)
+    cone: Literal["pyramidal", "elliptic"] = setting("pyramidal", "friction cone")
+    # dense is faster below ~60 degrees of freedom
+    jacobian: Literal["dense", "sparse", "auto"] = setting("dense", "constraint Jacobian")
+    # island discovery only costs time for one or two robots
+    islands: bool = setting(False, "constraint island discovery")
+    # a link has at most a few boxes: its BVH costs more than it saves
+    midphase: bool = setting(False, "midphase collision pruning (BVH)")
 
     def apply(self, spec: mujoco.MjSpec) -> None:
         """Write these settings into a spec's options."""

@@ -1,43 +1,45 @@
-"""What a trial needs besides the body and the weights."""
+"""What a trial needs besides the body and the weights: its settings and its world."""
 
 from __future__ import annotations
 
-import math
-from dataclasses import asdict, dataclass, field, replace
-from typing import Any
+from dataclasses import dataclass
 
-from tol.brain.cpg import CPG, CPGNetwork
-from tol.errors import InputError
-from tol.sim.physics import DEFAULT_PHYSICS, Physics
+from tol.brain.cpg import CPG, CPGNetwork, CPGUpdate
+from tol.config import ConfigError, Node, setting
+from tol.sim.physics import Physics
 
 MAX_DURATION = 3600.0  # s; a longer trial is almost surely a typo
 
 
 @dataclass(frozen=True)
-class TrialConfig:
-    """Duration, controller, physics and the task's target direction."""
+class TrialConfig(Node):
+    """One trial: its length, the controller's clock and brain mapping, the physics."""
 
-    duration: float = 60.0  # simulated seconds
-    control_hz: float = 20.0  # controller updates per second; also the trajectory rate
-    gamma_deg: float = 0.0  # target direction, degrees clockwise from the initial heading
-    cpg_update: str = "exact"  # "exact" (matrix exponential) or "literal" (the paper's)
-    hz_per_weight: float = 1.0
-    weight_range: tuple[float, float] = (-1.0, 1.0)
-    physics: Physics = field(default_factory=lambda: DEFAULT_PHYSICS)
+    duration: float = setting(60.0, "simulated seconds per trial", positive=True,
+                              high=MAX_DURATION)
+    control_hz: float = setting(20.0, "controller updates per second (also the trajectory "
+                                "rate)", positive=True)
+    cpg_update: CPGUpdate = setting("exact", "CPG step: 'exact' (matrix exponential) or "
+                                    "'literal' (the paper's Euler step)")
+    hz_per_weight: float = setting(1.0, "oscillation frequency of a weight of 1, in Hz",
+                                   positive=True)
+    weight_range: tuple[float, float] = setting((-1.0, 1.0), "CPG weights that the unit "
+                                                "cube [0, 1] maps onto")
+    physics: Physics = setting(Physics, "how MuJoCo advances the world")
 
-    def __post_init__(self) -> None:
-        if not (math.isfinite(self.duration) and 0 < self.duration <= MAX_DURATION):
-            raise InputError(f"the trial duration must be between 0 and {MAX_DURATION:g} s, "
-                             f"got {self.duration}")
-        if not (math.isfinite(self.control_hz) and self.control_hz > 0):
-            raise InputError(f"control_hz must be positive, got {self.control_hz}")
-        if not math.isfinite(self.gamma_deg):
-            raise InputError(f"the target direction must be a number of degrees, "
-                             f"got {self.gamma_deg}")
+    def check(self) -> None:
+        lo, hi = self.weight_range
+        if not lo < hi:
+            raise ConfigError("weight_range", f"must be [low, high] with low < high, got "
+                              f"{list(self.weight_range)}")
         spc = 1.0 / (self.control_hz * self.physics.timestep)
         if abs(spc - round(spc)) > 1e-6:
-            raise ValueError(f"the control period 1/{self.control_hz} s is not a whole number "
-                             f"of {self.physics.timestep} s physics steps")
+            raise ConfigError("control_hz", f"the control period 1/{self.control_hz:g} s is "
+                              f"not a whole number of {self.physics.timestep:g} s physics "
+                              "steps")
+        if self.n_controls < 1:
+            raise ConfigError("duration", f"{self.duration:g} s is shorter than one "
+                              f"controller step (1/{self.control_hz:g} s)")
 
     @property
     def steps_per_control(self) -> int:
@@ -52,17 +54,10 @@ class TrialConfig:
         return CPG(network, self.control_hz, self.hz_per_weight, self.cpg_update,
                    self.weight_range)
 
-    def with_(self, **changes: Any) -> TrialConfig:
-        return replace(self, **changes)
 
-    def to_dict(self) -> dict[str, Any]:
-        return asdict(self)
+@dataclass(frozen=True)
+class WorldConfig(Node):
+    """The task's world: where the robots are asked to go."""
 
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> TrialConfig:
-        data = dict(data)
-        if "physics" in data:
-            data["physics"] = Physics(**data["physics"])
-        if "weight_range" in data:
-            data["weight_range"] = tuple(data["weight_range"])
-        return cls(**data)
+    target_angle: float = setting(0.0, "direction to walk, degrees clockwise from the initial "
+                                  "heading", low=-360.0, high=360.0)

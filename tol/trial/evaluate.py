@@ -19,7 +19,7 @@ from tol.body.layout import Body
 from tol.brain.cpg import CPGNetwork
 from tol.errors import InputError
 from tol.sim.model import SimModel, build_model
-from tol.trial.config import TrialConfig
+from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.fitness import directed_locomotion
 from tol.trial.result import TrialResult, divergence, heading_from_quat
 
@@ -47,9 +47,11 @@ def check_params(params: np.ndarray, n: int) -> np.ndarray:
 class Evaluator:
     """Scores controllers of one body; reuse it for every batch of that body."""
 
-    def __init__(self, body: Body, config: TrialConfig | None = None, threads: int = 1) -> None:
+    def __init__(self, body: Body, config: TrialConfig | None = None, threads: int = 1,
+                 world: WorldConfig | None = None) -> None:
         self.body = body
         self.config = config or TrialConfig()
+        self.world = world or WorldConfig()
         self.sim: SimModel = build_model(body, self.config.physics)
         self.network = CPGNetwork.from_body(body)
         self.cpg = self.config.cpg(self.network)
@@ -93,15 +95,15 @@ class Evaluator:
         samples = np.vstack([initial[None, :], states[spc - 1::spc]])
         qpos = samples[:, 1 + h.qpos: 1 + h.qpos + 7]
         times = samples[:, 0]
-        return finish(times, qpos, cfg, wall)
+        return finish(times, qpos, self.world, wall)
 
 
-def finish(times: np.ndarray, qpos: np.ndarray, cfg: TrialConfig, wall: float,
+def finish(times: np.ndarray, qpos: np.ndarray, world: WorldConfig, wall: float,
            failure: str | None = None) -> TrialResult:
     """Turn sampled free-joint states into a scored (or failed) trial."""
     xy, z = qpos[:, :2].copy(), qpos[:, 2].copy()
     heading = heading_from_quat(qpos[:, 3:7])
     failure = failure or divergence(times, xy, z)
-    fit = None if failure else directed_locomotion(xy, cfg.gamma_deg)
+    fit = None if failure else directed_locomotion(xy, world.target_angle)
     sim = round(float(times[-1] - times[0]), 9)  # MuJoCo sums its timesteps in floating point
     return TrialResult(times, xy, z, heading, fit, sim, wall, failure)

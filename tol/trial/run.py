@@ -12,17 +12,18 @@ from tol.brain.cpg import CPGNetwork
 from tol.sim.model import add_robot, compile_world, new_world
 from tol.sim.world import add_target
 from tol.trial.closed_loop import OracleSensor, make_agent, run_closed_loop
-from tol.trial.config import TrialConfig
+from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.evaluate import Evaluator, check_params, finish
 from tol.trial.result import TrialResult
 
 
 def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
-              target_xy: tuple[float, float] | None = None) -> TrialResult:
+              target_xy: tuple[float, float] | None = None,
+              world: WorldConfig | None = None) -> TrialResult:
     """A trial of one controller; with a target it steers towards it (oracle sensing)."""
-    config = config or TrialConfig()
+    config, world = config or TrialConfig(), world or WorldConfig()
     if target_xy is None:
-        return Evaluator(body, config).evaluate(params)[0]
+        return Evaluator(body, config, world=world).evaluate(params)[0]
     start = time.perf_counter()
     network = CPGNetwork.from_body(body)
     p = check_params(params, network.n_params)
@@ -33,4 +34,4 @@ def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
     target = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "target")
     agent = make_agent(sim.robot, body, p, config, OracleSensor(target))
     rec = run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz)
-    return finish(rec.times, rec.qpos[0], config, time.perf_counter() - start)
+    return finish(rec.times, rec.qpos[0], world, time.perf_counter() - start)

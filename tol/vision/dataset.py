@@ -43,13 +43,13 @@ from tol.body import build_body
 from tol.body.layout import Body
 from tol.brain.steering import BETA_DEG
 from tol.errors import InputError
-from tol.genome.io import load_genome
+from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.sim.model import RobotHandle, SimModel, add_robot, compile_world, new_world
 from tol.sim.world import TARGET_HEIGHT, TARGET_RADIUS, add_target
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH, RobotCamera, subtree_geoms
 from tol.vision.detect import Box
 
-GENOMES = ("spider9", "gecko7", "babyA")
+GENOMES = SEED_ROBOTS
 OBSERVER = "babyA"
 SPLITS = {"train": 0, "heldout": 1}
 KIND_STREAM = {"target": 11, "robot": 12}

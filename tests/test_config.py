@@ -1,0 +1,253 @@
+"""The configuration tree: one definition per setting, parsed, checked, printed, derived."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+from tests.cli import ROOT, assert_refused, tol
+from tol.cli.main import build_parser
+from tol.comparison.config import ComparisonConfig, load_comparison
+from tol.config import (
+    ConfigError,
+    default_of,
+    differences,
+    from_dict,
+    override,
+    parse_value,
+    to_dict,
+    to_toml,
+)
+from tol.evolution.experiment import ExperimentConfig, experiment_template, load_experiment
+from tol.learn.bo import BayesianOptimizer, BOConfig
+from tol.learn.config import RunConfig, load_run_config
+
+NESTED = """
+name = "nested"
+generations = 0
+[population]
+size = 1
+offspring = 1
+initial = ["gecko7"]
+[learning]
+budget = 17
+[learning.trial]
+duration = 1.0
+[learning.bo]
+kappa = 2.0
+[learning.ea]
+population = 12
+[learning.bea]
+switch_after = 6
+[execution]
+workers = 1
+"""
+
+
+def test_nested_settings_reach_the_learner_and_the_database(tmp_path):
+    path = tmp_path / "nested.toml"
+    path.write_text(NESTED)
+    db = tmp_path / "n.db"
+    run = tol("evolve", path, "--db", db, "--quiet")
+    assert run.code == 0, run.err
+    with sqlite3.connect(db) as con:
+        (config,) = con.execute("SELECT config FROM learning_runs").fetchone()
+        phases = [p for (p,) in con.execute('SELECT phase FROM trials ORDER BY "index"')]
+        (stored,) = con.execute("SELECT config FROM experiments").fetchone()
+    config = json.loads(config)
+    assert config["learning"]["bo"]["kappa"] == 2.0
+    assert config["learning"]["ea"]["population"] == 12
+    assert json.loads(stored)["learning"]["ea"]["population"] == 12
+    # six BO trials, then one ES generation: 12 - 1 elite = 11 children
+    assert phases == ["BO"] * 6 + ["EA"] * 11
+    # resuming with another nested value is refused, naming the key
+    assert_refused(tol("evolve", path, "--db", db, "--resume", "--set",
+                       "learning.bo.kappa=3.0"), "learning.bo.kappa")
+
+
+@pytest.mark.parametrize(("old", "new", "needle"), [
+    ("kappa = 2.0", "kapa = 2.0", "learning.bo.kapa: unknown key"),
+    ("duration = 1.0", "duration = 'long'", "learning.trial.duration: expected a number"),
+    ("duration = 1.0", "cpg_update = 'euler'", "learning.trial.cpg_update: must be one of"),
+    ("duration = 1.0", "physics = 3", "learning.trial.physics: expected a table"),
+    ("population = 12", "population = 12\nelitism = 12",
+     "learning.ea.elitism: must be below population"),
+    ("duration = 1.0", "duration = 1e9", "learning.trial.duration: must be at most 3600"),
+])
+def test_a_bad_nested_key_is_refused_by_its_path_before_anything_is_written(tmp_path, old,
+                                                                           new, needle):
+    path = tmp_path / "bad.toml"
+    path.write_text(NESTED.replace(old, new))
+    db = tmp_path / "b.db"
+    assert_refused(tol("evolve", path, "--db", db), str(path), needle)
+    assert not db.exists()
+
+
+def test_tol_config_round_trips_and_the_template_loads(tmp_path):
+    first = tol("config", ROOT / "experiments/quick.toml")
+    assert first.code == 0, first.err
+    resolved = tmp_path / "r.toml"
+    resolved.write_text(first.out)
+    again = tol("config", resolved)
+    assert again.out == first.out
+    assert load_experiment(resolved) == load_experiment(ROOT / "experiments/quick.toml")
+    template = tol("config", "--defaults")
+    assert template.code == 0 and "# the experiment's random seed" in template.out
+    (tmp_path / "experiment.toml").write_text(template.out)
+    assert load_experiment(tmp_path / "experiment.toml") == ExperimentConfig()
+    assert_refused(tol("config"), "required")
+
+
+def test_every_node_round_trips_through_dicts_and_toml():
+    for node in (ExperimentConfig(), ComparisonConfig(), RunConfig()):
+        assert from_dict(type(node), to_dict(node)) == node
+        assert from_dict(type(node), json.loads(json.dumps(to_dict(node)))) == node
+    import tomllib
+
+    exp = override(ExperimentConfig(), {"name": 'a "quoted"\tname\\', "learning.bo.kappa": 3})
+    assert from_dict(ExperimentConfig, tomllib.loads(to_toml(exp))) == exp
+    assert exp.learning.bo.kappa == 3.0 and isinstance(exp.learning.bo.kappa, float)
+
+
+def test_values_are_checked_and_normalised():
+    assert BOConfig(kappa="limbo").kappa == "limbo"
+    assert BayesianOptimizer(4, 0, BOConfig(kappa=2)).kappa(100) == 2.0
+    with pytest.raises(ConfigError, match="kappa: expected a number or 'limbo'"):
+        BOConfig(kappa="lots")
+    with pytest.raises(ConfigError, match="kappa: must be at least 0"):
+        BOConfig(kappa=-1.0)
+    with pytest.raises(ConfigError, match=r"learning\.trial\.physics\.timestep: must be "
+                                          "positive"):
+        override(ExperimentConfig(), {"learning.trial.physics.timestep": 0})
+    with pytest.raises(ConfigError, match=r"seed: must be at most 2\*\*63 - 1"):
+        RunConfig(seed=2**64)
+    with pytest.raises(ConfigError, match=r"population\.random_modules: expected a list of 2"):
+        override(ExperimentConfig(), {"population.random_modules": [1, 2, 3]})
+    with pytest.raises(ConfigError, match="true or false"):
+        override(ExperimentConfig(), {"reproduction.inherit": 1})
+    with pytest.raises(ConfigError, match=r"learning\.boo: unknown key"):
+        override(ExperimentConfig(), {"learning.boo.kappa": 1.0})
+    with pytest.raises(ConfigError, match="must be a finite number"):
+        override(ExperimentConfig(), {"world.target_angle": float("nan")})
+    assert parse_value("2.5") == 2.5 and parse_value("limbo") == "limbo"
+    assert parse_value("[1, 2]") == [1, 2]
+
+
+def test_differences_name_the_changed_leaves():
+    a = to_dict(ExperimentConfig())
+    b = to_dict(override(ExperimentConfig(), {"learning.ea.sigma0": 0.05, "seed": 3}))
+    assert differences(a, b) == ["learning.ea.sigma0", "seed"]
+    assert differences(a, a) == []
+
+
+def test_learn_and_compare_read_the_same_learning_table(tmp_path):
+    run = load_run_config(ROOT / "experiments/quick.toml")
+    assert run.learning == load_experiment(ROOT / "experiments/quick.toml").learning
+    cmp = load_comparison(ROOT / "experiments/bea_vs_bo_vs_ea.toml")
+    assert cmp.learning.budget == 1500 and cmp.learning.bea.switch_after == 300
+    assert cmp.run_config("ea", 2).learning.algorithm == "ea"
+    (tmp_path / "none.toml").write_text("seed = 1\n")
+    with pytest.raises(Exception, match="has no \\[learning\\] table"):
+        load_run_config(tmp_path / "none.toml")
+
+
+def test_tol_learn_reads_a_config_file_and_flags_override_it(tmp_path):
+    cfg = tmp_path / "l.toml"
+    cfg.write_text("[learning]\nalgorithm = 'ea'\nbudget = 9\n[learning.trial]\n"
+                   "duration = 1.0\n[learning.ea]\npopulation = 4\n")
+    db = tmp_path / "l.db"
+    out = tol("learn", "gecko7", "--config", cfg, "--budget", "7", "--db", db, "--json",
+              "--quiet", "--set", "learning.ea.mutation_rate=1.0")
+    assert out.code == 0, out.err
+    with sqlite3.connect(db) as con:
+        (config,) = con.execute("SELECT config FROM learning_runs").fetchone()
+        n = con.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+    config = json.loads(config)
+    assert config["learning"]["algorithm"] == "ea" and config["learning"]["budget"] == 7
+    assert config["learning"]["ea"] == {**config["learning"]["ea"], "population": 4,
+                                        "mutation_rate": 1.0}
+    assert n == 7
+    cfg.write_text("[learning.ea]\npopulaton = 4\n")
+    assert_refused(tol("learn", "gecko7", "--config", cfg, "--db", db),
+                   "learning.ea.populaton: unknown key")
+    assert_refused(tol("learn", "gecko7", "--db", db, "--set", "learning.bo"), "KEY=VALUE")
+
+
+def _subcommands(parser: argparse.ArgumentParser):
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                yield name, sub
+                for inner, subsub in _subcommands(sub):
+                    yield f"{name} {inner}", subsub
+
+
+ROOTS = {"learn": RunConfig, "evolve": ExperimentConfig, "compare": ComparisonConfig}
+# Options with defaults of their own that are not settings of an experiment.
+NOT_SETTINGS = {"--width", "--height", "--reps", "--n", "-n", "--target", "--distance",
+                "--sensing", "--seed", "--duration", "--set", "--help"}
+
+
+def test_every_cli_default_is_the_trees():
+    """Options that set a tree key show the tree's default and have none of their own; no
+    other option re-types a default of the tree under a setting's name."""
+    leaves = set()
+    for cls in (ExperimentConfig, ComparisonConfig):
+        leaves |= {k.rsplit(".", 1)[-1] for k in _flat_keys(cls())}
+    checked = 0
+    for command, sub in _subcommands(build_parser()):
+        for action in sub._actions:
+            key = getattr(action, "setting", None)
+            if key is None:
+                flag = action.option_strings[-1] if action.option_strings else ""
+                name = flag.lstrip("-").replace("-", "_")
+                own = action.default not in (None, False, [], argparse.SUPPRESS)
+                assert not (own and name in leaves and flag not in NOT_SETTINGS
+                            and command.split()[0] in ROOTS), (command, flag)
+                continue
+            checked += 1
+            assert action.default is None, (command, key)
+            root = _root_of(command, key)
+            shown = re.search(r"(?:default: |else )(.*)\)$", action.help.replace("\n", " "))
+            assert shown, (command, key, action.help)
+            from tol.config import toml_value
+            assert shown.group(1) == toml_value(default_of(root, key)), (command, key)
+    assert checked >= 15
+
+
+def _root_of(command: str, key: str) -> type:
+    from tol.evolution.executor import ExecutionConfig
+    from tol.trial.config import TrialConfig, WorldConfig
+
+    name = command.split()[0]
+    if key == "workers":
+        return ExecutionConfig
+    if name in ROOTS:
+        return ROOTS[name]
+    return {"duration": TrialConfig, "target_angle": WorldConfig}[key]
+
+
+def _flat_keys(node) -> list[str]:
+    from tol.config import flatten
+
+    return list(flatten(to_dict(node)))
+
+
+def test_the_readme_shows_the_template():
+    readme = (ROOT / "README.md").read_text()
+    block = re.search(r"<!-- tol config --defaults -->\n```toml\n(.*?)```", readme, re.S)
+    assert block, "the README's experiment-file section is missing"
+    assert block.group(1) == experiment_template()
+
+
+def test_the_shipped_experiment_files_load(tmp_path):
+    for path in sorted(Path(ROOT / "experiments").glob("*.toml")):
+        if "[compare]" in path.read_text():
+            load_comparison(path)
+        else:
+            load_experiment(path)

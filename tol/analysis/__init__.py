@@ -1,0 +1,1 @@
+"""Figures and files made from stored results, for commands and notebooks alike."""

@@ -1,0 +1,33 @@
+"""Body traits: a body's shape as a few numbers, and how much a population's bodies differ.
+
+Evolution is judged on bodies as well as fitness (did the population keep trying shapes,
+or settle on one?); a stored genome is enough to answer, no simulation needed.
+"""
+
+from __future__ import annotations
+
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+
+from tol.genome.io import genome_from_dict
+from tol.genome.lattice import lattice
+
+
+def descriptor(graph: dict[str, Any]) -> np.ndarray:
+    """A body's shape in numbers: modules, hinges, bricks, limbs, width, length, height."""
+    g = genome_from_dict(graph)
+    cells = np.array([c.pos for c in lattice(g).values()])
+    kinds = [d["type"] for _, d in g.nodes(data=True)]
+    extent = cells.max(axis=0) - cells.min(axis=0) + 1
+    return np.array([len(kinds), kinds.count("hinge"), kinds.count("brick"),
+                     g.out_degree("core") if "core" in g else 0, *extent], dtype=float)
+
+
+def diversity(graphs: list[dict[str, Any]]) -> float:
+    """Mean pairwise L1 distance between body descriptors (0 when all bodies match)."""
+    if len(graphs) < 2:
+        return 0.0
+    d = [descriptor(g) for g in graphs]
+    return float(np.mean([np.abs(a - b).sum() for a, b in combinations(d, 2)]))

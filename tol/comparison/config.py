@@ -1,0 +1,73 @@
+"""Comparison files: which robots, learners and seeds, and the learning settings they share.
+
+    [compare]    name, robots, algorithms, seeds, db, output
+    [learning]   as in an experiment file (budget, trial, bo, ea, bea); ``algorithm`` is
+                 replaced by each of ``compare.algorithms``
+    [world]      the task
+    [execution]  workers (each learning run is one job)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from tol.body.layout import build_body
+from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, setting
+from tol.errors import InputError
+from tol.evolution.executor import ExecutionConfig
+from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
+from tol.learn.config import ALGORITHMS, Algorithm, LearningConfig, RunConfig
+from tol.trial.config import WorldConfig
+
+
+@dataclass(frozen=True)
+class CompareConfig(Node):
+    """What is compared, and where the runs and the report go."""
+
+    name: str = setting("", "the comparison's name (empty: the file's name)")
+    robots: tuple[str, ...] = setting(SEED_ROBOTS,
+                                      "genomes (names or files)")
+    algorithms: tuple[Algorithm, ...] = setting(ALGORITHMS, "learners to compare")
+    seeds: tuple[int, ...] = setting((1, 2, 3), "one run per robot, learner and seed", low=0,
+                                     high=MAX_SEED)
+    db: str = setting("database/compare.db", "database URL or SQLite file of the runs")
+    output: str = setting("", "folder of the table and figures (empty: "
+                          "experiments/results/<name>)")
+
+    def check(self) -> None:
+        for key in ("robots", "algorithms", "seeds"):
+            if not getattr(self, key):
+                raise ConfigError(key, "must not be empty")
+        for r in self.robots:
+            try:
+                build_body(load_genome(find_genome(r)))
+            except InputError as e:
+                raise ConfigError("robots", f"{r!r}: {e}") from None
+
+
+@dataclass(frozen=True)
+class ComparisonConfig(Node):
+    """A comparison of learners (``tol compare``)."""
+
+    compare: CompareConfig = setting(CompareConfig, "what is compared")
+    learning: LearningConfig = setting(LearningConfig, "the settings every learner shares")
+    world: WorldConfig = setting(WorldConfig, "the task")
+    execution: ExecutionConfig = setting(ExecutionConfig, "where the runs run")
+
+    @property
+    def output(self) -> Path:
+        return Path(self.compare.output or f"experiments/results/{self.compare.name}")
+
+    def run_config(self, algorithm: str, seed: int) -> RunConfig:
+        return RunConfig(replace(self.learning, algorithm=algorithm), self.world, seed)
+
+
+def load_comparison(path: str | Path) -> ComparisonConfig:
+    """Read and check a comparison file; errors name the file and the key path."""
+    data = load_toml(path, "comparison")
+    if "compare" not in data:
+        raise InputError(f"{path}: needs a [compare] table")
+    if isinstance(data["compare"], dict) and not data["compare"].get("name"):
+        data["compare"]["name"] = Path(path).stem
+    return in_file(path, ComparisonConfig, data)

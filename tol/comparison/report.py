@@ -1,0 +1,31 @@
+"""Writing a comparison's report: table.csv, table.md and one figure per robot."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from tol.comparison.config import ComparisonConfig
+from tol.comparison.figures import curves_figure
+from tol.comparison.run import RunKey
+from tol.comparison.stats import statistics, table_rows
+from tol.comparison.table import csv_text, markdown_text
+from tol.db.session import open_database
+from tol.files import atomic_path, write_atomic
+from tol.genome.io import find_genome, load_genome
+
+
+def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
+    """Write the table (Markdown, CSV) and the figures; returns the rows and the folder."""
+    c = cmp.compare
+    robots = [str(load_genome(find_genome(r)).graph.get("name", r)) for r in c.robots]
+    stats = statistics(open_database(c.db), runs, robots, c.algorithms, c.seeds,
+                       cmp.learning.budget)
+    rows = table_rows(stats)
+    out = cmp.output
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomic(out / "table.csv", csv_text(rows))
+    write_atomic(out / "table.md", markdown_text(cmp, rows))
+    for robot, per_algo in stats.items():
+        with atomic_path(out / f"{robot}.png") as tmp:
+            curves_figure(robot, per_algo, len(c.seeds)).savefig(tmp, dpi=120)
+    return {"rows": rows, "output": str(out)}

@@ -1,0 +1,90 @@
+"""Running a comparison: one learning run per (robot, algorithm, seed), resumable.
+
+Every run is stored; runs already done with the same configuration are reused and
+unfinished ones continue from their trials, so an interrupted comparison goes on where it
+stopped. The runs are jobs on the same :class:`~tol.evolution.executor.Executor` as
+evolution's newborns; each writes its own trials (SQLite in WAL mode takes one writer at
+a time and makes the others wait).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from sqlalchemy import select
+from threadpoolctl import threadpool_limits
+
+from tol.comparison.config import ComparisonConfig
+from tol.config import to_dict
+from tol.db.models import LearningRun
+from tol.db.session import Database, open_database
+from tol.evolution.executor import make_executor
+from tol.genome.io import find_genome, load_genome
+from tol.learn.store import continue_run, create_run
+
+RunKey = tuple[str, str, int]  # (robot, algorithm, seed)
+LONGEST_FIRST = ("bo", "bea", "ea")  # BO's runs are the longest: start them first
+
+
+def run_job(job: tuple[str, int]) -> int:
+    """One learning run in a worker; BLAS on one thread, as in infancy, so that runs side
+    by side do not slow each other down and the GP's arithmetic is the same everywhere."""
+    db_url, run_id = job
+    with threadpool_limits(limits=1):
+        continue_run(open_database(db_url), run_id, workers=1)
+    return run_id
+
+
+def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
+                   ) -> dict[RunKey, int]:
+    """Run what is missing; returns the run id of every (robot, algorithm, seed)."""
+    db = open_database(cmp.compare.db)
+    done = completed_runs(db, cmp)
+    unfinished = completed_runs(db, cmp, status=("running", "interrupted", "failed"))
+    todo, labels, resumed = [], [], 0
+    c = cmp.compare
+    for algorithm in sorted(c.algorithms, key=LONGEST_FIRST.index):
+        for robot in c.robots:
+            genome = load_genome(find_genome(robot))
+            for seed in c.seeds:
+                key = (genome.graph.get("name", robot), algorithm, seed)
+                if key in done:
+                    continue
+                if key in unfinished:  # killed before: go on from its stored trials
+                    run_id = unfinished[key]
+                    resumed += 1
+                else:  # created here, so only the main process adds genomes and runs
+                    run_id = create_run(db, genome, cmp.run_config(algorithm, seed))
+                todo.append((db.url, run_id))
+                labels.append(f"{robot} {algorithm} seed {seed}")
+    executor = make_executor(cmp.execution)
+    log(f"{len(done)} runs stored, {len(todo)} to run ({resumed} resumed) with "
+        f"{cmp.execution.processes} workers")
+    try:
+        for i, result in executor.map_unordered(run_job, todo):
+            if isinstance(result, BaseException):
+                log(f"  run {todo[i][1]}: {labels[i]} failed ({type(result).__name__}: "
+                    f"{result}); it resumes on the next start")
+            else:
+                log(f"  run {result}: {labels[i]} done")
+    finally:
+        executor.close()
+    return completed_runs(db, cmp)
+
+
+def completed_runs(db: Database, cmp: ComparisonConfig, status: tuple[str, ...] = ("done",)
+                   ) -> dict[RunKey, int]:
+    """The comparison's stored runs with one of these statuses, by (robot, algorithm, seed)."""
+    c = cmp.compare
+    robots = {load_genome(find_genome(r)).graph.get("name", r) for r in c.robots}
+    out: dict[RunKey, int] = {}
+    with db.session() as s:
+        rows = s.scalars(select(LearningRun).where(LearningRun.status.in_(status))
+                         .order_by(LearningRun.id))
+        for run in rows:
+            if run.robot not in robots or run.algorithm not in c.algorithms \
+                    or run.seed not in c.seeds:
+                continue
+            if run.config == to_dict(cmp.run_config(run.algorithm, run.seed)):
+                out.setdefault((run.robot, run.algorithm, run.seed), run.id)
+    return out

@@ -1,0 +1,75 @@
+"""The numbers of a comparison: per robot and learner, the best fitness, the time, the curves."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from sqlalchemy import select
+
+from tol.comparison.run import RunKey
+from tol.db.models import LearningRun, TrialRecord
+from tol.db.session import Database
+
+
+def curves(db: Database, run_ids: list[int], budget: int) -> np.ndarray:
+    """Best fitness so far after each evaluation, one row per run."""
+    rows = []
+    with db.session() as s:
+        for rid in run_ids:
+            f = s.scalars(select(TrialRecord.fitness).where(TrialRecord.run_id == rid)
+                          .order_by(TrialRecord.index)).all()
+            rows.append(np.maximum.accumulate(np.array(f[:budget], dtype=float)))
+    return np.array(rows)
+
+
+def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
+               algorithms: tuple[str, ...], seeds: tuple[int, ...], budget: int
+               ) -> dict[str, dict[str, Any]]:
+    """robot -> algorithm -> mean and sd of the best fitness, mean seconds, curves."""
+    with db.session() as s:
+        meta = {r.id: r for r in s.scalars(select(LearningRun).where(
+            LearningRun.id.in_(list(runs.values()))))}
+    stats: dict[str, dict[str, Any]] = {}
+    for robot in [r for r in robots if any(k[0] == r for k in runs)]:
+        stats[robot] = {}
+        for algo in algorithms:
+            ids = [runs[(robot, algo, s)] for s in seeds if (robot, algo, s) in runs]
+            if not ids:
+                continue
+            best = [meta[i].best_fitness for i in ids]
+            cost = [meta[i].optimizer_seconds + meta[i].simulation_seconds for i in ids]
+            opt = [meta[i].optimizer_seconds for i in ids]
+            stats[robot][algo] = {
+                "runs": len(ids), "best_mean": float(np.mean(best)),
+                "best_std": float(np.std(best)), "seconds_mean": float(np.mean(cost)),
+                "optimizer_seconds_mean": float(np.mean(opt)),
+                "switch_at": [meta[i].switch_at for i in ids if meta[i].switch_at],
+                "curve": curves(db, ids, budget)}
+    return stats
+
+
+def _ratio(a: float, b: float) -> float | None:
+    return a / b if b != 0 else None
+
+
+def table_rows(stats: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per robot: each learner's numbers and the BEA's ratios to the others."""
+    rows = []
+    for robot, per in stats.items():
+        row: dict[str, Any] = {"robot": robot}
+        for algo, st in per.items():
+            row[f"{algo}_best"] = st["best_mean"]
+            row[f"{algo}_best_std"] = st["best_std"]
+            row[f"{algo}_seconds"] = st["seconds_mean"]
+            row[f"{algo}_optimizer_seconds"] = st["optimizer_seconds_mean"]
+            row[f"{algo}_runs"] = st["runs"]
+        if "bea" in per:
+            for other in ("bo", "ea"):
+                if other in per:
+                    row[f"fitness_bea_over_{other}"] = _ratio(per["bea"]["best_mean"],
+                                                              per[other]["best_mean"])
+                    row[f"time_bea_over_{other}"] = _ratio(per["bea"]["seconds_mean"],
+                                                           per[other]["seconds_mean"])
+        rows.append(row)
+    return rows

@@ -1,0 +1,50 @@
+"""A comparison's table as CSV (every number) and Markdown (the paper's view)."""
+
+from __future__ import annotations
+
+import csv
+import io
+from typing import Any
+
+from tol.comparison.config import ComparisonConfig
+
+
+def csv_text(rows: list[dict[str, Any]]) -> str:
+    keys = sorted({k for r in rows for k in r if k != "robot"})
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=["robot", *keys])
+    w.writeheader()
+    w.writerows(rows)
+    return buf.getvalue()
+
+
+def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]]) -> str:
+    lrn = cmp.learning
+    lines = [f"# {cmp.compare.name}: BEA vs BO vs EA",
+             "",
+             f"{len(cmp.compare.seeds)} seeds, {lrn.budget} evaluations of "
+             f"{lrn.trial.duration:g} s; BEA switches after {lrn.bea.switch_after}. Fitness: "
+             "mean (sd) of each run's best; time: mean simulation + optimiser seconds per run.",
+             "",
+             "| robot | BEA fitness | BO fitness | EA fitness | BEA/BO fitness | BEA/EA fitness "
+             "| BEA time (s) | BO time (s) | EA time (s) | BEA/BO time | BEA/EA time |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append("| " + " | ".join([
+            r["robot"], _fitness_cell(r, "bea"), _fitness_cell(r, "bo"), _fitness_cell(r, "ea"),
+            _fmt(r.get("fitness_bea_over_bo")), _fmt(r.get("fitness_bea_over_ea")),
+            _fmt(r.get("bea_seconds")), _fmt(r.get("bo_seconds")), _fmt(r.get("ea_seconds")),
+            _fmt(r.get("time_bea_over_bo")), _fmt(r.get("time_bea_over_ea"))]) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def _fmt(v: Any) -> str:
+    if v is None:
+        return "n/a"
+    return f"{v:.3f}" if isinstance(v, float) else str(v)
+
+
+def _fitness_cell(row: dict[str, Any], algo: str) -> str:
+    if f"{algo}_best" not in row:
+        return "n/a"
+    return f"{row[f'{algo}_best']:.3f} ({row[f'{algo}_best_std']:.3f})"

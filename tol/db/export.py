@@ -1,0 +1,36 @@
+"""The best individuals as files: each one's genome and weights, and the commands that
+replay it, so a result can be watched again without the database."""
+
+from __future__ import annotations
+
+import shlex
+from pathlib import Path
+from typing import Any
+
+from tol.brain.weights import save_weights
+from tol.db.queries import best, experiment_id
+from tol.db.session import Database
+from tol.genome.io import genome_from_dict, save_genome
+
+
+def export_best(db: Database, n: int = 5, experiment: int | None = None,
+                folder: str | Path | None = None) -> list[dict[str, Any]]:
+    """Write the ``n`` best individuals' genome and weights files to ``folder`` (default
+    ``database/best/experiment-<id>``); return them as :func:`tol.db.queries.best` does,
+    with the files and the ``tol simulate`` and ``tol render`` commands in place of the
+    genome."""
+    exp = experiment_id(db, experiment)
+    folder = Path(folder or f"database/best/experiment-{exp}")
+    rows = best(db, n, exp)
+    for r in rows:
+        gfile = save_genome(genome_from_dict(r.pop("genome")), folder / f"{r['key']}.genome.json")
+        wfile = save_weights(folder / f"{r['key']}.weights.json", r["weights"], genome=r["key"],
+                             fitness=r["fitness"], individual=r["id"],
+                             learning_run=r["learning_run"])
+        seconds = f" --duration {r['duration']:g}" if r["duration"] else ""
+        angle = f" --target-angle {r['target_angle']:g}" if r["target_angle"] else ""
+        files = f"{shlex.quote(str(gfile))} --weights {shlex.quote(str(wfile))}{seconds}"
+        r["genome_file"], r["weights_file"] = str(gfile), str(wfile)
+        r["simulate"] = f"tol simulate {files}{angle}"
+        r["render"] = f"tol render {files} -o {r['key']}.mp4"
+    return rows

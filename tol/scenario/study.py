@@ -1,0 +1,70 @@
+"""A scenario study: every repetition of a test, stored as it ends, summarised and drawn.
+
+This is what ``tol scenario`` does, as one function, so that a notebook or a script can
+run the paper's tests and get the same records, figure and summary as the command.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from tol.db.session import Database
+from tol.scenario.plot import draw, title
+from tol.scenario.run import Controller, Repetition, Settings, run_repetition, summarise
+from tol.scenario.store import store_repetition
+
+# What a line about a repetition or a summary shows, in this order, when present.
+BRIEF_KEYS = ("reached", "reached_fraction", "time_to_reach", "time_to_reach_mean",
+              "final_distance", "final_distance_mean", "mean_distance", "mean_distance_mean",
+              "max_distance", "follower_mean_distance", "follower_mean_distance_mean",
+              "follower_max_distance")
+
+
+def brief(metrics: dict[str, Any]) -> str:
+    """The metrics worth a line of text (a repetition's, or a summary of them)."""
+    parts = []
+    for k in BRIEF_KEYS:
+        if k in metrics and metrics[k] is not None:
+            v = metrics[k]
+            parts.append(f"{k} {v:.2f}" if isinstance(v, float) else f"{k} {v}")
+    return ", ".join(parts)
+
+
+def run_study(db: Database, settings: list[Settings], robots: list[Controller],
+              learning_run: int | None = None, plot: str | Path | None = None,
+              video: str | Path | None = None,
+              log: Callable[[str], None] = lambda message: None) -> dict[str, Any]:
+    """Run ``settings`` (one scenario and sensing; a fixed target: one per side) with
+    ``robots`` ([the robot] or, for "double", [robot A, robot B]).
+
+    Each repetition is stored as it ends, so an interrupted study keeps what it ran.
+    ``plot`` draws the paper's figure, ``video`` films the first repetition. Returns,
+    per group (the target's side, or the scenario's name), the settings, each
+    repetition's metrics and their summary.
+    """
+    scenario, sensing = settings[0].scenario, settings[0].sensing
+    names = [r.body.name for r in robots]
+    result: dict[str, Any] = {"scenario": scenario, "robot": names[0], "sensing": sensing,
+                              "robots": names, "groups": {}}
+    groups: dict[str, list[Repetition]] = {}
+    for s in settings:
+        label = s.target if scenario == "fixed" else ""
+        reps = []
+        for i in range(s.reps):
+            first = s is settings[0] and i == 0
+            rep = run_repetition(s, robots, i, video=str(video) if video and first else None)
+            store_repetition(db, s, robots[0], rep, learning_run)
+            reps.append(rep)
+            log(f"{scenario} {label} repetition {i}: {brief(rep.metrics)}")
+        groups[label] = reps
+        result["groups"][label or scenario] = {
+            "settings": s.to_dict(), "repetitions": [r.metrics for r in reps],
+            "summary": summarise(reps)}
+    if plot:
+        draw(plot, scenario, title(scenario, names, sensing), groups, settings[0].reach)
+        result["plot"] = str(plot)
+    if video:
+        result["video"] = str(video)
+    return result
