@@ -38,3 +38,24 @@ def assert_refused(run: Run, *needles: str) -> None:
     assert "Traceback" not in run.err
     for needle in needles:
         assert needle in lines[0], lines[0]
+
+
+def one_generation(name: str, seed: int) -> str:
+    """A tiny experiment file: three newborns of gecko7 stock, one more generation."""
+    return f"""name = "{name}"
+seed = {seed}
+generations = 1
+[population]
+size = 3
+offspring = 3
+initial = ["gecko7"]
+random_modules = [5, 8]
+[learning]
+budget = 6
+[learning.trial]
+duration = 2.0
+[learning.bea]
+switch_after = 4
+[execution]
+workers = 1
+"""

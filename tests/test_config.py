@@ -22,10 +22,12 @@ from tol.config import (
     parse_value,
     to_dict,
     to_toml,
+    toml_value,
 )
 from tol.evolution.experiment import ExperimentConfig, experiment_template, load_experiment
 from tol.learn.bo import BayesianOptimizer, BOConfig
 from tol.learn.config import RunConfig, load_run_config
+from tol.scenario.run import Settings
 
 NESTED = """
 name = "nested"
@@ -187,19 +189,18 @@ def _subcommands(parser: argparse.ArgumentParser):
                     yield f"{name} {inner}", subsub
 
 
-ROOTS = {"learn": RunConfig, "evolve": ExperimentConfig, "compare": ComparisonConfig}
-# Options with defaults of their own that are not settings of an experiment.
-NOT_SETTINGS = {"--width", "--height", "--reps", "--n", "-n", "--target", "--distance",
-                "--sensing", "--seed", "--duration", "--set", "--help"}
+# Options with defaults of their own (from their own modules) that are not settings of a
+# configuration tree.
+NOT_SETTINGS = {"--width", "--height", "--n", "-n", "--help", "--reps", "--seed"}
 
 
 def test_every_cli_default_is_the_trees():
     """Options that set a tree key show the tree's default and have none of their own; no
-    other option re-types a default of the tree under a setting's name."""
+    other option carries a default of its own under the name of a setting."""
     leaves = set()
-    for cls in (ExperimentConfig, ComparisonConfig):
-        leaves |= {k.rsplit(".", 1)[-1] for k in _flat_keys(cls())}
-    checked = 0
+    for node in (ExperimentConfig(), ComparisonConfig(), Settings()):
+        leaves |= {k.rsplit(".", 1)[-1] for k in _flat_keys(node)}
+    checked = set()
     for command, sub in _subcommands(build_parser()):
         for action in sub._actions:
             key = getattr(action, "setting", None)
@@ -207,29 +208,16 @@ def test_every_cli_default_is_the_trees():
                 flag = action.option_strings[-1] if action.option_strings else ""
                 name = flag.lstrip("-").replace("-", "_")
                 own = action.default not in (None, False, [], argparse.SUPPRESS)
-                assert not (own and name in leaves and flag not in NOT_SETTINGS
-                            and command.split()[0] in ROOTS), (command, flag)
+                assert not (own and name in leaves and flag not in NOT_SETTINGS), (command, flag)
                 continue
-            checked += 1
+            checked.add((command, key))
             assert action.default is None, (command, key)
-            root = _root_of(command, key)
-            shown = re.search(r"(?:default: |else )(.*)\)$", action.help.replace("\n", " "))
+            shown = re.search(r"(?:default: |else )(.*)\)$", action.help)
             assert shown, (command, key, action.help)
-            from tol.config import toml_value
-            assert shown.group(1) == toml_value(default_of(root, key)), (command, key)
-    assert checked >= 15
-
-
-def _root_of(command: str, key: str) -> type:
-    from tol.evolution.executor import ExecutionConfig
-    from tol.trial.config import TrialConfig, WorldConfig
-
-    name = command.split()[0]
-    if key == "workers":
-        return ExecutionConfig
-    if name in ROOTS:
-        return ROOTS[name]
-    return {"duration": TrialConfig, "target_angle": WorldConfig}[key]
+            assert shown.group(1) == toml_value(default_of(action.root, key)), (command, key)
+    assert {("learn", "learning.budget"), ("evolve", "learning.budget"),
+            ("simulate", "duration"), ("bench", "duration"), ("scenario", "duration"),
+            ("compare", "execution.workers"), ("learn", "workers")} <= checked
 
 
 def _flat_keys(node) -> list[str]:

@@ -6,33 +6,15 @@ import json
 
 import matplotlib
 
-from tests.cli import ROOT, tol
+from tests.cli import ROOT, one_generation, tol
 
 matplotlib.use("Agg")
 
-TINY = """
-name = "nb"
-seed = 2
-generations = 1
-[population]
-size = 3
-offspring = 3
-initial = ["gecko7"]
-random_modules = [5, 8]
-[learning]
-budget = 6
-[learning.trial]
-duration = 2.0
-[learning.bea]
-switch_after = 4
-[execution]
-workers = 1
-"""
 
 
 def test_lineage_notebook_runs(tmp_path, monkeypatch):
     exp = tmp_path / "nb.toml"
-    exp.write_text(TINY)
+    exp.write_text(one_generation("nb", seed=2))
     db = tmp_path / "nb.db"
     assert tol("evolve", exp, "--db", db, "--quiet").code == 0
     monkeypatch.setenv("TOL_DB", str(db))

@@ -9,29 +9,11 @@ import sqlite3
 import pytest
 from sqlalchemy import create_engine, text
 
-from tests.cli import tol
+from tests.cli import one_generation, tol
 
 URL = os.environ.get("TOL_TEST_POSTGRES_URL")
 pytestmark = pytest.mark.skipif(not URL, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
 
-TINY = """
-name = "pg"
-seed = 4
-generations = 1
-[population]
-size = 3
-offspring = 3
-initial = ["gecko7"]
-random_modules = [5, 8]
-[learning]
-budget = 6
-[learning.trial]
-duration = 2.0
-[learning.bea]
-switch_after = 4
-[execution]
-workers = 1
-"""
 
 
 @pytest.fixture()
@@ -52,7 +34,7 @@ def test_learn_and_evolve_on_postgres_match_sqlite(pg, tmp_path):
     assert on_pg.code == 0, on_pg.err
     assert on_pg.json()["best_fitness"] == on_sqlite.json()["best_fitness"]
     exp = tmp_path / "pg.toml"
-    exp.write_text(TINY)
+    exp.write_text(one_generation("pg", seed=4))
     assert tol("evolve", exp, "--db", pg, "--quiet").code == 0, "evolve on PostgreSQL"
     assert tol("evolve", exp, "--db", tmp_path / "e.db", "--quiet").code == 0
     pg_summary = tol("db", "summary", pg, "--json").json()["generations"]

@@ -103,7 +103,7 @@ def test_scenario_refuses_bad_arguments(tmp_path):
     w = LEARNED / "spider9.json"
     db = tmp_path / "s.db"
     assert_refused(tol("scenario", "circus", "--robot", "spider9", "--weights", w, "--db", db),
-                   "unknown scenario")
+                   "invalid choice: 'circus'")
     assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--db", db), "--weights")
     assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--weights", w,
                        "--target-angle", "40", "--db", db), "field of view")
@@ -113,3 +113,6 @@ def test_scenario_refuses_bad_arguments(tmp_path):
                        "--db", tmp_path / "none.db"), "does not exist")
     assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--weights", w,
                        "--sensing", "sonar", "--db", db), "sensing")
+    assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--weights", w,
+                       "--duration", "1e9", "--db", db), "--duration: must be at most 3600")
+    assert not db.exists()

@@ -14,7 +14,6 @@ from typing import Any
 import mujoco
 import numpy as np
 from mujoco import rollout
-from scipy.stats import spearmanr
 
 from tol.body.layout import Body
 from tol.config import to_dict
@@ -36,7 +35,11 @@ def machine() -> dict[str, Any]:
             "mujoco": mujoco.__version__, "system": platform.platform()}
 
 
-def trial_speed(body: Body, config: TrialConfig, reps: int = 9, seed: int = 0) -> dict[str, float]:
+REPS = 9  # trials timed per robot; the median is reported
+
+
+def trial_speed(body: Body, config: TrialConfig, reps: int = REPS,
+                seed: int = 0) -> dict[str, float]:
     """Median wall time of one trial on one core, and what the physics in it costs.
 
     The overhead is measured inside each trial (the C rollout against everything else:
@@ -97,6 +100,8 @@ def fidelity(body: Body, config: TrialConfig, n: int = 20, seed: int = 12345,
     fast = np.array([r.value for r in ev.evaluate(params)])
     ref_ev = Evaluator(body, replace(config, physics=reference), threads=workers)
     fine = np.array([r.value for r in ref_ev.evaluate(params)])
+    from scipy.stats import spearmanr  # here: scipy.stats takes most of a second to import
+
     rho = float(spearmanr(fast, fine).statistic)
     return {"spearman": rho, "controllers": n, "seed": seed,
             "reference": {"timestep": reference.timestep, "integrator": reference.integrator},
@@ -104,7 +109,7 @@ def fidelity(body: Body, config: TrialConfig, n: int = 20, seed: int = 12345,
 
 
 def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
-              with_fidelity: bool = True, reps: int = 9) -> dict[str, Any]:
+              with_fidelity: bool = True, reps: int = REPS) -> dict[str, Any]:
     """Everything ``tol bench`` reports, per robot."""
     config = config or TrialConfig()
     out: dict[str, Any] = {"machine": machine(), "physics": to_dict(config.physics),

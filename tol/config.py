@@ -115,7 +115,10 @@ def _convert(value: Any, hint: Any, key: str) -> Any:
         if len(value) != len(args):
             raise ConfigError(key, f"expected {describe(hint)}, got {value!r}")
         return tuple(_convert(v, a, key) for v, a in zip(value, args, strict=True))
-    if hint is bool:
+    if hint is type(None):  # "not set" (Python only: TOML has no null)
+        if value is None:
+            return None
+    elif hint is bool:
         if isinstance(value, bool):
             return value
     elif hint is int:
@@ -145,8 +148,8 @@ def describe(hint: Any) -> str:
         if len(args) == 2 and args[1] is Ellipsis:
             return f"a list of {_plural(args[0])}"
         return f"a list of {len(args)} {_plural(args[0])}"
-    return {bool: "true or false", int: "an integer", float: "a number",
-            str: "a string"}.get(hint, getattr(hint, "__name__", str(hint)))
+    return {bool: "true or false", int: "an integer", float: "a number", str: "a string",
+            type(None): "nothing"}.get(hint, getattr(hint, "__name__", str(hint)))
 
 
 def _plural(hint: Any) -> str:

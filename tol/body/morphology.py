@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from tol.genome.graph import module_stats
 from tol.genome.io import genome_from_dict
 from tol.genome.lattice import lattice
 
@@ -19,10 +20,9 @@ def descriptor(graph: dict[str, Any]) -> np.ndarray:
     """A body's shape in numbers: modules, hinges, bricks, limbs, width, length, height."""
     g = genome_from_dict(graph)
     cells = np.array([c.pos for c in lattice(g).values()])
-    kinds = [d["type"] for _, d in g.nodes(data=True)]
     extent = cells.max(axis=0) - cells.min(axis=0) + 1
-    return np.array([len(kinds), kinds.count("hinge"), kinds.count("brick"),
-                     g.out_degree("core") if "core" in g else 0, *extent], dtype=float)
+    s = module_stats(g)
+    return np.array([s["modules"], s["hinges"], s["bricks"], s["limbs"], *extent], dtype=float)
 
 
 def diversity(graphs: list[dict[str, Any]]) -> float:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from tol.bench import REPS
 from tol.body import build_body
 from tol.cli.common import add_setting, configured, print_json, read_genome
 from tol.errors import InputError
@@ -21,7 +22,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("genomes", nargs="*", metavar="GENOME",
                    help="robots to measure (default: spider9 gecko7 babyA)")
     add_setting(p, "--duration", TrialConfig, "duration", metavar="S")
-    p.add_argument("--reps", type=int, default=9, help="trials timed per robot (median)")
+    p.add_argument("--reps", type=int, default=REPS,
+                   help=f"trials timed per robot, for the median (default {REPS})")
     p.add_argument("--no-fidelity", action="store_true",
                    help="skip the fidelity measurement (the slow part)")
     p.add_argument("--json", action="store_true", help="print one JSON object")

@@ -49,7 +49,8 @@ def add_setting(p: argparse.ArgumentParser, flag: str, root: type, key: str,
     shown = f"the file's {key}, else {default}" if from_file else f"default: {default}"
     action = p.add_argument(flag, default=None, help=f"{kw.pop('help', f.metadata['help'])} "
                             f"({shown})", **kw)
-    action.setting = key  # type: ignore[attr-defined]  # read by the CLI-defaults test
+    # what the option sets, for the test that walks every option's default
+    action.setting, action.root = key, root  # type: ignore[attr-defined]
 
 
 def add_set_option(p: argparse.ArgumentParser, what: str) -> None:

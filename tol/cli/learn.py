@@ -54,7 +54,7 @@ _METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N"}
 
 def learn_command(args: argparse.Namespace) -> int | None:
     from tol.db.session import open_database
-    from tol.learn.store import continue_run, create_run, load_run
+    from tol.learn.store import continue_run, create_run, load_run, run_summary
     from tol.progress import Progress
 
     workers = configured(ExecutionConfig(), args, {"--workers": "workers"},
@@ -79,7 +79,7 @@ def learn_command(args: argparse.Namespace) -> int | None:
     algorithm, budget = cfg.learning.algorithm, cfg.learning.budget
     if args.resume is not None and run.status == "done" and len(history) >= budget:
         sys.stderr.write(f"run {run_id} is complete; nothing to do\n")
-        summary = stored_summary(db, run_id)
+        summary = run_summary(db, run_id)
     else:
         progress = Progress(budget, f"{algorithm} {name} run {run_id}",
                             enabled=not args.quiet)
@@ -92,7 +92,7 @@ def learn_command(args: argparse.Namespace) -> int | None:
             return 130
         finally:
             progress.close()
-        summary = stored_summary(db, run_id)
+        summary = run_summary(db, run_id)
     if args.output:
         from tol.brain.weights import save_weights
 
@@ -110,19 +110,3 @@ def learn_command(args: argparse.Namespace) -> int | None:
               + (f", switched to the EA at {summary['switch_at']}"
                  if summary["switch_at"] else ""))
     return None
-
-
-def stored_summary(db, run_id: int) -> dict:
-    """What ``tol learn --json`` prints, read back from the run's row."""
-    from tol.db.models import LearningRun
-
-    with db.session() as s:
-        run = s.get(LearningRun, run_id)
-        return {"run_id": run.id, "robot": run.robot, "algorithm": run.algorithm,
-                "seed": run.seed, "budget": run.budget, "status": run.status,
-                "best_fitness": run.best_fitness, "best_weights": run.best_weights,
-                "evaluations": run.evaluations, "wall_seconds": run.wall_seconds,
-                "optimizer_seconds": run.optimizer_seconds,
-                "simulation_seconds": run.simulation_seconds, "switch_at": run.switch_at,
-                "optimizer_share": run.optimizer_seconds / max(run.wall_seconds, 1e-12),
-                "database": db.url}

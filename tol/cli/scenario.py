@@ -6,8 +6,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tol.cli.common import print_json, read_genome
+from tol.brain.steering import BETA_DEG
+from tol.cli.common import add_setting, configured, print_json, read_genome
+from tol.config import choices
 from tol.errors import InputError
+from tol.scenario.run import Settings
+
+# Options that set a scenario setting, and the settings they set.
+FLAGS = {"--distance": "distance", "--reps": "reps", "--duration": "duration",
+         "--seed": "seed", "--sensing": "sensing"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -18,25 +25,23 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "left), 'double' (robot A follows a moving target, robot B "
                                    "follows robot A). Prints per-repetition metrics and their "
                                    "summary, stores the runs, and draws the paper's figure.")
-    p.add_argument("scenario", metavar="fixed|moving|double")
+    p.add_argument("scenario", choices=choices(Settings, "scenario"))
     p.add_argument("--robot", required=True, metavar="GENOME")
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--weights", metavar="FILE", help="controller file (e.g. from tol learn -o)")
     src.add_argument("--run", type=int, metavar="RUN_ID", help="a stored learning run's best")
-    p.add_argument("--target", default="ahead", metavar="left|ahead|right|all",
-                   help="fixed: the target's side (default ahead; all = the three)")
-    p.add_argument("--distance", type=float, default=1.0, help="fixed: metres to the target")
+    add_setting(p, "--target", Settings, "target",
+                choices=(*choices(Settings, "target"), "all"),
+                help="fixed: the target's side ('all': each of them)")
+    add_setting(p, "--distance", Settings, "distance", metavar="M")
     p.add_argument("--target-angle", type=float, default=None, metavar="DEG",
-                   help="fixed: the target's bearing instead of a side (within +-31.1)")
+                   help=f"fixed: the target's bearing instead of a side (within "
+                        f"+-{BETA_DEG})")
     p.add_argument("--follower", metavar="GENOME", default=None,
                    help="double: robot B (default: the same robot)")
     p.add_argument("--follower-weights", metavar="FILE", default=None)
-    p.add_argument("--reps", type=int, default=5)
-    p.add_argument("--duration", type=float, default=90.0, metavar="S")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--sensing", default="oracle", metavar="camera|oracle",
-                   help="camera: render and detect, as on the robot; oracle: the "
-                        "simulator's angle (default)")
+    for flag in ("--reps", "--duration", "--seed", "--sensing"):
+        add_setting(p, flag, Settings, flag[2:])
     p.add_argument("--db", metavar="URL", default=None,
                    help="where runs are stored (default database/tol.db)")
     p.add_argument("--plot", metavar="OUT.png", default=None)
@@ -63,14 +68,15 @@ def _controller(genome_arg: str, weights: str | None, run: int | None, db_url: s
 
 def scenario_command(args: argparse.Namespace) -> None:
     from tol.db.session import open_database
-    from tol.scenario.run import SIDES, Settings
+    from tol.scenario.run import SIDES
     from tol.scenario.study import brief, run_study
 
     sides = list(SIDES) if args.target == "all" else [args.target]
     if args.target_angle is not None and args.target == "all":
         raise InputError("--target-angle names one target; do not combine it with --target all")
-    settings = [Settings(args.scenario, args.sensing, args.duration, args.reps, args.seed,
-                         side, args.target_angle, args.distance) for side in sides]
+    given = {"scenario": args.scenario, "target_angle": args.target_angle}
+    settings = [configured(Settings(), args, FLAGS, given | {"target": side} if side else given)
+                for side in sides]
     robot = _controller(args.robot, args.weights, args.run, args.db)
     robots = [robot]
     if args.scenario == "double":

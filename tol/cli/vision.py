@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 
 from tol.cli.common import print_json
+from tol.config import check_seed
 from tol.errors import InputError
+from tol.vision.detect import KINDS
 
-MAX_SEED = 2**32 - 1
 MAX_SCENES = 100_000
 
 
@@ -29,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--n", type=int, default=TRAIN_SCENES, metavar="SCENES",
                    help=f"training scenes per kind (default {TRAIN_SCENES})")
-    p.add_argument("--kind", choices=("target", "robot"), action="append",
+    p.add_argument("--kind", choices=KINDS, action="append",
                    help="train only this kind (repeatable; default both)")
     out = p.add_mutually_exclusive_group(required=True)
     out.add_argument("-o", "--output", metavar="FILE.npz", help="where to write the model")
@@ -48,18 +49,17 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--n", type=int, default=EVAL_SCENES, metavar="SCENES",
                    help=f"held-out scenes per kind (default {EVAL_SCENES})")
-    p.add_argument("--kind", choices=("target", "robot"), action="append",
+    p.add_argument("--kind", choices=KINDS, action="append",
                    help="evaluate only this kind (repeatable; default both)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=evaluate)
 
 
 def _check(args: argparse.Namespace) -> tuple[str, ...]:
-    if not 0 <= args.seed <= MAX_SEED:
-        raise InputError(f"--seed must be between 0 and {MAX_SEED}, not {args.seed}")
+    check_seed("--seed", args.seed)
     if not 1 <= args.n <= MAX_SCENES:
         raise InputError(f"--n must be between 1 and {MAX_SCENES}, not {args.n}")
-    return tuple(dict.fromkeys(args.kind or ("target", "robot")))
+    return tuple(dict.fromkeys(args.kind or KINDS))
 
 
 def train(args: argparse.Namespace) -> None:

@@ -24,7 +24,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from sklearn.cluster import KMeans
 
 from tol.config import Node, setting
 from tol.learn.bo import BayesianOptimizer, BOConfig
@@ -52,6 +51,8 @@ class BEAConfig(Node):
 def transfer(x: np.ndarray, y: np.ndarray, k: int, top_fraction: float = 0.5,
              seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
     """The best sample of each of ``k`` K-means clusters of the top samples."""
+    from sklearn.cluster import KMeans  # here: scikit-learn takes a second to import
+
     n_top = max(1, math.ceil(top_fraction * len(y)))
     top = np.argsort(-y, kind="stable")[:n_top]
     k = min(k, n_top)

@@ -23,7 +23,6 @@ from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
-from scipy.stats import qmc
 
 from tol.config import Node, setting
 from tol.learn.gp import GaussianProcess
@@ -66,6 +65,8 @@ class BayesianOptimizer:
         c = self.config
         self.gp = GaussianProcess(dim, c.length_scale, c.variance, c.noise, c.normalize)
         first = np.empty((0, dim)) if initial is None else np.atleast_2d(initial)
+        from scipy.stats import qmc  # here: scipy.stats takes most of a second to import
+
         n_lhs = max(c.initial_samples - len(first), 0)
         sampler = qmc.LatinHypercube(d=dim, seed=np.random.default_rng([seed, 0x1A5]))
         lhs = sampler.random(n_lhs) if n_lhs else np.empty((0, dim))

@@ -142,3 +142,17 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
         raise
     finish_run(db, run_id, outcome, "done")
     return outcome
+
+
+def run_summary(db: Database, run_id: int) -> dict:
+    """A run's outcome and costs as stored (what ``tol learn --json`` prints)."""
+    with db.session() as s:
+        run = s.get(LearningRun, run_id)
+        return {"run_id": run.id, "robot": run.robot, "algorithm": run.algorithm,
+                "seed": run.seed, "budget": run.budget, "status": run.status,
+                "best_fitness": run.best_fitness, "best_weights": run.best_weights,
+                "evaluations": run.evaluations, "wall_seconds": run.wall_seconds,
+                "optimizer_seconds": run.optimizer_seconds,
+                "simulation_seconds": run.simulation_seconds, "switch_at": run.switch_at,
+                "optimizer_share": run.optimizer_seconds / max(run.wall_seconds, 1e-12),
+                "database": db.url}

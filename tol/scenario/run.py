@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, Literal, get_args
 
 import mujoco
 import numpy as np
@@ -17,66 +17,66 @@ import numpy as np
 from tol.body.layout import Body
 from tol.brain.cpg import CPGNetwork
 from tol.brain.steering import BETA_DEG
-from tol.config import check_seed
+from tol.config import MAX_SEED, ConfigError, Node, setting, to_dict
 from tol.errors import InputError
 from tol.scenario.worlds import FixedTarget, Path, add_wheeled_robot, s_curve, standing
 from tol.sim.model import add_robot, compile_world, new_world
 from tol.sim.render import TrialFilm
 from tol.sim.world import add_target
 from tol.trial.closed_loop import Mover, OracleSensor, make_agent, run_closed_loop
-from tol.trial.config import TrialConfig
+from tol.trial.config import MAX_DURATION, TrialConfig
 
-SCENARIOS = ("fixed", "moving", "double")
+Scenario = Literal["fixed", "moving", "double"]
+SCENARIOS: tuple[str, ...] = get_args(Scenario)
 SIDES = {"left": -20.0, "ahead": 0.0, "right": 20.0}
-SENSING = ("camera", "oracle")
 SAMPLE_HZ = 10.0  # stored trajectories
 
 
 @dataclass(frozen=True)
-class Settings:
-    scenario: str
-    sensing: str = "oracle"
-    duration: float = 90.0
-    reps: int = 5
-    seed: int = 0
-    target: str = "ahead"  # fixed: left, ahead or right
-    target_angle: float | None = None  # fixed: overrides the side's angle (degrees)
-    distance: float = 1.0  # fixed: metres from the robot's start
-    reach: float = 0.2  # metres between the core and the target's centre
-    speed: float = 0.03  # m/s of the wheeled robot and of the hand-held target
-    lead: float = 0.35  # metres between a follower's core and what it follows, at the start
-    start_noise: tuple[float, float] = (0.01, 2.0)  # m and degrees
-    camera_size: tuple[int, int] = (160, 120)
+class Settings(Node):
+    """A scenario and how it is run."""
 
-    def __post_init__(self) -> None:
-        if self.scenario not in SCENARIOS:
-            raise InputError(f"unknown scenario {self.scenario!r} "
-                             f"(choose from {', '.join(SCENARIOS)})")
-        if self.sensing not in SENSING:
-            raise InputError(f"unknown sensing {self.sensing!r} (camera or oracle)")
-        if self.target not in SIDES:
-            raise InputError(f"--target must be left, ahead or right, not {self.target!r}")
-        if not (math.isfinite(self.duration) and self.duration > 0) or self.reps < 1:
-            raise InputError("the duration and the number of repetitions must be positive")
-        check_seed("--seed", self.seed)
-        if not (math.isfinite(self.distance) and self.distance <= 100):
-            raise InputError(f"--distance must be a number of metres up to 100, "
-                             f"got {self.distance}")
+    scenario: Scenario = setting("fixed", "'fixed' target, 'moving' target, or 'double' "
+                                 "(robot B follows robot A, which follows a target)")
+    sensing: Literal["camera", "oracle"] = setting(
+        "oracle", "'camera': render and detect, as on the robot; 'oracle': the simulator's "
+        "angle")
+    duration: float = setting(90.0, "simulated seconds per repetition", positive=True,
+                              high=MAX_DURATION)
+    reps: int = setting(5, "repetitions, each from a slightly different start", low=1)
+    seed: int = setting(0, "seed of the starting poses", low=0, high=MAX_SEED)
+    target: Literal["left", "ahead", "right"] = setting("ahead", "fixed: the target's side")
+    target_angle: float | None = setting(None, "fixed: the target's bearing in degrees, "
+                                         "instead of its side")
+    distance: float = setting(1.0, "fixed: metres from the robot's start to the target",
+                              high=100.0)
+    reach: float = setting(0.2, "metres between the core and the target's centre that count "
+                           "as reached", positive=True)
+    speed: float = setting(0.03, "m/s of the wheeled robot and of the hand-held target",
+                           positive=True)
+    lead: float = setting(0.35, "metres between a follower's core and what it follows, at "
+                          "the start", positive=True)
+    start_noise: tuple[float, float] = setting((0.01, 2.0), "start pose noise: metres and "
+                                               "degrees", low=0.0)
+    camera_size: tuple[int, int] = setting((160, 120), "camera image width and height in "
+                                           "pixels", low=8)
+
+    def check(self) -> None:
         if self.scenario == "fixed":
             if abs(self.angle) > BETA_DEG:
-                raise InputError(f"the fixed target at {self.angle:g} degrees is outside the "
-                                 f"camera's field of view (+-{BETA_DEG} degrees)")
+                raise ConfigError("target_angle", f"the fixed target at {self.angle:g} "
+                                  "degrees is outside the camera's field of view "
+                                  f"(+-{BETA_DEG} degrees)")
             if not self.distance > self.reach:
-                raise InputError("the fixed target must be farther than the reach distance")
+                raise ConfigError("distance", "the fixed target must be farther than the "
+                                  "reach distance")
 
     @property
     def angle(self) -> float:
         return SIDES[self.target] if self.target_angle is None else self.target_angle
 
     def to_dict(self) -> dict[str, Any]:
-        d = dict(self.__dict__)
-        d["angle"] = self.angle
-        return d
+        return {**to_dict(self), "angle": self.angle}
 
 
 @dataclass

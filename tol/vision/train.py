@@ -134,8 +134,9 @@ def train(seed: int = 0, n_scenes: int = TRAIN_SCENES, kinds: tuple[str, ...] = 
             rng = np.random.default_rng([seed, 7, KINDS.index(kind)])
             ex = gather(model, kind, scenes(world, kind, n_scenes, seed, "train"), rng)
             x, y = np.asarray(ex.features, dtype=np.float64), np.asarray(ex.labels)
-            svm = LinearSVC(C=c, class_weight="balanced", random_state=seed, max_iter=20000,
-                            dual=True)
+            # liblinear takes a 32-bit seed; the scenes above use all of ``seed``
+            svm = LinearSVC(C=c, class_weight="balanced", random_state=seed % 2**32,
+                            max_iter=20000, dual=True)
             svm.fit(x, y)
             model.classifiers[kind] = Classifier(svm.coef_[0].astype(np.float32),
                                                  float(svm.intercept_[0]))
