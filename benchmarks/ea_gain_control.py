@@ -34,7 +34,7 @@ for fname, f in (("sphere", sphere), ("rastrigin", rastrigin)):
         finals = []
         for seed in range(8):
             x0 = np.random.default_rng(seed).random((10, D))
-            ea = EvolutionStrategy(D, seed, cfg, initial=(x0, f(x0)))
+            ea = EvolutionStrategy(D, seed, cfg, population=(x0, f(x0)))
             n = 0
             while n < 1200:
                 x = ea.ask()

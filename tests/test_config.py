@@ -12,7 +12,7 @@ import pytest
 
 from tests.cli import ROOT, assert_refused, tol
 from tol.cli.main import build_parser
-from tol.comparison.config import ComparisonConfig, load_comparison
+from tol.comparison.config import ComparisonConfig, load_comparison, load_learning
 from tol.config import (
     ConfigError,
     default_of,
@@ -24,9 +24,10 @@ from tol.config import (
     to_toml,
     toml_value,
 )
+from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, experiment_template, load_experiment
 from tol.learn.bo import BayesianOptimizer, BOConfig
-from tol.learn.config import RunConfig, load_run_config
+from tol.learn.config import RunConfig
 from tol.scenario.run import Settings
 
 NESTED = """
@@ -148,14 +149,15 @@ def test_differences_name_the_changed_leaves():
 
 
 def test_learn_and_compare_read_the_same_learning_table(tmp_path):
-    run = load_run_config(ROOT / "experiments/quick.toml")
+    run = load_learning(ROOT / "experiments/quick.toml")
     assert run.learning == load_experiment(ROOT / "experiments/quick.toml").learning
     cmp = load_comparison(ROOT / "experiments/bea_vs_bo_vs_ea.toml")
     assert cmp.learning.budget == 1500 and cmp.learning.bea.switch_after == 300
     assert cmp.run_config("ea", 2).learning.algorithm == "ea"
-    (tmp_path / "none.toml").write_text("seed = 1\n")
-    with pytest.raises(Exception, match="has no \\[learning\\] table"):
-        load_run_config(tmp_path / "none.toml")
+    (tmp_path / "typo.toml").write_text("[lerning.bo]\nkappa = 2.0\n")
+    with pytest.raises(InputError, match="lerning: unknown key"):
+        load_learning(tmp_path / "typo.toml")
+    assert load_learning(None) == RunConfig()
 
 
 def test_tol_learn_reads_a_config_file_and_flags_override_it(tmp_path):
@@ -230,7 +232,8 @@ def test_the_readme_shows_the_template():
     readme = (ROOT / "README.md").read_text()
     block = re.search(r"<!-- tol config --defaults -->\n```toml\n(.*?)```", readme, re.S)
     assert block, "the README's experiment-file section is missing"
-    assert block.group(1) == experiment_template()
+    assert block.group(1) == experiment_template(), \
+        "the README's template is out of date: paste in the output of tol config --defaults"
 
 
 def test_the_shipped_experiment_files_load(tmp_path):
@@ -239,3 +242,35 @@ def test_the_shipped_experiment_files_load(tmp_path):
             load_comparison(path)
         else:
             load_experiment(path)
+
+
+def test_edge_values_are_one_line_refusals(tmp_path):
+    path = tmp_path / "edge.toml"
+    path.write_text(NESTED.replace("kappa = 2.0", "kappa = 1" + "0" * 400))
+    assert_refused(tol("evolve", path, "--db", tmp_path / "e.db"),
+                   "learning.bo.kappa: expected a number or 'limbo'")
+    path.write_text(NESTED.replace("duration = 1.0", "duration = 1.0\ncontrol_hz = 1e7"))
+    assert_refused(tol("evolve", path, "--db", tmp_path / "e.db"),
+                   "learning.trial.control_hz: the control period")
+    assert not (tmp_path / "e.db").exists()
+    with pytest.raises(ConfigError, match=r"world\.target_angle: must be a finite number"):
+        override(ExperimentConfig(), {"world.target_angle": 10**400})
+    with pytest.raises(ConfigError, match=r"learning\.bo: is a table"):
+        override(ExperimentConfig(), {"learning.bo": {"kappa": 2.0}})
+    with pytest.raises(ConfigError, match="empty part"):
+        override(ExperimentConfig(), {".seed": 1})
+
+
+def test_errors_name_the_flag_only_when_it_was_typed(tmp_path):
+    db = tmp_path / "f.db"
+    assert_refused(tol("learn", "gecko7", "--db", db, "--set", "seed=-1"), "seed: must be")
+    refused = tol("learn", "gecko7", "--db", db, "--set", "seed=-1")
+    assert "--seed" not in refused.err
+    assert_refused(tol("learn", "gecko7", "--db", db, "--seed", "-1"), "--seed: must be")
+    path = tmp_path / "n.toml"
+    path.write_text(NESTED)
+    assert_refused(tol("evolve", path, "--db", db, "--population", "0"),
+                   "--population: must be at least 1")
+    assert_refused(tol("learn", "--resume", "1", "--db", db, "--budget", "5"),
+                   "--resume runs with the stored settings")
+    assert not db.exists()

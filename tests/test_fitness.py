@@ -25,7 +25,7 @@ def test_straight_along_gamma():
 
 def test_straight_along_another_gamma():
     # 90 degrees clockwise from North is East
-    f = directed_locomotion(line((0, 0), (1.5, 0)), gamma_deg=90)
+    f = directed_locomotion(line((0, 0), (1.5, 0)), target_angle=90)
     assert f.delta == pytest.approx(0.0, abs=1e-12)
     assert f.fitness == pytest.approx(1.5, rel=1e-9)
 

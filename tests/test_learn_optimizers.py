@@ -212,12 +212,15 @@ def test_gain_switch_rule():
     seconds = [1.0] * 60
     sim = [1.0] * 60
     improving = list(np.linspace(0, 1, 60))
-    assert not gain_switch(improving, seconds, sim, n_init=10, window=20, ea_efficiency=0.5)
+    assert not gain_switch(improving, seconds, sim, initial_samples=10, window=20,
+                           ea_efficiency=0.5)
     plateau = list(np.minimum(np.linspace(0, 2, 60), 1.0))  # gains stopped half-way
-    assert gain_switch(plateau, seconds, sim, n_init=10, window=20, ea_efficiency=0.5)
+    assert gain_switch(plateau, seconds, sim, initial_samples=10, window=20,
+                           ea_efficiency=0.5)
     # BO improving as fast as ever but costing ten times its trials: the EA wins
     costly = [10.0] * 60
-    assert gain_switch(improving, costly, sim, n_init=10, window=20, ea_efficiency=0.5)
+    assert gain_switch(improving, costly, sim, initial_samples=10, window=20,
+                           ea_efficiency=0.5)
 
 
 def test_bea_gain_mode_switches_early_on_a_plateau():

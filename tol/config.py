@@ -126,9 +126,13 @@ def _convert(value: Any, hint: Any, key: str) -> Any:
             return value
     elif hint is float:
         if isinstance(value, int | float) and not isinstance(value, bool):
-            if not math.isfinite(value):
+            try:
+                number = float(value)
+            except OverflowError:  # an integer beyond any float
+                raise ConfigError(key, "must be a finite number, got a huge integer") from None
+            if not math.isfinite(number):
                 raise ConfigError(key, f"must be a finite number, got {value!r}")
-            return float(value)
+            return number
     elif hint is str:
         if isinstance(value, str):
             return value
@@ -220,6 +224,8 @@ def override(node: N, changes: dict[str, Any]) -> N:
     """A copy with dotted keys set (``{"learning.bo.kappa": 2.0}``), checked as a whole."""
     data = to_dict(node)
     for dotted, value in changes.items():
+        if not all(dotted.split(".")):
+            raise ConfigError(dotted, "not a key (empty part)")
         *parents, last = dotted.split(".")
         table = data
         for i, part in enumerate(parents):
@@ -229,6 +235,8 @@ def override(node: N, changes: dict[str, Any]) -> N:
             table = table[part]
             if not isinstance(table, dict):
                 raise ConfigError(path, "is a value, not a table")
+        if isinstance(table.get(last), dict):
+            raise ConfigError(dotted, "is a table: set its keys one by one")
         table[last] = value
     return from_dict(type(node), data)
 

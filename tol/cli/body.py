@@ -12,6 +12,7 @@ from tol.errors import InputError
 from tol.files import write_atomic
 from tol.genome.io import save_genome
 from tol.genome.revolve import genome_from_revolve_text
+from tol.sim.render import PICTURE_SIZE, check_size
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -43,8 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         description="Render the robot offscreen to a PNG file.")
     p.add_argument("genome", metavar="GENOME")
     p.add_argument("-o", "--output", required=True, metavar="OUT.png")
-    p.add_argument("--width", type=int, default=800)
-    p.add_argument("--height", type=int, default=600)
+    p.add_argument("--width", type=int, default=PICTURE_SIZE[0])
+    p.add_argument("--height", type=int, default=PICTURE_SIZE[1])
     p.set_defaults(func=picture)
 
 
@@ -94,8 +95,7 @@ def picture(args: argparse.Namespace) -> None:
     from tol.sim.model import build_model
     from tol.sim.render import render_picture
 
-    if not (16 <= args.width <= 1920 and 16 <= args.height <= 1080):
-        raise InputError("picture size must be between 16x16 and 1920x1080")
+    check_size(args.width, args.height, "picture")
     sim = build_model(build_body(read_genome(args.genome)))
     data = mujoco.MjData(sim.model)
     render_picture(sim.model, data, sim.robot.root, args.output, args.width, args.height)

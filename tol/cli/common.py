@@ -79,13 +79,13 @@ def configured(node: N, args: argparse.Namespace, flags: dict[str, str],
                extra: dict[str, Any] | None = None, sets: bool = True) -> N:
     """``node`` with the keys that these flags (and ``--set`` with ``sets``, and ``extra``)
     gave on the command line; a bad value is reported by the flag the user typed."""
-    changes = settings_given(args, flags, sets) | (extra or {})
+    typed = settings_given(args, flags, sets=False)
     try:
-        return override(node, changes)
+        return override(node, {**settings_given(args, flags, sets), **(extra or {})})
     except ConfigError as e:
-        typed = [f for f, k in flags.items() if k == e.key and changes.get(k) is not None]
-        if typed:
-            raise ConfigError(typed[0], e.message) from None
+        named = [f for f, k in flags.items() if k == e.key and k in typed]
+        if named:
+            raise ConfigError(named[0], e.message) from None
         raise
 
 

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 
 from tol.cli.common import print_json
+from tol.db.export import EXPORT_FOLDER
+from tol.db.queries import BEST_N
 from tol.errors import InputError
 from tol.files import writable_output
 
@@ -33,11 +35,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     q = cmds.add_parser("best", help="the best individuals, with files to replay them")
     q.add_argument("db", metavar="DB")
-    q.add_argument("-n", type=int, default=5, help="how many (default 5)")
+    q.add_argument("-n", type=int, default=BEST_N, help=f"how many (default {BEST_N})")
     q.add_argument("--experiment", type=int, default=None)
     q.add_argument("--export", metavar="DIR", default=None,
-                   help="write each one's genome and weights files here "
-                        "(default: database/best/<experiment>)")
+                   help="write each one's genome and weights files here (default: "
+                        f"{EXPORT_FOLDER.format(id='<id>')}, in the working directory)")
     q.add_argument("--json", action="store_true")
     q.set_defaults(func=best_command)
 

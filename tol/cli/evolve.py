@@ -39,9 +39,9 @@ def evolve_command(args: argparse.Namespace) -> int | None:
     from tol.evolution.experiment import load_experiment
     from tol.evolution.loop import evolve
 
-    population = {} if args.population is None else {
-        "population.size": args.population, "population.offspring": args.population}
-    exp = configured(load_experiment(args.experiment), args, FLAGS, population)
+    offspring = {} if args.population is None else {"population.offspring": args.population}
+    exp = configured(load_experiment(args.experiment), args,
+                     {"--population": "population.size", **FLAGS}, offspring)
     db = open_database(exp.database, create=not args.resume)
     executor = make_executor(exp.execution)
 

@@ -7,12 +7,20 @@ import shlex
 import sys
 
 from tol.body import build_body
-from tol.cli.common import add_set_option, add_setting, configured, print_json, read_genome
-from tol.db.session import genome_hash
+from tol.cli.common import (
+    add_set_option,
+    add_setting,
+    configured,
+    print_json,
+    read_genome,
+    settings_given,
+)
+from tol.comparison.config import load_learning
+from tol.db.session import DEFAULT_FILE, genome_hash
 from tol.errors import InputError
 from tol.evolution.executor import ExecutionConfig
 from tol.files import writable_output
-from tol.learn.config import RunConfig, load_run_config
+from tol.learn.config import RunConfig
 
 # The options that set the learning run's configuration, and the keys they set.
 RUN_FLAGS = {"--algorithm": "learning.algorithm", "--budget": "learning.budget",
@@ -30,13 +38,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("genome", nargs="?", metavar="GENOME",
                    help="genome file or a name in genomes/ (not needed with --resume)")
     p.add_argument("--config", metavar="FILE.toml", default=None,
-                   help="read the [learning] and [world] tables of an experiment or "
-                        "comparison file; options given here override it")
+                   help="take the [learning] and [world] tables of an experiment or "
+                        "comparison file; options given here override them")
     for flag, key in RUN_FLAGS.items():
         add_setting(p, flag, RunConfig, key, metavar=_METAVARS.get(flag))
     add_set_option(p, "learning run (learning.*, world.*)")
     p.add_argument("--db", metavar="URL", default=None,
-                   help="database URL or SQLite file (default database/tol.db)")
+                   help=f"database URL or SQLite file (default {DEFAULT_FILE}, in the "
+                        "working directory)")
     add_setting(p, "--workers", ExecutionConfig, "workers",
                 help="threads that run a batch of trials (0: one per core)")
     p.add_argument("--resume", type=int, metavar="RUN_ID", default=None,
@@ -66,10 +75,14 @@ def learn_command(args: argparse.Namespace) -> int | None:
             raise InputError("a GENOME is needed (or --resume RUN_ID)")
         genome = read_genome(args.genome)
         build_body(genome)
-        cfg = configured(load_run_config(args.config), args, RUN_FLAGS)
+        cfg = configured(load_learning(args.config), args, RUN_FLAGS)
         db = open_database(args.db)
         run_id = create_run(db, genome, cfg)
     else:
+        given = settings_given(args, RUN_FLAGS)
+        if given or args.config:
+            raise InputError(f"--resume runs with the stored settings: drop "
+                             f"{', '.join(sorted(given)) or '--config'}")
         db = open_database(args.db, create=False)
         run, genome, cfg, history = load_run(db, args.resume)
         if args.genome is not None and genome_hash(read_genome(args.genome)) != run.genome.hash:

@@ -9,6 +9,7 @@ import sys
 from tol.brain.steering import BETA_DEG
 from tol.cli.common import add_setting, configured, print_json, read_genome
 from tol.config import choices
+from tol.db.session import DEFAULT_FILE
 from tol.errors import InputError
 from tol.scenario.run import Settings
 
@@ -43,7 +44,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     for flag in ("--reps", "--duration", "--seed", "--sensing"):
         add_setting(p, flag, Settings, flag[2:])
     p.add_argument("--db", metavar="URL", default=None,
-                   help="where runs are stored (default database/tol.db)")
+                   help=f"where runs are stored (default {DEFAULT_FILE}, in the working "
+                        "directory)")
     p.add_argument("--plot", metavar="OUT.png", default=None)
     p.add_argument("--video", metavar="OUT.mp4", default=None, help="film the first repetition")
     p.add_argument("--json", action="store_true")

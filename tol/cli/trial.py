@@ -12,7 +12,7 @@ from tol.brain.cpg import CPGNetwork
 from tol.brain.weights import load_weights
 from tol.cli.common import add_setting, configured, print_json, read_genome
 from tol.config import check_seed
-from tol.errors import InputError
+from tol.sim.render import VIDEO_SIZE, check_size
 from tol.trial.config import TrialConfig, WorldConfig
 
 
@@ -41,8 +41,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "follows the robot.")
     add_controller_args(p)
     p.add_argument("-o", "--output", required=True, metavar="RUN.mp4")
-    p.add_argument("--width", type=int, default=640)
-    p.add_argument("--height", type=int, default=480)
+    p.add_argument("--width", type=int, default=VIDEO_SIZE[0])
+    p.add_argument("--height", type=int, default=VIDEO_SIZE[1])
     p.set_defaults(func=render)
 
 
@@ -95,8 +95,7 @@ def render(args: argparse.Namespace) -> None:
     from tol.sim.render import TrialFilm
     from tol.trial.closed_loop import make_agent, run_closed_loop
 
-    if not (16 <= args.width <= 1920 and 16 <= args.height <= 1080):
-        raise InputError("video size must be between 16x16 and 1920x1080")
+    check_size(args.width, args.height, "video")
     config = configured(TrialConfig(), args, {"--duration": "duration"})
     body, params = controller(args)
     sim = build_model(body, config.physics)

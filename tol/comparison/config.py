@@ -71,3 +71,16 @@ def load_comparison(path: str | Path) -> ComparisonConfig:
     if isinstance(data["compare"], dict) and not data["compare"].get("name"):
         data["compare"]["name"] = Path(path).stem
     return in_file(path, ComparisonConfig, data)
+
+
+def load_learning(path: str | Path | None) -> RunConfig:
+    """The learning settings of a comparison or experiment file, checked as the whole file
+    is (a misspelt table anywhere is refused); the defaults without a file. The seed stays
+    the default, for the caller to set."""
+    if path is None:
+        return RunConfig()
+    from tol.evolution.experiment import load_experiment
+
+    data = load_toml(path, "configuration")
+    whole = load_comparison(path) if "compare" in data else load_experiment(path)
+    return RunConfig(whole.learning, whole.world)

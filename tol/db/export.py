@@ -8,19 +8,21 @@ from pathlib import Path
 from typing import Any
 
 from tol.brain.weights import save_weights
-from tol.db.queries import best, experiment_id
+from tol.db.queries import BEST_N, best, experiment_id
 from tol.db.session import Database
 from tol.genome.io import genome_from_dict, save_genome
 
+EXPORT_FOLDER = "database/best/experiment-{id}"  # relative to the working directory
 
-def export_best(db: Database, n: int = 5, experiment: int | None = None,
+
+def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
                 folder: str | Path | None = None) -> list[dict[str, Any]]:
     """Write the ``n`` best individuals' genome and weights files to ``folder`` (default
-    ``database/best/experiment-<id>``); return them as :func:`tol.db.queries.best` does,
+    :data:`EXPORT_FOLDER`); return them as :func:`tol.db.queries.best` does,
     with the files and the ``tol simulate`` and ``tol render`` commands in place of the
     genome."""
     exp = experiment_id(db, experiment)
-    folder = Path(folder or f"database/best/experiment-{exp}")
+    folder = Path(folder or EXPORT_FOLDER.format(id=exp))
     rows = best(db, n, exp)
     for r in rows:
         gfile = save_genome(genome_from_dict(r.pop("genome")), folder / f"{r['key']}.genome.json")

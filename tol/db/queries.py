@@ -115,7 +115,11 @@ def render_tree(tree: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
-def best(db: Database, n: int = 5, experiment: int | None = None) -> list[dict[str, Any]]:
+BEST_N = 5  # how many of the best a query returns unless asked
+
+
+def best(db: Database, n: int = BEST_N,
+         experiment: int | None = None) -> list[dict[str, Any]]:
     """The best individuals of an experiment, with what is needed to replay them."""
     exp_id = experiment_id(db, experiment)
     with db.session() as s:

@@ -23,7 +23,8 @@ from tol.errors import InputError
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_to_dict
 
-DEFAULT_URL = "sqlite:///database/tol.db"
+DEFAULT_FILE = "database/tol.db"  # relative to the working directory
+DEFAULT_URL = f"sqlite:///{DEFAULT_FILE}"
 BUSY_TIMEOUT_MS = 30_000
 
 

@@ -132,12 +132,12 @@ def crossover(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator) -> nx.DiGr
 
 
 def mutate(g: nx.DiGraph, rng: np.random.Generator,
-           rates: MutationConfig) -> tuple[nx.DiGraph, list[str]]:
+           config: MutationConfig) -> tuple[nx.DiGraph, list[str]]:
     """Apply each operator with its probability; returns the genome and what was done."""
     g = g.copy()
     done = []
     for op in OPERATORS:
-        if rng.random() < getattr(rates, op) and _OPS[op](g, rng):
+        if rng.random() < getattr(config, op) and _OPS[op](g, rng):
             done.append(op)
     return g, done
 
@@ -218,23 +218,23 @@ _OPS = {"add": _add, "remove": _remove, "orientation": _orientation, "swap": _sw
 
 
 def make_child(a: nx.DiGraph, b: nx.DiGraph | None, rng: np.random.Generator,
-               rates: ReproductionConfig,
+               config: ReproductionConfig,
                name: str = "child") -> Birth:
-    """Crossover (with probability ``rates.crossover`` when there is a second parent) and
-    mutation, repeated until the child is buildable (at most ``rates.attempts`` times).
+    """Crossover (with probability ``config.crossover`` when there is a second parent) and
+    mutation, repeated until the child is buildable (at most ``config.attempts`` times).
 
     Raises GenomeError when no attempt succeeds.
     """
     failures: Counter = Counter()
-    for _ in range(rates.attempts):
-        crossed = b is not None and rng.random() < rates.crossover
+    for _ in range(config.attempts):
+        crossed = b is not None and rng.random() < config.crossover
         child = crossover(a, b, rng) if crossed else a.copy()
-        child, ops = mutate(child, rng, rates.mutation)
-        reason = _unbuildable(child, rates.max_modules)
+        child, ops = mutate(child, rng, config.mutation)
+        reason = _unbuildable(child, config.max_modules)
         if reason is None:
             return Birth(canonical(child, name), crossed, ops, failures)
         failures[reason] += 1
-    raise GenomeError(f"no buildable child in {rates.attempts} attempts "
+    raise GenomeError(f"no buildable child in {config.attempts} attempts "
                       f"({', '.join(f'{k}: {v}' for k, v in failures.most_common())})")
 
 

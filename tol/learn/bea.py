@@ -148,11 +148,11 @@ class BEA:
             return n >= self._forced_switch
         if n >= c.switch_after:
             return True
-        n_init = self.bo.config.initial_samples
-        if c.switch != "gain" or n < max(c.min_bo, n_init + c.window) \
+        initial = self.bo.config.initial_samples
+        if c.switch != "gain" or n < max(c.min_bo, initial + c.window) \
                 or len(self._times) < c.window:
             return False
-        return gain_switch(self._best, self._times, self._sim_seconds, n_init, c.window,
+        return gain_switch(self._best, self._times, self._sim_seconds, initial, c.window,
                            c.ea_efficiency)
 
     def _switch(self) -> None:
@@ -164,11 +164,11 @@ class BEA:
 
 
 def gain_switch(best: list[float], seconds: list[float], sim_seconds: list[float],
-                n_init: int, window: int, ea_efficiency: float) -> bool:
+                initial_samples: int, window: int, ea_efficiency: float) -> bool:
     """Whether BO's recent gain per second is below the EA's expected gain per second."""
     n = len(best)
     recent = (best[-1] - best[-1 - window]) / max(sum(seconds[-window:]), 1e-12)
-    start = min(n_init, n - 1)
+    start = min(initial_samples, n - 1)
     per_eval = (best[-1] - best[start]) / max(n - 1 - start, 1)
     sim = float(np.mean(sim_seconds)) if sim_seconds else 0.0
     if sim <= 0.0:

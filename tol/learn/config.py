@@ -8,11 +8,9 @@ its seed, nothing else: :class:`RunConfig` holds exactly those, is stored with t
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Literal, get_args
 
-from tol.config import MAX_SEED, Node, in_file, load_toml, setting
-from tol.errors import InputError
+from tol.config import MAX_SEED, Node, setting
 from tol.learn.bea import BEAConfig
 from tol.learn.bo import BOConfig
 from tol.learn.ea import EAConfig
@@ -42,13 +40,3 @@ class RunConfig(Node):
     world: WorldConfig = setting(WorldConfig, "the task")
     seed: int = setting(0, "the run's random seed", low=0, high=MAX_SEED)
 
-
-def load_run_config(path: str | Path | None) -> RunConfig:
-    """The ``[learning]`` and ``[world]`` tables of an experiment or comparison file (the
-    defaults without a file); the seed stays the default, for the caller to set."""
-    if path is None:
-        return RunConfig()
-    data = load_toml(path, "configuration")
-    if "learning" not in data:
-        raise InputError(f"{path}: has no [learning] table")
-    return in_file(path, RunConfig, {k: data[k] for k in ("learning", "world") if k in data})

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -42,7 +43,11 @@ class EAConfig(Node):
     tournament: int = setting(2, "entrants per tournament", low=1)
     mutation_rate: float = setting(0.8, "probability that a child is mutated", low=0.0,
                                    high=1.0)
-    elitism: int = setting(1, "best individuals kept unchanged each generation", low=0)
+    elitism: int = setting(1, "population - elitism children are bred each generation; "
+                           "with 'comma' survivors the elitism best parents stay", low=0)
+    survivors: Literal["comma", "plus"] = setting(
+        "comma", "'comma': the elitism best parents and the children (the paper's ES); "
+        "'plus': the best of parents and children (mu + lambda)")
     sigma0: float = setting(0.1, "initial step size, in units of the unit cube", positive=True)
     sigma_min: float = setting(1e-3, "smallest self-adapted step size", positive=True)
     sigma_max: float = setting(0.5, "largest self-adapted step size", positive=True)
@@ -87,6 +92,8 @@ class EvolutionStrategy:
         self.g = 1.0
         self.best_history: list[float] = []  # best fitness after each generation
         self.eval_history: list[int] = []
+        self.log: list[dict[str, float]] = []  # what each generation did (see _record)
+        self._parent_f: np.ndarray | None = None  # the better parent's fitness per child
         self.pop_x = np.empty((0, dim))
         self.pop_sigma = np.empty((0, dim))
         self.pop_f = np.empty(0)
@@ -112,9 +119,10 @@ class EvolutionStrategy:
             self._pending_sigma = np.full_like(x, c.sigma0)
             return x
         n_children = c.population - min(c.elitism, len(self.pop_f))
-        xs, sigmas = [], []
+        xs, sigmas, parent_f = [], [], []
         for _ in range(n_children):
             a, b = self._tournament(rng), self._tournament(rng)
+            parent_f.append(max(self.pop_f[a], self.pop_f[b]))
             w = rng.random()
             x = w * self.pop_x[a] + (1 - w) * self.pop_x[b]
             sigma = 0.5 * (self.pop_sigma[a] + self.pop_sigma[b])
@@ -126,6 +134,7 @@ class EvolutionStrategy:
             xs.append(x)
             sigmas.append(sigma)
         self._pending_sigma = np.array(sigmas)
+        self._parent_f = np.array(parent_f)
         return np.array(xs)
 
     def tell(self, x: np.ndarray, y: np.ndarray, sim_seconds: np.ndarray | None = None) -> None:
@@ -135,15 +144,25 @@ class EvolutionStrategy:
             np.full_like(x, c.sigma0)
         self._pending_sigma = None
         self.evaluations += len(x)
+        parent_f, self._parent_f = self._parent_f, None
+        improved = float(np.mean(y > parent_f[: len(y)])) if parent_f is not None else \
+            float("nan")
         if len(self.pop_f) == 0:
             self.pop_x, self.pop_sigma, self.pop_f = x.copy(), sigma.copy(), y.copy()
         else:
-            keep = np.argsort(-self.pop_f, kind="stable")[: min(c.elitism, len(self.pop_f))]
-            self.pop_x = np.vstack([self.pop_x[keep], x])
-            self.pop_sigma = np.vstack([self.pop_sigma[keep], sigma])
-            self.pop_f = np.concatenate([self.pop_f[keep], y])
+            if c.survivors == "plus":  # mu + lambda: children must beat someone to stay
+                all_x = np.vstack([self.pop_x, x])
+                all_s = np.vstack([self.pop_sigma, sigma])
+                all_f = np.concatenate([self.pop_f, y])
+                keep = np.argsort(-all_f, kind="stable")[: c.population]
+                self.pop_x, self.pop_sigma, self.pop_f = all_x[keep], all_s[keep], all_f[keep]
+            else:  # the elite and the children
+                keep = np.argsort(-self.pop_f, kind="stable")[: min(c.elitism, len(self.pop_f))]
+                self.pop_x = np.vstack([self.pop_x[keep], x])
+                self.pop_sigma = np.vstack([self.pop_sigma[keep], sigma])
+                self.pop_f = np.concatenate([self.pop_f[keep], y])
         self.generation += 1
-        self._record()
+        self._record(improved)
         self._control_gain()
 
     def best(self) -> tuple[np.ndarray, float]:
@@ -154,12 +173,21 @@ class EvolutionStrategy:
         entrants = rng.integers(len(self.pop_f), size=self.config.tournament)
         return int(entrants[np.argmax(self.pop_f[entrants])])
 
-    def _record(self) -> None:
+    def _record(self, improved: float = float("nan")) -> None:
+        """The best so far, and the state of the search: step sizes (g times the median
+        sigma), how spread the population is (mean distance to its centroid), and the
+        share of children that beat the better of their parents."""
         best = float(self.pop_f.max())
         if self.best_history:
             best = max(best, self.best_history[-1])
         self.best_history.append(best)
         self.eval_history.append(self.evaluations)
+        centre = self.pop_x.mean(axis=0)
+        self.log.append({
+            "generation": self.generation, "evaluations": self.evaluations, "best": best,
+            "g": self.g, "step": self.g * float(np.median(self.pop_sigma)),
+            "spread": float(np.linalg.norm(self.pop_x - centre, axis=1).mean()),
+            "improved": improved})
 
     def _control_gain(self) -> None:
         c = self.config

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from typing import Any, Literal, get_args
+from typing import Any, Literal
 
 import mujoco
 import numpy as np
@@ -27,7 +27,6 @@ from tol.trial.closed_loop import Mover, OracleSensor, make_agent, run_closed_lo
 from tol.trial.config import MAX_DURATION, TrialConfig
 
 Scenario = Literal["fixed", "moving", "double"]
-SCENARIOS: tuple[str, ...] = get_args(Scenario)
 SIDES = {"left": -20.0, "ahead": 0.0, "right": 20.0}
 SAMPLE_HZ = 10.0  # stored trajectories
 

@@ -8,6 +8,7 @@ import cv2
 import mujoco
 import numpy as np
 
+from tol.errors import InputError
 from tol.files import atomic_path
 
 
@@ -40,8 +41,20 @@ def _in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
     return False
 
 
+PICTURE_SIZE = (800, 600)  # pixels, width and height
+VIDEO_SIZE = (640, 480)
+MIN_SIZE, MAX_SIZE = (16, 16), (1920, 1080)
+
+
+def check_size(width: int, height: int, what: str) -> None:
+    """Offscreen buffers are bounded: refuse sizes outside them before any work."""
+    if not (MIN_SIZE[0] <= width <= MAX_SIZE[0] and MIN_SIZE[1] <= height <= MAX_SIZE[1]):
+        raise InputError(f"{what} size must be between {MIN_SIZE[0]}x{MIN_SIZE[1]} and "
+                         f"{MAX_SIZE[0]}x{MAX_SIZE[1]}, got {width}x{height}")
+
+
 def render_picture(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: str | Path,
-                   width: int = 800, height: int = 600) -> Path:
+                   width: int = PICTURE_SIZE[0], height: int = PICTURE_SIZE[1]) -> Path:
     """Write a PNG of the robot rooted at body ``root``, framed to fit."""
     mujoco.mj_forward(model, data)
     center, radius = robot_extent(model, data, root)
@@ -63,7 +76,7 @@ class TrialFilm:
     """
 
     def __init__(self, model: mujoco.MjModel, root: int, path: str | Path, fps: float,
-                 width: int = 640, height: int = 480, distance: float = 1.2,
+                 width: int = VIDEO_SIZE[0], height: int = VIDEO_SIZE[1], distance: float = 1.2,
                  azimuth: float = 225.0, elevation: float = -30.0) -> None:
         self.model, self.root, self.path, self.fps = model, root, Path(path), fps
         self.size = (width, height)

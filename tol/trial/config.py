@@ -33,7 +33,7 @@ class TrialConfig(Node):
             raise ConfigError("weight_range", f"must be [low, high] with low < high, got "
                               f"{list(self.weight_range)}")
         spc = 1.0 / (self.control_hz * self.physics.timestep)
-        if abs(spc - round(spc)) > 1e-6:
+        if round(spc) < 1 or abs(spc - round(spc)) > 1e-6 * spc:
             raise ConfigError("control_hz", f"the control period 1/{self.control_hz:g} s is "
                               f"not a whole number of {self.physics.timestep:g} s physics "
                               "steps")

@@ -50,9 +50,9 @@ def path_length(xy: np.ndarray) -> float:
     return float(np.sum(np.linalg.norm(np.diff(xy, axis=0), axis=1)))
 
 
-def directed_locomotion(xy: np.ndarray, gamma_deg: float = 0.0,
+def directed_locomotion(xy: np.ndarray, target_angle: float = 0.0,
                         w: float = W_PENALTY) -> Fitness:
-    """Score a trajectory of (x, y) samples against the target direction ``gamma_deg``.
+    """Score a trajectory of (x, y) samples against the target direction ``target_angle``
 
     Coordinates are the robot's starting frame of reference (x East, y North, the
     robot facing North); gamma is in degrees clockwise from North, so 0 is straight
@@ -64,7 +64,7 @@ def directed_locomotion(xy: np.ndarray, gamma_deg: float = 0.0,
     length = path_length(xy)
     if d < STILL:
         return Fitness(0.0, d, 0.0, length, 0.0, 0.0, 0.0)
-    gamma = math.radians(gamma_deg)
+    gamma = math.radians(target_angle)
     direction = np.array([math.sin(gamma), math.cos(gamma)])
     cos_delta = float(np.clip(step @ direction / d, -1.0, 1.0))
     delta = math.acos(cos_delta)
