@@ -154,7 +154,7 @@ class EvolutionStrategy:
                 all_x = np.vstack([self.pop_x, x])
                 all_s = np.vstack([self.pop_sigma, sigma])
                 all_f = np.concatenate([self.pop_f, y])
-                keep = np.argsort(-all_f, kind="stable")[: c.population]
+                keep = _best_distinct(all_x, all_f, c.population)
                 self.pop_x, self.pop_sigma, self.pop_f = all_x[keep], all_s[keep], all_f[keep]
             else:  # the elite and the children
                 keep = np.argsort(-self.pop_f, kind="stable")[: min(c.elitism, len(self.pop_f))]
@@ -215,6 +215,19 @@ def stall_length(best: list[float]) -> int:
     while k + 1 < len(best) and best[-1 - k] <= best[-2 - k]:
         k += 1
     return k
+
+
+def _best_distinct(x: np.ndarray, f: np.ndarray, k: int) -> np.ndarray:
+    """Indices of the ``k`` best rows, copies of a kept row last: an unmutated child of
+    two identical parents is their copy, and copies would fill a plus population until
+    it stands on one point."""
+    order = np.argsort(-f, kind="stable")
+    first, copies, seen = [], [], set()
+    for i in order:
+        key = x[i].tobytes()
+        (copies if key in seen else first).append(i)
+        seen.add(key)
+    return np.array((first + copies)[:k])
 
 
 def reflect(x: np.ndarray) -> np.ndarray:
