@@ -6,6 +6,7 @@ import csv
 import sqlite3
 
 import cv2
+import pytest
 
 from tests.cli import assert_refused, tol
 
@@ -44,8 +45,12 @@ def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
     with open(out / "table.csv") as f:
         (row,) = list(csv.DictReader(f))
     for key in ("fitness_bea_over_bo", "fitness_bea_over_ea", "time_bea_over_bo",
-                "time_bea_over_ea", "bea_best", "bo_best", "ea_best"):
+                "time_bea_over_ea", "bea_best", "bo_best", "ea_best", "bo_simulation_seconds",
+                "bo_optimizer_seconds", "ea_seconds_per_trial"):
         assert row[key] != ""
+    assert float(row["bo_seconds"]) == pytest.approx(
+        float(row["bo_simulation_seconds"]) + float(row["bo_optimizer_seconds"]))
+    assert "Seeds 1, 2; 14 evaluations of 2 s" in md and "optimiser share" in md
     img = cv2.imread(str(out / "gecko7.png"))
     assert img is not None and img.shape[0] > 200
     again = tol("compare", path)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from tol.bench import machine
 from tol.comparison.config import ComparisonConfig
 from tol.comparison.figures import curves_figure
 from tol.comparison.run import RunKey
@@ -24,7 +25,7 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
     out = cmp.output
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(out / "table.csv", csv_text(rows))
-    write_atomic(out / "table.md", markdown_text(cmp, rows))
+    write_atomic(out / "table.md", markdown_text(cmp, rows, machine()))
     for robot, per_algo in stats.items():
         with atomic_path(out / f"{robot}.png") as tmp:
             curves_figure(robot, per_algo, len(c.seeds)).savefig(tmp, dpi=120)

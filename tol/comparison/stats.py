@@ -38,12 +38,16 @@ def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
             if not ids:
                 continue
             best = [meta[i].best_fitness for i in ids]
-            cost = [meta[i].optimizer_seconds + meta[i].simulation_seconds for i in ids]
+            sim = [meta[i].simulation_seconds for i in ids]
             opt = [meta[i].optimizer_seconds for i in ids]
+            trials = sum(meta[i].evaluations for i in ids)
             stats[robot][algo] = {
                 "runs": len(ids), "best_mean": float(np.mean(best)),
-                "best_std": float(np.std(best)), "seconds_mean": float(np.mean(cost)),
+                "best_std": float(np.std(best)),
+                "seconds_mean": float(np.mean(sim) + np.mean(opt)),
+                "simulation_seconds_mean": float(np.mean(sim)),
                 "optimizer_seconds_mean": float(np.mean(opt)),
+                "seconds_per_trial": float(sum(sim) / max(trials, 1)),
                 "switch_at": [meta[i].switch_at for i in ids if meta[i].switch_at],
                 "curve": curves(db, ids, budget)}
     return stats
@@ -62,7 +66,9 @@ def table_rows(stats: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
             row[f"{algo}_best"] = st["best_mean"]
             row[f"{algo}_best_std"] = st["best_std"]
             row[f"{algo}_seconds"] = st["seconds_mean"]
+            row[f"{algo}_simulation_seconds"] = st["simulation_seconds_mean"]
             row[f"{algo}_optimizer_seconds"] = st["optimizer_seconds_mean"]
+            row[f"{algo}_seconds_per_trial"] = st["seconds_per_trial"]
             row[f"{algo}_runs"] = st["runs"]
         if "bea" in per:
             for other in ("bo", "ea"):

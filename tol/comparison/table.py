@@ -18,13 +18,17 @@ def csv_text(rows: list[dict[str, Any]]) -> str:
     return buf.getvalue()
 
 
-def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]]) -> str:
+def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
+                  machine: dict[str, Any]) -> str:
     lrn = cmp.learning
     lines = [f"# {cmp.compare.name}: BEA vs BO vs EA",
              "",
-             f"{len(cmp.compare.seeds)} seeds, {lrn.budget} evaluations of "
-             f"{lrn.trial.duration:g} s; BEA switches after {lrn.bea.switch_after}. Fitness: "
-             "mean (sd) of each run's best; time: mean simulation + optimiser seconds per run.",
+             f"Seeds {', '.join(map(str, cmp.compare.seeds))}; {lrn.budget} evaluations of "
+             f"{lrn.trial.duration:g} s; BEA switches after {lrn.bea.switch_after} "
+             f"({lrn.bea.switch}); {cmp.execution.processes} runs side by side on "
+             f"{machine['cpu']} ({machine['cores']} cores), MuJoCo {machine['mujoco']}. "
+             "Fitness: mean (sd) of each run's best; time: mean simulation + optimiser "
+             "seconds per run.",
              "",
              "| robot | BEA fitness | BO fitness | EA fitness | BEA/BO fitness | BEA/EA fitness "
              "| BEA time (s) | BO time (s) | EA time (s) | BEA/BO time | BEA/EA time |",
@@ -35,6 +39,17 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]]) -> str:
             _fmt(r.get("fitness_bea_over_bo")), _fmt(r.get("fitness_bea_over_ea")),
             _fmt(r.get("bea_seconds")), _fmt(r.get("bo_seconds")), _fmt(r.get("ea_seconds")),
             _fmt(r.get("time_bea_over_bo")), _fmt(r.get("time_bea_over_ea"))]) + " |")
+    lines += ["", "Where the time goes (means per run; physics: simulation seconds per trial):",
+              "", "| robot | learner | simulation (s) | optimiser (s) | optimiser share "
+              "| physics per trial (s) |", "|---|---|---|---|---|---|"]
+    for r in rows:
+        for algo in cmp.compare.algorithms:
+            if f"{algo}_simulation_seconds" not in r:
+                continue
+            sim, opt = r[f"{algo}_simulation_seconds"], r[f"{algo}_optimizer_seconds"]
+            lines.append(f"| {r['robot']} | {algo.upper()} | {sim:.1f} | {opt:.1f} | "
+                         f"{opt / max(sim + opt, 1e-12):.1%} | "
+                         f"{r[f'{algo}_seconds_per_trial']:.3f} |")
     return "\n".join(lines) + "\n"
 
 
