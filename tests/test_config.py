@@ -216,7 +216,9 @@ def test_every_cli_default_is_the_trees():
             assert action.default is None, (command, key)
             shown = re.search(r"(?:default: |else )(.*)\)$", action.help)
             assert shown, (command, key, action.help)
-            assert shown.group(1) == toml_value(default_of(action.root, key)), (command, key)
+            default = default_of(action.root, key)
+            assert shown.group(1) == ("unset" if default is None else toml_value(default)), \
+                (command, key)
     assert {("learn", "learning.budget"), ("evolve", "learning.budget"),
             ("simulate", "duration"), ("bench", "duration"), ("scenario", "duration"),
             ("compare", "execution.workers"), ("learn", "workers")} <= checked

@@ -25,8 +25,8 @@ def controller(name: str) -> Controller:
 
 @pytest.mark.parametrize("side", ["left", "right"])
 def test_oracle_fixed_target_is_reached(side):
-    rep = run_repetition(Settings("fixed", target=side, distance=0.6, duration=40.0),
-                         [controller("spider9")], 0)
+    settings = Settings("fixed", sensing="oracle", target=side, distance=0.6, duration=40.0)
+    rep = run_repetition(settings, [controller("spider9")], 0)
     assert rep.metrics["reached"] and rep.metrics["final_distance"] <= 0.2
     assert rep.times[-1] == pytest.approx(rep.metrics["time_to_reach"], abs=0.1)
     # it turned to the target's side
@@ -51,7 +51,8 @@ def test_camera_double_scenario_runs():
 
 
 def test_moving_target_drives_right_then_left():
-    rep = run_repetition(Settings("moving", duration=20.0), [controller("gecko7")], 0)
+    rep = run_repetition(Settings("moving", sensing="oracle", duration=20.0),
+                         [controller("gecko7")], 0)
     path = rep.target
     turn = len(path) // 2
     assert path[turn, 0] > path[0, 0] + 0.2  # right first
@@ -116,3 +117,40 @@ def test_scenario_refuses_bad_arguments(tmp_path):
     assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--weights", w,
                        "--duration", "1e9", "--db", db), "--duration: must be at most 3600")
     assert not db.exists()
+
+
+def test_a_slow_camera_acts_on_each_frame_one_period_late():
+    """A sensor read every 4th controller step (a 5-Hz camera under the 20-Hz CPG): the
+    robot acts on nothing for the first period, then on the frame of t = 0, held 4 steps."""
+    import mujoco
+
+    from tol.sim.model import add_robot, compile_world, new_world
+    from tol.sim.world import add_target
+    from tol.trial.closed_loop import OracleSensor, SlowSensor, make_agent, run_closed_loop
+    from tol.trial.config import TrialConfig
+
+    ctrl, cfg = controller("gecko7"), TrialConfig(duration=1.0)
+    spec = new_world(cfg.physics)
+    add_robot(spec, ctrl.body)
+    add_target(spec, xy=(0.4, 1.0))
+    sim = compile_world(spec, [("", ctrl.body)])
+    target = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "target")
+
+    def run(sensor):
+        agent = make_agent(sim.robot, ctrl.body, ctrl.weights, cfg, sensor)
+        return run_closed_loop(sim, [agent], cfg.steps_per_control, cfg.control_hz)
+
+    fast = run(OracleSensor(target, fov_limited=False))  # a reading at every step
+    slow = run(SlowSensor(OracleSensor(target, fov_limited=False), 4))
+    assert fast.seen[0][1] and not slow.seen[0][1:5].any()
+    assert slow.alpha[0][5] == fast.alpha[0][1] and slow.alpha[0][1] != fast.alpha[0][1]
+    assert len(set(slow.alpha[0][5:9])) == 1 and slow.alpha[0][9] != slow.alpha[0][5]
+
+
+def test_the_open_loop_baseline_never_steers():
+    rep = run_repetition(Settings("moving", sensing="none", duration=3.0),
+                         [controller("gecko7")], 0)
+    assert rep.metrics["seen_fraction"] == 0.0
+    with pytest.raises(Exception, match="does not divide"):
+        run_repetition(Settings("moving", sensing="oracle", camera_hz=7.0, duration=1.0),
+                       [controller("gecko7")], 0)

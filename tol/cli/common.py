@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import typing
 from pathlib import Path
 from typing import Any
 
@@ -39,13 +40,17 @@ def add_setting(p: argparse.ArgumentParser, flag: str, root: type, key: str,
     that only what the user typed overrides a file or the tree."""
     cls, f = field_of(root, key)
     hint = hints(cls)[f.name]
+    options = [h for h in typing.get_args(hint) if h is not type(None)]
+    if type(None) in typing.get_args(hint) and len(options) == 1:
+        hint = options[0]  # an optional value: the option gives the value
     try:
         kw.setdefault("choices", choices(cls, f.name))
     except TypeError:
         if hint in (int, float, str):
             kw.setdefault("type", hint)
             kw.setdefault("metavar", {int: "N", float: "X", str: "TEXT"}[hint])
-    default = toml_value(default_of(root, key))
+    default = default_of(root, key)
+    default = "unset" if default is None else toml_value(default)
     shown = f"the file's {key}, else {default}" if from_file else f"default: {default}"
     action = p.add_argument(flag, default=None, help=f"{kw.pop('help', f.metadata['help'])} "
                             f"({shown})", **kw)

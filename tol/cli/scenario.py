@@ -15,7 +15,7 @@ from tol.scenario.run import Settings
 
 # Options that set a scenario setting, and the settings they set.
 FLAGS = {"--distance": "distance", "--reps": "reps", "--duration": "duration",
-         "--seed": "seed", "--sensing": "sensing"}
+         "--seed": "seed", "--sensing": "sensing", "--camera-hz": "camera_hz"}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -41,8 +41,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--follower", metavar="GENOME", default=None,
                    help="double: robot B (default: the same robot)")
     p.add_argument("--follower-weights", metavar="FILE", default=None)
-    for flag in ("--reps", "--duration", "--seed", "--sensing"):
-        add_setting(p, flag, Settings, flag[2:])
+    for flag in ("--reps", "--duration", "--seed", "--sensing", "--camera-hz"):
+        add_setting(p, flag, Settings, FLAGS[flag])
     p.add_argument("--db", metavar="URL", default=None,
                    help=f"where runs are stored (default {DEFAULT_FILE}, in the working "
                         "directory)")

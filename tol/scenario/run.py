@@ -23,7 +23,7 @@ from tol.scenario.worlds import FixedTarget, Path, add_wheeled_robot, s_curve, s
 from tol.sim.model import add_robot, compile_world, new_world
 from tol.sim.render import TrialFilm
 from tol.sim.world import add_target
-from tol.trial.closed_loop import Mover, OracleSensor, make_agent, run_closed_loop
+from tol.trial.closed_loop import Mover, OracleSensor, SlowSensor, make_agent, run_closed_loop
 from tol.trial.config import MAX_DURATION, TrialConfig
 
 Scenario = Literal["fixed", "moving", "double"]
@@ -37,9 +37,13 @@ class Settings(Node):
 
     scenario: Scenario = setting("fixed", "'fixed' target, 'moving' target, or 'double' "
                                  "(robot B follows robot A, which follows a target)")
-    sensing: Literal["camera", "oracle"] = setting(
-        "oracle", "'camera': render and detect, as on the robot; 'oracle': the simulator's "
-        "angle")
+    sensing: Literal["camera", "oracle", "none"] = setting(
+        "camera", "'camera': render and detect, as on the robot (the paper's); 'oracle': the "
+        "simulator's angle; 'none': no steering (alpha held at 0), the open-loop baseline")
+    camera_hz: float | None = setting(
+        None, "camera frames per second when slower than the controller; each frame is "
+        "acted on one camera period after it was taken (unset: every controller step, at "
+        "once)", positive=True)
     duration: float = setting(90.0, "simulated seconds per repetition", positive=True,
                               high=MAX_DURATION)
     reps: int = setting(5, "repetitions, each from a slightly different start", low=1)
@@ -102,7 +106,16 @@ class Repetition:
     metrics: dict[str, Any] = field(default_factory=dict)
 
 
-def _sensor(settings: Settings, kind: str, target_body: int):
+def _sensor(settings: Settings, kind: str, target_body: int, control_hz: float):
+    if settings.sensing == "none":
+        return None
+    if settings.camera_hz is not None:
+        every = control_hz / settings.camera_hz
+        if abs(every - round(every)) > 1e-9 or round(every) < 1:
+            raise InputError(f"camera_hz: {settings.camera_hz:g} does not divide the "
+                             f"controller's {control_hz:g} Hz")
+        inner = replace(settings, camera_hz=None)
+        return SlowSensor(_sensor(inner, kind, target_body, control_hz), round(every))
     if settings.sensing == "oracle":
         return OracleSensor(target_body)
     from tol.vision.sensor import CameraSensor
@@ -153,7 +166,7 @@ def run_repetition(settings: Settings, robots: list[Controller], index: int,
         # robot B of "double" follows robot A's core; everyone else follows the target
         watched, kind = (sim.robots[0].root, "robot") if i == 1 else (mover_body, "target")
         agents.append(make_agent(handle, ctrl.body, ctrl.weights, config,
-                                 _sensor(settings, kind, watched)))
+                                 _sensor(settings, kind, watched, config.control_hz)))
     movers = [Mover(mover_body, path)]
     until = None
     if settings.scenario == "fixed":

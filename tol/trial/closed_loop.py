@@ -64,6 +64,27 @@ class OracleSensor:
 
 
 @dataclass
+class SlowSensor:
+    """A sensor read every ``every`` controller steps, each reading acted on ``every``
+    steps after it was taken: a camera slower than the controller (a Raspberry Pi camera
+    at 5 Hz under a 20-Hz CPG gives ``every`` = 4) whose frame is ready at the next one.
+    Until the first frame arrives it reports nothing."""
+
+    sensor: Sensor
+    every: int
+    _step: int = 0
+    _taken: float | None = None
+    _ready: float | None = None
+
+    def __call__(self, model: mujoco.MjModel, data: mujoco.MjData,
+                 robot: RobotHandle) -> float | None:
+        if self._step % self.every == 0:
+            self._ready, self._taken = self._taken, self.sensor(model, data, robot)
+        self._step += 1
+        return self._ready
+
+
+@dataclass
 class SteeringMemory:
     """What alpha the robot acts on when the sensor sees nothing."""
 
