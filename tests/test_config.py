@@ -239,9 +239,14 @@ def test_the_readme_shows_the_template():
 
 
 def test_the_shipped_experiment_files_load(tmp_path):
-    for path in sorted(Path(ROOT / "experiments").glob("*.toml")):
-        if "[compare]" in path.read_text():
+    from tol.study.config import load_study
+
+    for path in sorted(Path(ROOT / "experiments").glob("**/*.toml")):
+        text = path.read_text()
+        if "[compare]" in text:
             load_comparison(path)
+        elif "[study]" in text:
+            assert len(load_study(path)[1]) == 4
         else:
             load_experiment(path)
 

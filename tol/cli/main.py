@@ -4,11 +4,23 @@ from __future__ import annotations
 
 import sys
 
-from tol.cli import bench, body, compare, config, db, evolve, learn, scenario, trial, vision
+from tol.cli import (
+    bench,
+    body,
+    compare,
+    config,
+    db,
+    evolve,
+    learn,
+    scenario,
+    study,
+    trial,
+    vision,
+)
 from tol.cli.common import Parser
 from tol.errors import InputError
 
-COMMANDS = [body, trial, learn, compare, evolve, config, db, scenario, vision, bench]
+COMMANDS = [body, trial, learn, compare, evolve, study, config, db, scenario, vision, bench]
 
 
 def build_parser() -> Parser:

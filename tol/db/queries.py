@@ -10,7 +10,14 @@ import numpy as np
 from sqlalchemy import func, select
 
 from tol.body.morphology import diversity
-from tol.db.models import Experiment, GenomeRecord, Individual, LearningRun, PopulationMember
+from tol.db.models import (
+    Experiment,
+    GenomeRecord,
+    Individual,
+    LearningRun,
+    PopulationMember,
+    TrialRecord,
+)
 from tol.db.session import Database
 from tol.errors import InputError
 
@@ -136,3 +143,38 @@ def best(db: Database, n: int = BEST_N,
                         "duration": (run.config["learning"]["trial"]["duration"] if run else None),
                         "target_angle": (run.config["world"]["target_angle"] if run else None)})
     return out
+
+
+def learning_delta(db: Database, experiment: int) -> dict[int, float]:
+    """Per generation of birth: the mean of (learned fitness - the fitness of the first
+    trial), the first trial being the inherited controller (or, without inheritance, the
+    learner's first sample): what infancy added to what the newborn was born with."""
+    with db.session() as s:
+        rows = s.execute(
+            select(Individual.born, Individual.fitness, TrialRecord.fitness)
+            .join(LearningRun, LearningRun.individual_id == Individual.id)
+            .join(TrialRecord, (TrialRecord.run_id == LearningRun.id)
+                  & (TrialRecord.index == 0))
+            .where(Individual.experiment_id == experiment,
+                   Individual.fitness.is_not(None))).all()
+    per: dict[int, list[float]] = {}
+    for born, learned, first in rows:
+        per.setdefault(born, []).append(learned - first)
+    return {g: float(np.mean(v)) for g, v in sorted(per.items())}
+
+
+TRAITS = ("modules", "hinges", "bricks", "limbs")
+
+
+def body_traits(db: Database, experiment: int) -> dict[int, dict[str, float]]:
+    """Per generation: the population's mean of each body trait."""
+    columns = [getattr(Individual, t) for t in TRAITS]
+    with db.session() as s:
+        rows = s.execute(select(PopulationMember.generation, *columns)
+                         .join(Individual, Individual.id == PopulationMember.individual_id)
+                         .where(PopulationMember.experiment_id == experiment)).all()
+    per: dict[int, list] = {}
+    for gen, *values in rows:
+        per.setdefault(gen, []).append(values)
+    return {g: dict(zip(TRAITS, np.mean(v, axis=0).tolist(), strict=True))
+            for g, v in sorted(per.items())}

@@ -1,0 +1,73 @@
+"""``tol study``: experiment files as arms over seeds, resumable, with table and figures."""
+
+from __future__ import annotations
+
+import csv
+
+import cv2
+
+from tests.cli import assert_refused, tol
+
+ARM = """name = "NAME"
+generations = 1
+[population]
+size = 2
+offspring = 2
+initial = ["gecko7"]
+random_modules = [4, 6]
+[reproduction]
+inherit = INHERIT
+[learning]
+budget = BUDGET
+[learning.trial]
+duration = 1.0
+[learning.bea]
+switch_after = 2
+"""
+
+
+def study(tmp_path):
+    (tmp_path / "arms").mkdir()
+    for name, inherit, budget in (("learns", "true", 3), ("frozen", "true", 1)):
+        (tmp_path / "arms" / f"{name}.toml").write_text(
+            ARM.replace("NAME", name).replace("INHERIT", inherit).replace("BUDGET", str(budget)))
+    path = tmp_path / "s.toml"
+    path.write_text(f"""[study]
+experiments = ["arms/learns.toml", "arms/frozen.toml"]
+seeds = [1, 2]
+db = "{tmp_path / 's.db'}"
+output = "{tmp_path / 'out'}"
+[execution]
+workers = 1
+""")
+    return path
+
+
+def test_a_study_runs_every_arm_and_seed_resumes_and_reports(tmp_path):
+    path = study(tmp_path)
+    run = tol("study", path)
+    assert run.code == 0, run.err
+    assert run.err.count("starting") == 4
+    with open(tmp_path / "out" / "table.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert {(r["arm"], r["generation"]) for r in rows} == {
+        (a, g) for a in ("learns", "frozen") for g in ("0", "1")}
+    frozen = [r for r in rows if r["arm"] == "frozen"]
+    assert all(float(r["delta"]) == 0.0 for r in frozen)  # one trial: nothing learned
+    assert all(r["seeds"] == "2" and float(r["modules"]) > 0 for r in rows)
+    for name in ("fitness", "delta", "traits"):
+        img = cv2.imread(str(tmp_path / "out" / f"{name}.png"))
+        assert img is not None and img.shape[1] > 300
+    again = tol("study", path)
+    assert again.code == 0 and "starting" not in again.err and "resuming" not in again.err
+    assert "| learns | 1 |" in tol("study", path, "--report-only").out
+
+
+def test_bad_study_files_are_refused(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("[study]\nexperiments = []\n")
+    assert_refused(tol("study", path), "at least one experiment file")
+    path.write_text("[study]\nexperiments = ['missing.toml']\n")
+    assert_refused(tol("study", path), "missing.toml")
+    path.write_text("[study]\nexperiment = ['x.toml']\n")
+    assert_refused(tol("study", path), "study.experiment: unknown key")

@@ -1,0 +1,49 @@
+"""``tol study``: experiment files as arms, each repeated over seeds, compared."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from tol.cli.common import add_setting, configured, print_json
+from tol.study.config import StudyConfig
+
+FLAGS = {"--workers": "execution.workers"}
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("study", help="run experiment files over seeds and compare them",
+                       description="Run (or continue) every experiment file of a study "
+                                   "for every seed, then write a table and figures per "
+                                   "generation: best and mean fitness, the learning delta, "
+                                   "body traits, with bands over the seeds.")
+    p.add_argument("study", metavar="STUDY.toml")
+    for flag, key in FLAGS.items():
+        add_setting(p, flag, StudyConfig, key, from_file=True)
+    p.add_argument("--report-only", action="store_true",
+                   help="only write the report from the repetitions already stored")
+    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    p.set_defaults(func=study_command)
+
+
+def study_command(args: argparse.Namespace) -> None:
+    from tol.db.session import open_database
+    from tol.study.config import load_study
+    from tol.study.report import write_report
+    from tol.study.run import repetitions, run_study
+
+    cfg, arms = load_study(args.study)
+    cfg = configured(cfg, args, FLAGS)
+
+    def log(message: str) -> None:
+        sys.stderr.write(message + "\n")
+
+    if args.report_only:
+        reps = repetitions(open_database(cfg.database, create=False), cfg, arms)
+    else:
+        reps = run_study(cfg, arms, log)
+    out = write_report(cfg, arms, reps)
+    if args.json:
+        print_json(out)
+    else:
+        sys.stdout.write((cfg.output / "table.md").read_text())

@@ -1,0 +1,83 @@
+"""Study files: experiment files as the arms of a study, repeated over seeds.
+
+    [study]      name, experiments (files, one arm each), seeds, db, output
+    [execution]  where the newborns learn (replaces each experiment's own)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, override, setting
+from tol.errors import InputError
+from tol.evolution.executor import ExecutionConfig
+from tol.evolution.experiment import ExperimentConfig, load_experiment
+
+
+@dataclass(frozen=True)
+class StudyTable(Node):
+    """The arms, the repetitions, and where runs and results go."""
+
+    name: str = setting("", "the study's name (empty: the file's name)")
+    experiments: tuple[str, ...] = setting((), "experiment files, one arm each (relative to "
+                                           "the study file)")
+    seeds: tuple[int, ...] = setting((1, 2, 3), "one repetition of every arm per seed",
+                                     low=0, high=MAX_SEED)
+    db: str = setting("", "database URL or SQLite file (empty: database/<name>.db)")
+    output: str = setting("", "folder of the table and figures (empty: "
+                          "experiments/results/<name>)")
+
+    def check(self) -> None:
+        if not self.seeds:
+            raise ConfigError("seeds", "must not be empty")
+
+
+@dataclass(frozen=True)
+class StudyConfig(Node):
+    """A study (``tol study``)."""
+
+    study: StudyTable = setting(StudyTable, "the arms and repetitions")
+    execution: ExecutionConfig = setting(ExecutionConfig, "where the newborns learn")
+
+    @property
+    def database(self) -> str:
+        return self.study.db or f"database/{self.study.name}.db"
+
+    @property
+    def output(self) -> Path:
+        return Path(self.study.output or f"experiments/results/{self.study.name}")
+
+
+@dataclass(frozen=True)
+class Arm:
+    """One experiment file of a study, as loaded."""
+
+    name: str
+    experiment: ExperimentConfig
+
+    def repetition(self, study: StudyConfig, seed: int) -> ExperimentConfig:
+        """The arm's experiment for one seed, in the study's database and executor."""
+        return override(self.experiment, {
+            "name": f"{self.name}-seed{seed}", "seed": seed, "db": study.database,
+            "execution.engine": study.execution.engine,
+            "execution.workers": study.execution.workers})
+
+
+def load_study(path: str | Path) -> tuple[StudyConfig, list[Arm]]:
+    """Read a study file and every experiment file it names (relative to it)."""
+    data = load_toml(path, "study")
+    if "study" not in data:
+        raise InputError(f"{path}: needs a [study] table")
+    if isinstance(data["study"], dict) and not data["study"].get("name"):
+        data["study"]["name"] = Path(path).stem
+    cfg = in_file(path, StudyConfig, data)
+    if not cfg.study.experiments:
+        raise InputError(f"{path}: study.experiments must name at least one experiment file")
+    arms = []
+    for file in cfg.study.experiments:
+        exp = load_experiment(Path(path).parent / file)
+        if exp.name in {a.name for a in arms}:
+            raise InputError(f"{path}: two arms are named {exp.name!r}")
+        arms.append(Arm(exp.name, exp))
+    return cfg, arms

@@ -1,0 +1,60 @@
+"""Running a study: every arm for every seed, one evolution experiment each, resumable.
+
+Each repetition is an experiment named ``<arm>-seed<seed>`` in the study's database: one
+already done is skipped, one that was stopped resumes from its last generation (see
+:func:`tol.evolution.loop.evolve`), so a study can be run in parts.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from sqlalchemy import select
+
+from tol.db.models import Experiment
+from tol.db.session import Database, open_database
+from tol.evolution.executor import make_executor
+from tol.evolution.loop import evolve
+from tol.study.config import Arm, StudyConfig
+
+RepKey = tuple[str, int]  # (arm, seed)
+
+
+def run_study(cfg: StudyConfig, arms: list[Arm], log: Callable[[str], None] = print
+              ) -> dict[RepKey, int]:
+    """Run what is missing; returns the experiment id of every (arm, seed)."""
+    db = open_database(cfg.database)
+    executor = make_executor(cfg.execution)
+    try:
+        for arm in arms:
+            for seed in cfg.study.seeds:
+                exp = arm.repetition(cfg, seed)
+                status = _status(db, exp.name)
+                if status == "done":
+                    continue
+                log(f"{exp.name}: {'resuming' if status else 'starting'}")
+                evolve(exp, db, executor, resume=status is not None,
+                       log=lambda m: log("  " + m))
+    finally:
+        executor.close()
+    return repetitions(db, cfg, arms)
+
+
+def _status(db: Database, name: str) -> str | None:
+    with db.session() as s:
+        return s.scalar(select(Experiment.status).where(Experiment.name == name)
+                        .order_by(Experiment.id.desc()))
+
+
+def repetitions(db: Database, cfg: StudyConfig, arms: list[Arm]) -> dict[RepKey, int]:
+    """The finished repetitions, by (arm, seed)."""
+    out = {}
+    with db.session() as s:
+        for arm in arms:
+            for seed in cfg.study.seeds:
+                found = s.scalar(select(Experiment.id).where(
+                    Experiment.name == f"{arm.name}-seed{seed}", Experiment.status == "done")
+                    .order_by(Experiment.id.desc()))
+                if found is not None:
+                    out[(arm.name, seed)] = found
+    return out
