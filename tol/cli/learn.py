@@ -63,7 +63,7 @@ _METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N"}
 
 def learn_command(args: argparse.Namespace) -> int | None:
     from tol.db.session import open_database
-    from tol.learn.store import continue_run, create_run, load_run, run_summary
+    from tol.learn.store import create_run, load_run, run_to_budget
     from tol.progress import Progress
 
     workers = configured(ExecutionConfig(), args, {"--workers": "workers"},
@@ -84,28 +84,24 @@ def learn_command(args: argparse.Namespace) -> int | None:
             raise InputError(f"--resume runs with the stored settings: drop "
                              f"{', '.join(sorted(given)) or '--config'}")
         db = open_database(args.db, create=False)
-        run, genome, cfg, history = load_run(db, args.resume)
+        run, genome, cfg, _ = load_run(db, args.resume)
         if args.genome is not None and genome_hash(read_genome(args.genome)) != run.genome.hash:
             raise InputError(f"run {args.resume} learned another genome")
         run_id = run.id
     name = str(genome.graph.get("name", "robot"))
     algorithm, budget = cfg.learning.algorithm, cfg.learning.budget
-    if args.resume is not None and run.status == "done" and len(history) >= budget:
+    progress = Progress(budget, f"{algorithm} {name} run {run_id}", enabled=not args.quiet)
+    try:
+        summary, ran = run_to_budget(db, run_id, workers, progress)
+    except KeyboardInterrupt:
+        progress.close()
+        sys.stderr.write(f"interrupted: resume with tol learn --resume {run_id}"
+                         f"{' --db ' + shlex.quote(args.db) if args.db else ''}\n")
+        return 130
+    finally:
+        progress.close()
+    if not ran:
         sys.stderr.write(f"run {run_id} is complete; nothing to do\n")
-        summary = run_summary(db, run_id)
-    else:
-        progress = Progress(budget, f"{algorithm} {name} run {run_id}",
-                            enabled=not args.quiet)
-        try:
-            continue_run(db, run_id, workers, progress)
-        except KeyboardInterrupt:
-            progress.close()
-            sys.stderr.write(f"interrupted: resume with tol learn --resume {run_id}"
-                             f"{' --db ' + args.db if args.db else ''}\n")
-            return 130
-        finally:
-            progress.close()
-        summary = run_summary(db, run_id)
     if args.output:
         from tol.brain.weights import save_weights
 

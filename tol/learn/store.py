@@ -144,6 +144,16 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
     return outcome
 
 
+def run_to_budget(db: Database, run_id: int, workers: int = 1,
+                  progress: Progress | None = None) -> tuple[dict, bool]:
+    """Continue a stored run to its budget; (its summary, whether anything had to run)."""
+    run, _, cfg, history = load_run(db, run_id)
+    complete = run.status == "done" and len(history) >= cfg.learning.budget
+    if not complete:
+        continue_run(db, run_id, workers, progress)
+    return run_summary(db, run_id), not complete
+
+
 def run_summary(db: Database, run_id: int) -> dict:
     """A run's outcome and costs as stored (what ``tol learn --json`` prints)."""
     with db.session() as s:
