@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shlex
 import signal
 import sqlite3
 
@@ -177,8 +178,10 @@ def test_db_summary_lineage_and_best(serial_run, tmp_path):
     out = tmp_path / "best"
     best = tol("db", "best", db, "-n", "2", "--export", out, "--json").json()
     assert len(best) == 2 and best[0]["fitness"] >= best[1]["fitness"]
-    replay = tol("simulate", best[0]["genome_file"], "--weights", best[0]["weights_file"],
-                 "--duration", "2", "--json").json()
+    # the printed command replays the learned fitness: its trial file carries the settings
+    command = shlex.split(best[0]["simulate"])
+    assert command[:2] == ["tol", "simulate"] and "--config" in command
+    replay = tol(*command[1:], "--json").json()
     assert replay["fitness"] == pytest.approx(best[0]["fitness"], abs=1e-12)
     assert_refused(tol("db", "lineage", db, "g9-i9"), "no individual")
     assert_refused(tol("db", "summary", tmp_path / "none.db"), "does not exist")

@@ -11,6 +11,7 @@ from tol.body import build_body
 from tol.brain.cpg import CPGNetwork
 from tol.brain.weights import load_weights
 from tol.cli.common import add_setting, configured, print_json, read_genome
+from tol.comparison.config import load_learning
 from tol.config import check_seed
 from tol.sim.render import VIDEO_SIZE, check_size
 from tol.trial.config import TrialConfig, WorldConfig
@@ -24,6 +25,9 @@ def add_controller_args(p: argparse.ArgumentParser) -> None:
                      help="controller file (weights in [0, 1]); default: --seed 0")
     src.add_argument("--seed", type=int, default=None,
                      help="a random controller from this seed")
+    p.add_argument("--config", metavar="FILE.toml", default=None,
+                   help="take the [learning.trial] and [world] tables of an experiment, "
+                        "comparison or exported trial file; options given here override them")
     add_setting(p, "--duration", TrialConfig, "duration", metavar="S")
 
 
@@ -62,8 +66,9 @@ def controller(args: argparse.Namespace):
 def simulate(args: argparse.Namespace) -> None:
     from tol.trial.evaluate import Evaluator
 
-    config = configured(TrialConfig(), args, {"--duration": "duration"})
-    world = configured(WorldConfig(), args, {"--target-angle": "target_angle"})
+    run = load_learning(args.config)
+    config = configured(run.learning.trial, args, {"--duration": "duration"})
+    world = configured(run.world, args, {"--target-angle": "target_angle"})
     body, params = controller(args)
     result = Evaluator(body, config, world=world).evaluate(params)[0]
     out = {
@@ -96,7 +101,8 @@ def render(args: argparse.Namespace) -> None:
     from tol.trial.closed_loop import make_agent, run_closed_loop
 
     check_size(args.width, args.height, "video")
-    config = configured(TrialConfig(), args, {"--duration": "duration"})
+    config = configured(load_learning(args.config).learning.trial, args,
+                        {"--duration": "duration"})
     body, params = controller(args)
     sim = build_model(body, config.physics)
     agent = make_agent(sim.robot, body, params, config)

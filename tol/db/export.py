@@ -8,9 +8,12 @@ from pathlib import Path
 from typing import Any
 
 from tol.brain.weights import save_weights
+from tol.config import from_dict, to_toml
 from tol.db.queries import BEST_N, best, experiment_id
 from tol.db.session import Database
+from tol.files import write_atomic
 from tol.genome.io import genome_from_dict, save_genome
+from tol.learn.config import RunConfig
 
 EXPORT_FOLDER = "database/best/experiment-{id}"  # relative to the working directory
 
@@ -29,10 +32,14 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
         wfile = save_weights(folder / f"{r['key']}.weights.json", r["weights"], genome=r["key"],
                              fitness=r["fitness"], individual=r["id"],
                              learning_run=r["learning_run"])
-        seconds = f" --duration {r['duration']:g}" if r["duration"] else ""
-        angle = f" --target-angle {r['target_angle']:g}" if r["target_angle"] else ""
-        files = f"{shlex.quote(str(gfile))} --weights {shlex.quote(str(wfile))}{seconds}"
+        files = f"{shlex.quote(str(gfile))} --weights {shlex.quote(str(wfile))}"
+        stored = r.pop("run_config")
+        if stored is not None:  # the trial settings and the world it learned in
+            cfile = write_atomic(folder / f"{r['key']}.trial.toml", to_toml(
+                from_dict(RunConfig, stored)))
+            files += f" --config {shlex.quote(str(cfile))}"
+            r["config_file"] = str(cfile)
         r["genome_file"], r["weights_file"] = str(gfile), str(wfile)
-        r["simulate"] = f"tol simulate {files}{angle}"
+        r["simulate"] = f"tol simulate {files}"
         r["render"] = f"tol render {files} -o {r['key']}.mp4"
     return rows

@@ -140,8 +140,7 @@ def best(db: Database, n: int = BEST_N,
                         "fitness": ind.fitness, "modules": ind.modules, "hinges": ind.hinges,
                         "origin": ind.origin, "weights": ind.weights,
                         "genome": ind.genome.graph, "learning_run": run.id if run else None,
-                        "duration": (run.config["learning"]["trial"]["duration"] if run else None),
-                        "target_angle": (run.config["world"]["target_angle"] if run else None)})
+                        "run_config": run.config if run else None})
     return out
 
 
