@@ -12,10 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from tol.body.layout import build_body
 from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, setting
 from tol.errors import InputError
 from tol.evolution.executor import ExecutionConfig
+from tol.evolution.experiment import check_genome
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.learn.config import ALGORITHMS, Algorithm, LearningConfig, RunConfig
 from tol.trial.config import WorldConfig
@@ -40,10 +40,7 @@ class CompareConfig(Node):
             if not getattr(self, key):
                 raise ConfigError(key, "must not be empty")
         for r in self.robots:
-            try:
-                build_body(load_genome(find_genome(r)))
-            except InputError as e:
-                raise ConfigError("robots", f"{r!r}: {e}") from None
+            check_genome(r, "robots")
 
 
 @dataclass(frozen=True)
@@ -54,6 +51,12 @@ class ComparisonConfig(Node):
     learning: LearningConfig = setting(LearningConfig, "the settings every learner shares")
     world: WorldConfig = setting(WorldConfig, "the task")
     execution: ExecutionConfig = setting(ExecutionConfig, "where the runs run")
+
+    @property
+    def robot_names(self) -> list[str]:
+        """The robots as their learning runs name them (a genome's own name)."""
+        return [str(load_genome(find_genome(r)).graph.get("name", r))
+                for r in self.compare.robots]
 
     @property
     def output(self) -> Path:

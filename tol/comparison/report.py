@@ -12,14 +12,12 @@ from tol.comparison.stats import statistics, table_rows
 from tol.comparison.table import csv_text, markdown_text
 from tol.db.session import open_database
 from tol.files import atomic_path, write_atomic
-from tol.genome.io import find_genome, load_genome
 
 
 def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
     """Write the table (Markdown, CSV) and the figures; returns the rows and the folder."""
     c = cmp.compare
-    robots = [str(load_genome(find_genome(r)).graph.get("name", r)) for r in c.robots]
-    stats = statistics(open_database(c.db), runs, robots, c.algorithms, c.seeds,
+    stats = statistics(open_database(c.db), runs, cmp.robot_names, c.algorithms, c.seeds,
                        cmp.learning.budget)
     rows = table_rows(stats)
     out = cmp.output

@@ -76,7 +76,7 @@ def completed_runs(db: Database, cmp: ComparisonConfig, status: tuple[str, ...] 
                    ) -> dict[RunKey, int]:
     """The comparison's stored runs with one of these statuses, by (robot, algorithm, seed)."""
     c = cmp.compare
-    robots = {load_genome(find_genome(r)).graph.get("name", r) for r in c.robots}
+    robots = set(cmp.robot_names)
     out: dict[RunKey, int] = {}
     with db.session() as s:
         rows = s.scalars(select(LearningRun).where(LearningRun.status.in_(status))

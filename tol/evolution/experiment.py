@@ -103,7 +103,7 @@ class ExperimentConfig(Node):
             raise ConfigError("selection", "elitism + population.offspring must reach "
                               "population.size with generational survivors")
         for g in pop.initial:
-            _check_seed_genome(g)
+            check_genome(g, "population.initial")
 
     @property
     def database(self) -> str:
@@ -119,12 +119,12 @@ class ExperimentConfig(Node):
 
 
 @cache
-def _check_seed_genome(name: str) -> None:
-    """A seed genome must load and build (files are read once per process)."""
+def check_genome(name: str, key: str) -> None:
+    """A genome named in a file must load and build (each is read once per process)."""
     try:
         build_body(load_genome(find_genome(name)))
     except InputError as e:
-        raise ConfigError("population.initial", f"seed genome {name!r}: {e}") from None
+        raise ConfigError(key, f"genome {name!r}: {e}") from None
 
 
 def load_experiment(path: str | Path) -> ExperimentConfig:
