@@ -79,3 +79,18 @@ def test_compare_refuses_bad_files(tmp_path):
     assert_refused(tol("compare", write(tmp_path, TINY.replace("seeds = [1, 2]",
                                                                'seeds = "x"'))), "compare.seeds")
     assert_refused(tol("compare", tmp_path / "missing.toml"), "no such")
+
+
+def test_compare_reports_where_the_gain_rule_switched(tmp_path):
+    body = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["bea"]') \
+        .replace("budget = 14", "budget = 60") \
+        .replace("switch_after = 10",
+                 'switch = "gain"\nswitch_after = 50\nmin_bo = 20\nwindow = 10')
+    run = tol("compare", write(tmp_path, body))
+    assert run.code == 0, run.err
+    with open(tmp_path / "out" / "table.csv") as f:
+        (row,) = list(csv.DictReader(f))
+    switched = float(row["bea_switch_at_mean"])
+    assert 20 <= switched <= 50
+    md = (tmp_path / "out" / "table.md").read_text()
+    assert f"BEA switched after (mean, min-max evaluations): gecko7 {switched:.0f}" in md

@@ -70,6 +70,27 @@ def test_rebuilt_from_stored_trials(name):
     np.testing.assert_array_equal(rest, whole[done:])
 
 
+def test_gp_gradients_match_finite_differences():
+    from tol.learn.gp import GaussianProcess
+
+    rng = np.random.default_rng(3)
+    gp = GaussianProcess(4, length=0.3)
+    for x in rng.random((40, 4)):
+        gp.add(x, float(np.sin(5 * x).sum()))
+    xs = rng.random((6, 4))
+    mu, sd, dmu, dsd = gp.predict_grad(xs)
+    mu2, sd2 = gp.predict(xs)
+    np.testing.assert_allclose(mu, mu2, rtol=1e-9)
+    np.testing.assert_allclose(sd, sd2, rtol=1e-9)
+    h = 1e-6
+    for j in range(4):
+        step = np.zeros(4)
+        step[j] = h
+        up, down = gp.predict(xs + step), gp.predict(xs - step)
+        np.testing.assert_allclose(dmu[:, j], (up[0] - down[0]) / (2 * h), rtol=1e-4, atol=1e-6)
+        np.testing.assert_allclose(dsd[:, j], (up[1] - down[1]) / (2 * h), rtol=1e-4, atol=1e-6)
+
+
 def test_bo_initial_design_is_a_latin_hypercube():
     bo = BayesianOptimizer(4, 0, BOConfig(initial_samples=10))
     x = np.vstack([bo.ask() for _ in range(1)] + [bo._design])

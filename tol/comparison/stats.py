@@ -70,6 +70,9 @@ def table_rows(stats: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
             row[f"{algo}_optimizer_seconds"] = st["optimizer_seconds_mean"]
             row[f"{algo}_seconds_per_trial"] = st["seconds_per_trial"]
             row[f"{algo}_runs"] = st["runs"]
+        if "bea" in per and (switches := per["bea"]["switch_at"]):
+            row["bea_switch_at_mean"] = float(np.mean(switches))
+            row["bea_switch_at_min"], row["bea_switch_at_max"] = min(switches), max(switches)
         if "bea" in per:
             for other in ("bo", "ea"):
                 if other in per:

@@ -28,7 +28,7 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
              f"({lrn.bea.switch}); {cmp.execution.processes} runs side by side on "
              f"{machine['cpu']} ({machine['cores']} cores), MuJoCo {machine['mujoco']}. "
              "Fitness: mean (sd) of each run's best; time: mean simulation + optimiser "
-             "seconds per run.",
+             "seconds per run." + _switches(rows, lrn.bea.switch),
              "",
              "| robot | BEA fitness | BO fitness | EA fitness | BEA/BO fitness | BEA/EA fitness "
              "| BEA time (s) | BO time (s) | EA time (s) | BEA/BO time | BEA/EA time |",
@@ -51,6 +51,16 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
                          f"{opt / max(sim + opt, 1e-12):.1%} | "
                          f"{r[f'{algo}_seconds_per_trial']:.3f} |")
     return "\n".join(lines) + "\n"
+
+
+def _switches(rows: list[dict[str, Any]], rule: str) -> str:
+    """Where the BEA switched, per robot, when the rule decides it (not a fixed count)."""
+    if rule == "evaluations":
+        return ""
+    cells = [f"{r['robot']} {r['bea_switch_at_mean']:.0f} ({r['bea_switch_at_min']}-"
+             f"{r['bea_switch_at_max']})" for r in rows if "bea_switch_at_mean" in r]
+    return " BEA switched after (mean, min-max evaluations): " + ", ".join(cells) + "." \
+        if cells else ""
 
 
 def _fmt(v: Any) -> str:

@@ -18,10 +18,15 @@ import numpy as np
 SQRT5 = np.sqrt(5.0)
 
 
+def scaled_distance(a: np.ndarray, b: np.ndarray, length: float) -> np.ndarray:
+    """Distances between the rows of ``a`` and ``b`` in length scales (one matrix product)."""
+    sq = np.sum(a * a, axis=1)[:, None] + np.sum(b * b, axis=1)[None, :] - 2.0 * a @ b.T
+    return np.sqrt(np.maximum(sq, 0.0)) / length
+
+
 def matern52(a: np.ndarray, b: np.ndarray, length: float, variance: float) -> np.ndarray:
     """Matern 5/2 covariance between the rows of ``a`` and ``b``."""
-    sq = np.sum(a * a, axis=1)[:, None] + np.sum(b * b, axis=1)[None, :] - 2.0 * a @ b.T
-    r = np.sqrt(np.maximum(sq, 0.0)) / length
+    r = scaled_distance(a, b, length)
     return variance * (1.0 + SQRT5 * r + 5.0 / 3.0 * r * r) * np.exp(-SQRT5 * r)
 
 
@@ -121,20 +126,25 @@ class GaussianProcess:
         if self.n == 0:
             zero = np.zeros((m, self.dim))
             return np.zeros(m), np.full(m, np.sqrt(self.variance)), zero, zero
-        diff = xs[:, None, :] - self.x[None, :, :]  # (m, n, d)
-        r = np.sqrt(np.sum(diff * diff, axis=2)) / self.length
+        x = self.x
+        r = scaled_distance(xs, x, self.length)
         e = np.exp(-SQRT5 * r)
         k = self.variance * (1.0 + SQRT5 * r + 5.0 / 3.0 * r * r) * e
-        # dk/dx = -variance * 5 / (3 l^2) * (1 + sqrt5 r) exp(-sqrt5 r) * (x - x_i)
+        # dk/dx = coef * (x - x_i), coef = -variance * 5 / (3 l^2) * (1 + sqrt5 r) exp(-sqrt5 r);
+        # sum_i w_i coef_i (x - x_i) = x sum_i w_i coef_i - (w coef) @ X: no (m, n, d) tensor.
         coef = -self.variance * 5.0 / (3.0 * self.length**2) * (1.0 + SQRT5 * r) * e
+
+        def weighted(w: np.ndarray) -> np.ndarray:
+            wc = coef * w
+            return xs * wc.sum(axis=1)[:, None] - wc @ x
+
         c = self.scale
         alpha = self._weights()
         mu = self.mean + c * (k @ alpha)
-        dmu = c * np.einsum("mn,mnd->md", coef * alpha, diff)
+        dmu = c * weighted(alpha[None, :])
         linv = self._linv[: self.n, : self.n]
         v = k @ linv.T
         var = np.maximum(self.variance - np.sum(v * v, axis=1), 1e-12)
-        kinv_k = v @ linv  # K^-1 k per row
         sd = np.sqrt(var)
-        dsd = -np.einsum("mn,mnd->md", coef * kinv_k, diff) / sd[:, None]
+        dsd = -weighted(v @ linv) / sd[:, None]  # v @ linv = K^-1 k per row
         return mu, c * sd, dmu, c * dsd
