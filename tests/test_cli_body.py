@@ -18,6 +18,16 @@ def test_help_everywhere():
         assert run.code == 0 and "usage:" in run.out
 
 
+def test_version_is_the_packages():
+    from importlib.metadata import version
+
+    import tol as package
+
+    run = tol("--version")
+    assert run.code == 0 and run.out.strip() == f"tol {package.__version__}"
+    assert version("tol") == package.__version__
+
+
 @pytest.mark.parametrize(("name", "weights"), [("spider9", 18), ("gecko7", 13), ("babyA", 16)])
 def test_info_json(name, weights):
     run = tol("body", "info", f"genomes/{name}.json", "--json")

@@ -146,6 +146,24 @@ def test_ea_generation_elitism_and_population():
     assert len(ea.pop_f) == 10
 
 
+def test_ea_survivor_rules_comma_and_plus():
+    def after_bad_children(survivors: str) -> tuple[np.ndarray, np.ndarray]:
+        ea = EvolutionStrategy(D, 0, EAConfig(survivors=survivors))
+        first = ea.ask()
+        ea.tell(first, sphere(first))
+        parents = np.sort(ea.pop_f)
+        kids = ea.ask()
+        worst_beaten = np.full(len(kids), -100.0)
+        worst_beaten[0] = parents[0] + 1e-3  # one child beats the worst parent only
+        ea.tell(kids, worst_beaten)
+        return parents, np.sort(ea.pop_f)
+
+    parents, comma = after_bad_children("comma")  # the elite and all nine children
+    assert comma[-1] == parents[-1] and np.sum(comma == -100.0) == 8
+    parents, plus = after_bad_children("plus")  # mu + lambda: the worst parent is replaced
+    np.testing.assert_array_equal(plus, np.sort([*parents[1:], parents[0] + 1e-3]))
+
+
 def test_ea_mutation_rate_is_respected():
     ea = EvolutionStrategy(D, 0, EAConfig(mutation_rate=0.8))
     x = ea.ask()

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 
+from tol import __version__
 from tol.cli import (
     bench,
     body,
@@ -26,6 +27,7 @@ COMMANDS = [body, trial, learn, compare, evolve, study, config, db, scenario, vi
 def build_parser() -> Parser:
     parser = Parser(prog="tol", description="The Triangle of Life: modular robots that evolve "
                     "in body and brain and learn to walk towards a target.")
+    parser.add_argument("--version", action="version", version=f"tol {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
                                 parser_class=Parser)
     for module in COMMANDS:
