@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import shlex
+import shutil
 import signal
 import sqlite3
 
@@ -185,6 +186,29 @@ def test_db_summary_lineage_and_best(serial_run, tmp_path):
     assert replay["fitness"] == pytest.approx(best[0]["fitness"], abs=1e-12)
     assert_refused(tol("db", "lineage", db, "g9-i9"), "no individual")
     assert_refused(tol("db", "summary", tmp_path / "none.db"), "does not exist")
+
+
+def test_lineage_of_any_depth_and_with_a_missing_parent(serial_run, tmp_path):
+    db = tmp_path / "deep.db"
+    shutil.copy(serial_run[0], db)
+    with sqlite3.connect(db) as con:  # a chain of 1500 births above g2-i0, its top missing
+        cols = [r[1] for r in con.execute("PRAGMA table_info(individuals)")]
+        row = dict(zip(cols, con.execute("SELECT * FROM individuals WHERE key = 'g2-i0'")
+                       .fetchone(), strict=True))
+        parent = 10**6  # not in the database
+        for i in range(1500):
+            row.update(id=None, key=f"deep-{i}", parent1_id=parent, parent2_id=None, born=3 + i)
+            parent = con.execute(f"INSERT INTO individuals ({', '.join(cols)}) VALUES "
+                                 f"({', '.join('?' * len(cols))})", list(row.values())).lastrowid
+    text = tol("db", "lineage", db, "deep-1499")
+    assert text.code == 0, text.err
+    lines = text.out.splitlines()
+    assert len(lines) == 1501 and "(not in the database)" in lines[-1]
+    picture = tmp_path / "short.png"
+    short = tol("db", "lineage", db, "deep-2", "--plot", picture, "--json")
+    assert short.code == 0, short.err
+    assert short.json()["parents"][0]["parents"][0]["parents"][0]["missing"] is True
+    assert picture.stat().st_size > 5_000
 
 
 @pytest.mark.parametrize(("extra", "needle"), [

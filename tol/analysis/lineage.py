@@ -21,13 +21,17 @@ def lineage_figure(tree: dict[str, Any]) -> Figure:
     """The ancestry of ``tree`` (as :func:`tol.db.queries.lineage` returns it)."""
     g = nx.DiGraph()
 
-    def add(n: dict[str, Any]) -> None:
+    stack = [tree]
+    while stack:  # iterative: any depth of ancestry
+        n = stack.pop()
+        if n.get("missing"):  # a parent not in the database: one generation above its child
+            continue
         g.add_node(n["id"], key=n["key"], generation=n["generation"], fitness=n["fitness"])
         for p in n["parents"]:
-            add(p)
+            if p.get("missing"):
+                g.add_node(p["id"], key=p["key"], generation=n["generation"] - 1, fitness=None)
             g.add_edge(p["id"], n["id"])
-
-    add(tree)
+            stack.append(p)
     rows: dict[int, list[int]] = {}
     for node, data in g.nodes(data=True):
         rows.setdefault(data["generation"], []).append(node)

@@ -82,43 +82,59 @@ def find_individual(db: Database, ref: str, experiment: int | None = None) -> In
 
 
 def lineage(db: Database, ref: str, experiment: int | None = None) -> dict[str, Any]:
-    """The individual and its ancestors back to generation 0, as a nested tree."""
+    """The individual and its ancestors back to generation 0, as a nested tree.
+
+    Built without recursion, so that any depth of ancestry works; an ancestor met twice is
+    shown once in full (``repeated`` the other times), and a parent that is not in the
+    database (deleted by hand, say) is a leaf marked ``missing``.
+    """
     root = find_individual(db, ref, experiment)
     seen: set[int] = set()
     with db.session() as s:
-        def node(ind_id: int) -> dict[str, Any]:
+        def entry(ind_id: int) -> tuple[dict[str, Any], list[int]]:
             ind = s.get(Individual, ind_id)
-            parents = [p for p in (ind.parent1_id, ind.parent2_id) if p is not None]
+            if ind is None:
+                return {"id": ind_id, "key": f"#{ind_id}", "generation": None,
+                        "origin": None, "fitness": None, "modules": None, "hinges": None,
+                        "inherited_weights": None, "parents": [], "missing": True}, []
             out = {"id": ind.id, "key": ind.key, "generation": ind.born, "origin": ind.origin,
                    "fitness": ind.fitness, "modules": ind.modules, "hinges": ind.hinges,
                    "inherited_weights": ind.inherited, "parents": []}
-            if ind.id in seen:  # an ancestor met twice: shown once in full
+            if ind.id in seen:
                 out["repeated"] = True
-                return out
+                return out, []
             seen.add(ind.id)
-            out["parents"] = [node(p) for p in parents]
-            return out
-        return node(root.id)
+            return out, [p for p in (ind.parent1_id, ind.parent2_id) if p is not None]
+
+        tree, parents = entry(root.id)
+        stack = [(tree, pid) for pid in reversed(parents)]  # depth first, first parent first
+        while stack:
+            node, pid = stack.pop()
+            child, more = entry(pid)
+            node["parents"].append(child)
+            stack += [(child, p) for p in reversed(more)]
+        return tree
 
 
 def render_tree(tree: dict[str, Any]) -> str:
-    """A lineage as a terminal tree."""
-    lines: list[str] = []
-
+    """A lineage as a terminal tree (iterative, like :func:`lineage`)."""
     def label(n: dict[str, Any]) -> str:
+        if n.get("missing"):
+            return f"individual id {n['id']} (not in the database)"
         fit = "failed" if n["fitness"] is None else f"fitness {n['fitness']:.3f}"
         more = ", see above" if n.get("repeated") else ""
         return (f"{n['key']} (id {n['id']}, generation {n['generation']}, {fit}, "
                 f"{n['modules']} modules, {n['origin']}{more})")
 
-    def walk(n: dict[str, Any], prefix: str, last: bool, top: bool) -> None:
-        lines.append(label(n) if top else f"{prefix}{'└── ' if last else '├── '}{label(n)}")
+    lines = [label(tree)]
+    stack = [(k, "", i == len(tree["parents"]) - 1) for i, k in
+             reversed(list(enumerate(tree["parents"])))]
+    while stack:
+        n, prefix, last = stack.pop()
+        lines.append(f"{prefix}{'└── ' if last else '├── '}{label(n)}")
+        inner = prefix + ("    " if last else "│   ")
         kids = n["parents"]
-        for i, k in enumerate(kids):
-            walk(k, prefix if top else prefix + ("    " if last else "│   "),
-                 i == len(kids) - 1, False)
-
-    walk(tree, "", True, True)
+        stack += [(k, inner, i == len(kids) - 1) for i, k in reversed(list(enumerate(kids)))]
     return "\n".join(lines)
 
 
