@@ -88,7 +88,8 @@ def main() -> None:
                                             {"learning.budget": args.switch_after})), [])
                    for (robot, _), runs in todo.items()]
         stage2 = []
-        for job, result in executor.map_unordered(run_to, bo_jobs):
+        for i, result in executor.map_unordered(run_to, bo_jobs):
+            job = bo_jobs[i]
             if isinstance(result, BaseException):
                 print(f"failed: {job[0]} seed {job[1]['seed']}: {result!r}", flush=True)
                 continue

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 
 from tol.cli.common import add_set_option, add_setting, configured, print_json
@@ -53,7 +54,8 @@ def evolve_command(args: argparse.Namespace) -> int | None:
     try:
         exp_id = evolve(exp, db, executor, resume=args.resume, log=log)
     except KeyboardInterrupt:
-        sys.stderr.write(f"interrupted: continue with tol evolve {args.experiment} --resume\n")
+        again = ["tol", *sys.argv[1:], *([] if args.resume else ["--resume"])]
+        sys.stderr.write(f"interrupted: continue with {shlex.join(again)}\n")
         return 130
     finally:
         executor.close()
