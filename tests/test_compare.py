@@ -46,11 +46,12 @@ def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
         (row,) = list(csv.DictReader(f))
     for key in ("fitness_bea_over_bo", "fitness_bea_over_ea", "time_bea_over_bo",
                 "time_bea_over_ea", "bea_best", "bo_best", "ea_best", "bo_simulation_seconds",
-                "bo_optimizer_seconds", "ea_seconds_per_trial"):
+                "bo_optimizer_seconds", "ea_seconds_per_trial", "bo_late_optimizer_seconds"):
         assert row[key] != ""
     assert float(row["bo_seconds"]) == pytest.approx(
         float(row["bo_simulation_seconds"]) + float(row["bo_optimizer_seconds"]))
     assert "Seeds 1, 2; 14 evaluations of 2 s" in md and "optimiser share" in md
+    assert "over the last 2 evaluations" in md and float(row["bo_late_optimizer_seconds"]) > 0
     img = cv2.imread(str(out / "gecko7.png"))
     assert img is not None and img.shape[0] > 200
     again = tol("compare", path)

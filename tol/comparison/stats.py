@@ -23,6 +23,18 @@ def curves(db: Database, run_ids: list[int], budget: int) -> np.ndarray:
     return np.array(rows)
 
 
+LATE = 0.9  # "late" evaluations: the last tenth of the budget, where BO's asks cost most
+
+
+def late_optimizer_seconds(db: Database, run_ids: list[int], budget: int) -> float:
+    """Mean optimiser seconds per evaluation over the last tenth of the budget: the cost of
+    an ask at the paper's budget, under the load the runs really had."""
+    with db.session() as s:
+        rows = s.scalars(select(TrialRecord.wall_optimizer_seconds).where(
+            TrialRecord.run_id.in_(run_ids), TrialRecord.index >= int(LATE * budget))).all()
+    return float(np.mean(rows)) if rows else 0.0
+
+
 def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
                algorithms: tuple[str, ...], seeds: tuple[int, ...], budget: int
                ) -> dict[str, dict[str, Any]]:
@@ -48,6 +60,7 @@ def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
                 "simulation_seconds_mean": float(np.mean(sim)),
                 "optimizer_seconds_mean": float(np.mean(opt)),
                 "seconds_per_trial": float(sum(sim) / max(trials, 1)),
+                "late_optimizer_seconds": late_optimizer_seconds(db, ids, budget),
                 "switch_at": [meta[i].switch_at for i in ids if meta[i].switch_at],
                 "curve": curves(db, ids, budget)}
     return stats
@@ -70,6 +83,7 @@ def table_rows(stats: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
             row[f"{algo}_optimizer_seconds"] = st["optimizer_seconds_mean"]
             row[f"{algo}_seconds_per_trial"] = st["seconds_per_trial"]
             row[f"{algo}_runs"] = st["runs"]
+            row[f"{algo}_late_optimizer_seconds"] = st["late_optimizer_seconds"]
         if "bea" in per and (switches := per["bea"]["switch_at"]):
             row["bea_switch_at_mean"] = float(np.mean(switches))
             row["bea_switch_at_min"], row["bea_switch_at_max"] = min(switches), max(switches)

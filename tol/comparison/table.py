@@ -7,6 +7,7 @@ import io
 from typing import Any
 
 from tol.comparison.config import ComparisonConfig
+from tol.comparison.stats import LATE
 
 
 def csv_text(rows: list[dict[str, Any]]) -> str:
@@ -39,9 +40,11 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
             _fmt(r.get("fitness_bea_over_bo")), _fmt(r.get("fitness_bea_over_ea")),
             _fmt(r.get("bea_seconds")), _fmt(r.get("bo_seconds")), _fmt(r.get("ea_seconds")),
             _fmt(r.get("time_bea_over_bo")), _fmt(r.get("time_bea_over_ea"))]) + " |")
-    lines += ["", "Where the time goes (means per run; physics: simulation seconds per trial):",
+    lines += ["", "Where the time goes (means per run; physics: simulation seconds per trial; "
+              "late ask: optimiser milliseconds per evaluation over the last "
+              f"{lrn.budget - int(LATE * lrn.budget)} evaluations):",
               "", "| robot | learner | simulation (s) | optimiser (s) | optimiser share "
-              "| physics per trial (s) |", "|---|---|---|---|---|---|"]
+              "| physics per trial (s) | late ask (ms) |", "|---|---|---|---|---|---|---|"]
     for r in rows:
         for algo in cmp.compare.algorithms:
             if f"{algo}_simulation_seconds" not in r:
@@ -49,7 +52,8 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
             sim, opt = r[f"{algo}_simulation_seconds"], r[f"{algo}_optimizer_seconds"]
             lines.append(f"| {r['robot']} | {algo.upper()} | {sim:.1f} | {opt:.1f} | "
                          f"{opt / max(sim + opt, 1e-12):.1%} | "
-                         f"{r[f'{algo}_seconds_per_trial']:.3f} |")
+                         f"{r[f'{algo}_seconds_per_trial']:.3f} | "
+                         f"{1e3 * r[f'{algo}_late_optimizer_seconds']:.1f} |")
     return "\n".join(lines) + "\n"
 
 
