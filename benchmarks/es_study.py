@@ -116,18 +116,36 @@ def main() -> None:
 
 
 def table(runs: list[dict]) -> str:
+    """Mean and sd of the best per variant and robot; how often the ES phase raised the
+    best at the switch by more than 1 %; and the variant's mean rank among the variants of each
+    (robot, seed) that ran them all (1 = best)."""
     groups: dict[tuple, dict[str, list[float]]] = {}
+    improved: dict[tuple, list[bool]] = {}
+    by_seed: dict[tuple, dict[tuple, float]] = {}
     for r in runs:
         lrn = r["config"]["learning"]
         key = (lrn["budget"], lrn["bea"]["switch_after"], lrn["ea"]["survivors"],
                lrn["ea"]["sigma0"])
         groups.setdefault(key, {}).setdefault(r["robot"], []).append(r["best"])
-    lines = ["| budget | switch | survivors | sigma0 | " + " | ".join(SEED_ROBOTS) + " |",
-             "|---|---|---|---|" + "---|" * len(SEED_ROBOTS)]
+        at_switch = r["curve"][lrn["bea"]["switch_after"] // EVERY - 1]
+        improved.setdefault(key, []).append(r["best"] > at_switch + 0.01 * abs(at_switch))
+        by_seed.setdefault((lrn["budget"], r["robot"], r["config"]["seed"]), {})[key] = r["best"]
+    n_variants = len(groups)
+    ranks: dict[tuple, list[int]] = {}
+    for scores in by_seed.values():
+        if len(scores) < n_variants:
+            continue
+        order = sorted(scores, key=lambda k: -scores[k])
+        for k in scores:
+            ranks.setdefault(k, []).append(order.index(k) + 1)
+    lines = ["| budget | switch | survivors | sigma0 | " + " | ".join(SEED_ROBOTS)
+             + " | ES gained > 1 % after the switch | mean rank |",
+             "|---|---|---|---|" + "---|" * len(SEED_ROBOTS) + "---|---|"]
     for key in sorted(groups):
         cells = [f"{np.mean(v):.3f} ± {np.std(v):.3f} (n={len(v)})"
-                 if (v := groups[key].get(r)) else "n/a"
-                 for r in SEED_ROBOTS]
+                 if (v := groups[key].get(r)) else "n/a" for r in SEED_ROBOTS]
+        rank = f"{np.mean(ranks[key]):.2f}" if key in ranks else "n/a"
+        cells += [f"{sum(improved[key])}/{len(improved[key])}", rank]
         lines.append("| " + " | ".join(map(str, key)) + " | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 

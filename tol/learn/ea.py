@@ -3,8 +3,13 @@
 Population 10, tournament selection of size 2, elitism 1, arithmetic crossover and,
 with probability 0.8, uncorrelated Gaussian mutation with one self-adaptive step size
 per dimension (sigma_i <- sigma_i exp(tau' N + tau N_i), tau' = 1/sqrt(2n),
-tau = 1/sqrt(2 sqrt(n))), as in the authors' code. Each generation keeps the best
-individual and breeds 9 children: the ask is one generation.
+tau = 1/sqrt(2 sqrt(n))), as in the authors' code. Each generation breeds 9 children
+(the ask is one generation). Survivors are the best 10 of parents and children
+(mu + lambda, ``survivors="plus"``, the default); the authors' code kept the best parent
+and the 9 children (``"comma"``), which throws away, one generation after the switch,
+the nine K-means seeds the BEA hands over (``benchmarks/es_phase.py`` shows the
+population's spread collapsing and the ES then stalling; ``benchmarks/es_study.py``
+measures both rules on the robots).
 
 Gain control (the paper gives the idea, this is the project's formula). Every step
 size is multiplied by a global factor g. After each generation the gain per evaluation
@@ -46,8 +51,9 @@ class EAConfig(Node):
     elitism: int = setting(1, "population - elitism children are bred each generation; "
                            "with 'comma' survivors the elitism best parents stay", low=0)
     survivors: Literal["comma", "plus"] = setting(
-        "comma", "'comma': the elitism best parents and the children (the paper's ES); "
-        "'plus': the best of parents and children (mu + lambda)")
+        "plus", "'plus': the best of parents and children (mu + lambda), so the BEA's "
+        "K-means seeds stay until a child beats them; 'comma': the elitism best parents and "
+        "the children (the authors' ES)")
     sigma0: float = setting(0.1, "initial step size, in units of the unit cube", positive=True)
     sigma_min: float = setting(1e-3, "smallest self-adapted step size", positive=True)
     sigma_max: float = setting(0.5, "largest self-adapted step size", positive=True)
