@@ -188,6 +188,30 @@ def test_db_summary_lineage_and_best(serial_run, tmp_path):
     assert_refused(tol("db", "summary", tmp_path / "none.db"), "does not exist")
 
 
+def test_best_export_stays_in_its_folder_and_is_whole_or_absent(serial_run, tmp_path):
+    db = tmp_path / "keys.db"
+    shutil.copy(serial_run[0], db)
+    with sqlite3.connect(db) as con:  # a hostile key on the best individual
+        (best_id,) = con.execute("SELECT id FROM individuals WHERE fitness IS NOT NULL "
+                                 "ORDER BY fitness DESC, id LIMIT 1").fetchone()
+        con.execute("UPDATE individuals SET key = '../../escaped' WHERE id = ?", (best_id,))
+    out = tmp_path / "a" / "out"
+    run = tol("db", "best", db, "-n", "2", "--export", out, "--json")
+    assert run.code == 0, run.err
+    written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file()
+                     and ".db" not in p.name)
+    assert all(p.parts[:2] == ("a", "out") for p in written) and len(written) == 6, written
+    assert shlex.split(run.json()[0]["render"])[-1] == "_.._escaped.mp4"
+    with sqlite3.connect(db) as con:  # the second best's genome is broken: nothing appears
+        con.execute("UPDATE genomes SET graph = '{\"nodes\": 3}' WHERE id = (SELECT genome_id "
+                    "FROM individuals WHERE fitness IS NOT NULL ORDER BY fitness DESC, id "
+                    "LIMIT 1 OFFSET 1)")
+    broken = tmp_path / "broken"
+    failed = tol("db", "best", db, "-n", "2", "--export", broken)
+    assert failed.code == 2 and not broken.exists()
+    assert not list(tmp_path.glob(".broken*"))
+
+
 def test_lineage_of_any_depth_and_with_a_missing_parent(serial_run, tmp_path):
     db = tmp_path / "deep.db"
     shutil.copy(serial_run[0], db)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -40,3 +41,36 @@ def write_atomic(path: str | Path, text: str) -> Path:
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)
+
+
+@contextlib.contextmanager
+def atomic_folder(path: str | Path) -> Iterator[Path]:
+    """Yield a temporary folder beside ``path`` for a set of files; on success it becomes
+    ``path`` (or, if ``path`` exists, its files move into it one by one, each replace
+    atomic); on failure it is removed, so the set appears whole or not at all."""
+    import shutil
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    shutil.rmtree(tmp, ignore_errors=True)
+    tmp.mkdir()
+    try:
+        yield tmp
+        if not path.exists():
+            tmp.rename(path)
+        else:
+            for entry in sorted(tmp.iterdir()):
+                entry.replace(path / entry.name)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+UNSAFE = re.compile(r"[^A-Za-z0-9_.+-]")
+
+
+def file_stem(name: str) -> str:
+    """A file name made from data (a genome's name, an individual's key): separators and
+    other unsafe characters become '_' and leading dots go, so that a name like
+    ``../../x`` can never point outside the folder it is written into."""
+    return UNSAFE.sub("_", name).lstrip(".") or "_"

@@ -11,7 +11,7 @@ from tol.brain.weights import save_weights
 from tol.config import from_dict, to_toml
 from tol.db.queries import BEST_N, best, experiment_id
 from tol.db.session import Database
-from tol.files import write_atomic
+from tol.files import atomic_folder, file_stem, write_atomic
 from tol.genome.io import genome_from_dict, save_genome
 from tol.learn.config import RunConfig
 
@@ -27,19 +27,21 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
     exp = experiment_id(db, experiment)
     folder = Path(folder or EXPORT_FOLDER.format(id=exp))
     rows = best(db, n, exp)
-    for r in rows:
-        gfile = save_genome(genome_from_dict(r.pop("genome")), folder / f"{r['key']}.genome.json")
-        wfile = save_weights(folder / f"{r['key']}.weights.json", r["weights"], genome=r["key"],
-                             fitness=r["fitness"], individual=r["id"],
-                             learning_run=r["learning_run"])
-        files = f"{shlex.quote(str(gfile))} --weights {shlex.quote(str(wfile))}"
-        stored = r.pop("run_config")
-        if stored is not None:  # the trial settings and the world it learned in
-            cfile = write_atomic(folder / f"{r['key']}.trial.toml", to_toml(
-                from_dict(RunConfig, stored)))
-            files += f" --config {shlex.quote(str(cfile))}"
-            r["config_file"] = str(cfile)
-        r["genome_file"], r["weights_file"] = str(gfile), str(wfile)
-        r["simulate"] = f"tol simulate {files}"
-        r["render"] = f"tol render {files} -o {shlex.quote(r['key'] + '.mp4')}"
+    with atomic_folder(folder) as tmp:  # all the files or none
+        for r in rows:
+            stem = file_stem(r["key"])
+            gfile, wfile = folder / f"{stem}.genome.json", folder / f"{stem}.weights.json"
+            save_genome(genome_from_dict(r.pop("genome")), tmp / gfile.name)
+            save_weights(tmp / wfile.name, r["weights"], genome=r["key"], fitness=r["fitness"],
+                         individual=r["id"], learning_run=r["learning_run"])
+            files = f"{shlex.quote(str(gfile))} --weights {shlex.quote(str(wfile))}"
+            stored = r.pop("run_config")
+            if stored is not None:  # the trial settings and the world it learned in
+                cfile = folder / f"{stem}.trial.toml"
+                write_atomic(tmp / cfile.name, to_toml(from_dict(RunConfig, stored)))
+                files += f" --config {shlex.quote(str(cfile))}"
+                r["config_file"] = str(cfile)
+            r["genome_file"], r["weights_file"] = str(gfile), str(wfile)
+            r["simulate"] = f"tol simulate {files}"
+            r["render"] = f"tol render {files} -o {shlex.quote(stem + '.mp4')}"
     return rows
