@@ -281,3 +281,15 @@ def test_errors_name_the_flag_only_when_it_was_typed(tmp_path):
     assert_refused(tol("learn", "--resume", "1", "--db", db, "--budget", "5"),
                    "--resume runs with the stored settings")
     assert not db.exists()
+
+
+def test_names_never_become_paths_outside_their_folders(tmp_path):
+    from tol.comparison.config import load_comparison
+    from tol.evolution.experiment import load_experiment
+
+    exp = tmp_path / "e.toml"
+    exp.write_text('name = "../../escaped"\n')
+    assert load_experiment(exp).database == "database/_.._escaped.db"
+    cmp = tmp_path / "c.toml"
+    cmp.write_text('[compare]\nname = "../up"\nrobots = ["gecko7"]\n')
+    assert str(load_comparison(cmp).output) == "experiments/results/_up"

@@ -66,7 +66,7 @@ def atomic_folder(path: str | Path) -> Iterator[Path]:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
-UNSAFE = re.compile(r"[^A-Za-z0-9_.+-]")
+UNSAFE = re.compile(r"[^A-Za-z0-9 _.+-]")
 
 
 def file_stem(name: str) -> str:

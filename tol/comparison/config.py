@@ -16,6 +16,7 @@ from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, setting
 from tol.errors import InputError
 from tol.evolution.executor import ExecutionConfig
 from tol.evolution.experiment import check_genome
+from tol.files import file_stem
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.learn.config import ALGORITHMS, Algorithm, LearningConfig, RunConfig
 from tol.trial.config import WorldConfig
@@ -60,7 +61,7 @@ class ComparisonConfig(Node):
 
     @property
     def output(self) -> Path:
-        return Path(self.compare.output or f"experiments/results/{self.compare.name}")
+        return Path(self.compare.output or f"experiments/results/{file_stem(self.compare.name)}")
 
     def run_config(self, algorithm: str, seed: int) -> RunConfig:
         return RunConfig(replace(self.learning, algorithm=algorithm), self.world, seed)

@@ -11,7 +11,7 @@ from tol.comparison.run import RunKey
 from tol.comparison.stats import statistics, table_rows
 from tol.comparison.table import csv_text, markdown_text
 from tol.db.session import open_database
-from tol.files import atomic_path, write_atomic
+from tol.files import atomic_path, file_stem, write_atomic
 
 
 def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
@@ -25,6 +25,6 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
     write_atomic(out / "table.csv", csv_text(rows))
     write_atomic(out / "table.md", markdown_text(cmp, rows, machine()))
     for robot, per_algo in stats.items():
-        with atomic_path(out / f"{robot}.png") as tmp:
+        with atomic_path(out / f"{file_stem(robot)}.png") as tmp:
             curves_figure(robot, per_algo, len(c.seeds)).savefig(tmp, dpi=120)
     return {"rows": rows, "output": str(out)}

@@ -32,6 +32,7 @@ from tol.config import (
 from tol.errors import InputError
 from tol.evolution.executor import ExecutionConfig
 from tol.evolution.reproduction import ReproductionConfig
+from tol.files import file_stem
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.learn.config import LearningConfig, RunConfig
 from tol.trial.config import WorldConfig
@@ -107,7 +108,7 @@ class ExperimentConfig(Node):
 
     @property
     def database(self) -> str:
-        return self.db or f"database/{self.name}.db"
+        return self.db or f"database/{file_stem(self.name)}.db"
 
     def run_config(self, seed: int) -> RunConfig:
         """A newborn's learning run."""

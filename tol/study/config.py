@@ -13,6 +13,7 @@ from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, override
 from tol.errors import InputError
 from tol.evolution.executor import ExecutionConfig
 from tol.evolution.experiment import ExperimentConfig, load_experiment
+from tol.files import file_stem
 
 
 @dataclass(frozen=True)
@@ -42,11 +43,11 @@ class StudyConfig(Node):
 
     @property
     def database(self) -> str:
-        return self.study.db or f"database/{self.study.name}.db"
+        return self.study.db or f"database/{file_stem(self.study.name)}.db"
 
     @property
     def output(self) -> Path:
-        return Path(self.study.output or f"experiments/results/{self.study.name}")
+        return Path(self.study.output or f"experiments/results/{file_stem(self.study.name)}")
 
 
 @dataclass(frozen=True)
