@@ -116,6 +116,21 @@ def test_resume_after_kill_9_ends_like_an_uninterrupted_run(serial_run, tmp_path
     assert final_population(db) == final_population(db_ref)
 
 
+def test_sigterm_stops_evolve_as_interrupted_with_its_resume_command(serial_run, tmp_path):
+    db = tmp_path / "t.db"
+    path = experiment_file(tmp_path, workers=2)
+    run = faults.run_signalled("evolve", path, "--db", db, "--quiet", sig=signal.SIGTERM,
+                               after_newborn="g1-i0")
+    assert run.returncode == 130 and "Traceback" not in run.stderr, run.stderr
+    (line,) = [x for x in run.stderr.splitlines() if x.startswith("interrupted")]
+    command = shlex.split(line.split("with ", 1)[1])
+    assert command == ["tol", "evolve", str(path), "--db", str(db), "--quiet", "--resume"]
+    with sqlite3.connect(db) as con:
+        assert con.execute("SELECT status FROM experiments").fetchone()[0] == "interrupted"
+    assert tol(*command[1:]).code == 0
+    assert individuals(db) == individuals(serial_run[0])
+
+
 def test_a_crashed_worker_is_retried_and_a_failing_newborn_marked(tmp_path, monkeypatch):
     monkeypatch.setenv("TOL_TEST_MARKER", str(tmp_path / "marker"))
     exp = override(load_experiment(experiment_file(tmp_path)),

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shlex
 import signal
 import sqlite3
 from pathlib import Path
@@ -57,6 +58,23 @@ def test_kill_mid_run_then_resume_loses_and_repeats_nothing(tmp_path):
     assert tol(*[str(a) if a != str(db) else str(clean) for a in args]).code == 0
     assert [r[2] for r in trials(clean)] == [r[2] for r in rows]
     assert resumed.json()["best_fitness"] == max(r[3] for r in rows)
+
+
+def test_sigterm_interrupts_like_ctrl_c_and_prints_the_whole_resume_command(tmp_path):
+    db = tmp_path / "my db.db"  # a space: the printed command must quote it
+    run = faults.run_signalled("learn", "gecko7", "--db", db, "--seed", "2", "--budget", "40",
+                               "--duration", "2", "--quiet", "--workers", "1",
+                               sig=signal.SIGTERM, after_trials=12)
+    assert run.returncode == 130, run.stderr
+    (line,) = [x for x in run.stderr.splitlines() if x.startswith("interrupted")]
+    assert "Traceback" not in run.stderr
+    command = shlex.split(line.split("with ", 1)[1])
+    assert command == ["tol", "learn", "--resume", "1", "--db", str(db)]
+    with sqlite3.connect(db) as con:
+        assert con.execute("SELECT status FROM learning_runs").fetchone()[0] == "interrupted"
+    resumed = tol(*command[1:], "--quiet")
+    assert resumed.code == 0, resumed.err
+    assert len(trials(db)) == 40
 
 
 def test_bad_input_leaves_the_database_untouched(tmp_path):
