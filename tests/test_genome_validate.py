@@ -40,6 +40,17 @@ def test_orientation_must_be_a_quarter_turn(orientation):
         validate(g)
 
 
+@pytest.mark.parametrize("color", ["red", [1, 0], [0.1, 0.2, 2.0], [0.1, float("nan"), 0.3],
+                                   [True, 0, 0], {"r": 1}])
+def test_color_is_three_numbers_from_0_to_1(color):
+    g = leg()
+    g.nodes["b"]["color"] = color
+    with pytest.raises(GenomeError, match=r"module 'b': color"):
+        validate(g)
+    g.nodes["b"]["color"] = [0.04, 0.26, 0.72]
+    assert validate(g) is g
+
+
 def test_no_core():
     g = nx.DiGraph()
     g.add_node("b", type="brick", orientation=0)

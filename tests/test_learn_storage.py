@@ -77,6 +77,28 @@ def test_sigterm_interrupts_like_ctrl_c_and_prints_the_whole_resume_command(tmp_
     assert len(trials(db)) == 40
 
 
+def test_other_programs_databases_and_newer_schemas_are_refused_untouched(tmp_path):
+    other = tmp_path / "other.db"
+    with sqlite3.connect(other) as con:
+        con.execute("CREATE TABLE customers (id INTEGER PRIMARY KEY, name TEXT)")
+        con.execute("INSERT INTO customers (name) VALUES ('Ada')")
+    before = other.read_bytes()
+    assert_refused(tol("learn", "gecko7", "--db", other, *SMALL), "another program's tables",
+                   "customers")
+    assert_refused(tol("db", "summary", other), "another program's tables")
+    assert other.read_bytes() == before and not list(tmp_path.glob("other.db-*"))
+    junk = tmp_path / "junk.db"
+    junk.write_bytes(b"not a database at all" * 100)
+    assert_refused(tol("learn", "gecko7", "--db", junk, *SMALL), "not an SQLite database")
+    assert junk.read_bytes() == b"not a database at all" * 100
+    newer = tmp_path / "newer.db"
+    assert tol("learn", "gecko7", "--db", newer, *SMALL).code == 0
+    with sqlite3.connect(newer) as con:
+        con.execute("UPDATE meta SET value = '99' WHERE key = 'schema_version'")
+    assert_refused(tol("db", "summary", newer), "schema version 99", "this tol's 1")
+    assert_refused(tol("learn", "gecko7", "--db", newer, *SMALL), "schema version 99")
+
+
 def test_bad_input_leaves_the_database_untouched(tmp_path):
     (tmp_path / "file").write_text("")
     db = tmp_path / "u.db"

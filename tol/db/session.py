@@ -88,6 +88,8 @@ def open_database(url: str | None = None, create: bool = True) -> Database:
     if path is not None:
         if not create and not path.is_file():
             raise InputError(f"database {path} does not exist")
+        if path.is_file():
+            _check_foreign(str(path), _sqlite_tables(path))
         if create:
             try:
                 path.parent.mkdir(parents=True, exist_ok=True)
@@ -102,19 +104,63 @@ def open_database(url: str | None = None, create: bool = True) -> Database:
     if engine.dialect.name == "sqlite":
         event.listen(engine, "connect", _sqlite_pragmas)
     try:
+        tables = set(inspect(engine).get_table_names())
+        if path is None:
+            _check_foreign(url, tables)
+        if Meta.__tablename__ in tables:
+            _check_version(engine, url)
         if create:
             Base.metadata.create_all(engine)
             with Session(engine) as s:
                 if s.get(Meta, "schema_version") is None:
                     s.add(Meta(key="schema_version", value=str(SCHEMA_VERSION)))
                     s.commit()
-        elif "learning_runs" not in inspect(engine).get_table_names():
+        elif "learning_runs" not in tables:
             raise InputError(f"{url} is not a tol database")
+    except InputError:
+        engine.dispose()
+        raise
     except SQLAlchemyError as e:
         engine.dispose()
         reason = getattr(e, "orig", None) or e
         raise InputError(f"cannot use database {url}: {reason}") from None
     return Database(url, engine, sessionmaker(engine, expire_on_commit=False))
+
+
+def _sqlite_tables(path: Path) -> set[str]:
+    """The tables of an SQLite file, read without changing a byte of it (read-only, and
+    before the switch to WAL, which rewrites the header)."""
+    import sqlite3
+
+    if path.stat().st_size == 0:
+        return set()
+    try:
+        con = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True)
+        try:
+            rows = con.execute("SELECT name FROM sqlite_master WHERE type = 'table'").fetchall()
+        finally:
+            con.close()
+    except sqlite3.DatabaseError as e:
+        raise InputError(f"{path} is not an SQLite database ({e})") from None
+    return {name for (name,) in rows}
+
+
+def _check_foreign(where: str, tables: set[str]) -> None:
+    """Never add tol's tables to another program's database."""
+    if tables and Meta.__tablename__ not in tables:
+        shown = ", ".join(sorted(tables)[:5]) + (", ..." if len(tables) > 5 else "")
+        raise InputError(f"{where} holds another program's tables ({shown}), not tol's: "
+                         "left untouched; give tol a database of its own")
+
+
+def _check_version(engine: Engine, url: str) -> None:
+    """A database written by a newer tol is refused: this one would misread it."""
+    with Session(engine) as s:
+        row = s.get(Meta, "schema_version")
+    version = int(row.value) if row is not None else SCHEMA_VERSION
+    if version > SCHEMA_VERSION:
+        raise InputError(f"{url} has schema version {version}, newer than this tol's "
+                         f"{SCHEMA_VERSION}: upgrade tol to read it")
 
 
 def _sqlite_pragmas(dbapi_connection, _record) -> None:

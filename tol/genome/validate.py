@@ -54,10 +54,20 @@ def _check_modules(g: nx.DiGraph) -> None:
         if orientation not in kind.orientations:
             raise GenomeError(f"module {n!r}: a {kind.name}'s orientation must be "
                               f"{' or '.join(map(str, kind.orientations))}")
+        color = data.get("color")
+        if color is not None and not _is_color(color):
+            raise GenomeError(f"module {n!r}: color {color!r} is not three numbers from 0 to 1 "
+                              "(red, green, blue)")
         camera = data.get("camera_slot", DEFAULT_CAMERA_SLOT)
         if kind.camera and (camera not in kind.child_slots or isinstance(camera, bool)):
             raise GenomeError(f"module {n!r}: camera_slot {camera!r} is not a slot "
                               f"{kind.child_slots[0]}-{kind.child_slots[-1]}")
+
+
+def _is_color(value: object) -> bool:
+    return (isinstance(value, list | tuple) and len(value) == 3
+            and all(isinstance(v, int | float) and not isinstance(v, bool)
+                    and 0.0 <= v <= 1.0 for v in value))
 
 
 def _check_core(g: nx.DiGraph) -> str:
