@@ -82,6 +82,14 @@ def test_bad_inputs_are_one_line_exit_2_and_leave_nothing(tmp_path):
     assert_refused(tol("body", "info", tmp_path / "missing.json"), "no such")
     (tmp_path / "bad.json").write_text("{not json")
     assert_refused(tol("body", "info", tmp_path / "bad.json"), "not valid JSON")
+    (tmp_path / "deep.json").write_text('{"modules": ' + "[" * 100_000 + "]" * 100_000 + "}")
+    assert_refused(tol("body", "info", tmp_path / "deep.json"), "nested too deeply")
+    deep = "body: " + "".join(f"{{id: M{i}, type: {'CoreComponent' if i == 0 else 'FixedBrick'}"
+                              ", children: {1: " for i in range(10_000)) + "{}" \
+        + "}}" * 10_000 + "\n"
+    (tmp_path / "deep.yaml").write_text(deep)
+    assert_refused(tol("body", "import-revolve", tmp_path / "deep.yaml", "-o", out))
+    assert not out.exists()
     (tmp_path / "bad.yaml").write_text("body: [1, 2")
     assert_refused(tol("body", "import-revolve", tmp_path / "bad.yaml", "-o", out), "YAML")
     (tmp_path / "wheel.yaml").write_text("body:\n  id: C\n  type: Core\n  children:\n"

@@ -39,6 +39,10 @@ def test_simulate_refuses_bad_input(tmp_path):
     assert_refused(tol("simulate", "babyA", "--weights", w), "unit cube")
     w.write_text('{"weights": [NaN, 0.5]}')
     assert_refused(tol("simulate", "babyA", "--weights", w), "NaN")
+    w.write_text('{"weights": [1' + "0" * 400 + ', 0.5]}')  # an int no float can hold
+    assert_refused(tol("simulate", "babyA", "--weights", w), "numbers from 0 to 1")
+    w.write_text("[" * 100_000 + "]" * 100_000)
+    assert_refused(tol("simulate", "babyA", "--weights", w), "not a JSON weights file")
     assert_refused(tol("simulate", "babyA", "--duration", "-5"), "--duration")
     assert_refused(tol("simulate", "babyA", "--duration", "nan"), "--duration")
     assert_refused(tol("simulate", "babyA", "--weights", tmp_path / "none.json"), "no such")

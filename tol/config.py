@@ -293,6 +293,8 @@ def load_toml(path: str | Path, what: str = "experiment") -> dict[str, Any]:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise InputError(f"{path}: not valid TOML ({e})") from None
+    except RecursionError:
+        raise InputError(f"{path}: TOML nested too deeply") from None
 
 
 def in_file(path: str | Path, cls: type[N], data: dict[str, Any]) -> N:

@@ -25,12 +25,13 @@ def load_weights(path: str | Path, n: int | None = None) -> np.ndarray:
         raise InputError(f"{path}: no such weights file")
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError):
+    except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
         raise InputError(f"{path}: not a JSON weights file") from None
     values = data.get("weights") if isinstance(data, dict) else data
     if not isinstance(values, list) or not all(
-            isinstance(v, int | float) and not isinstance(v, bool) for v in values):
-        raise InputError(f"{path}: 'weights' must be a list of numbers")
+            isinstance(v, float) or (isinstance(v, int) and not isinstance(v, bool)
+                                     and abs(v) <= 1) for v in values):
+        raise InputError(f"{path}: 'weights' must be a list of numbers from 0 to 1")
     if not all(math.isfinite(v) for v in values):
         raise InputError(f"{path}: weights contain NaN or infinity")
     w = np.array(values, dtype=float)

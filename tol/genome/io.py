@@ -112,6 +112,8 @@ def load_genome(path: str | Path) -> nx.DiGraph:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise GenomeError(f"{path}: not valid JSON ({e.msg} at line {e.lineno})") from None
+    except RecursionError:  # the parser's depth limit: no genome nests like that
+        raise GenomeError(f"{path}: JSON nested too deeply to be a genome") from None
     try:
         return genome_from_dict(data)
     except GenomeError as e:

@@ -35,11 +35,13 @@ def genome_from_revolve_text(text: str, name: str = "robot") -> nx.DiGraph:
     """Parse a Revolve YAML document (safely) and return a validated genome."""
     try:
         doc = yaml.safe_load(text)
+        return genome_from_revolve(doc, name=name)
     except yaml.YAMLError as e:
         where = getattr(e, "problem_mark", None)
         line = f" at line {where.line + 1}" if where is not None else ""
         raise GenomeError(f"not valid YAML{line}") from None
-    return genome_from_revolve(doc, name=name)
+    except RecursionError:  # the depth limit of parsing and walking: far past any body size
+        raise GenomeError("the Revolve body nests too deeply to be built") from None
 
 
 def genome_from_revolve(doc: Any, name: str = "robot") -> nx.DiGraph:
