@@ -47,6 +47,7 @@ def test_info_reads_revolve_yaml_and_seed_names(tmp_path):
 def test_unwritable_outputs_are_one_line(tmp_path):
     (tmp_path / "file").write_text("")
     assert_refused(tol("body", "picture", "babyA", "-o", tmp_path / "file" / "x.png"))
+    assert_refused(tol("body", "picture", "babyA", "-o", tmp_path / "pic"), "must end in .png")
     assert_refused(tol("body", "export", "babyA", "--mjcf", tmp_path / "file" / "x.xml"))
 
 

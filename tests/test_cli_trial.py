@@ -68,6 +68,7 @@ def test_render_writes_a_video(tmp_path):
 def test_render_refuses_bad_input_and_leaves_nothing(tmp_path):
     out = tmp_path / "run.mp4"
     assert_refused(tol("render", "spider9", "--duration", "0", "-o", out), "--duration")
+    assert_refused(tol("render", "spider9", "-o", tmp_path / "run.gif"), "must end in .mp4")
     assert not out.exists()
 
 

@@ -116,6 +116,9 @@ def test_scenario_refuses_bad_arguments(tmp_path):
                        "--sensing", "sonar", "--db", db), "sensing")
     assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--weights", w,
                        "--duration", "1e9", "--db", db), "--duration: must be at most 3600")
+    for flag, name in (("--plot", "p"), ("--plot", "p.mp4"), ("--video", "v.png")):
+        assert_refused(tol("scenario", "fixed", "--robot", "spider9", "--weights", w, flag,
+                           tmp_path / name, "--db", db), f"argument {flag}", "must end in")
     assert not db.exists()
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import contextlib
 import os
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 
@@ -74,3 +74,29 @@ def file_stem(name: str) -> str:
     other unsafe characters become '_' and leading dots go, so that a name like
     ``../../x`` can never point outside the folder it is written into."""
     return UNSAFE.sub("_", name).lstrip(".") or "_"
+
+
+FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg")  # what matplotlib writes here
+PICTURE_SUFFIXES = (".png", ".jpg", ".jpeg")  # what OpenCV writes
+VIDEO_SUFFIXES = (".mp4",)
+
+
+def output_file(*suffixes: str) -> Callable[[str], Path]:
+    """An argparse ``type`` for an output file: the name must end in one of ``suffixes``
+    and its folder must be writable, checked before any work is done."""
+    import argparse
+
+    def check(value: str) -> Path:
+        path = Path(value)
+        if path.suffix.lower() not in suffixes:
+            raise argparse.ArgumentTypeError(
+                f"{value}: the file name must end in {' or '.join(suffixes)}")
+        from tol.errors import InputError
+
+        try:
+            writable_output(path)
+        except InputError as e:
+            raise argparse.ArgumentTypeError(str(e)) from None
+        return path
+
+    return check

@@ -9,7 +9,7 @@ import mujoco
 from tol.body import build_body, frame_of_reference
 from tol.cli.common import print_json, read_genome
 from tol.errors import InputError
-from tol.files import write_atomic
+from tol.files import PICTURE_SUFFIXES, output_file, write_atomic
 from tol.genome.io import save_genome
 from tol.genome.revolve import genome_from_revolve_text
 from tol.sim.render import PICTURE_SIZE, check_size
@@ -43,7 +43,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = cmds.add_parser("picture", help="render a genome's body to PNG (offscreen)",
                         description="Render the robot offscreen to a PNG file.")
     p.add_argument("genome", metavar="GENOME")
-    p.add_argument("-o", "--output", required=True, metavar="OUT.png")
+    p.add_argument("-o", "--output", required=True, metavar="OUT.png",
+                   type=output_file(*PICTURE_SUFFIXES))
     p.add_argument("--width", type=int, default=PICTURE_SIZE[0])
     p.add_argument("--height", type=int, default=PICTURE_SIZE[1])
     p.set_defaults(func=picture)

@@ -8,7 +8,7 @@ from tol.cli.common import print_json
 from tol.db.export import EXPORT_FOLDER
 from tol.db.queries import BEST_N
 from tol.errors import InputError
-from tol.files import writable_output
+from tol.files import FIGURE_SUFFIXES, output_file
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,7 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("db", metavar="DB")
     q.add_argument("individual", metavar="INDIVIDUAL", help="database id or key (g3-i2)")
     q.add_argument("--experiment", type=int, default=None)
-    q.add_argument("--plot", metavar="OUT.png", default=None,
+    q.add_argument("--plot", metavar="OUT.png", default=None, type=output_file(*FIGURE_SUFFIXES),
                    help="also draw the ancestry, one row per generation")
     q.add_argument("--json", action="store_true")
     q.set_defaults(func=lineage_command)
@@ -62,8 +62,6 @@ def lineage_command(args: argparse.Namespace) -> None:
     from tol.analysis.lineage import draw_lineage
     from tol.db.queries import lineage, render_tree
 
-    if args.plot:
-        writable_output(args.plot)
     tree = lineage(_open(args.db), args.individual, args.experiment)
     if args.plot:
         draw_lineage(tree, args.plot)

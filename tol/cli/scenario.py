@@ -11,6 +11,7 @@ from tol.cli.common import add_setting, configured, print_json, read_genome
 from tol.config import choices
 from tol.db.session import DEFAULT_FILE
 from tol.errors import InputError
+from tol.files import FIGURE_SUFFIXES, VIDEO_SUFFIXES, output_file
 from tol.scenario.run import Settings
 
 # Options that set a scenario setting, and the settings they set.
@@ -46,8 +47,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--db", metavar="URL", default=None,
                    help=f"where runs are stored (default {DEFAULT_FILE}, in the working "
                         "directory)")
-    p.add_argument("--plot", metavar="OUT.png", default=None)
-    p.add_argument("--video", metavar="OUT.mp4", default=None, help="film the first repetition")
+    p.add_argument("--plot", metavar="OUT.png", default=None, type=output_file(*FIGURE_SUFFIXES))
+    p.add_argument("--video", metavar="OUT.mp4", default=None, help="film the first repetition",
+                   type=output_file(*VIDEO_SUFFIXES))
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=scenario_command)
 

@@ -13,6 +13,7 @@ from tol.brain.weights import load_weights
 from tol.cli.common import add_setting, configured, print_json, read_genome
 from tol.comparison.config import load_learning
 from tol.config import check_seed
+from tol.files import VIDEO_SUFFIXES, output_file
 from tol.sim.render import VIDEO_SIZE, check_size
 from tol.trial.config import TrialConfig, WorldConfig
 
@@ -44,7 +45,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Run one trial and write a video from a camera that "
                                    "follows the robot.")
     add_controller_args(p)
-    p.add_argument("-o", "--output", required=True, metavar="RUN.mp4")
+    p.add_argument("-o", "--output", required=True, metavar="RUN.mp4",
+                   type=output_file(*VIDEO_SUFFIXES))
     p.add_argument("--width", type=int, default=VIDEO_SIZE[0])
     p.add_argument("--height", type=int, default=VIDEO_SIZE[1])
     p.set_defaults(func=render)
