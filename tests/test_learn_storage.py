@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import os
 import shlex
 import signal
 import sqlite3
+import subprocess
+import sys
 from pathlib import Path
 
 from tests import faults
-from tests.cli import assert_refused, tol
+from tests.cli import ROOT, assert_refused, tol
 
 SMALL = ["--budget", "40", "--switch-after", "20", "--duration", "3", "--quiet"]
 
@@ -97,6 +100,20 @@ def test_other_programs_databases_and_newer_schemas_are_refused_untouched(tmp_pa
         con.execute("UPDATE meta SET value = '99' WHERE key = 'schema_version'")
     assert_refused(tol("db", "summary", newer), "schema version 99", "this tol's 1")
     assert_refused(tol("learn", "gecko7", "--db", newer, *SMALL), "schema version 99")
+
+
+def test_processes_opening_one_new_database_at_once_all_succeed(tmp_path):
+    db = tmp_path / "new.db"
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    procs = [subprocess.Popen([sys.executable, "-m", "tol.cli.main", "learn", robot, "--db",
+                               str(db), "--budget", "2", "--duration", "0.5", "--quiet"],
+                              stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+             for robot in ("spider9", "gecko7", "babyA", "gecko7")]
+    errors = [p.communicate(timeout=120)[1] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0, 0, 0], errors
+    with sqlite3.connect(db) as con:
+        assert con.execute("SELECT COUNT(*) FROM learning_runs").fetchone()[0] == 4
+        assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
 
 
 def test_bad_input_leaves_the_database_untouched(tmp_path):

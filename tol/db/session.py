@@ -8,8 +8,11 @@ models.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+import os
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -104,19 +107,20 @@ def open_database(url: str | None = None, create: bool = True) -> Database:
     if engine.dialect.name == "sqlite":
         event.listen(engine, "connect", _sqlite_pragmas)
     try:
-        tables = set(inspect(engine).get_table_names())
-        if path is None:
-            _check_foreign(url, tables)
-        if Meta.__tablename__ in tables:
-            _check_version(engine, url)
-        if create:
-            Base.metadata.create_all(engine)
-            with Session(engine) as s:
-                if s.get(Meta, "schema_version") is None:
-                    s.add(Meta(key="schema_version", value=str(SCHEMA_VERSION)))
-                    s.commit()
-        elif "learning_runs" not in tables:
-            raise InputError(f"{url} is not a tol database")
+        with _creating(path if create else None):  # the first connection switches to WAL
+            tables = set(inspect(engine).get_table_names())
+            if path is None:
+                _check_foreign(url, tables)
+            if Meta.__tablename__ in tables:
+                _check_version(engine, url)
+            if create:
+                Base.metadata.create_all(engine)
+                with Session(engine) as s:
+                    if s.get(Meta, "schema_version") is None:
+                        s.add(Meta(key="schema_version", value=str(SCHEMA_VERSION)))
+                        s.commit()
+            elif "learning_runs" not in tables:
+                raise InputError(f"{url} is not a tol database")
     except InputError:
         engine.dispose()
         raise
@@ -125,6 +129,27 @@ def open_database(url: str | None = None, create: bool = True) -> Database:
         reason = getattr(e, "orig", None) or e
         raise InputError(f"cannot use database {url}: {reason}") from None
     return Database(url, engine, sessionmaker(engine, expire_on_commit=False))
+
+
+@contextlib.contextmanager
+def _creating(path: Path | None) -> Iterator[None]:
+    """Serialise schema creation (and SQLite's first switch to WAL) between processes that
+    open the same new file at once: a lock on the file itself (flock, which SQLite's own
+    fcntl locks do not see), held only while the tables are made."""
+    if path is None:  # a server database serialises its own DDL
+        yield
+        return
+    import fcntl
+
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as e:
+        raise InputError(f"cannot write the database {path}: {e.strerror}") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)  # releases the lock
 
 
 def _sqlite_tables(path: Path) -> set[str]:
