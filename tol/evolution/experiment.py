@@ -42,12 +42,16 @@ from tol.trial.config import WorldConfig
 WHERE = ("db", "execution")
 
 
+MAX_POPULATION = 100_000  # individuals per generation; more is a typo, not an experiment
+MAX_GENERATIONS = 1_000_000
+
+
 @dataclass(frozen=True)
 class PopulationConfig(Node):
     """Generation 0 and the size of every generation."""
 
-    size: int = setting(8, "individuals alive in every generation", low=1)
-    offspring: int = setting(8, "newborns per generation", low=1)
+    size: int = setting(8, "individuals alive in every generation", low=1, high=MAX_POPULATION)
+    offspring: int = setting(8, "newborns per generation", low=1, high=MAX_POPULATION)
     initial: tuple[str, ...] = setting(SEED_ROBOTS,
                                        "seed genomes (names or files); random ones fill the rest")
     random_modules: tuple[int, int] = setting((6, 16), "[min, max] modules of a random genome",
@@ -80,7 +84,7 @@ class ExperimentConfig(Node):
 
     name: str = setting("experiment", "the experiment's name in the database")
     seed: int = setting(0, "the experiment's random seed", low=0, high=MAX_SEED)
-    generations: int = setting(5, "generations after generation 0", low=0)
+    generations: int = setting(5, "generations after generation 0", low=0, high=MAX_GENERATIONS)
     db: str = setting("", "database URL or SQLite file (empty: database/<name>.db)")
     population: PopulationConfig = setting(PopulationConfig, "generation 0 and sizes")
     selection: SelectionConfig = setting(SelectionConfig, "mating and survival")

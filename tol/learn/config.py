@@ -18,6 +18,7 @@ from tol.trial.config import TrialConfig, WorldConfig
 
 Algorithm = Literal["bea", "bo", "ea"]
 ALGORITHMS: tuple[str, ...] = get_args(Algorithm)
+MAX_BUDGET = 100_000  # BO's exact GP would need tens of GB beyond this
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,7 @@ class LearningConfig(Node):
     """Infancy: how a body learns its controller."""
 
     algorithm: Algorithm = setting("bea", "the learner: 'bea' (BO, then the ES), 'bo' or 'ea'")
-    budget: int = setting(1500, "evaluations (trials) per learning run", low=1)
+    budget: int = setting(1500, "evaluations (trials) per learning run", low=1, high=MAX_BUDGET)
     trial: TrialConfig = setting(TrialConfig, "each evaluation")
     bo: BOConfig = setting(BOConfig, "BO, alone and as the BEA's first phase")
     ea: EAConfig = setting(EAConfig, "the ES, alone and as the BEA's second phase")
