@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import shlex
 import shutil
@@ -225,6 +226,34 @@ def test_best_export_stays_in_its_folder_and_is_whole_or_absent(serial_run, tmp_
     failed = tol("db", "best", db, "-n", "2", "--export", broken)
     assert failed.code == 2 and not broken.exists()
     assert not list(tmp_path.glob(".broken*"))
+
+
+@pytest.mark.parametrize("fmt", ["csv", "parquet"])
+def test_db_export_writes_every_table(serial_run, tmp_path, fmt):
+    db, _ = serial_run
+    out = tmp_path / "tables"
+    counts = tol("db", "export", db, "--format", fmt, "-o", out, "--json").json()
+    with sqlite3.connect(db) as con:
+        names = {n for (n,) in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        expected = {n: con.execute(f"SELECT COUNT(*) FROM {n}").fetchone()[0] for n in names}
+    assert counts == expected and counts["trials"] > 0
+    assert sorted(p.name for p in out.iterdir()) == sorted(f"{n}.{fmt}" for n in names)
+    if fmt == "csv":
+        with open(out / "individuals.csv") as f:
+            rows = list(csv.DictReader(f))
+        assert len(rows) == counts["individuals"] and {"key", "fitness", "born"} <= rows[0].keys()
+        with open(out / "trials.csv") as f:
+            params = json.loads(next(csv.DictReader(f))["params"])
+        assert isinstance(params, list) and all(0 <= p <= 1 for p in params)
+    else:
+        import pyarrow.parquet as pq
+
+        trials = pq.read_table(out / "trials.parquet")
+        assert trials.num_rows == counts["trials"]
+        assert str(trials.schema.field("params").type) == "list<item: double>"
+        config = pq.read_table(out / "learning_runs.parquet").column("config")[0].as_py()
+        assert "budget" in json.loads(config)
+    assert_refused(tol("db", "export", db, "--format", "xlsx", "-o", out), "invalid choice")
 
 
 def test_lineage_of_any_depth_and_with_a_missing_parent(serial_run, tmp_path):

@@ -7,6 +7,7 @@ import argparse
 from tol.cli.common import print_json
 from tol.db.export import EXPORT_FOLDER
 from tol.db.queries import BEST_N
+from tol.db.tables import FORMATS
 from tol.errors import InputError
 from tol.files import FIGURE_SUFFIXES, output_file
 
@@ -42,6 +43,28 @@ def register(sub: argparse._SubParsersAction) -> None:
                         f"{EXPORT_FOLDER.format(id='<id>')}, in the working directory)")
     q.add_argument("--json", action="store_true")
     q.set_defaults(func=best_command)
+
+    q = cmds.add_parser("export", help="every table as CSV or Parquet files, for pandas",
+                        description="Write every table of the database (experiments, "
+                                    "individuals, population, learning runs, trials, genomes, "
+                                    "scenario runs) as DIR/TABLE.csv or DIR/TABLE.parquet.")
+    q.add_argument("db", metavar="DB")
+    q.add_argument("--format", choices=FORMATS, default=FORMATS[0],
+                   help=f"(default: {FORMATS[0]}; parquet needs pip install 'tol[parquet]')")
+    q.add_argument("-o", "--output", metavar="DIR", required=True)
+    q.add_argument("--json", action="store_true", help="print the rows per table as JSON")
+    q.set_defaults(func=export_command)
+
+
+def export_command(args: argparse.Namespace) -> None:
+    from tol.db.tables import export_tables
+
+    counts = export_tables(_open(args.db), args.format, args.output)
+    if args.json:
+        print_json(counts)
+        return
+    for table, n in counts.items():
+        print(f"{args.output}/{table}.{args.format}: {n} rows")
 
 
 def _open(arg: str):
