@@ -76,6 +76,8 @@ def test_evolve_runs_and_stores_everything(serial_run):
     db, run = serial_run
     summary = run.json()
     assert summary["status"] == "done" and summary["generations_completed"] == 3
+    paces = [line for line in run.err.splitlines() if "trials/s, about" in line]
+    assert len(paces) == 3 and paces[-1].split("; ")[1].startswith("12/12 newborns")
     assert [g["size"] for g in summary["generations"]] == [4, 4, 4]
     rows = individuals(db)
     assert len(rows) == 12  # 4 initial + 2 generations of 4 newborns

@@ -29,7 +29,7 @@ class Progress:
         frac = min(done / self.total, 1.0)
         elapsed = now - self.start
         eta = elapsed / frac - elapsed if frac > 0 else 0.0
-        text = f"{self.label} {done}/{self.total} {note} {_clock(elapsed)} left {_clock(eta)}"
+        text = f"{self.label} {done}/{self.total} {note} {clock(elapsed)} left {clock(eta)}"
         if self.tty:
             if now - self._last_draw < 0.2 and done < self.total:
                 return
@@ -51,7 +51,8 @@ class Progress:
             self.stream.flush()
 
 
-def _clock(seconds: float) -> str:
+def clock(seconds: float) -> str:
+    """m:ss, or h:mm:ss."""
     m, s = divmod(int(seconds), 60)
     h, m = divmod(m, 60)
     return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"

@@ -17,7 +17,7 @@ import time
 from collections import Counter
 from collections.abc import Callable
 from concurrent.futures.process import BrokenProcessPool
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
@@ -44,6 +44,7 @@ from tol.evolution.store import (
 from tol.genome.io import find_genome, genome_to_dict, load_genome
 from tol.genome.random import random_genome
 from tol.genome.validate import GenomeError
+from tol.progress import clock
 
 RETRIES = 1  # a newborn whose learning raised is tried once more, then marked failed
 # A dead worker process breaks its whole pool: every job in flight fails with it, the
@@ -143,8 +144,10 @@ def offspring(exp: ExperimentConfig, pop: list[Individual], generation: int,
 
 def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[Newborn],
             executor: Executor, log: Callable[[str], None],
-            learner: Callable[[InfancyJob], InfancyResult] = learn_newborn) -> list[Individual]:
-    """Learn every newborn not already stored; returns all of them as stored."""
+            learner: Callable[[InfancyJob], InfancyResult] = learn_newborn
+            ) -> tuple[list[Individual], int]:
+    """Learn every newborn not already stored; returns all of them as stored, and how many
+    were learned now."""
     stored = stored_individuals(db, exp_id, [n.key for n in newborns])
     for n in newborns:
         if n.key in stored and stored[n.key].genome.hash != genome_hash(n.genome):
@@ -176,7 +179,7 @@ def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[New
                 done[n.key] = store_newborn(db, exp_id, n, None, cfg, failure=reason)
                 log(f"  {n.key}: failed ({reason})")
         todo = retry
-    return [done[n.key] for n in newborns]
+    return [done[n.key] for n in newborns], len(newborns) - len(stored)
 
 
 def survivors(exp: ExperimentConfig, pop: list[Individual], children: list[Individual]
@@ -200,6 +203,29 @@ def describe(generation: int, pop: list[Individual], seconds: float) -> str:
             f"({seconds:.0f} s)")
 
 
+@dataclass
+class Pace:
+    """How far an experiment is and how fast it goes: newborns learned out of all it will
+    make, trials per second in this process, and the time left at that pace."""
+
+    total: int
+    trials_each: int
+    done: int = 0
+    learned_here: int = 0
+    start: float = field(default_factory=time.perf_counter)
+
+    def add(self, stored: int, learned: int) -> None:
+        self.done += stored
+        self.learned_here += learned
+
+    def text(self) -> str:
+        elapsed = time.perf_counter() - self.start
+        rate = self.learned_here / elapsed if elapsed > 0 else 0.0
+        left = (self.total - self.done) / rate if rate > 0 else 0.0
+        return (f"{self.done}/{self.total} newborns, {rate * self.trials_each:.1f} trials/s, "
+                f"about {clock(left)} left")
+
+
 def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool = False,
            log: Callable[[str], None] | None = None,
            learner: Callable[[InfancyJob], InfancyResult] = learn_newborn) -> int:
@@ -210,32 +236,38 @@ def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool
     log = log or (lambda m: sys.stderr.write(m + "\n"))
     exp_id, last = start_experiment(db, exp, resume)
     failures: Counter = Counter()
+    pace = Pace(exp.population.size + exp.generations * exp.population.offspring,
+                exp.learning.budget)
     try:
         if last < 0:
             t = time.perf_counter()
             log(f"experiment {exp_id} ({exp.name}): generation 0, {exp.population.size} newborns")
-            pop = infancy(db, exp_id, exp, initial_newborns(exp), executor, log, learner)
+            pop, learned = infancy(db, exp_id, exp, initial_newborns(exp), executor, log,
+                                   learner)
+            pace.add(len(pop), learned)
             dead = [p.id for p in pop if p.fitness is None]
             pop = [p for p in pop if p.fitness is not None]
             if not pop:
                 raise RuntimeError("no individual of generation 0 could learn")
             record_generation(db, exp_id, 0, [p.id for p in pop], dead)
-            log(describe(0, pop, time.perf_counter() - t))
+            log(f"{describe(0, pop, time.perf_counter() - t)}; {pace.text()}")
             last = 0
         else:
             pop = population_of(db, exp_id, last)
+            pace.add(exp.population.size + last * exp.population.offspring, 0)
             log(f"experiment {exp_id} ({exp.name}): resuming after generation {last}")
         for gen in range(last + 1, exp.generations + 1):
             t = time.perf_counter()
             log(f"generation {gen}: {exp.population.offspring} newborns")
-            children = infancy(db, exp_id, exp, offspring(exp, pop, gen, failures), executor,
-                               log, learner)
+            children, learned = infancy(db, exp_id, exp, offspring(exp, pop, gen, failures),
+                                        executor, log, learner)
+            pace.add(len(children), learned)
             new = survivors(exp, pop, children)
             alive = {p.id for p in new}
             died = [p.id for p in pop + children if p.id not in alive]
             record_generation(db, exp_id, gen, [p.id for p in new], died)
             pop = new
-            log(describe(gen, pop, time.perf_counter() - t))
+            log(f"{describe(gen, pop, time.perf_counter() - t)}; {pace.text()}")
         if failures:
             log("unbuildable children replaced: " + ", ".join(
                 f"{k} {v}" for k, v in failures.most_common()))
