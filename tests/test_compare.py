@@ -39,6 +39,7 @@ def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
     run = tol("compare", path)
     assert run.code == 0, run.err
     assert "0 runs stored, 6 to run" in run.err
+    assert "done (6/6, " in run.err and "left)" in run.err
     out = tmp_path / "out"
     md = (out / "table.md").read_text()
     assert "| gecko7 |" in md and "BEA/BO fitness" in md

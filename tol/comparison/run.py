@@ -9,6 +9,7 @@ a time and makes the others wait).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 from sqlalchemy import select
@@ -21,6 +22,7 @@ from tol.db.session import Database, open_database
 from tol.evolution.executor import make_executor
 from tol.genome.io import find_genome, load_genome
 from tol.learn.store import continue_run, create_run
+from tol.progress import clock
 
 RunKey = tuple[str, str, int]  # (robot, algorithm, seed)
 LONGEST_FIRST = ("bo", "bea", "ea")  # BO's runs are the longest: start them first
@@ -60,13 +62,17 @@ def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
     executor = make_executor(cmp.execution)
     log(f"{len(done)} runs stored, {len(todo)} to run ({resumed} resumed) with "
         f"{cmp.execution.processes} workers")
+    start = time.perf_counter()
     try:
-        for i, result in executor.map_unordered(run_job, todo):
+        for k, (i, result) in enumerate(executor.map_unordered(run_job, todo), 1):
+            elapsed = time.perf_counter() - start
+            pace = (f"{k}/{len(todo)}, {clock(elapsed)} so far, about "
+                    f"{clock(elapsed / k * (len(todo) - k))} left")
             if isinstance(result, BaseException):
                 log(f"  run {todo[i][1]}: {labels[i]} failed ({type(result).__name__}: "
-                    f"{result}); it resumes on the next start")
+                    f"{result}); it resumes on the next start ({pace})")
             else:
-                log(f"  run {result}: {labels[i]} done")
+                log(f"  run {result}: {labels[i]} done ({pace})")
     finally:
         executor.close()
     return completed_runs(db, cmp)
