@@ -8,6 +8,8 @@ import shlex
 import shutil
 import signal
 import sqlite3
+import time
+from pathlib import Path
 
 import pytest
 
@@ -132,6 +134,28 @@ def test_sigterm_stops_evolve_as_interrupted_with_its_resume_command(serial_run,
         assert con.execute("SELECT status FROM experiments").fetchone()[0] == "interrupted"
     assert tol(*command[1:]).code == 0
     assert individuals(db) == individuals(serial_run[0])
+
+
+def test_kill_9_of_evolve_leaves_no_worker_behind(tmp_path):
+    db = tmp_path / "orphans.db"
+    path = experiment_file(tmp_path, workers=2)
+    killed = faults.run_killed("evolve", path, "--db", db, "--quiet", after_newborn="g0-i1")
+    assert killed == -signal.SIGKILL
+
+    def alive() -> list[int]:
+        pids = []
+        for proc in Path("/proc").iterdir():
+            try:
+                if proc.name.isdigit() and str(db).encode() in (proc / "cmdline").read_bytes():
+                    pids.append(int(proc.name))
+            except OSError:
+                pass
+        return pids
+
+    deadline = time.monotonic() + 10
+    while alive() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert alive() == []
 
 
 def test_a_crashed_worker_is_retried_and_a_failing_newborn_marked(tmp_path, monkeypatch):

@@ -67,7 +67,8 @@ class ProcessExecutor:
 
     def _get_pool(self) -> ProcessPoolExecutor:
         if self._pool is None:
-            self._pool = ProcessPoolExecutor(max_workers=self.workers)
+            self._pool = ProcessPoolExecutor(max_workers=self.workers,
+                                             initializer=watch_parent, initargs=(os.getpid(),))
         return self._pool
 
     def map_unordered(self, fn: Callable[[Any], Any],
@@ -89,6 +90,24 @@ class ProcessExecutor:
         if self._pool is not None:
             self._pool.shutdown(cancel_futures=True)
             self._pool = None
+
+
+PARENT_CHECK_SECONDS = 0.5
+
+
+def watch_parent(parent: int) -> None:
+    """Run in every worker process: end it within a second of its parent, however the
+    parent ended (kill -9 included), instead of computing on as an orphan. A thread polls
+    the parent pid; re-parenting (to init or a subreaper) changes it."""
+    import threading
+    import time
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_CHECK_SECONDS)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="tol-parent-watch", daemon=True).start()
 
 
 def make_executor(execution: ExecutionConfig) -> Executor:
