@@ -84,31 +84,32 @@ class Database:
 def open_database(url: str | None = None, create: bool = True) -> Database:
     """Connect (creating the schema when ``create``); bad URLs raise InputError.
 
-    With ``create=False`` a missing SQLite file is an error and nothing is written.
+    With ``create=False`` a missing SQLite file is an error and nothing is written. A file
+    that holds another program's tables, or tol's of a newer schema, is refused untouched.
     """
     url = normalise_url(url)
     path = sqlite_path(url)
     if path is not None:
         if not create and not path.is_file():
             raise InputError(f"database {path} does not exist")
-        if path.is_file():
-            _check_foreign(str(path), _sqlite_tables(path))
         if create:
             try:
                 path.parent.mkdir(parents=True, exist_ok=True)
             except OSError as e:
                 raise InputError(f"cannot create the database folder {path.parent}: "
                                  f"{e.strerror}") from None
-    try:
-        engine = create_engine(url, connect_args={"timeout": BUSY_TIMEOUT_MS / 1000}
-                               if path is not None else {})
-    except (SQLAlchemyError, ImportError, ValueError) as e:
-        raise InputError(f"cannot open database {url}: {e}") from None
-    if engine.dialect.name == "sqlite":
-        event.listen(engine, "connect", _sqlite_pragmas)
-    try:
-        with _creating(path if create else None):  # the first connection switches to WAL
-            tables = set(inspect(engine).get_table_names())
+    with _file_lock(path, create):
+        if path is not None and path.is_file():
+            _check_foreign(str(path), _sqlite_tables(path))
+        try:
+            engine = create_engine(url, connect_args={"timeout": BUSY_TIMEOUT_MS / 1000}
+                                   if path is not None else {})
+        except (SQLAlchemyError, ImportError, ValueError) as e:
+            raise InputError(f"cannot open database {url}: {e}") from None
+        if engine.dialect.name == "sqlite":
+            event.listen(engine, "connect", _sqlite_pragmas)
+        try:
+            tables = set(inspect(engine).get_table_names())  # (SQLite: the switch to WAL)
             if path is None:
                 _check_foreign(url, tables)
             if Meta.__tablename__ in tables:
@@ -121,32 +122,34 @@ def open_database(url: str | None = None, create: bool = True) -> Database:
                         s.commit()
             elif "learning_runs" not in tables:
                 raise InputError(f"{url} is not a tol database")
-    except InputError:
-        engine.dispose()
-        raise
-    except SQLAlchemyError as e:
-        engine.dispose()
-        reason = getattr(e, "orig", None) or e
-        raise InputError(f"cannot use database {url}: {reason}") from None
+        except InputError:
+            engine.dispose()
+            raise
+        except SQLAlchemyError as e:
+            engine.dispose()
+            reason = getattr(e, "orig", None) or e
+            raise InputError(f"cannot use database {url}: {reason}") from None
     return Database(url, engine, sessionmaker(engine, expire_on_commit=False))
 
 
 @contextlib.contextmanager
-def _creating(path: Path | None) -> Iterator[None]:
-    """Serialise schema creation (and SQLite's first switch to WAL) between processes that
-    open the same new file at once: a lock on the file itself (flock, which SQLite's own
-    fcntl locks do not see), held only while the tables are made."""
-    if path is None:  # a server database serialises its own DDL
+def _file_lock(path: Path | None, create: bool) -> Iterator[None]:
+    """Processes opening one SQLite file at once take turns while it is checked, its schema
+    made and WAL switched on: an exclusive lock to create, a shared one to read (flock on
+    the file itself, which SQLite's own fcntl locks do not see). Server databases
+    serialise their own DDL."""
+    if path is None:
         yield
         return
     import fcntl
 
     try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644) if create else os.open(path, os.O_RDONLY)
     except OSError as e:
-        raise InputError(f"cannot write the database {path}: {e.strerror}") from None
+        raise InputError(f"cannot {'write' if create else 'read'} the database {path}: "
+                         f"{e.strerror}") from None
     try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
+        fcntl.flock(fd, fcntl.LOCK_EX if create else fcntl.LOCK_SH)
         yield
     finally:
         os.close(fd)  # releases the lock
