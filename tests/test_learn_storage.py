@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shlex
 import signal
@@ -114,6 +115,29 @@ def test_processes_opening_one_new_database_at_once_all_succeed(tmp_path):
     with sqlite3.connect(db) as con:
         assert con.execute("SELECT COUNT(*) FROM learning_runs").fetchone()[0] == 4
         assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+
+
+def test_a_run_stored_by_an_older_tol_resumes_as_it_ran(tmp_path):
+    db = tmp_path / "old.db"
+    args = ["learn", "gecko7", "--db", str(db), "--seed", "4", "--budget", "50",
+            "--switch-after", "20", "--duration", "2", "--quiet", "--workers", "1",
+            "--set", "learning.ea.survivors=comma"]
+    assert faults.run_killed(*args, after_trials=30) == -signal.SIGKILL
+    with sqlite3.connect(db) as con:  # rewrite its configuration in the old flat layout
+        cfg = json.loads(con.execute("SELECT config FROM learning_runs").fetchone()[0])
+        lrn = cfg["learning"]
+        ea = {k: v for k, v in lrn["ea"].items() if k != "survivors"}  # before the setting
+        bo = dict(lrn["bo"], n_init=lrn["bo"]["initial_samples"], kappa=None)
+        del bo["initial_samples"]
+        old = {"algorithm": lrn["algorithm"], "budget": lrn["budget"], "seed": cfg["seed"],
+               "trial": dict(lrn["trial"], gamma_deg=cfg["world"]["target_angle"]),
+               "bea": dict(lrn["bea"], bo=bo, ea=ea)}
+        con.execute("UPDATE learning_runs SET config = ?", (json.dumps(old),))
+    resumed = tol("learn", "--resume", "1", "--db", db, "--quiet")
+    assert resumed.code == 0, resumed.err
+    clean = tmp_path / "clean.db"
+    assert tol(*[str(clean) if a == str(db) else a for a in args]).code == 0
+    assert [r[2] for r in trials(db)] == [r[2] for r in trials(clean)]
 
 
 def test_bad_input_leaves_the_database_untouched(tmp_path):

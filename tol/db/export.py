@@ -13,7 +13,7 @@ from tol.db.queries import BEST_N, best, experiment_id
 from tol.db.session import Database
 from tol.files import atomic_folder, file_stem, write_atomic
 from tol.genome.io import genome_from_dict, save_genome
-from tol.learn.config import RunConfig
+from tol.learn.config import RunConfig, upgrade_stored
 
 EXPORT_FOLDER = "database/best/experiment-{id}"  # relative to the working directory
 
@@ -38,7 +38,8 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
             stored = r.pop("run_config")
             if stored is not None:  # the trial settings and the world it learned in
                 cfile = folder / f"{stem}.trial.toml"
-                write_atomic(tmp / cfile.name, to_toml(from_dict(RunConfig, stored)))
+                run = from_dict(RunConfig, upgrade_stored(stored))
+                write_atomic(tmp / cfile.name, to_toml(run))
                 files += f" --config {shlex.quote(str(cfile))}"
                 r["config_file"] = str(cfile)
             r["genome_file"], r["weights_file"] = str(gfile), str(wfile)

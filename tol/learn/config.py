@@ -7,8 +7,9 @@ its seed, nothing else: :class:`RunConfig` holds exactly those, is stored with t
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import Any, Literal, get_args
 
 from tol.config import MAX_SEED, Node, setting
 from tol.learn.bea import BEAConfig
@@ -41,3 +42,31 @@ class RunConfig(Node):
     world: WorldConfig = setting(WorldConfig, "the task")
     seed: int = setting(0, "the run's random seed", low=0, high=MAX_SEED)
 
+
+
+def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
+    """A run's stored configuration as today's tree reads it, so that runs stored by an
+    older tol resume: the flat layout from before the configuration tree is rewritten
+    (``trial.gamma_deg`` became ``world.target_angle``, ``bea.bo``/``bea.ea`` moved up,
+    ``bo.n_init`` became ``initial_samples``, a ``kappa`` of null became ``"limbo"``), and
+    a setting added since gets the value that does what the run did then, not today's
+    default (``ea.survivors``: the ES was ``"comma"`` before the setting existed)."""
+    d = copy.deepcopy(stored)
+    if "learning" not in d:
+        trial = dict(d.get("trial", {}))
+        angle = trial.pop("gamma_deg", 0.0)
+        bea = dict(d.get("bea", {}))
+        bo, ea = dict(bea.pop("bo", {})), dict(bea.pop("ea", {}))
+        if "n_init" in bo:
+            bo["initial_samples"] = bo.pop("n_init")
+        if "kappa" in bo and bo["kappa"] is None:
+            bo["kappa"] = "limbo"
+        d = {"learning": {"algorithm": d.get("algorithm", "bea"), "budget": d.get("budget"),
+                          "trial": trial, "bo": bo, "ea": ea, "bea": bea},
+             "world": {"target_angle": angle}, "seed": d.get("seed", 0)}
+    learning = d.get("learning")
+    if isinstance(learning, dict):
+        ea = learning.setdefault("ea", {})
+        if isinstance(ea, dict):
+            ea.setdefault("survivors", "comma")
+    return d

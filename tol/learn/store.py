@@ -13,7 +13,7 @@ from tol.db.session import Database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
 from tol.learn.base import Optimizer
-from tol.learn.config import RunConfig
+from tol.learn.config import RunConfig, upgrade_stored
 from tol.learn.loop import Outcome, TrialRow, learn
 from tol.progress import Progress
 
@@ -102,7 +102,7 @@ def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, RunCon
         history = [(np.array(t.params, dtype=float), t.fitness) for t in trials]
         s.expunge(run)
     try:
-        cfg = from_dict(RunConfig, run.config)
+        cfg = from_dict(RunConfig, upgrade_stored(run.config))
     except ConfigError as e:
         raise InputError(f"learning run {run_id} in {db.url} was stored with a configuration "
                          f"this version of tol does not read ({e})") from None
