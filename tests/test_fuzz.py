@@ -27,7 +27,10 @@ from tests.cli import ROOT
 from tol.cli.main import main
 
 GENOMES = ROOT / "genomes"
-FUZZ = settings(max_examples=40, deadline=None, derandomize=True,
+# A fixed count keeps the suite inside its time budget; TOL_FUZZ_EXAMPLES=2000 (say) runs
+# the long profile on demand.
+FUZZ = settings(max_examples=int(os.environ.get("TOL_FUZZ_EXAMPLES", "40")), deadline=None,
+                derandomize=True,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
 
