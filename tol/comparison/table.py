@@ -24,7 +24,8 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
     lrn = cmp.learning
     lines = [f"# {cmp.compare.name}: BEA vs BO vs EA",
              "",
-             f"Seeds {', '.join(map(str, cmp.compare.seeds))}; {lrn.budget} evaluations of "
+             f"Seed{'s' if len(cmp.compare.seeds) > 1 else ''} "
+             f"{', '.join(map(str, cmp.compare.seeds))}; {lrn.budget} evaluations of "
              f"{lrn.trial.duration:g} s; BEA switches after {lrn.bea.switch_after} "
              f"({lrn.bea.switch}); {cmp.execution.processes} runs side by side on "
              f"{machine['cpu']} ({machine['cores']} cores), MuJoCo {machine['mujoco']}. "
