@@ -279,7 +279,7 @@ def test_db_export_writes_every_table(serial_run, tmp_path, fmt):
         params = trials.schema.field("params").type
         assert params.num_fields == 1 and str(params.value_type) == "double"
         config = pq.read_table(out / "learning_runs.parquet").column("config")[0].as_py()
-        assert "budget" in json.loads(config)
+        assert json.loads(config)["learning"]["budget"] > 0
     assert_refused(tol("db", "export", db, "--format", "xlsx", "-o", out), "invalid choice")
 
 
