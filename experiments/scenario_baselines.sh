@@ -3,7 +3,7 @@
 # open loop (--sensing none: alpha held at 0), so that following is seen to come from
 # steering, and with a 5-Hz camera (a frame every fourth 20-Hz controller step, acted on
 # one camera period later), as a Raspberry Pi camera can be.
-#   bash experiments/scenario_baselines.sh   (about 10 minutes on 2 cores)
+#   bash experiments/scenario_baselines.sh   (about 5 minutes on 2 cores)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=experiments/results/scenarios/baselines
