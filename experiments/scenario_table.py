@@ -11,8 +11,9 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from tol.genome.io import SEED_ROBOTS
+
 OUT = Path(__file__).resolve().parent / "results" / "scenarios"
-ROBOTS = ("spider9", "gecko7", "babyA")
 MODES = {"camera, 20 Hz": ("", OUT), "camera, 5 Hz": ("_camera5", OUT / "baselines"),
          "open loop": ("_open", OUT / "baselines")}
 
@@ -41,7 +42,7 @@ def main() -> None:
     print("| robot | sensing | fixed left | fixed ahead | fixed right | moving "
           "| double: A | double: B following A |")
     print("|---|---|---|---|---|---|---|---|")
-    for robot in ROBOTS:
+    for robot in SEED_ROBOTS:
         for mode, (suffix, folder) in MODES.items():
             fixed = load(folder, robot, "fixed", suffix)
             moving = load(folder, robot, "moving", suffix)

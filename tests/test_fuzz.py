@@ -25,6 +25,7 @@ from hypothesis import strategies as st
 
 from tests.cli import ROOT
 from tol.cli.main import main
+from tol.config import toml_value
 
 GENOMES = ROOT / "genomes"
 # A fixed count keeps the suite inside its time budget; TOL_FUZZ_EXAMPLES=2000 (say) runs
@@ -55,22 +56,13 @@ toml_tables = st.recursive(
 
 def toml_text(d: dict) -> str:
     """A TOML document from nested dicts (tables for dicts, inline values otherwise)."""
-    def value(v):
-        if isinstance(v, bool):
-            return "true" if v else "false"
-        if isinstance(v, str):
-            return json.dumps(v)
-        if isinstance(v, list):
-            return "[" + ", ".join(value(x) for x in v) + "]"
-        return repr(v)
-
     lines: list[str] = []
 
     def table(prefix: str, d: dict) -> None:
         subs = {k: v for k, v in d.items() if isinstance(v, dict)}
         for k, v in d.items():
             if not isinstance(v, dict):
-                lines.append(f"{k} = {value(v)}")
+                lines.append(f"{k} = {toml_value(v)}")
         for k, v in subs.items():
             name = f"{prefix}.{k}" if prefix else k
             lines.append(f"[{name}]")

@@ -28,7 +28,7 @@ class Progress:
         now = time.perf_counter()
         frac = min(done / self.total, 1.0)
         elapsed = now - self.start
-        eta = elapsed / frac - elapsed if frac > 0 else 0.0
+        eta = time_left(done, self.total - done, elapsed)
         text = f"{self.label} {done}/{self.total} {note} {clock(elapsed)} left {clock(eta)}"
         if self.tty:
             if now - self._last_draw < 0.2 and done < self.total:
@@ -49,6 +49,11 @@ class Progress:
         if self.enabled and self.tty:
             self.stream.write("\n")
             self.stream.flush()
+
+
+def time_left(done: int, remaining: int, elapsed: float) -> float:
+    """Seconds left for ``remaining`` units at the pace of the ``done`` ones so far."""
+    return remaining * elapsed / done if done > 0 else 0.0
 
 
 def clock(seconds: float) -> str:

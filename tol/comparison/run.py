@@ -22,7 +22,7 @@ from tol.db.session import Database, open_database
 from tol.evolution.executor import make_executor
 from tol.genome.io import find_genome, load_genome
 from tol.learn.store import continue_run, create_run
-from tol.progress import clock
+from tol.progress import clock, time_left
 
 RunKey = tuple[str, str, int]  # (robot, algorithm, seed)
 LONGEST_FIRST = ("bo", "bea", "ea")  # BO's runs are the longest: start them first
@@ -67,7 +67,7 @@ def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
         for k, (i, result) in enumerate(executor.map_unordered(run_job, todo), 1):
             elapsed = time.perf_counter() - start
             pace = (f"{k}/{len(todo)}, {clock(elapsed)} so far, about "
-                    f"{clock(elapsed / k * (len(todo) - k))} left")
+                    f"{clock(time_left(k, len(todo) - k, elapsed))} left")
             if isinstance(result, BaseException):
                 log(f"  run {todo[i][1]}: {labels[i]} failed ({type(result).__name__}: "
                     f"{result}); it resumes on the next start ({pace})")

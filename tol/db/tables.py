@@ -13,7 +13,7 @@ import csv
 import json
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 from sqlalchemy import JSON, Table, select
 
@@ -23,7 +23,7 @@ from tol.errors import InputError
 from tol.files import atomic_folder
 
 Format = Literal["csv", "parquet"]
-FORMATS: tuple[str, ...] = ("csv", "parquet")
+FORMATS: tuple[str, ...] = get_args(Format)
 CHUNK = 50_000  # rows per read (and per Parquet row group)
 
 

@@ -44,7 +44,7 @@ from tol.evolution.store import (
 from tol.genome.io import find_genome, genome_to_dict, load_genome
 from tol.genome.random import random_genome
 from tol.genome.validate import GenomeError
-from tol.progress import clock
+from tol.progress import clock, time_left
 
 RETRIES = 1  # a newborn whose learning raised is tried once more, then marked failed
 # A dead worker process breaks its whole pool: every job in flight fails with it, the
@@ -221,7 +221,7 @@ class Pace:
     def text(self) -> str:
         elapsed = time.perf_counter() - self.start
         rate = self.learned_here / elapsed if elapsed > 0 else 0.0
-        left = (self.total - self.done) / rate if rate > 0 else 0.0
+        left = time_left(self.learned_here, self.total - self.done, elapsed)
         return (f"{self.done}/{self.total} newborns, {rate * self.trials_each:.1f} trials/s, "
                 f"about {clock(left)} left")
 
