@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 from tests.cli import ROOT
@@ -29,20 +30,26 @@ def always_fails(job: InfancyJob) -> InfancyResult:
 
 
 def run_killed(*args: object, after_newborn: str | None = None,
-               after_trials: int | None = None) -> int:
+               after_trials: int | None = None, after_conceived: str | None = None) -> int:
     """Run ``tol ARGS`` in a subprocess that SIGKILLs itself at an exact moment: right
     after newborn ``after_newborn`` is stored, or right after the commit that brings the
     learning run to ``after_trials`` trials. Returns the exit status (-SIGKILL)."""
-    return run_signalled(*args, after_newborn=after_newborn,
-                         after_trials=after_trials).returncode
+    return run_signalled(*args, after_newborn=after_newborn, after_trials=after_trials,
+                         after_conceived=after_conceived).returncode
 
 
 def run_signalled(*args: object, sig: int = signal.SIGKILL, after_newborn: str | None = None,
-                  after_trials: int | None = None) -> subprocess.CompletedProcess:
-    """As :func:`run_killed`, with any signal; the output is kept."""
+                  after_trials: int | None = None, after_conceived: str | None = None,
+                  fill: Path | None = None) -> subprocess.CompletedProcess:
+    """As :func:`run_killed`, with any signal; the output is kept. ``after_conceived``
+    (asynchronous evolution): right after that newborn's conception is stored. With
+    ``fill``, the moment fills the disk instead (a file at ``fill`` takes every free byte)
+    and the run goes on into the full disk."""
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"),
                TOL_TEST_KILL_NEWBORN=after_newborn or "",
-               TOL_TEST_KILL_TRIALS=str(after_trials or 0), TOL_TEST_SIGNAL=str(int(sig)))
+               TOL_TEST_KILL_CONCEIVED=after_conceived or "",
+               TOL_TEST_KILL_TRIALS=str(after_trials or 0), TOL_TEST_SIGNAL=str(int(sig)),
+               TOL_TEST_FILL=str(fill or ""))
     code = "import sys; from tests.faults import _main_killed; _main_killed(sys.argv[1:])"
     return subprocess.run([sys.executable, "-c", code, *map(str, args)], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=300)
@@ -52,20 +59,46 @@ def _main_killed(argv: list[str]) -> None:
     """The real ``tol`` main, with its storage wrapped to send itself a signal at the
     moment :func:`run_signalled` asked for (SIGKILL: a hard kill, as by ``kill -9``, no
     clean-up runs)."""
+    import tol.evolution.asynchronous as asynchronous
     import tol.evolution.loop as loop
     import tol.learn.store as store
     from tol.cli.main import main
 
     newborn = os.environ["TOL_TEST_KILL_NEWBORN"]
+    conceived = os.environ["TOL_TEST_KILL_CONCEIVED"]
     n_trials = int(os.environ["TOL_TEST_KILL_TRIALS"])
     sig = int(os.environ.get("TOL_TEST_SIGNAL", signal.SIGKILL))
-    store_newborn, run_sink = loop.store_newborn, store.run_sink
 
-    def storing(db, exp_id, born, *rest, **kw):
-        stored = store_newborn(db, exp_id, born, *rest, **kw)
-        if born.key == newborn:
+    fill = os.environ["TOL_TEST_FILL"]
+
+    def strike() -> None:
+        if not fill:
             os.kill(os.getpid(), sig)
-        return stored
+            return
+        with open(fill, "wb", buffering=0) as f:  # every free byte, as a disk filling up
+            try:
+                while True:
+                    f.write(b"\0" * 65536)
+            except OSError:
+                pass
+            try:
+                while True:
+                    f.write(b"\0")
+            except OSError:
+                pass
+
+    def then_die(store_fn, key):
+        def storing(db, exp_id, born, *rest, **kw):
+            stored = store_fn(db, exp_id, born, *rest, **kw)
+            if born.key == key:
+                strike()
+            return stored
+        return storing
+
+    loop.store_newborn = then_die(loop.store_newborn, newborn)
+    asynchronous.store_arrival = then_die(asynchronous.store_arrival, newborn)
+    asynchronous.store_conceived = then_die(asynchronous.store_conceived, conceived)
+    run_sink = store.run_sink
 
     def sink_for(db, run_id):
         sink = run_sink(db, run_id)
@@ -73,9 +106,21 @@ def _main_killed(argv: list[str]) -> None:
         def sink_and_die(rows, opt):
             sink(rows, opt)
             if n_trials and rows[-1].index + 1 >= n_trials:
-                os.kill(os.getpid(), sig)
+                strike()
 
         return sink_and_die
 
-    loop.store_newborn, store.run_sink = storing, sink_for
+    store.run_sink = sink_for
     sys.exit(main(argv))
+
+
+def hold_then_learn(folder: str, job: InfancyJob) -> InfancyResult:
+    """The first attempt at each newborn leaves its worker's pid in FOLDER/KEY and waits
+    for FOLDER/go (meanwhile the test kills workers and nodes); then it learns."""
+    marker = Path(folder) / job.key
+    if not marker.exists():
+        marker.write_text(str(os.getpid()))
+        deadline = time.monotonic() + 120
+        while not (Path(folder) / "go").exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    return learn_newborn(job)

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from tests import faults
 from tests.cli import ROOT, assert_refused, tol
+from tol.db.migrations import SCHEMA_VERSION
 
 SMALL = ["--budget", "40", "--switch-after", "20", "--duration", "3", "--quiet"]
 
@@ -99,7 +100,8 @@ def test_other_programs_databases_and_newer_schemas_are_refused_untouched(tmp_pa
     assert tol("learn", "gecko7", "--db", newer, *SMALL).code == 0
     with sqlite3.connect(newer) as con:
         con.execute("UPDATE meta SET value = '99' WHERE key = 'schema_version'")
-    assert_refused(tol("db", "summary", newer), "schema version 99", "this tol's 1")
+    assert_refused(tol("db", "summary", newer), "schema version 99",
+                   f"this tol's {SCHEMA_VERSION}")
     assert_refused(tol("learn", "gecko7", "--db", newer, *SMALL), "schema version 99")
 
 

@@ -16,6 +16,7 @@ path in front.
 
 from __future__ import annotations
 
+import copy
 import math
 import tomllib
 import types
@@ -250,6 +251,23 @@ def flatten(data: dict[str, Any], where: str = "") -> dict[str, Any]:
             out.update(flatten(value, path))
         else:
             out[path] = value
+    return out
+
+
+def fill_absent(data: dict[str, Any], implied: dict[str, Any]) -> dict[str, Any]:
+    """A copy of stored data with each dotted key of ``implied`` that it lacks set to its
+    implied value: for settings added after the data was written, the value that does what
+    was done then (which need not be today's default)."""
+    out = copy.deepcopy(data)
+    for dotted, value in implied.items():
+        *parents, last = dotted.split(".")
+        table = out
+        for part in parents:
+            table = table.setdefault(part, {})
+            if not isinstance(table, dict):
+                break
+        else:
+            table.setdefault(last, value)
     return out
 
 

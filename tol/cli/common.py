@@ -58,6 +58,17 @@ def add_setting(p: argparse.ArgumentParser, flag: str, root: type, key: str,
     action.setting, action.root = key, root  # type: ignore[attr-defined]
 
 
+# Where the jobs run, on every command that runs them through an executor.
+EXECUTION_FLAGS = {"--workers": "execution.workers", "--executor": "execution.engine",
+                   "--address": "execution.address"}
+
+
+def add_execution_options(p: argparse.ArgumentParser, root: type) -> None:
+    for flag, key in EXECUTION_FLAGS.items():
+        add_setting(p, flag, root, key, from_file=True,
+                    **({"metavar": "ADDRESS"} if flag == "--address" else {}))
+
+
 def add_set_option(p: argparse.ArgumentParser, what: str) -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help=f"set any key of the {what} (e.g. learning.bo.kappa=2.0); repeatable")

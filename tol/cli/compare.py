@@ -5,10 +5,16 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tol.cli.common import add_set_option, add_setting, configured, print_json
+from tol.cli.common import (
+    EXECUTION_FLAGS,
+    add_execution_options,
+    add_set_option,
+    configured,
+    print_json,
+)
 from tol.comparison.config import ComparisonConfig
 
-FLAGS = {"--workers": "execution.workers"}
+FLAGS = EXECUTION_FLAGS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -17,8 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "comparison file and write its table (Markdown, CSV) and "
                                    "one figure per robot.")
     p.add_argument("experiment", metavar="COMPARISON.toml")
-    for flag, key in FLAGS.items():
-        add_setting(p, flag, ComparisonConfig, key, from_file=True)
+    add_execution_options(p, ComparisonConfig)
     add_set_option(p, "comparison (compare.*, learning.*, world.*, execution.*)")
     p.add_argument("--report-only", action="store_true",
                    help="only write the report from the runs already stored")

@@ -55,6 +55,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--json", action="store_true", help="print the rows per table as JSON")
     q.set_defaults(func=export_command)
 
+    q = cmds.add_parser("upgrade", help="migrate a database written by an older tol",
+                        description="Bring a database to this tol's schema version, in one "
+                                    "transaction; a database already at it is left alone.")
+    q.add_argument("db", metavar="DB")
+    q.set_defaults(func=upgrade_command)
+
+
+def upgrade_command(args: argparse.Namespace) -> None:
+    from tol.db.session import upgrade_database
+
+    before, after = upgrade_database(args.db)
+    print(f"{args.db}: schema version {before}" + (f" -> {after}" if after != before
+                                                   else ", up to date"))
+
 
 def export_command(args: argparse.Namespace) -> None:
     from tol.db.tables import export_tables

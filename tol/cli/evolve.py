@@ -6,12 +6,19 @@ import argparse
 import shlex
 import sys
 
-from tol.cli.common import add_set_option, add_setting, configured, print_json
+from tol.cli.common import (
+    EXECUTION_FLAGS,
+    add_execution_options,
+    add_set_option,
+    add_setting,
+    configured,
+    print_json,
+)
 from tol.evolution.experiment import ExperimentConfig
 
 # Options that override a key of the experiment file (--population sets two).
-FLAGS = {"--generations": "generations", "--budget": "learning.budget",
-         "--workers": "execution.workers", "--seed": "seed", "--db": "db"}
+FLAGS = {"--generations": "generations", "--mode": "selection.mode", "--budget": "learning.budget",
+         "--seed": "seed", "--db": "db", **EXECUTION_FLAGS}
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -23,8 +30,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_setting(p, "--population", ExperimentConfig, "population.size", from_file=True,
                 type=int, help="population size and newborns per generation")
     for flag, key in FLAGS.items():
-        add_setting(p, flag, ExperimentConfig, key, from_file=True,
-                    metavar="URL" if flag == "--db" else None)
+        if flag not in EXECUTION_FLAGS:
+            add_setting(p, flag, ExperimentConfig, key, from_file=True,
+                        metavar="URL" if flag == "--db" else None)
+    add_execution_options(p, ExperimentConfig)
     add_set_option(p, "experiment")
     p.add_argument("--resume", action="store_true",
                    help="continue the latest experiment of this name in the database")

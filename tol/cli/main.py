@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import signal
 import sys
@@ -74,7 +75,15 @@ def _run(argv: list[str] | None) -> int:
     except OSError as e:  # an output that cannot be written, a device that is not there
         where = f": {e.filename}" if getattr(e, "filename", None) else ""
         sys.stderr.write(f"tol: error: {e.strerror or e}{where}\n")
-        return 2
+        return 1 if e.errno == errno.ENOSPC else 2  # a full disk is not the input's fault
+    except Exception as e:
+        from tol.db.session import database_fault
+
+        fault = database_fault(e)
+        if fault is None:
+            raise
+        sys.stderr.write(f"tol: error: {fault}\n")
+        return 1
     return code or 0
 
 

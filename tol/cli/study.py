@@ -5,10 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tol.cli.common import add_setting, configured, print_json
+from tol.cli.common import (
+    EXECUTION_FLAGS,
+    add_execution_options,
+    configured,
+    print_json,
+)
 from tol.study.config import StudyConfig
 
-FLAGS = {"--workers": "execution.workers"}
+FLAGS = EXECUTION_FLAGS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -18,8 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "generation: best and mean fitness, the learning delta, "
                                    "body traits, with bands over the seeds.")
     p.add_argument("study", metavar="STUDY.toml")
-    for flag, key in FLAGS.items():
-        add_setting(p, flag, StudyConfig, key, from_file=True)
+    add_execution_options(p, StudyConfig)
     p.add_argument("--report-only", action="store_true",
                    help="only write the report from the repetitions already stored")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")

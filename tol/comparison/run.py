@@ -18,8 +18,8 @@ from threadpoolctl import threadpool_limits
 from tol.comparison.config import ComparisonConfig
 from tol.config import to_dict
 from tol.db.models import LearningRun
-from tol.db.session import Database, open_database
-from tol.evolution.executor import make_executor
+from tol.db.session import Database, absolute_url, open_database
+from tol.evolution.executor import JOB_THREADS, make_executor
 from tol.genome.io import find_genome, load_genome
 from tol.learn.store import continue_run, create_run
 from tol.progress import clock, time_left
@@ -32,7 +32,7 @@ def run_job(job: tuple[str, int]) -> int:
     """One learning run in a worker; BLAS on one thread, as in infancy, so that runs side
     by side do not slow each other down and the GP's arithmetic is the same everywhere."""
     db_url, run_id = job
-    with threadpool_limits(limits=1):
+    with threadpool_limits(limits=JOB_THREADS):
         continue_run(open_database(db_url), run_id, workers=1)
     return run_id
 
@@ -57,11 +57,11 @@ def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
                     resumed += 1
                 else:  # created here, so only the main process adds genomes and runs
                     run_id = create_run(db, genome, cmp.run_config(algorithm, seed))
-                todo.append((db.url, run_id))
+                todo.append((absolute_url(db.url), run_id))
                 labels.append(f"{robot} {algorithm} seed {seed}")
     executor = make_executor(cmp.execution)
     log(f"{len(done)} runs stored, {len(todo)} to run ({resumed} resumed) with "
-        f"{cmp.execution.processes} workers")
+        f"{executor.workers} workers")
     start = time.perf_counter()
     try:
         for k, (i, result) in enumerate(executor.map_unordered(run_job, todo), 1):

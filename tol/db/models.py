@@ -7,7 +7,8 @@ trials         every evaluation of a run: index, phase, parameters, fitness and 
                simulated seconds, wall seconds of simulation and of the optimiser, failure
 experiments    an evolution run: configuration, seed, status
 individuals    a robot of an experiment: genome, generation of birth, parents, body
-               statistics, learned fitness and weights, generation of death
+               statistics, learned fitness and weights, generation of death, status
+               (conceived, learned, failed), order of arrival (asynchronous mode)
 population     who was alive in each generation
 scenario_runs  a test of a learned controller in a scenario, with its trajectories
 """
@@ -28,8 +29,6 @@ from sqlalchemy import (
     UniqueConstraint,
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
-
-SCHEMA_VERSION = 1
 
 
 def now() -> datetime:
@@ -68,6 +67,8 @@ class Experiment(Base):
     created_at: Mapped[datetime] = mapped_column(default=now)
     finished_at: Mapped[datetime | None] = mapped_column(default=None)
     error: Mapped[str | None] = mapped_column(Text, default=None)
+    lease: Mapped[str | None] = mapped_column(String(255), default=None)  # "host:pid" running it
+    heartbeat: Mapped[datetime | None] = mapped_column(default=None)  # the holder's last sign
 
 
 class Individual(Base):
@@ -91,6 +92,11 @@ class Individual(Base):
     inherited: Mapped[int] = mapped_column(Integer, default=0)  # weights taken from parents
     status: Mapped[str] = mapped_column(String(16), default="learned")
     failure: Mapped[str | None] = mapped_column(Text, default=None)
+    # the starting weights inherited from the parents (None: learned from scratch)
+    initial: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
+    # asynchronous evolution: the order in which results came back (0, 1, ...) and so
+    # joined the population; None in generational evolution
+    arrival: Mapped[int | None] = mapped_column(Integer, default=None)
     genome: Mapped[GenomeRecord] = relationship()
 
 
@@ -123,6 +129,8 @@ class LearningRun(Base):
     optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     simulation_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     error: Mapped[str | None] = mapped_column(Text, default=None)
+    lease: Mapped[str | None] = mapped_column(String(255), default=None)  # "host:pid" running it
+    heartbeat: Mapped[datetime | None] = mapped_column(default=None)  # the holder's last sign
     genome: Mapped[GenomeRecord] = relationship()
 
 

@@ -12,6 +12,7 @@ import contextlib
 import hashlib
 import json
 import os
+import shlex
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +22,8 @@ from sqlalchemy import Engine, create_engine, event, inspect, select
 from sqlalchemy.exc import SQLAlchemyError
 from sqlalchemy.orm import Session, sessionmaker
 
-from tol.db.models import SCHEMA_VERSION, Base, GenomeRecord, Meta
+from tol.db.migrations import SCHEMA_VERSION, migrate
+from tol.db.models import Base, GenomeRecord, Meta
 from tol.errors import InputError
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_to_dict
@@ -43,6 +45,12 @@ def normalise_url(url: str | None) -> str:
     if not url:
         return DEFAULT_URL
     return url if "://" in url else f"sqlite:///{url}"
+
+
+def absolute_url(url: str) -> str:
+    """The URL as a process with another working directory (a worker) must be given it."""
+    path = sqlite_path(url)
+    return url if path is None else f"sqlite:///{path.resolve()}"
 
 
 def sqlite_path(url: str) -> Path | None:
@@ -81,11 +89,14 @@ class Database:
         self.engine.dispose()
 
 
-def open_database(url: str | None = None, create: bool = True) -> Database:
+def open_database(url: str | None = None, create: bool = True,
+                  upgrade: bool = False) -> Database:
     """Connect (creating the schema when ``create``); bad URLs raise InputError.
 
     With ``create=False`` a missing SQLite file is an error and nothing is written. A file
-    that holds another program's tables, or tol's of a newer schema, is refused untouched.
+    that holds another program's tables, or tol's of a newer schema, is refused untouched;
+    one of an older schema is migrated with ``upgrade``, else refused naming the command
+    that upgrades it.
     """
     url = normalise_url(url)
     path = sqlite_path(url)
@@ -98,22 +109,25 @@ def open_database(url: str | None = None, create: bool = True) -> Database:
             except OSError as e:
                 raise InputError(f"cannot create the database folder {path.parent}: "
                                  f"{e.strerror}") from None
-    with _file_lock(path, create):
+    read_only = path is not None and not (create or upgrade) and not _writable(path)
+    with _file_lock(path, create or upgrade):
         if path is not None and path.is_file():
             _check_foreign(str(path), _sqlite_tables(path))
         try:
-            engine = create_engine(url, connect_args={"timeout": BUSY_TIMEOUT_MS / 1000}
+            engine = create_engine(_read_only_url(path) if read_only else url,
+                                   connect_args={"timeout": BUSY_TIMEOUT_MS / 1000}
                                    if path is not None else {})
         except (SQLAlchemyError, ImportError, ValueError) as e:
             raise InputError(f"cannot open database {url}: {e}") from None
         if engine.dialect.name == "sqlite":
-            event.listen(engine, "connect", _sqlite_pragmas)
+            event.listen(engine, "connect", _sqlite_pragmas if not read_only
+                         else _sqlite_read_pragmas)
         try:
             tables = set(inspect(engine).get_table_names())  # (SQLite: the switch to WAL)
             if path is None:
                 _check_foreign(url, tables)
             if Meta.__tablename__ in tables:
-                _check_version(engine, url)
+                _check_version(engine, url, upgrade)
             if create:
                 Base.metadata.create_all(engine)
                 with Session(engine) as s:
@@ -135,19 +149,26 @@ def open_database(url: str | None = None, create: bool = True) -> Database:
 @contextlib.contextmanager
 def _file_lock(path: Path | None, create: bool) -> Iterator[None]:
     """Processes opening one SQLite file at once take turns while it is checked, its schema
-    made and WAL switched on: an exclusive lock to create, a shared one to read (flock on
-    the file itself, which SQLite's own fcntl locks do not see). Server databases
-    serialise their own DDL."""
+    made and WAL switched on: an exclusive lock to create, a shared one to read. The lock
+    is a flock on the file's folder, never on the file: closing any descriptor of the
+    database file would drop every fcntl lock SQLite holds on it in this process, and a
+    connection that then believes itself alone deletes the WAL index under the others.
+    Server databases serialise their own DDL."""
     if path is None:
         yield
         return
     import fcntl
 
-    try:
-        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644) if create else os.open(path, os.O_RDONLY)
-    except OSError as e:
+    folder = path.parent
+    target = path if path.exists() else folder
+    if not os.access(target, os.W_OK if create else os.R_OK):
         raise InputError(f"cannot {'write' if create else 'read'} the database {path}: "
-                         f"{e.strerror}") from None
+                         f"{'read-only' if create else 'unreadable'} "
+                         f"{'file' if target == path else 'folder'}")
+    try:
+        fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError as e:
+        raise InputError(f"cannot open the database folder {folder}: {e.strerror}") from None
     try:
         fcntl.flock(fd, fcntl.LOCK_EX if create else fcntl.LOCK_SH)
         yield
@@ -163,7 +184,7 @@ def _sqlite_tables(path: Path) -> set[str]:
     if path.stat().st_size == 0:
         return set()
     try:
-        con = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True)
+        con = sqlite3.connect(_read_only_uri(path), uri=True)
         try:
             rows = con.execute("SELECT name FROM sqlite_master WHERE type = 'table'").fetchall()
         finally:
@@ -181,14 +202,91 @@ def _check_foreign(where: str, tables: set[str]) -> None:
                          "left untouched; give tol a database of its own")
 
 
-def _check_version(engine: Engine, url: str) -> None:
-    """A database written by a newer tol is refused: this one would misread it."""
+class OlderSchema(InputError):
+    """A tol database of an older schema version, not yet upgraded."""
+
+    def __init__(self, message: str, version: int) -> None:
+        super().__init__(message)
+        self.version = version
+
+
+def upgrade_database(url: str) -> tuple[int, int]:
+    """Migrate a database to this tol's schema: (version before, version after)."""
+    try:
+        open_database(url, create=False).engine.dispose()
+        return SCHEMA_VERSION, SCHEMA_VERSION
+    except OlderSchema as e:
+        before = e.version
+    open_database(url, create=False, upgrade=True).engine.dispose()
+    return before, SCHEMA_VERSION
+
+
+def schema_version(engine: Engine) -> int:
     with Session(engine) as s:
         row = s.get(Meta, "schema_version")
-    version = int(row.value) if row is not None else SCHEMA_VERSION
+    return int(row.value) if row is not None else SCHEMA_VERSION
+
+
+def _check_version(engine: Engine, url: str, upgrade: bool) -> None:
+    """A database written by a newer tol is refused: this one would misread it. An older
+    one is migrated when asked to, else refused with the command that does it."""
+    version = schema_version(engine)
     if version > SCHEMA_VERSION:
         raise InputError(f"{url} has schema version {version}, newer than this tol's "
                          f"{SCHEMA_VERSION}: upgrade tol to read it")
+    if version < SCHEMA_VERSION:
+        if not upgrade:
+            path = sqlite_path(url)
+            raise OlderSchema(f"{url} has schema version {version}, older than this tol's "
+                              f"{SCHEMA_VERSION}: upgrade it with: tol db upgrade "
+                              f"{shlex.quote(str(path) if path else url)}", version)
+        with engine.begin() as con:
+            migrate(con, version)
+
+
+def _writable(path: Path) -> bool:
+    """Whether this process may change the file and make its WAL files beside it (False
+    on a read-only file, folder or medium)."""
+    return os.access(path, os.W_OK) and os.access(path.parent, os.W_OK)
+
+
+def _read_only(path: Path) -> str:
+    """Read without writing a byte: SQLite's read-only mode, and on a folder where not
+    even its shared-memory file can be made (a read-only medium), as an immutable file."""
+    return "mode=ro" + ("&immutable=1" if not os.access(path.parent, os.W_OK) else "")
+
+
+def _read_only_uri(path: Path) -> str:
+    return f"{path.resolve().as_uri()}?{_read_only(path)}"
+
+
+def _read_only_url(path: Path) -> str:
+    return f"sqlite:///file:{path.resolve()}?{_read_only(path)}&uri=true"
+
+
+def database_fault(e: BaseException) -> str | None:
+    """One line for a database that failed under a command (a full disk, a lock held too
+    long, a read-only file), or None for any other error."""
+    from sqlalchemy.exc import OperationalError
+
+    if not isinstance(e, OperationalError):
+        return None
+    reason = str(getattr(e, "orig", None) or e).splitlines()[0]
+    if "full" in reason:
+        return f"the disk is full ({reason}): free some space, then resume"
+    if "locked" in reason or "busy" in reason:
+        return (f"the database stayed locked by another process for over "
+                f"{BUSY_TIMEOUT_MS / 1000:.0f} s ({reason})")
+    if "readonly" in reason or "read-only" in reason:
+        return f"the database is read-only ({reason})"
+    return f"the database failed: {reason}"
+
+
+def _sqlite_read_pragmas(dbapi_connection, _record) -> None:
+    cur = dbapi_connection.cursor()
+    cur.execute(f"PRAGMA busy_timeout={BUSY_TIMEOUT_MS}")
+    cur.execute("PRAGMA foreign_keys=ON")
+    cur.close()
 
 
 def _sqlite_pragmas(dbapi_connection, _record) -> None:

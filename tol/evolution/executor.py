@@ -1,40 +1,67 @@
-"""Where newborns learn: a small executor interface and two engines.
+"""Where jobs run: a small executor interface and its engines.
 
 The loop hands an executor a function and a list of jobs and reads back
-``(index, result)`` pairs in whatever order they finish; a job that raised (or whose
-worker process died) comes back as the exception. That is all a distributed engine
-(Ray, say) has to provide to drop in. Results never depend on the engine: every job
-carries its own seeds, and BLAS is held to one thread inside each job.
+``(index, result)`` pairs in whatever order they finish; a job that raised comes back as
+its exception, a job whose worker process (or node) died as :class:`WorkerLost`. Local
+engines are here; the Ray engine is :mod:`tol.evolution.ray_executor`. Results never
+depend on the engine: every job carries its own seeds, and BLAS is held to
+``JOB_THREADS`` inside each job.
 """
 
 from __future__ import annotations
 
+import itertools
 import os
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import Future, ProcessPoolExecutor, as_completed
+from collections.abc import Callable, Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any, Literal, Protocol
 
-from tol.config import Node, setting
+from tol.config import ConfigError, Node, setting
+
+JOB_THREADS = 1  # BLAS threads (and so CPUs) a job uses
+
+
+class WorkerLost(Exception):
+    """A job died with its worker process or node, not by its own fault: worth retrying."""
 
 
 @dataclass(frozen=True)
 class ExecutionConfig(Node):
     """Where the work runs; it never changes what is computed."""
 
-    engine: Literal["local"] = setting("local", "'local': worker processes on this machine")
-    workers: int = setting(0, "parallel workers (0: one per core)", low=0)
+    engine: Literal["local", "ray"] = setting(
+        "local", "'local' (processes on this machine) or 'ray' (a Ray cluster; pip install "
+        "'tol[ray]')")
+    workers: int = setting(0, "parallel workers (0: one per core, here or of the Ray cluster)",
+                           low=0)
+    address: str = setting("", "Ray cluster: 'auto', 'host:port', 'ray://host:port'; empty "
+                               "starts one here")
+    ship_package: bool = setting(False, "upload this tol package to the Ray workers "
+                                        "(runtime_env) instead of theirs")
+
+    def check(self) -> None:
+        if self.engine == "local" and (self.address or self.ship_package):
+            key = "address" if self.address else "ship_package"
+            raise ConfigError(key, "is for engine = 'ray'")
 
     @property
     def processes(self) -> int:
-        """How many workers run at once."""
+        """How many local workers run at once."""
         return self.workers or os.cpu_count() or 1
 
 
 class Executor(Protocol):
+    """Runs jobs, at most ``workers`` at once.
+
+    ``jobs`` is read lazily: a job is taken only when a worker is free, so a caller can
+    decide the next job from the results so far (asynchronous evolution does)."""
+
+    workers: int
+
     def map_unordered(self, fn: Callable[[Any], Any],
-                      jobs: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+                      jobs: Iterable[Any]) -> Iterator[tuple[int, Any]]:
         """Run ``fn(job)`` for every job; yield (index, result or exception) as they end."""
         ...
 
@@ -47,7 +74,7 @@ class SerialExecutor:
     workers = 1
 
     def map_unordered(self, fn: Callable[[Any], Any],
-                      jobs: Sequence[Any]) -> Iterator[tuple[int, Any]]:
+                      jobs: Iterable[Any]) -> Iterator[tuple[int, Any]]:
         for i, job in enumerate(jobs):
             try:
                 yield i, fn(job)
@@ -72,19 +99,32 @@ class ProcessExecutor:
         return self._pool
 
     def map_unordered(self, fn: Callable[[Any], Any],
-                      jobs: Sequence[Any]) -> Iterator[tuple[int, Any]]:
-        pool = self._get_pool()
-        futures: dict[Future, int] = {pool.submit(fn, job): i for i, job in enumerate(jobs)}
-        for fut in as_completed(futures):
-            try:
-                yield futures[fut], fut.result()
-            except BrokenProcessPool as e:  # a worker died: start a fresh pool next time
-                if self._pool is not None:
-                    self._pool.shutdown(wait=False, cancel_futures=True)
-                    self._pool = None
-                yield futures[fut], e
-            except Exception as e:
-                yield futures[fut], e
+                      jobs: Iterable[Any]) -> Iterator[tuple[int, Any]]:
+        queue = enumerate(jobs)
+        running: dict[Future, int] = {}
+        try:
+            while True:
+                for i, job in itertools.islice(queue, self.workers - len(running)):
+                    running[self._get_pool().submit(fn, job)] = i
+                if not running:
+                    return
+                done, _ = wait(running, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    yield running.pop(fut), self._result(fut)
+        finally:
+            for fut in running:
+                fut.cancel()
+
+    def _result(self, fut: Future) -> Any:
+        try:
+            return fut.result()
+        except BrokenProcessPool as e:  # a worker died: start a fresh pool next time
+            if self._pool is not None:
+                self._pool.shutdown(wait=False, cancel_futures=True)
+                self._pool = None
+            return WorkerLost(f"a worker process died ({e})")
+        except Exception as e:
+            return e
 
     def close(self) -> None:
         if self._pool is not None:
@@ -111,7 +151,10 @@ def watch_parent(parent: int) -> None:
 
 
 def make_executor(execution: ExecutionConfig) -> Executor:
-    """Serial for one worker, local processes for more (0 = all cores)."""
+    """The configured engine; locally, serial for one worker, processes for more."""
+    if execution.engine == "ray":
+        from tol.evolution.ray_executor import RayExecutor
+        return RayExecutor(execution.workers, execution.address, execution.ship_package)
     if execution.processes == 1:
         return SerialExecutor()
     return ProcessExecutor(execution.processes)

@@ -9,6 +9,8 @@ every key with its default and meaning.
 Generation 0 is the initial population; ``generations`` more follow it. With
 "generational" survivors the best ``elitism`` parents stay and offspring fill the rest;
 "steady-state" keeps the best ``size`` of parents and offspring together (mu + lambda).
+In the asynchronous mode (:mod:`tol.evolution.asynchronous`) the same number of
+newborns is born, one at a time as workers free up, in blocks of ``offspring``.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ from tol.config import (
     MAX_SEED,
     ConfigError,
     Node,
+    fill_absent,
     in_file,
     load_toml,
     setting,
@@ -34,7 +37,7 @@ from tol.evolution.executor import ExecutionConfig
 from tol.evolution.reproduction import ReproductionConfig
 from tol.files import file_stem
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
-from tol.learn.config import LearningConfig, RunConfig
+from tol.learn.config import IMPLIED, LearningConfig, RunConfig
 from tol.trial.config import WorldConfig
 
 # Keys that say where and how an experiment runs, not what it computes: a run may be
@@ -71,6 +74,9 @@ class PopulationConfig(Node):
 class SelectionConfig(Node):
     """Mature life: who mates, who survives."""
 
+    mode: Literal["generational", "asynchronous"] = setting(
+        "generational", "'generational', or 'asynchronous': a child whenever a worker is "
+        "free, joining at once (steady state; survivors and elitism do not apply)")
     tournament: int = setting(2, "entrants per parent tournament", low=1)
     survivors: Literal["generational", "steady-state"] = setting(
         "generational", "'generational' (elitism parents + the best offspring) or "
@@ -121,6 +127,12 @@ class ExperimentConfig(Node):
     def stored(self) -> dict[str, Any]:
         """What is stored with the experiment and compared on resume: what it computes."""
         return {k: v for k, v in to_dict(self).items() if k not in WHERE}
+
+
+def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
+    """An experiment's stored configuration as today's tree reads it: settings added since
+    take the value that does what the experiment did then."""
+    return fill_absent(stored, {"selection.mode": "generational", **IMPLIED})
 
 
 @cache

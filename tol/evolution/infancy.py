@@ -15,6 +15,7 @@ from threadpoolctl import threadpool_limits
 
 from tol.body.layout import build_body
 from tol.config import from_dict
+from tol.evolution.executor import JOB_THREADS
 from tol.genome.io import genome_from_dict
 from tol.learn.config import RunConfig
 from tol.learn.loop import learn
@@ -46,7 +47,7 @@ def learn_newborn(job: InfancyJob) -> InfancyResult:
     """Learn one newborn's controller; deterministic for the job, whatever the process."""
     # BLAS summation order depends on its thread count: one thread everywhere keeps the
     # GP's arithmetic, and so the whole run, identical across executors.
-    with threadpool_limits(limits=1):
+    with threadpool_limits(limits=JOB_THREADS):
         body = build_body(genome_from_dict(job.genome))
         cfg = from_dict(RunConfig, job.learn)
         trials: list[dict[str, Any]] = []

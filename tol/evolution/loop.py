@@ -12,21 +12,23 @@ from the database and ends with the same population.
 
 from __future__ import annotations
 
+import contextlib
 import sys
 import time
 from collections import Counter
 from collections.abc import Callable
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 
 import networkx as nx
 import numpy as np
+from sqlalchemy.exc import SQLAlchemyError
 
 from tol.config import to_dict
-from tol.db.models import Individual
+from tol.db.lease import kept
+from tol.db.models import Experiment, Individual
 from tol.db.session import Database, genome_hash
 from tol.errors import InputError
-from tol.evolution.executor import Executor
+from tol.evolution.executor import Executor, WorkerLost
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
 from tol.evolution.inheritance import inherit
@@ -47,9 +49,9 @@ from tol.genome.validate import GenomeError
 from tol.progress import clock, time_left
 
 RETRIES = 1  # a newborn whose learning raised is tried once more, then marked failed
-# A dead worker process breaks its whole pool: every job in flight fails with it, the
-# culprit and its innocent neighbours alike, so these failures get more chances.
-POOL_RETRIES = 3
+# A dead worker (a local one breaks its whole pool: every job in flight fails with it, the
+# culprit and its innocent neighbours alike) or a lost Ray node gets more chances.
+LOST_RETRIES = 3
 
 
 @dataclass
@@ -113,33 +115,44 @@ def rank_key(ind: Individual) -> tuple[float, int, int]:
 
 def offspring(exp: ExperimentConfig, pop: list[Individual], generation: int,
               failures: Counter) -> list[Newborn]:
+    return [conceive(exp, pop, generation, k, failures)
+            for k in range(exp.population.offspring)]
+
+
+def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: int,
+             failures: Counter) -> Newborn:
+    """Newborn ``k`` of ``generation``: parents by tournament from ``pop``, their genomes
+    recombined and mutated, their brains inherited; random only by the newborn's own
+    streams."""
     pop = sorted(pop, key=birth_order)  # the same order however the population was loaded
-    out = []
-    for k in range(exp.population.offspring):
-        rng = rng_for(exp.seed, generation, k, 1)
-        a = tournament(pop, exp.selection.tournament, rng)
-        b = tournament(pop, exp.selection.tournament, rng, exclude=a.id)
-        key = f"g{generation}-i{k}"
-        try:
-            birth = make_child(genome_of(a), genome_of(b) if b.id != a.id else None, rng,
-                               exp.reproduction, name=key)
-        except GenomeError:  # nothing buildable came of these parents: the first, unchanged
-            failures["no buildable child: cloned the first parent"] += 1
-            birth = Birth(canonical(genome_of(a), key), False, [])
-        failures.update(birth.failures)
-        origin = "crossover" if birth.crossover else "clone"
-        if birth.mutations:
-            origin += "+" + "+".join(birth.mutations)
-        initial, inherited = None, 0
-        if exp.reproduction.inherit:
-            w, inherited = inherit(birth.genome, [(genome_of(a), weights_of(a)),
-                                                  (genome_of(b), weights_of(b))],
-                                   rng_for(exp.seed, generation, k, 2))
-            initial = w if len(w) else None
-        parents = (a.id, b.id if birth.crossover else None)
-        out.append(Newborn(key, generation, k, birth.genome, parents, origin, initial,
-                           inherited, learn_seed(exp.seed, generation, k)))
-    return out
+    rng = rng_for(exp.seed, generation, k, 1)
+    a = tournament(pop, exp.selection.tournament, rng)
+    b = tournament(pop, exp.selection.tournament, rng, exclude=a.id)
+    key = f"g{generation}-i{k}"
+    try:
+        birth = make_child(genome_of(a), genome_of(b) if b.id != a.id else None, rng,
+                           exp.reproduction, name=key)
+    except GenomeError:  # nothing buildable came of these parents: the first, unchanged
+        failures["no buildable child: cloned the first parent"] += 1
+        birth = Birth(canonical(genome_of(a), key), False, [])
+    failures.update(birth.failures)
+    origin = "crossover" if birth.crossover else "clone"
+    if birth.mutations:
+        origin += "+" + "+".join(birth.mutations)
+    initial, inherited = None, 0
+    if exp.reproduction.inherit:
+        w, inherited = inherit(birth.genome, [(genome_of(a), weights_of(a)),
+                                              (genome_of(b), weights_of(b))],
+                               rng_for(exp.seed, generation, k, 2))
+        initial = w if len(w) else None
+    parents = (a.id, b.id if birth.crossover else None)
+    return Newborn(key, generation, k, birth.genome, parents, origin, initial, inherited,
+                   learn_seed(exp.seed, generation, k))
+
+
+def job_of(exp: ExperimentConfig, n: Newborn) -> InfancyJob:
+    return InfancyJob(n.key, genome_to_dict(n.genome), to_dict(exp.run_config(n.learn_seed)),
+                      None if n.initial is None else [float(v) for v in n.initial])
 
 
 def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[Newborn],
@@ -157,10 +170,7 @@ def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[New
     done = dict(stored)
     attempts = Counter()
     while todo:
-        jobs = [InfancyJob(n.key, genome_to_dict(n.genome),
-                           to_dict(exp.run_config(n.learn_seed)),
-                           None if n.initial is None else [float(v) for v in n.initial])
-                for n in todo]
+        jobs = [job_of(exp, n) for n in todo]
         retry = []
         for i, result in executor.map_unordered(learner, jobs):
             n = todo[i]
@@ -169,9 +179,7 @@ def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[New
                 done[n.key] = store_newborn(db, exp_id, n, result, cfg)
                 log(f"  {n.key}: fitness {result.best_fitness:.3f} ({n.origin}, "
                     f"{n.genome.number_of_nodes()} modules, {result.wall_seconds:.0f} s)")
-            elif attempts[n.key] < (POOL_RETRIES if isinstance(result, BrokenProcessPool)
-                                    else RETRIES):
-                attempts[n.key] += 1
+            elif retry_allowed(attempts, n.key, result):
                 retry.append(n)
                 log(f"  {n.key}: learning failed ({type(result).__name__}: {result}); retrying")
             else:
@@ -180,6 +188,14 @@ def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[New
                 log(f"  {n.key}: failed ({reason})")
         todo = retry
     return [done[n.key] for n in newborns], len(newborns) - len(stored)
+
+
+def retry_allowed(attempts: Counter, key: str, error: BaseException) -> bool:
+    """Whether a newborn whose learning ended in ``error`` gets another try (counted)."""
+    if attempts[key] >= (LOST_RETRIES if isinstance(error, WorkerLost) else RETRIES):
+        return False
+    attempts[key] += 1
+    return True
 
 
 def survivors(exp: ExperimentConfig, pop: list[Individual], children: list[Individual]
@@ -226,6 +242,26 @@ class Pace:
                 f"about {clock(left)} left")
 
 
+def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: int,
+                       executor: Executor, log: Callable[[str], None],
+                       learner: Callable[[InfancyJob], InfancyResult], pace: Pace,
+                       failures: Counter) -> None:
+    """The generations after ``last``: each one's newborns learn, then survivors."""
+    pop = population_of(db, exp_id, last)
+    for gen in range(last + 1, exp.generations + 1):
+        t = time.perf_counter()
+        log(f"generation {gen}: {exp.population.offspring} newborns")
+        children, learned = infancy(db, exp_id, exp, offspring(exp, pop, gen, failures),
+                                    executor, log, learner)
+        pace.add(len(children), learned)
+        new = survivors(exp, pop, children)
+        alive = {p.id for p in new}
+        died = [p.id for p in pop + children if p.id not in alive]
+        record_generation(db, exp_id, gen, [p.id for p in new], died)
+        pop = new
+        log(f"{describe(gen, pop, time.perf_counter() - t)}; {pace.text()}")
+
+
 def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool = False,
            log: Callable[[str], None] | None = None,
            learner: Callable[[InfancyJob], InfancyResult] = learn_newborn) -> int:
@@ -235,6 +271,16 @@ def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool
     """
     log = log or (lambda m: sys.stderr.write(m + "\n"))
     exp_id, last = start_experiment(db, exp, resume)
+    with kept(db, Experiment, exp_id):
+        _evolve(exp, db, exp_id, last, executor, log, learner)
+    return exp_id
+
+
+def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executor: Executor,
+            log: Callable[[str], None], learner: Callable[[InfancyJob], InfancyResult]
+            ) -> None:
+    from tol.evolution.asynchronous import evolve_asynchronously  # it builds on this module
+
     failures: Counter = Counter()
     pace = Pace(exp.population.size + exp.generations * exp.population.offspring,
                 exp.learning.budget)
@@ -253,27 +299,17 @@ def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool
             log(f"{describe(0, pop, time.perf_counter() - t)}; {pace.text()}")
             last = 0
         else:
-            pop = population_of(db, exp_id, last)
             pace.add(exp.population.size + last * exp.population.offspring, 0)
             log(f"experiment {exp_id} ({exp.name}): resuming after generation {last}")
-        for gen in range(last + 1, exp.generations + 1):
-            t = time.perf_counter()
-            log(f"generation {gen}: {exp.population.offspring} newborns")
-            children, learned = infancy(db, exp_id, exp, offspring(exp, pop, gen, failures),
-                                        executor, log, learner)
-            pace.add(len(children), learned)
-            new = survivors(exp, pop, children)
-            alive = {p.id for p in new}
-            died = [p.id for p in pop + children if p.id not in alive]
-            record_generation(db, exp_id, gen, [p.id for p in new], died)
-            pop = new
-            log(f"{describe(gen, pop, time.perf_counter() - t)}; {pace.text()}")
+        run = evolve_asynchronously if exp.selection.mode == "asynchronous" \
+            else evolve_generations
+        run(exp, db, exp_id, last, executor, log, learner, pace, failures)
         if failures:
             log("unbuildable children replaced: " + ", ".join(
                 f"{k} {v}" for k, v in failures.most_common()))
     except BaseException as e:
-        finish_experiment(db, exp_id, "interrupted" if isinstance(e, KeyboardInterrupt)
-                          else "failed", f"{type(e).__name__}: {e}")
+        with contextlib.suppress(SQLAlchemyError):  # a full disk may refuse this too
+            finish_experiment(db, exp_id, "interrupted" if isinstance(e, KeyboardInterrupt)
+                              else "failed", f"{type(e).__name__}: {e}")
         raise
     finish_experiment(db, exp_id, "done")
-    return exp_id

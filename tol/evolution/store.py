@@ -11,6 +11,7 @@ import numpy as np
 from sqlalchemy import select
 
 from tol.config import differences
+from tol.db.lease import claim, holder
 from tol.db.models import (
     Experiment,
     Individual,
@@ -21,29 +22,36 @@ from tol.db.models import (
 )
 from tol.db.session import Database
 from tol.errors import InputError
-from tol.evolution.experiment import ExperimentConfig
+from tol.evolution.experiment import ExperimentConfig, upgrade_stored
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_from_dict
 
 
 def start_experiment(db: Database, exp: ExperimentConfig, resume: bool) -> tuple[int, int]:
-    """(experiment id, last completed generation); a new experiment unless ``resume``."""
+    """(experiment id, last completed generation); a new experiment unless ``resume``.
+    Either way this process holds the experiment's lease afterwards (see
+    :mod:`tol.db.lease`): a resume of an experiment a live process runs is refused."""
     config = exp.stored()
-    with db.session() as s:
-        if resume:
+    if resume:
+        with db.session() as s:
             row = s.scalars(select(Experiment).where(Experiment.name == exp.name)
                             .order_by(Experiment.id.desc())).first()
-            if row is None:
-                raise InputError(f"no experiment {exp.name!r} to resume in {db.url}")
-            changed = differences(row.config, config)
-            if changed:
-                raise InputError(f"experiment {exp.name!r} in {db.url} was run with other "
-                                 f"settings ({', '.join(changed)}); resume it with the same "
-                                 "file and overrides, or start a new one without --resume")
+        if row is None:
+            raise InputError(f"no experiment {exp.name!r} to resume in {db.url}")
+        changed = differences(upgrade_stored(row.config), config)
+        if changed:
+            raise InputError(f"experiment {exp.name!r} in {db.url} was run with other "
+                             f"settings ({', '.join(changed)}); resume it with the same "
+                             "file and overrides, or start a new one without --resume")
+        claim(db, Experiment, row.id, f"experiment {exp.name!r} in {db.url}")
+        with db.session() as s:
+            row = s.get(Experiment, row.id)
             row.status = "running"
             s.commit()
             return row.id, row.generation
-        row = Experiment(name=exp.name, config=config, seed=exp.seed)
+    with db.session() as s:
+        row = Experiment(name=exp.name, config=config, seed=exp.seed, lease=holder(),
+                         heartbeat=now())
         s.add(row)
         s.commit()
         return row.id, -1
@@ -62,34 +70,66 @@ def store_newborn(db: Database, exp_id: int, newborn, result, learn_config: dict
                   failure: str | None = None) -> Individual:
     """One transaction: the genome, the individual, its learning run and its trials."""
     with db.session() as s:
-        gid = db.genome_id(s, newborn.genome)
-        ind = Individual(
-            experiment_id=exp_id, key=newborn.key, genome_id=gid, born=newborn.generation,
-            parent1_id=newborn.parents[0], parent2_id=newborn.parents[1],
-            origin=newborn.origin, inherited=newborn.inherited, **module_stats(newborn.genome),
-            fitness=None if result is None else result.best_fitness,
-            weights=None if result is None else result.best_weights,
-            status="failed" if result is None else "learned", failure=failure,
-            died=newborn.generation if result is None else None)
-        s.add(ind)
-        s.flush()
-        if result is not None:
-            run = LearningRun(
-                genome_id=gid, individual_id=ind.id, robot=newborn.key,
-                algorithm=learn_config["learning"]["algorithm"], config=learn_config,
-                seed=learn_config["seed"], budget=learn_config["learning"]["budget"],
-                status="done",
-                finished_at=now(), evaluations=result.evaluations,
-                best_fitness=result.best_fitness, best_weights=result.best_weights,
-                switch_at=result.switch_at, wall_seconds=result.wall_seconds,
-                optimizer_seconds=result.optimizer_seconds,
-                simulation_seconds=result.simulation_seconds)
-            s.add(run)
-            s.flush()
-            s.add_all(TrialRecord(run_id=run.id, **t) for t in result.trials)
+        ind = _add_individual(s, db, exp_id, newborn)
+        _add_learning(s, ind, newborn.generation, result, learn_config, failure)
         s.commit()
         _ = ind.genome
         return ind
+
+
+def store_conceived(db: Database, exp_id: int, newborn) -> None:
+    """An asynchronous newborn as it is conceived, before it learns: so that a resumed run
+    learns it again instead of conceiving another one."""
+    with db.session() as s:
+        ind = _add_individual(s, db, exp_id, newborn)
+        ind.status = "conceived"
+        s.commit()
+
+
+def store_arrival(db: Database, exp_id: int, newborn, result, learn_config: dict,
+                  arrival: int, failure: str | None = None) -> Individual:
+    """One transaction: a conceived newborn's learning (or failure), in arrival order."""
+    with db.session() as s:
+        ind = s.scalars(select(Individual).where(Individual.experiment_id == exp_id,
+                                                 Individual.key == newborn.key)).one()
+        ind.arrival = arrival
+        _add_learning(s, ind, newborn.generation, result, learn_config, failure)
+        s.commit()
+        _ = ind.genome
+        return ind
+
+
+def _add_individual(s, db: Database, exp_id: int, newborn) -> Individual:
+    ind = Individual(
+        experiment_id=exp_id, key=newborn.key, genome_id=db.genome_id(s, newborn.genome),
+        born=newborn.generation, parent1_id=newborn.parents[0],
+        parent2_id=newborn.parents[1], origin=newborn.origin, inherited=newborn.inherited,
+        initial=None if newborn.initial is None else [float(v) for v in newborn.initial],
+        **module_stats(newborn.genome))
+    s.add(ind)
+    s.flush()
+    return ind
+
+
+def _add_learning(s, ind: Individual, born: int, result, learn_config: dict,
+                  failure: str | None) -> None:
+    """The learned brain and its run and trials on ``ind``; without a result, the failure
+    (a newborn that cannot learn dies at birth)."""
+    if result is None:
+        ind.status, ind.failure, ind.died = "failed", failure, born
+        return
+    ind.status, ind.fitness, ind.weights = "learned", result.best_fitness, result.best_weights
+    run = LearningRun(
+        genome_id=ind.genome_id, individual_id=ind.id, robot=ind.key,
+        algorithm=learn_config["learning"]["algorithm"], config=learn_config,
+        seed=learn_config["seed"], budget=learn_config["learning"]["budget"], status="done",
+        finished_at=now(), evaluations=result.evaluations, best_fitness=result.best_fitness,
+        best_weights=result.best_weights, switch_at=result.switch_at,
+        wall_seconds=result.wall_seconds, optimizer_seconds=result.optimizer_seconds,
+        simulation_seconds=result.simulation_seconds)
+    s.add(run)
+    s.flush()
+    s.add_all(TrialRecord(run_id=run.id, **t) for t in result.trials)
 
 
 def record_generation(db: Database, exp_id: int, generation: int, alive: list[int],

@@ -11,7 +11,7 @@ import copy
 from dataclasses import dataclass
 from typing import Any, Literal, get_args
 
-from tol.config import MAX_SEED, Node, setting
+from tol.config import MAX_SEED, Node, fill_absent, setting
 from tol.learn.bea import BEAConfig
 from tol.learn.bo import BOConfig
 from tol.learn.ea import EAConfig
@@ -44,6 +44,10 @@ class RunConfig(Node):
 
 
 
+# Settings added since runs were first stored -> the value that does what runs did then.
+IMPLIED = {"learning.ea.survivors": "comma"}
+
+
 def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
     """A run's stored configuration as today's tree reads it, so that runs stored by an
     older tol resume: the flat layout from before the configuration tree is rewritten
@@ -64,9 +68,4 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
         d = {"learning": {"algorithm": d.get("algorithm", "bea"), "budget": d.get("budget"),
                           "trial": trial, "bo": bo, "ea": ea, "bea": bea},
              "world": {"target_angle": angle}, "seed": d.get("seed", 0)}
-    learning = d.get("learning")
-    if isinstance(learning, dict):
-        ea = learning.setdefault("ea", {})
-        if isinstance(ea, dict):
-            ea.setdefault("survivors", "comma")
-    return d
+    return fill_absent(d, IMPLIED)

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
+
 import networkx as nx
 import numpy as np
 from sqlalchemy import select
+from sqlalchemy.exc import SQLAlchemyError
 
 from tol.body.layout import build_body
 from tol.config import ConfigError, from_dict, to_dict
+from tol.db.lease import leased
 from tol.db.models import LearningRun, TrialRecord, now
 from tol.db.session import Database
 from tol.errors import InputError
@@ -127,20 +131,22 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
     goes on. The run's status says how it ended: done, interrupted or failed (with the
     error).
     """
-    run, genome, cfg, history = load_run(db, run_id)
-    if progress is not None:
-        progress.update(len(history))
-    try:
-        outcome = learn(build_body(genome), cfg, workers=workers, history=history,
-                        switch_at=run.switch_at, sink=run_sink(db, run_id),
-                        progress=progress, spent=spent_seconds(db, run_id))
-    except KeyboardInterrupt:
-        finish_run(db, run_id, None, "interrupted")
-        raise
-    except BaseException as e:
-        finish_run(db, run_id, None, "failed", error=f"{type(e).__name__}: {e}")
-        raise
-    finish_run(db, run_id, outcome, "done")
+    with leased(db, LearningRun, run_id, f"learning run {run_id} in {db.url}"):
+        run, genome, cfg, history = load_run(db, run_id)
+        if progress is not None:
+            progress.update(len(history))
+        try:
+            outcome = learn(build_body(genome), cfg, workers=workers, history=history,
+                            switch_at=run.switch_at, sink=run_sink(db, run_id),
+                            progress=progress, spent=spent_seconds(db, run_id))
+        except BaseException as e:
+            with contextlib.suppress(SQLAlchemyError):  # a full disk may refuse this too
+                if isinstance(e, KeyboardInterrupt):
+                    finish_run(db, run_id, None, "interrupted")
+                else:
+                    finish_run(db, run_id, None, "failed", error=f"{type(e).__name__}: {e}")
+            raise
+        finish_run(db, run_id, outcome, "done")
     return outcome
 
 

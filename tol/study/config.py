@@ -9,7 +9,17 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, override, setting
+from tol.config import (
+    MAX_SEED,
+    ConfigError,
+    Node,
+    flatten,
+    in_file,
+    load_toml,
+    override,
+    setting,
+    to_dict,
+)
 from tol.errors import InputError
 from tol.evolution.executor import ExecutionConfig
 from tol.evolution.experiment import ExperimentConfig, load_experiment
@@ -61,8 +71,7 @@ class Arm:
         """The arm's experiment for one seed, in the study's database and executor."""
         return override(self.experiment, {
             "name": f"{self.name}-seed{seed}", "seed": seed, "db": study.database,
-            "execution.engine": study.execution.engine,
-            "execution.workers": study.execution.workers})
+            **flatten(to_dict(study.execution), "execution")})
 
 
 def load_study(path: str | Path) -> tuple[StudyConfig, list[Arm]]:

@@ -1,0 +1,125 @@
+"""The database under faults: a run a live process holds, a read-only medium, a full
+disk. Real processes, real SQLite files, real (tmpfs) file systems."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import sqlite3
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from tests import faults
+from tests.cli import ROOT, assert_refused, one_generation, tol
+from tests.test_evolution import experiment_file, final_population, individuals
+
+ROOT_ONLY = pytest.mark.skipif(os.geteuid() != 0 or shutil.which("mount") is None,
+                               reason="mounting a tmpfs needs root")
+
+
+def start(*args: object) -> subprocess.Popen:
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    return subprocess.Popen([sys.executable, "-m", "tol.cli.main", *map(str, args)],
+                            cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL)
+
+
+def wait_for_lease(db: Path, table: str, proc: subprocess.Popen) -> int:
+    """The id of the row that ``proc`` holds, once it holds it."""
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, "the first process ended early"
+        if db.exists():
+            with sqlite3.connect(db) as con:
+                try:
+                    row = con.execute(f"SELECT id FROM {table} WHERE lease LIKE ?",
+                                      (f"%:{proc.pid}",)).fetchone()
+                except sqlite3.OperationalError:  # the schema is still being made
+                    row = None
+            if row:
+                return row[0]
+        time.sleep(0.1)
+    raise AssertionError("the first process never took its lease")
+
+
+def test_a_second_resume_of_a_live_run_is_refused_and_a_dead_holder_is_not(tmp_path):
+    path = experiment_file(tmp_path, workers=1)
+    db = tmp_path / "lease.db"
+    first = start("evolve", path, "--db", db, "--generations", "40", "--quiet")
+    try:
+        wait_for_lease(db, "experiments", first)
+        again = tol("evolve", path, "--db", db, "--generations", "40", "--resume")
+        assert_refused(again, "is being run by process", str(first.pid))
+    finally:
+        first.kill()
+        first.wait()
+    # its holder is dead (kill -9): the lease is free at once, the resume runs
+    resumed = faults.run_killed("evolve", path, "--db", db, "--generations", "40", "--quiet",
+                                "--resume", after_newborn="g1-i0")
+    with sqlite3.connect(db) as con:
+        keys = [k for (k,) in con.execute("SELECT key FROM individuals")]
+    assert resumed < 0 and "g1-i0" in keys
+
+    learner = start("learn", "gecko7", "--budget", "5000", "--duration", "2", "--db",
+                    tmp_path / "learn.db", "--quiet")
+    try:
+        run_id = wait_for_lease(tmp_path / "learn.db", "learning_runs", learner)
+        again = tol("learn", "--resume", run_id, "--db", tmp_path / "learn.db")
+        assert_refused(again, f"learning run {run_id}", "is being run by process")
+    finally:
+        learner.kill()
+        learner.wait()
+
+
+@pytest.fixture()
+def tmpfs(tmp_path):
+    """A small file system of the test's own, unmounted afterwards."""
+    mnt = tmp_path / "mnt"
+    mnt.mkdir()
+    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=8m", "tmpfs", mnt], check=True)
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", "-l", mnt], check=False)
+
+
+@ROOT_ONLY
+def test_reading_commands_work_on_a_read_only_medium(tmp_path, tmpfs):
+    exp = tmp_path / "ro.toml"
+    exp.write_text(one_generation("ro", seed=6))
+    db = tmpfs / "ro.db"
+    assert tol("evolve", exp, "--db", db, "--quiet").code == 0
+    subprocess.run(["mount", "-o", "remount,ro", tmpfs], check=True)
+    before = db.read_bytes()
+    summary = tol("db", "summary", db, "--json")
+    assert summary.code == 0, summary.err
+    assert len(summary.json()["generations"]) == 2
+    assert tol("db", "lineage", db, "g1-i0").code == 0
+    best = tol("db", "best", db, "--export", tmp_path / "best")
+    assert best.code == 0, best.err
+    assert tol("db", "export", db, "-o", tmp_path / "tables").code == 0
+    assert_refused(tol("learn", "gecko7", "--budget", "2", "--db", db), "cannot write", str(db))
+    assert db.read_bytes() == before and sorted(p.name for p in tmpfs.iterdir()) == ["ro.db"]
+
+
+@ROOT_ONLY
+def test_a_full_disk_stops_a_run_in_one_line_and_it_resumes_exactly(tmp_path, tmpfs):
+    path = experiment_file(tmp_path, workers=1)
+    ref = tmp_path / "ref.db"
+    assert tol("evolve", path, "--db", ref, "--quiet").code == 0
+    filler = tmpfs / "filler"
+    db = tmpfs / "full.db"
+    run = faults.run_signalled("evolve", path, "--db", db, "--quiet", after_newborn="g1-i1",
+                               fill=filler)
+    assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr
+    assert len(run.stderr.strip().splitlines()) == 1 and "disk is full" in run.stderr
+    assert shutil.disk_usage(tmpfs).free < 4096  # it was full
+    filler.unlink()
+    resumed = tol("evolve", path, "--db", db, "--resume", "--quiet")
+    assert resumed.code == 0, resumed.err
+    assert individuals(db) == individuals(ref)
+    assert final_population(db) == final_population(ref)

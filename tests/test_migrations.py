@@ -1,0 +1,78 @@
+"""Schema versions: an older database is refused until `tol db upgrade` migrates it, and
+the migrated schema is the one a new database gets."""
+
+from __future__ import annotations
+
+import os
+import shutil
+
+import pytest
+from sqlalchemy import create_engine, inspect, text
+
+from tests.cli import ROOT, assert_refused, tol
+from tol.db.migrations import SCHEMA_VERSION
+from tol.db.session import open_database
+
+SCHEMA1 = ROOT / "tests" / "data" / "schema1.db"  # written by tol 0.1.0 before migrations
+PG = os.environ.get("TOL_TEST_POSTGRES_URL")
+
+
+def columns(url: str) -> dict[str, set[str]]:
+    engine = create_engine(url)
+    try:
+        found = inspect(engine)
+        return {t: {c["name"] for c in found.get_columns(t)} for t in found.get_table_names()}
+    finally:
+        engine.dispose()
+
+
+def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
+    db = tmp_path / "old.db"
+    shutil.copy(SCHEMA1, db)
+    before = db.read_bytes()
+    run = tol("db", "summary", db)
+    assert_refused(run, "schema version 1", f"tol db upgrade {db}")
+    assert db.read_bytes() == before
+    up = tol("db", "upgrade", db)
+    assert up.code == 0, up.err
+    assert up.out.strip() == f"{db}: schema version 1 -> {SCHEMA_VERSION}"
+    assert tol("db", "upgrade", db).out.strip().endswith("up to date")
+    fresh = tmp_path / "new.db"
+    open_database(str(fresh)).engine.dispose()
+    assert columns(f"sqlite:///{db}") == columns(f"sqlite:///{fresh}")
+    summary = tol("db", "summary", db, "--json")
+    assert summary.code == 0, summary.err
+    assert [g["size"] for g in summary.json()["generations"]] == [2, 2]
+    assert tol("db", "lineage", db, "g1-i0").code == 0
+    best = tol("db", "best", db, "--export", tmp_path / "best", "--json")
+    assert best.code == 0, best.err
+
+
+@pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
+def test_postgres_version_1_gets_64_bit_seeds_and_the_new_columns():
+    engine = create_engine(PG)
+    with engine.begin() as con:
+        con.execute(text("DROP SCHEMA public CASCADE"))
+        con.execute(text("CREATE SCHEMA public"))
+    engine.dispose()
+    open_database(PG).engine.dispose()
+    engine = create_engine(PG)
+    with engine.begin() as con:  # as tol 0.1.0 made it: 32-bit seeds, version 1
+        for table in ("experiments", "learning_runs"):
+            con.execute(text(f"ALTER TABLE {table} ALTER COLUMN seed TYPE integer"))
+        con.execute(text("ALTER TABLE individuals DROP COLUMN initial"))
+        con.execute(text("ALTER TABLE individuals DROP COLUMN arrival"))
+        con.execute(text("UPDATE meta SET value = '1' WHERE key = 'schema_version'"))
+    engine.dispose()
+    assert_refused(tol("db", "summary", PG), "schema version 1", "tol db upgrade")
+    up = tol("db", "upgrade", PG)
+    assert up.code == 0, up.err
+    engine = create_engine(PG)
+    try:
+        seed = {c["name"]: c for c in inspect(engine).get_columns("experiments")}["seed"]
+        assert str(seed["type"]) == "BIGINT"
+        assert {"initial", "arrival"} <= {c["name"] for c in
+                                          inspect(engine).get_columns("individuals")}
+    finally:
+        engine.dispose()
+    open_database(PG, create=False).engine.dispose()

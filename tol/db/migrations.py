@@ -1,0 +1,66 @@
+"""Schema migrations: how a database written by an older tol is brought up to date.
+
+The schema version is ``meta.schema_version``, read on every open. Version 1 is the first
+versioned schema; each later version is one function here, applied in order with
+Alembic's operations inside one transaction (``tol db upgrade DB``). New databases are
+made at the latest version directly from the models, so the models and these steps must
+agree: a test upgrades a version-1 database and compares it with a new one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING
+
+import sqlalchemy as sa
+from sqlalchemy.engine import Connection
+
+if TYPE_CHECKING:
+    from alembic.operations import Operations
+
+FIRST_VERSION = 1
+
+
+def wide_seeds_and_names(op: Operations, dialect: str) -> None:
+    """Version 2: seeds as 64-bit integers (they go up to 2**63 - 1) and names of up to
+    255 characters. SQLite stores both already (its integers are 64-bit, its text
+    unbounded), so only server databases change."""
+    if dialect == "sqlite":
+        return
+    for table in ("experiments", "learning_runs"):
+        op.alter_column(table, "seed", type_=sa.BigInteger(), existing_nullable=False)
+    for table, column in (("genomes", "name"), ("experiments", "name"),
+                          ("individuals", "origin"), ("learning_runs", "robot"),
+                          ("scenario_runs", "robot")):
+        op.alter_column(table, column, type_=sa.String(255), existing_nullable=False)
+
+
+def births_and_leases(op: Operations, dialect: str) -> None:
+    """Version 3: an individual's inherited starting weights and the order in which
+    asynchronous evolution's results came back; the lease (holder and heartbeat) of the
+    process running an experiment or a learning run."""
+    op.add_column("individuals", sa.Column("initial", sa.JSON(), nullable=True))
+    op.add_column("individuals", sa.Column("arrival", sa.Integer(), nullable=True))
+    for table in ("experiments", "learning_runs"):
+        op.add_column(table, sa.Column("lease", sa.String(255), nullable=True))
+        op.add_column(table, sa.Column("heartbeat", sa.DateTime(), nullable=True))
+
+
+# version -> the step that makes it from the one before
+MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
+    2: wide_seeds_and_names,
+    3: births_and_leases,
+}
+SCHEMA_VERSION = max(MIGRATIONS)
+
+
+def migrate(connection: Connection, version: int) -> None:
+    """Apply every step after ``version`` on ``connection`` (the caller commits)."""
+    from alembic.migration import MigrationContext  # only here: it takes 0.15 s to import
+    from alembic.operations import Operations
+
+    op = Operations(MigrationContext.configure(connection))
+    for v in range(version + 1, SCHEMA_VERSION + 1):
+        MIGRATIONS[v](op, connection.dialect.name)
+    connection.execute(sa.text("UPDATE meta SET value = :v WHERE key = 'schema_version'"),
+                       {"v": str(SCHEMA_VERSION)})
