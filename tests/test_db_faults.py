@@ -123,3 +123,23 @@ def test_a_full_disk_stops_a_run_in_one_line_and_it_resumes_exactly(tmp_path, tm
     assert resumed.code == 0, resumed.err
     assert individuals(db) == individuals(ref)
     assert final_population(db) == final_population(ref)
+
+
+def test_opening_a_database_keeps_the_locks_sqlite_holds_on_it(tmp_path):
+    """Opening checks the file under a lock of its own; were that lock taken on the file
+    itself, closing it would drop this process's SQLite locks, and another process closing
+    its last connection would then delete the WAL index under this one."""
+    from sqlalchemy import text
+
+    from tol.db.session import open_database
+
+    path = tmp_path / "locks.db"
+    db = open_database(str(path))
+    with db.engine.connect() as con:  # a connection that stays open in the pool
+        con.execute(text("SELECT 1"))
+    open_database(str(path)).engine.dispose()  # a second open in this process
+    code = ("import sys; from tol.db.session import open_database; "
+            "open_database(sys.argv[1]).engine.dispose()")
+    subprocess.run([sys.executable, "-c", code, str(path)], check=True, cwd=ROOT)
+    assert Path(f"{path}-shm").exists(), "another process deleted the WAL index in use"
+    db.engine.dispose()
