@@ -60,8 +60,10 @@ def test_postgres_version_1_gets_64_bit_seeds_and_the_new_columns():
     with engine.begin() as con:  # as tol 0.1.0 made it: 32-bit seeds, version 1
         for table in ("experiments", "learning_runs"):
             con.execute(text(f"ALTER TABLE {table} ALTER COLUMN seed TYPE integer"))
-        con.execute(text("ALTER TABLE individuals DROP COLUMN initial"))
-        con.execute(text("ALTER TABLE individuals DROP COLUMN arrival"))
+        for table, column in (("individuals", "initial"), ("individuals", "arrival"),
+                              ("experiments", "lease"), ("experiments", "heartbeat"),
+                              ("learning_runs", "lease"), ("learning_runs", "heartbeat")):
+            con.execute(text(f"ALTER TABLE {table} DROP COLUMN {column}"))
         con.execute(text("UPDATE meta SET value = '1' WHERE key = 'schema_version'"))
     engine.dispose()
     assert_refused(tol("db", "summary", PG), "schema version 1", "tol db upgrade")

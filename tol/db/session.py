@@ -141,7 +141,7 @@ def open_database(url: str | None = None, create: bool = True,
             raise
         except SQLAlchemyError as e:
             engine.dispose()
-            reason = getattr(e, "orig", None) or e
+            reason = str(getattr(e, "orig", None) or e).strip().splitlines()[0]
             raise InputError(f"cannot use database {url}: {reason}") from None
     return Database(url, engine, sessionmaker(engine, expire_on_commit=False))
 
