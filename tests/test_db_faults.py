@@ -143,3 +143,22 @@ def test_opening_a_database_keeps_the_locks_sqlite_holds_on_it(tmp_path):
     subprocess.run([sys.executable, "-c", code, str(path)], check=True, cwd=ROOT)
     assert Path(f"{path}-shm").exists(), "another process deleted the WAL index in use"
     db.engine.dispose()
+
+
+def test_a_lock_held_past_the_busy_timeout_is_one_line(tmp_path):
+    db = tmp_path / "busy.db"
+    assert tol("learn", "gecko7", "--budget", "2", "--duration", "1", "--db", db,
+               "--quiet").code == 0
+    holder = sqlite3.connect(db, isolation_level=None)
+    try:
+        holder.execute("BEGIN IMMEDIATE")  # another process is writing, and keeps at it
+        run = tol("learn", "gecko7", "--budget", "2", "--duration", "1", "--db",
+                  f"sqlite:///{db}?timeout=0.5", "--quiet")
+    finally:
+        holder.execute("ROLLBACK")
+        holder.close()
+    assert run.code == 1 and "Traceback" not in run.err, run.err
+    assert len(run.err.strip().splitlines()) == 1
+    assert "locked by another process" in run.err and "?timeout=SECONDS" in run.err
+    with sqlite3.connect(db) as con:
+        assert con.execute("SELECT COUNT(*) FROM learning_runs").fetchone()[0] == 1

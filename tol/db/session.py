@@ -9,6 +9,7 @@ models.
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import json
 import os
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import networkx as nx
-from sqlalchemy import Engine, create_engine, event, inspect, select
+from sqlalchemy import Engine, create_engine, event, inspect, make_url, select
 from sqlalchemy.exc import SQLAlchemyError
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -30,7 +31,7 @@ from tol.genome.io import genome_to_dict
 
 DEFAULT_FILE = "database/tol.db"  # relative to the working directory
 DEFAULT_URL = f"sqlite:///{DEFAULT_FILE}"
-BUSY_TIMEOUT_MS = 30_000
+BUSY_SECONDS = 30.0  # how long SQLite waits for another writer; URL: ?timeout=SECONDS
 
 
 def genome_hash(g: nx.DiGraph) -> str:
@@ -50,14 +51,23 @@ def normalise_url(url: str | None) -> str:
 def absolute_url(url: str) -> str:
     """The URL as a process with another working directory (a worker) must be given it."""
     path = sqlite_path(url)
-    return url if path is None else f"sqlite:///{path.resolve()}"
+    query = url.partition("?")[2]
+    return url if path is None else f"sqlite:///{path.resolve()}" + (f"?{query}" if query else "")
 
 
 def sqlite_path(url: str) -> Path | None:
     if not url.startswith("sqlite:///"):
         return None
-    rest = url[len("sqlite:///"):]
+    rest = url[len("sqlite:///"):].partition("?")[0]
     return None if rest in ("", ":memory:") else Path(rest)
+
+
+def busy_seconds(url: str) -> float:
+    """How long to wait for a lock another process holds: the URL's ``timeout``."""
+    try:
+        return float(make_url(url).query.get("timeout", BUSY_SECONDS))
+    except (ValueError, TypeError):
+        raise InputError(f"{url}: timeout must be a number of seconds") from None
 
 
 @dataclass
@@ -114,14 +124,14 @@ def open_database(url: str | None = None, create: bool = True,
         if path is not None and path.is_file():
             _check_foreign(str(path), _sqlite_tables(path))
         try:
+            busy = busy_seconds(url)
             engine = create_engine(_read_only_url(path) if read_only else url,
-                                   connect_args={"timeout": BUSY_TIMEOUT_MS / 1000}
-                                   if path is not None else {})
+                                   connect_args={"timeout": busy} if path is not None else {})
         except (SQLAlchemyError, ImportError, ValueError) as e:
             raise InputError(f"cannot open database {url}: {e}") from None
         if engine.dialect.name == "sqlite":
-            event.listen(engine, "connect", _sqlite_pragmas if not read_only
-                         else _sqlite_read_pragmas)
+            event.listen(engine, "connect", functools.partial(
+                _sqlite_read_pragmas if read_only else _sqlite_pragmas, busy_ms=int(busy * 1000)))
         try:
             tables = set(inspect(engine).get_table_names())  # (SQLite: the switch to WAL)
             if path is None:
@@ -275,24 +285,25 @@ def database_fault(e: BaseException) -> str | None:
     if "full" in reason:
         return f"the disk is full ({reason}): free some space, then resume"
     if "locked" in reason or "busy" in reason:
-        return (f"the database stayed locked by another process for over "
-                f"{BUSY_TIMEOUT_MS / 1000:.0f} s ({reason})")
+        return (f"the database stayed locked by another process past the busy timeout "
+                f"({reason}); wait longer with ?timeout=SECONDS in its URL (default "
+                f"{BUSY_SECONDS:.0f})")
     if "readonly" in reason or "read-only" in reason:
         return f"the database is read-only ({reason})"
     return f"the database failed: {reason}"
 
 
-def _sqlite_read_pragmas(dbapi_connection, _record) -> None:
+def _sqlite_read_pragmas(dbapi_connection, _record, busy_ms: int) -> None:
     cur = dbapi_connection.cursor()
-    cur.execute(f"PRAGMA busy_timeout={BUSY_TIMEOUT_MS}")
+    cur.execute(f"PRAGMA busy_timeout={busy_ms}")
     cur.execute("PRAGMA foreign_keys=ON")
     cur.close()
 
 
-def _sqlite_pragmas(dbapi_connection, _record) -> None:
+def _sqlite_pragmas(dbapi_connection, _record, busy_ms: int) -> None:
     cur = dbapi_connection.cursor()
+    cur.execute(f"PRAGMA busy_timeout={busy_ms}")
     cur.execute("PRAGMA journal_mode=WAL")
-    cur.execute(f"PRAGMA busy_timeout={BUSY_TIMEOUT_MS}")
     cur.execute("PRAGMA synchronous=NORMAL")
     cur.execute("PRAGMA foreign_keys=ON")
     cur.close()
