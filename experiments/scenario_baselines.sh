@@ -10,9 +10,9 @@ out=experiments/results/scenarios/baselines
 mkdir -p "$out"
 next() { case $1 in spider9) echo gecko7;; gecko7) echo babyA;; babyA) echo spider9;; esac; }
 for r in spider9 gecko7 babyA; do
-  w=experiments/learned/$r.json
+  w=$r  # the shipped learned controller of robot $r
   f=$(next "$r")
-  fw=experiments/learned/$f.json
+  fw=$f
   for mode in open camera5; do
     case $mode in open) sense=(--sensing none);; camera5) sense=(--sensing camera --camera-hz 5);; esac
     tol scenario fixed --robot "$r" --weights "$w" --target all --reps 5 "${sense[@]}" \

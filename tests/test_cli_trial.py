@@ -9,16 +9,18 @@ import pytest
 
 from tests.cli import assert_refused, tol
 
+GECKO = "tol/data/genomes/gecko7.json"  # a genome given as a file
+
 
 def test_simulate_json_has_the_fitness_and_its_parts():
-    run = tol("simulate", "genomes/gecko7.json", "--seed", "1", "--duration", "5", "--json")
+    run = tol("simulate", GECKO, "--seed", "1", "--duration", "5", "--json")
     assert run.code == 0, run.err
     out = run.json()
     for key in ("fitness", "displacement", "delta", "path_length", "final_position",
                 "sim_seconds", "wall_seconds"):
         assert key in out
     assert out["sim_seconds"] == pytest.approx(5.0)
-    again = tol("simulate", "genomes/gecko7.json", "--seed", "1", "--duration", "5", "--json")
+    again = tol("simulate", GECKO, "--seed", "1", "--duration", "5", "--json")
     assert again.json()["fitness"] == out["fitness"]  # deterministic
 
 

@@ -26,8 +26,8 @@ from hypothesis import strategies as st
 from tests.cli import ROOT
 from tol.cli.main import main
 from tol.config import toml_value
+from tol.shipped import GENOMES
 
-GENOMES = ROOT / "genomes"
 # A fixed count keeps the suite inside its time budget; TOL_FUZZ_EXAMPLES=2000 (say) runs
 # the long profile on demand.
 FUZZ = settings(max_examples=int(os.environ.get("TOL_FUZZ_EXAMPLES", "40")), deadline=None,

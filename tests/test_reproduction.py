@@ -143,9 +143,10 @@ def test_children_do_not_depend_on_string_hashing():
     import subprocess
     import sys
 
-    code = ("import numpy as np, json; from tol.genome.io import load_genome, genome_to_dict;"
+    code = ("import numpy as np, json;"
+            "from tol.genome.io import find_genome, load_genome, genome_to_dict;"
             "from tol.evolution.reproduction import make_child, ReproductionConfig;"
-            "a = load_genome('genomes/gecko7.json'); b = load_genome('genomes/spider9.json');"
+            "a = load_genome(find_genome('gecko7')); b = load_genome(find_genome('spider9'));"
             "rng = np.random.default_rng(0);"
             "print(json.dumps([genome_to_dict(make_child(a, b, rng, ReproductionConfig()).genome)"
             " for _ in range(20)]))")

@@ -9,17 +9,16 @@ import cv2
 import numpy as np
 import pytest
 
-from tests.cli import ROOT, assert_refused, tol
+from tests.cli import assert_refused, tol
 from tol.body import build_body
 from tol.brain.weights import load_weights
 from tol.genome.io import load_genome
 from tol.scenario.run import Controller, Settings, measure, run_repetition
-
-LEARNED = ROOT / "experiments" / "learned"
+from tol.shipped import GENOMES, LEARNED
 
 
 def controller(name: str) -> Controller:
-    return Controller(build_body(load_genome(ROOT / "genomes" / f"{name}.json")),
+    return Controller(build_body(load_genome(GENOMES / f"{name}.json")),
                       load_weights(LEARNED / f"{name}.json"))
 
 

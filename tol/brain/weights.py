@@ -16,13 +16,17 @@ import numpy as np
 
 from tol.errors import InputError
 from tol.files import write_atomic
+from tol.shipped import LEARNED, find, names
 
 
 def load_weights(path: str | Path, n: int | None = None) -> np.ndarray:
-    """Read a controller file and check its length against ``n`` when given."""
-    path = Path(path)
-    if not path.is_file():
-        raise InputError(f"{path}: no such weights file")
+    """Read a controller file (or a shipped learned controller by its robot's name,
+    ``spider9``) and check its length against ``n`` when given."""
+    found = find(path, LEARNED, ".json")
+    if found is None:
+        raise InputError(f"{path}: no such weights file (shipped: "
+                         f"{', '.join(names(LEARNED, '.json'))})")
+    path = found
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):

@@ -24,7 +24,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         description="Print a genome's modules, joints (with their place in "
                                     "the frame of reference) and the number of CPG weights.")
     p.add_argument("genome", metavar="GENOME", help="genome file (.json or Revolve .yaml) "
-                                                   "or a name in genomes/")
+                                                   "or a shipped genome's name (spider9)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=info)
 

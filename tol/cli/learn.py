@@ -36,7 +36,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "trial is committed to the database as it completes; "
                                    "--resume continues an interrupted run.")
     p.add_argument("genome", nargs="?", metavar="GENOME",
-                   help="genome file or a name in genomes/ (not needed with --resume)")
+                   help="genome file or a shipped genome's name (spider9; not needed with "
+                        "--resume)")
     p.add_argument("--config", metavar="FILE.toml", default=None,
                    help="take the [learning] and [world] tables of an experiment or "
                         "comparison file; options given here override them")

@@ -20,7 +20,8 @@ from tol.trial.config import TrialConfig, WorldConfig
 
 def add_controller_args(p: argparse.ArgumentParser) -> None:
     """GENOME plus where its controller comes from, shared by simulate and render."""
-    p.add_argument("genome", metavar="GENOME", help="genome file or a name in genomes/")
+    p.add_argument("genome", metavar="GENOME",
+                   help="genome file or a shipped genome's name (spider9)")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--weights", metavar="FILE.json",
                      help="controller file (weights in [0, 1]); default: --seed 0")

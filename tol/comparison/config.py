@@ -19,6 +19,7 @@ from tol.evolution.experiment import check_genome
 from tol.files import file_stem
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.learn.config import ALGORITHMS, Algorithm, LearningConfig, RunConfig
+from tol.shipped import find_experiment
 from tol.trial.config import WorldConfig
 
 
@@ -69,6 +70,7 @@ class ComparisonConfig(Node):
 
 def load_comparison(path: str | Path) -> ComparisonConfig:
     """Read and check a comparison file; errors name the file and the key path."""
+    path = find_experiment(path)
     data = load_toml(path, "comparison")
     if "compare" not in data:
         raise InputError(f"{path}: needs a [compare] table")
@@ -85,6 +87,7 @@ def load_learning(path: str | Path | None) -> RunConfig:
         return RunConfig()
     from tol.evolution.experiment import load_experiment
 
+    path = find_experiment(path)
     data = load_toml(path, "configuration")
     whole = load_comparison(path) if "compare" in data else load_experiment(path)
     return RunConfig(whole.learning, whole.world)

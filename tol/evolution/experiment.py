@@ -38,6 +38,7 @@ from tol.evolution.reproduction import ReproductionConfig
 from tol.files import file_stem
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.learn.config import IMPLIED, LearningConfig, RunConfig
+from tol.shipped import find_experiment
 from tol.trial.config import WorldConfig
 
 # Keys that say where and how an experiment runs, not what it computes: a run may be
@@ -149,8 +150,9 @@ def load_experiment(path: str | Path) -> ExperimentConfig:
 
     ``name`` defaults to the file's stem.
     """
+    path = find_experiment(path)
     data = load_toml(path)
-    data.setdefault("name", Path(path).stem)
+    data.setdefault("name", path.stem)
     return in_file(path, ExperimentConfig, data)
 
 

@@ -15,6 +15,7 @@ import networkx as nx
 
 from tol.files import write_atomic
 from tol.genome.validate import GenomeError, validate
+from tol.shipped import GENOMES, find, names
 
 FORMAT = "tol-genome"
 VERSION = 1
@@ -78,24 +79,17 @@ def save_genome(g: nx.DiGraph, path: str | Path) -> Path:
     return write_atomic(path, json.dumps(genome_to_dict(g), indent=2) + "\n")
 
 
-# Seed genomes by name: ./genomes first, then the project's own genomes/ folder.
-GENOMES_DIRS = (Path("genomes"), Path(__file__).resolve().parents[2] / "genomes")
-
-
-SEED_ROBOTS = ("spider9", "gecko7", "babyA")  # the paper's robots, shipped in genomes/
+SEED_ROBOTS = ("spider9", "gecko7", "babyA")  # the paper's robots, shipped in tol/data/genomes
 
 
 def find_genome(name_or_path: str | Path) -> Path:
-    """A genome file, or the name of one in ``genomes/`` (``spider9``)."""
-    path = Path(name_or_path)
-    if path.is_file():
-        return path
-    if path.suffix == "":
-        for folder in GENOMES_DIRS:
-            named = folder / f"{name_or_path}.json"
-            if named.is_file():
-                return named
-    raise GenomeError(f"{name_or_path}: no such genome file")
+    """A genome file, or a genome's name: ``NAME`` or ``NAME.json`` in the working
+    directory, else the shipped one (``spider9``)."""
+    found = find(name_or_path, GENOMES, ".json")
+    if found is None:
+        raise GenomeError(f"{name_or_path}: no such genome file (shipped: "
+                          f"{', '.join(names(GENOMES, '.json'))})")
+    return found
 
 
 def load_genome(path: str | Path) -> nx.DiGraph:

@@ -24,6 +24,7 @@ from tol.errors import InputError
 from tol.evolution.executor import ExecutionConfig
 from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.files import file_stem
+from tol.shipped import find_experiment
 
 
 @dataclass(frozen=True)
@@ -76,6 +77,7 @@ class Arm:
 
 def load_study(path: str | Path) -> tuple[StudyConfig, list[Arm]]:
     """Read a study file and every experiment file it names (relative to it)."""
+    path = find_experiment(path)
     data = load_toml(path, "study")
     if "study" not in data:
         raise InputError(f"{path}: needs a [study] table")

@@ -34,7 +34,6 @@ import colorsys
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -42,8 +41,7 @@ import numpy as np
 from tol.body import build_body
 from tol.body.layout import Body
 from tol.brain.steering import BETA_DEG
-from tol.errors import InputError
-from tol.genome.io import SEED_ROBOTS, load_genome
+from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.sim.model import RobotHandle, SimModel, add_robot, compile_world, new_world
 from tol.sim.world import TARGET_HEIGHT, TARGET_RADIUS, add_target
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH, RobotCamera, subtree_geoms
@@ -161,7 +159,7 @@ class VisionWorld:
 def make_world(width: int = DEFAULT_WIDTH, height: int = DEFAULT_HEIGHT,
                bodies: dict[str, Body] | None = None) -> VisionWorld:
     """Build and compile the dataset world (about a second, renderer included)."""
-    bodies = bodies or {name: build_body(load_genome(_genome_path(name))) for name in GENOMES}
+    bodies = bodies or {name: build_body(load_genome(find_genome(name))) for name in GENOMES}
     spec = new_world()
     robots = [("eye_", bodies[OBSERVER])]
     add_robot(spec, bodies[OBSERVER], prefix="eye_")
@@ -185,15 +183,6 @@ def make_world(width: int = DEFAULT_WIDTH, height: int = DEFAULT_HEIGHT,
         subtree_geoms(m, sim.robots[0].root), target, subtree_geoms(m, target), handles,
         [subtree_geoms(m, h.root) for h in handles], [_hinge_qpos(m, h.root) for h in handles],
         distractors, mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_LIGHT, "sun"))
-
-
-def _genome_path(name: str) -> Path:
-    """The seed genomes live in the project's ``genomes/`` folder, not in the package."""
-    path = Path(__file__).resolve().parents[2] / "genomes" / f"{name}.json"
-    if not path.is_file():
-        raise InputError(f"{path}: seed genome not found (rendering datasets needs the "
-                         "project's genomes/ folder)")
-    return path
 
 
 def _hinge_qpos(model: mujoco.MjModel, root: int) -> np.ndarray:
