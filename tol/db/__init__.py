@@ -10,7 +10,9 @@ from tol.db.models import (
     ScenarioRun,
     TrialRecord,
 )
+from tol.db.queries import best, lineage, summary
 from tol.db.session import DEFAULT_URL, Database, open_database
 
 __all__ = ["DEFAULT_URL", "Base", "Database", "Experiment", "GenomeRecord", "Individual",
-           "LearningRun", "PopulationMember", "ScenarioRun", "TrialRecord", "open_database"]
+           "LearningRun", "PopulationMember", "ScenarioRun", "TrialRecord", "best", "lineage",
+           "open_database", "summary"]

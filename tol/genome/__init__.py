@@ -6,7 +6,14 @@ parent's ``slot``. See :mod:`tol.genome.modules` for the kinds and their slots.
 """
 
 from tol.genome.graph import add_module, new_genome, root_of
-from tol.genome.io import genome_from_dict, genome_to_dict, load_genome, save_genome
+from tol.genome.io import (
+    SEED_ROBOTS,
+    find_genome,
+    genome_from_dict,
+    genome_to_dict,
+    load_genome,
+    save_genome,
+)
 from tol.genome.modules import BRICK, CORE, HINGE, KINDS
 from tol.genome.validate import GenomeError, validate
 
@@ -15,8 +22,10 @@ __all__ = [
     "CORE",
     "HINGE",
     "KINDS",
+    "SEED_ROBOTS",
     "GenomeError",
     "add_module",
+    "find_genome",
     "genome_from_dict",
     "genome_to_dict",
     "load_genome",
