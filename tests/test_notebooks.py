@@ -1,27 +1,73 @@
-"""The analysis notebooks run, top to bottom, on a real lineage database."""
+"""The analysis notebooks as Jupyter runs them: a real kernel started in notebooks/, on a
+database the test makes, chosen by TOL_DB (nbclient, the `notebooks` extra)."""
 
 from __future__ import annotations
 
-import json
+import shutil
 
-import matplotlib
+import pytest
 
 from tests.cli import ROOT, one_generation, tol
 
-matplotlib.use("Agg")
+nbformat = pytest.importorskip("nbformat", reason="pip install '.[notebooks]'")
+nbclient = pytest.importorskip("nbclient", reason="pip install '.[notebooks]'")
+
+NOTEBOOKS = ROOT / "notebooks"
 
 
+def execute(name: str, folder=NOTEBOOKS):
+    """Run a notebook top to bottom in a kernel whose working directory is its folder."""
+    nb = nbformat.read(folder / name, as_version=4)
+    nbclient.NotebookClient(nb, timeout=300, kernel_name="python3",
+                            resources={"metadata": {"path": str(folder)}}).execute()
+    return nb
 
-def test_lineage_notebook_runs(tmp_path, monkeypatch):
+
+def text_of(nb) -> str:
+    out = []
+    for cell in nb.cells:
+        for o in cell.get("outputs", []):
+            out.append(o.get("text", "") + str(o.get("data", {}).get("text/plain", "")))
+    return "\n".join(out)
+
+
+def images_of(nb) -> int:
+    return sum("image/png" in o.get("data", {}) for c in nb.cells for o in c.get("outputs", []))
+
+
+def test_every_notebook_is_tested():
+    assert {p.name for p in NOTEBOOKS.glob("*.ipynb")} == {"lineage_analysis.ipynb",
+                                                           "compare_experiments.ipynb"}
+
+
+def test_lineage_notebook_runs_in_a_kernel(tmp_path, monkeypatch):
     exp = tmp_path / "nb.toml"
     exp.write_text(one_generation("nb", seed=2))
     db = tmp_path / "nb.db"
     assert tol("evolve", exp, "--db", db, "--quiet").code == 0
     monkeypatch.setenv("TOL_DB", str(db))
-    nb = json.loads((ROOT / "notebooks" / "lineage_analysis.ipynb").read_text())
-    scope: dict = {}
-    for cell in nb["cells"]:
-        if cell["cell_type"] == "code":
-            exec(compile("".join(cell["source"]), "notebook", "exec"), scope)
-    assert scope["s"]["generations_completed"] == 2
-    assert len(scope["fitness"]) == 6
+    nb = execute("lineage_analysis.ipynb")
+    assert "experiment 1 (nb): done, 2 generations" in text_of(nb)
+    assert images_of(nb) == 2
+
+
+def test_compare_notebook_runs_on_a_study(tmp_path, monkeypatch):
+    for arm, seed in (("one", 1), ("two", 5)):
+        (tmp_path / f"{arm}.toml").write_text(one_generation(arm, seed=seed))
+    study = tmp_path / "mini.toml"
+    study.write_text(f'[study]\nexperiments = ["one.toml", "two.toml"]\nseeds = [1, 2]\n'
+                     f'db = "{tmp_path / "mini.db"}"\noutput = "{tmp_path / "out"}"\n')
+    assert tol("study", study).code == 0
+    monkeypatch.setenv("TOL_DB", str(tmp_path / "mini.db"))
+    nb = execute("compare_experiments.ipynb")
+    text = text_of(nb)
+    assert "{'one': 2, 'two': 2}" in text and images_of(nb) == 3
+
+
+def test_without_a_database_the_notebook_names_the_command(tmp_path, monkeypatch):
+    monkeypatch.delenv("TOL_DB", raising=False)
+    folder = tmp_path / "notebooks"
+    folder.mkdir()
+    shutil.copy(NOTEBOOKS / "lineage_analysis.ipynb", folder)
+    with pytest.raises(nbclient.exceptions.CellExecutionError, match="tol evolve quick"):
+        execute("lineage_analysis.ipynb", folder)
