@@ -51,8 +51,9 @@ def test_simulate_refuses_bad_input(tmp_path):
     assert_refused(tol("simulate", "nothing-here"), "no such genome")
 
 
-def test_render_writes_a_video(tmp_path):
-    out = tmp_path / "run.mp4"
+@pytest.mark.parametrize("suffix", [".webm", ".mp4"])
+def test_render_writes_a_video(tmp_path, suffix):
+    out = tmp_path / f"run{suffix}"
     run = tol("render", "spider9", "--seed", "2", "--duration", "2", "-o", out,
               "--width", "160", "--height", "120")
     assert run.code == 0, run.err
@@ -70,7 +71,7 @@ def test_render_writes_a_video(tmp_path):
 def test_render_refuses_bad_input_and_leaves_nothing(tmp_path):
     out = tmp_path / "run.mp4"
     assert_refused(tol("render", "spider9", "--duration", "0", "-o", out), "--duration")
-    assert_refused(tol("render", "spider9", "-o", tmp_path / "run.gif"), "must end in .mp4")
+    assert_refused(tol("render", "spider9", "-o", tmp_path / "run.gif"), "must end in .webm")
     assert not out.exists()
 
 

@@ -78,7 +78,10 @@ def file_stem(name: str) -> str:
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg")  # what matplotlib writes here
 PICTURE_SUFFIXES = (".png", ".jpg", ".jpeg")  # what OpenCV writes
-VIDEO_SUFFIXES = (".mp4",)
+# OpenCV's codec per video suffix: VP9 WebM plays in every browser; MPEG-4 Part 2 (mp4v)
+# in players such as VLC but not in Chrome or Firefox (OpenCV here has no H.264).
+VIDEO_CODECS = {".webm": "VP90", ".mp4": "mp4v"}
+VIDEO_SUFFIXES = tuple(VIDEO_CODECS)
 
 
 def output_file(*suffixes: str) -> Callable[[str], Path]:

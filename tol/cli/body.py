@@ -93,11 +93,8 @@ def export(args: argparse.Namespace) -> None:
 
 
 def picture(args: argparse.Namespace) -> None:
-    from tol.sim.model import build_model
-    from tol.sim.render import render_picture
+    from tol.trial.film import picture_body
 
     check_size(args.width, args.height, "picture")
-    sim = build_model(build_body(read_genome(args.genome)))
-    data = mujoco.MjData(sim.model)
-    render_picture(sim.model, data, sim.robot.root, args.output, args.width, args.height)
+    picture_body(build_body(read_genome(args.genome)), args.output, args.width, args.height)
     print(f"wrote {args.output}")

@@ -48,7 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"where runs are stored (default {DEFAULT_FILE}, in the working "
                         "directory)")
     p.add_argument("--plot", metavar="OUT.png", default=None, type=output_file(*FIGURE_SUFFIXES))
-    p.add_argument("--video", metavar="OUT.mp4", default=None, help="film the first repetition",
+    p.add_argument("--video", metavar="OUT.webm", default=None, help="film the first repetition",
                    type=output_file(*VIDEO_SUFFIXES))
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=scenario_command)

@@ -46,8 +46,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Run one trial and write a video from a camera that "
                                    "follows the robot.")
     add_controller_args(p)
-    p.add_argument("-o", "--output", required=True, metavar="RUN.mp4",
-                   type=output_file(*VIDEO_SUFFIXES))
+    p.add_argument("-o", "--output", required=True, metavar="RUN.webm",
+                   type=output_file(*VIDEO_SUFFIXES),
+                   help="RUN.webm (VP9: plays in browsers) or RUN.mp4 (MPEG-4 Part 2: "
+                        "players such as VLC)")
     p.add_argument("--width", type=int, default=VIDEO_SIZE[0])
     p.add_argument("--height", type=int, default=VIDEO_SIZE[1])
     p.set_defaults(func=render)
@@ -99,18 +101,11 @@ def simulate(args: argparse.Namespace) -> None:
 
 
 def render(args: argparse.Namespace) -> None:
-    from tol.sim.model import build_model
-    from tol.sim.render import TrialFilm
-    from tol.trial.closed_loop import make_agent, run_closed_loop
+    from tol.trial.film import film_trial
 
     check_size(args.width, args.height, "video")
     config = configured(load_learning(args.config).learning.trial, args,
                         {"--duration": "duration"})
     body, params = controller(args)
-    sim = build_model(body, config.physics)
-    agent = make_agent(sim.robot, body, params, config)
-    with TrialFilm(sim.model, sim.robot.root, args.output, config.control_hz, args.width,
-                   args.height) as film:
-        run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz,
-                        on_step=film.capture)
-    print(f"wrote {args.output} ({config.n_controls} frames at {config.control_hz:g} fps)")
+    frames = film_trial(body, params, config, args.output, args.width, args.height)
+    print(f"wrote {args.output} ({frames} frames at {config.control_hz:g} fps)")

@@ -44,5 +44,5 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
                 r["config_file"] = str(cfile)
             r["genome_file"], r["weights_file"] = str(gfile), str(wfile)
             r["simulate"] = f"tol simulate {files}"
-            r["render"] = f"tol render {files} -o {shlex.quote(stem + '.mp4')}"
+            r["render"] = f"tol render {files} -o {shlex.quote(stem + '.webm')}"
     return rows

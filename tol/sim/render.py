@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 
 from tol.errors import InputError
-from tol.files import atomic_path
+from tol.files import VIDEO_CODECS, atomic_path
 
 
 def overview_camera(center: np.ndarray, distance: float, azimuth: float = 135.0,
@@ -71,8 +71,8 @@ def render_picture(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: 
 class TrialFilm:
     """Films a run from a camera that follows one robot; a context manager.
 
-    ``capture(data, step)`` renders one frame; the MP4 appears only if the run ends
-    without an error.
+    ``capture(data, step)`` renders one frame; the video (VP9 for ``.webm``, MPEG-4 Part
+    2 for ``.mp4``) appears only if the run ends without an error.
     """
 
     def __init__(self, model: mujoco.MjModel, root: int, path: str | Path, fps: float,
@@ -87,7 +87,8 @@ class TrialFilm:
         w, h = self.size
         self._renderer = mujoco.Renderer(self.model, h, w)  # first: it is what fails
         self._tmp = self._atomic.__enter__()
-        self._writer = cv2.VideoWriter(str(self._tmp), cv2.VideoWriter_fourcc(*"mp4v"),
+        codec = VIDEO_CODECS.get(self.path.suffix.lower(), VIDEO_CODECS[".mp4"])
+        self._writer = cv2.VideoWriter(str(self._tmp), cv2.VideoWriter_fourcc(*codec),
                                        self.fps, (w, h))
         if not self._writer.isOpened():
             self._renderer.close()

@@ -1,0 +1,34 @@
+"""A trial filmed: the closed-loop run of one controller, recorded from a camera that
+follows the robot (``tol render``, the report's gait video)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from tol.body.layout import Body
+from tol.sim.model import build_model
+from tol.sim.render import VIDEO_SIZE, TrialFilm, render_picture
+from tol.trial.closed_loop import make_agent, run_closed_loop
+from tol.trial.config import TrialConfig
+
+
+def film_trial(body: Body, params: np.ndarray, config: TrialConfig, path: str | Path,
+               width: int = VIDEO_SIZE[0], height: int = VIDEO_SIZE[1]) -> int:
+    """Write the video of one trial (one frame per controller step); returns the frames."""
+    sim = build_model(body, config.physics)
+    agent = make_agent(sim.robot, body, params, config)
+    with TrialFilm(sim.model, sim.robot.root, path, config.control_hz, width,
+                   height) as film:
+        run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz,
+                        on_step=film.capture)
+    return config.n_controls
+
+
+def picture_body(body: Body, path: str | Path, width: int, height: int) -> Path:
+    """A still picture of a body at rest."""
+    sim = build_model(body)
+    data = mujoco.MjData(sim.model)
+    return render_picture(sim.model, data, sim.robot.root, path, width, height)
