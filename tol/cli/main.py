@@ -16,6 +16,7 @@ from tol.cli import (
     db,
     evolve,
     learn,
+    report,
     scenario,
     study,
     trial,
@@ -24,7 +25,8 @@ from tol.cli import (
 from tol.cli.common import Parser
 from tol.errors import InputError
 
-COMMANDS = [body, trial, learn, compare, evolve, study, config, db, scenario, vision, bench]
+COMMANDS = [body, trial, learn, compare, evolve, study, config, db, report, scenario, vision,
+            bench]
 
 
 def build_parser() -> Parser:

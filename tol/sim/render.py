@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import cv2
@@ -68,6 +72,21 @@ def render_picture(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: 
     return Path(path)
 
 
+@contextlib.contextmanager
+def _quiet_stderr() -> Iterator[None]:
+    """Silence what C code writes to stderr (file descriptor 2) for a moment."""
+    sys.stderr.flush()
+    saved = os.dup(2)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
+
+
 class TrialFilm:
     """Films a run from a camera that follows one robot; a context manager.
 
@@ -88,8 +107,9 @@ class TrialFilm:
         self._renderer = mujoco.Renderer(self.model, h, w)  # first: it is what fails
         self._tmp = self._atomic.__enter__()
         codec = VIDEO_CODECS.get(self.path.suffix.lower(), VIDEO_CODECS[".mp4"])
-        self._writer = cv2.VideoWriter(str(self._tmp), cv2.VideoWriter_fourcc(*codec),
-                                       self.fps, (w, h))
+        with _quiet_stderr():  # FFmpeg's note that WebM has no codec tags; failure is below
+            self._writer = cv2.VideoWriter(str(self._tmp), cv2.VideoWriter_fourcc(*codec),
+                                           self.fps, (w, h))
         if not self._writer.isOpened():
             self._renderer.close()
             self._atomic.__exit__(OSError, None, None)

@@ -1,0 +1,174 @@
+"""An experiment as a static web page (``tol report DB -o DIR``): nothing to serve.
+
+``DIR/index.html`` and its files: the experiment's settings, best, mean and median
+fitness per generation, diversity per generation, pictures of the best bodies, the
+champion's ancestry, learning curve and gait (a VP9 WebM video, which browsers play), and
+the table of the best individuals with the commands that replay them (their files are
+under ``DIR/best/``). The folder appears whole or not at all.
+
+A small script in the page checks, once it has loaded, that every picture and the video
+loaded, and says so at the bottom of the page (the test reads that line in Chromium).
+"""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+from sqlalchemy import select
+
+from tol.analysis.lineage import draw_lineage
+from tol.body.layout import build_body
+from tol.config import from_dict, to_toml
+from tol.db.export import export_best
+from tol.db.models import Experiment, LearningRun, TrialRecord
+from tol.db.queries import BEST_N, experiment_id, lineage, summary
+from tol.db.session import Database
+from tol.evolution.experiment import ExperimentConfig, upgrade_stored
+from tol.files import atomic_folder, atomic_path, file_stem
+from tol.genome.io import load_genome
+from tol.learn.config import RunConfig
+from tol.learn.config import upgrade_stored as upgrade_run
+from tol.trial.film import film_trial, picture_body
+
+PICTURE = (320, 240)
+VIDEO = (480, 360)
+
+
+def _figure(path: Path, draw: Callable[[Any], None], xlabel: str, ylabel: str) -> None:
+    fig = Figure(figsize=(6, 3.4))
+    ax = fig.subplots()
+    draw(ax)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=path.suffix[1:], dpi=100)
+
+
+def write_report(db: Database, out: str | Path, experiment: int | None = None,
+                 n_best: int = BEST_N, log: Callable[[str], None] = print) -> Path:
+    """Write the report of an experiment (default: the latest) into ``out``."""
+    out = Path(out)
+    exp_id = experiment_id(db, experiment)
+    info = summary(db, exp_id)
+    gens = info["generations"]
+    with db.session() as s:
+        stored = s.get(Experiment, exp_id).config
+    settings = to_toml(from_dict(ExperimentConfig, upgrade_stored(stored)))
+    steps = 5 + n_best
+    with atomic_folder(out) as tmp:
+        log(f"report 1/{steps}: fitness and diversity per generation")
+        g = [r["generation"] for r in gens]
+
+        def fitness_curves(ax) -> None:
+            for k in ("best", "mean", "median"):
+                ax.plot(g, [r[k] for r in gens], marker="o", label=k)
+            ax.legend()
+
+        _figure(tmp / "fitness.png", fitness_curves, "generation", "learned fitness")
+        _figure(tmp / "diversity.png",
+                lambda ax: ax.plot(g, [r["diversity"] for r in gens], marker="o"),
+                "generation", "morphological diversity")
+        log(f"report 2/{steps}: the best individuals' files and commands")
+        rows = export_best(db, n_best, exp_id, tmp / "best")
+        for r in rows:  # the commands name the files where they end up, from DIR
+            for k in ("simulate", "render"):
+                r[k] = r[k].replace(str(tmp / "best"), "best")
+        (tmp / "bodies").mkdir()
+        for k, r in enumerate(rows, 1):
+            log(f"report {2 + k}/{steps}: picture of {r['key']}")
+            body = build_body(load_genome(r["genome_file"]))
+            picture_body(body, tmp / "bodies" / f"{file_stem(r['key'])}.png", *PICTURE)
+        champion = rows[0]
+        log(f"report {3 + n_best}/{steps}: {champion['key']}'s ancestry and learning curve")
+        draw_lineage(lineage(db, champion["key"], exp_id), tmp / "ancestry.png")
+        with db.session() as s:
+            fitness = np.array(s.scalars(select(TrialRecord.fitness).where(
+                TrialRecord.run_id == champion["learning_run"])
+                .order_by(TrialRecord.index)).all(), dtype=float)
+            learned_with = s.get(LearningRun, champion["learning_run"]).config
+
+        def learning_curve(ax) -> None:
+            ax.plot(fitness, ".", alpha=0.4, label="trial")
+            ax.plot(np.maximum.accumulate(fitness), label="best so far")
+            ax.legend()
+
+        _figure(tmp / "learning.png", learning_curve, "evaluation", "fitness")
+        log(f"report {4 + n_best}/{steps}: filming {champion['key']}'s gait")
+        run = from_dict(RunConfig, upgrade_run(learned_with))
+        film_trial(build_body(load_genome(champion["genome_file"])),
+                   np.array(champion["weights"], dtype=float), run.learning.trial,
+                   tmp / "gait.webm", *VIDEO)
+        log(f"report {5 + n_best}/{steps}: the page")
+        (tmp / "index.html").write_text(_page(info, settings, rows, champion))
+    return out / "index.html"
+
+
+def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
+          champion: dict[str, Any]) -> str:
+    e = html.escape
+    gens = info["generations"]
+    summary_rows = "".join(
+        f"<tr><td>{g['generation']}</td><td>{g['size']}</td><td>{g['born']}</td>"
+        f"<td>{g['best']:.3f}</td><td>{g['mean']:.3f}</td><td>{g['median']:.3f}</td>"
+        f"<td>{g['distinct_bodies']}</td><td>{g['diversity']:.2f}</td></tr>" for g in gens)
+    bodies = "".join(
+        f"<figure><img src=\"bodies/{e(file_stem(r['key']))}.png\" alt=\"{e(r['key'])}\">"
+        f"<figcaption>{e(r['key'])}: {r['fitness']:.3f}, {r['modules']} modules</figcaption>"
+        "</figure>" for r in rows)
+    best_rows = "".join(
+        f"<tr><td>{e(r['key'])}</td><td>{r['fitness']:.3f}</td><td>{r['generation']}</td>"
+        f"<td>{r['modules']}</td><td>{r['hinges']}</td><td>{e(r['origin'])}</td>"
+        f"<td><code>{e(r['simulate'])}</code><br><code>{e(r['render'])}</code></td></tr>"
+        for r in rows)
+    title = f"{info['name']}: experiment {info['experiment']}"
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>{e(title)}</title>
+<style>
+body {{ font-family: sans-serif; max-width: 72rem; margin: 1rem auto; padding: 0 1rem; }}
+table {{ border-collapse: collapse; }} td, th {{ border: 1px solid #ccc; padding: .2rem .5rem; }}
+.grid {{ display: flex; flex-wrap: wrap; gap: .5rem; }} figure {{ margin: 0; }}
+code {{ font-size: .8rem; }} pre {{ background: #f6f6f6; padding: .5rem; overflow: auto; }}
+</style></head><body>
+<h1>{e(title)}</h1>
+<p>Seed {info['seed']}, {e(info['status'])}, {info['generations_completed']} generations
+recorded, {info['failed_individuals']} newborns that could not learn.</p>
+<h2>Fitness per generation</h2><img src="fitness.png" alt="fitness per generation">
+<h2>Diversity per generation</h2><img src="diversity.png" alt="diversity per generation">
+<table><tr><th>generation</th><th>size</th><th>born</th><th>best</th><th>mean</th>
+<th>median</th><th>bodies</th><th>diversity</th></tr>{summary_rows}</table>
+<h2>The best bodies</h2><div class="grid">{bodies}</div>
+<h2>The champion, {e(champion['key'])}</h2>
+<div class="grid"><img src="ancestry.png" alt="ancestry">
+<img src="learning.png" alt="learning curve"></div>
+<video src="gait.webm" controls loop muted preload="auto" width="{VIDEO[0]}"
+height="{VIDEO[1]}"></video>
+<h2>The best individuals</h2>
+<p>Run the commands from this folder; the files are in <code>best/</code>.</p>
+<table><tr><th>key</th><th>fitness</th><th>born</th><th>modules</th><th>hinges</th>
+<th>origin</th><th>replay</th></tr>{best_rows}</table>
+<h2>Settings</h2><pre>{e(settings)}</pre>
+<p id="media-check">checking the pictures and the video ...</p>
+<script>
+window.addEventListener("load", () => {{
+  const images = [...document.images];
+  const broken = images.filter(i => !i.complete || i.naturalWidth === 0).map(i => i.alt);
+  const video = document.querySelector("video");
+  const report = ok => {{
+    document.getElementById("media-check").textContent = broken.length || !ok
+      ? `failed to load: ${{broken.concat(ok ? [] : ["video"]).join(", ")}}`
+      : `all ${{images.length}} pictures and the video loaded`;
+  }};
+  if (video.readyState >= 2) report(true);
+  else if (video.error) report(false);
+  else {{ video.addEventListener("loadeddata", () => report(true));
+         video.addEventListener("error", () => report(false)); }}
+}});
+</script>
+</body></html>
+"""

@@ -1,0 +1,40 @@
+"""``tol report``: an experiment as a static web page."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from tol.db.queries import BEST_N
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("report", help="an experiment as a web page (index.html and its files)",
+                       description="Write DIR/index.html and its files for an experiment: "
+                                   "settings, fitness and diversity per generation, the best "
+                                   "bodies, the champion's ancestry, learning curve and gait "
+                                   "video, and the commands that replay the best. Open it in "
+                                   "a browser; no server needed.")
+    p.add_argument("db", metavar="DB")
+    p.add_argument("-o", "--output", metavar="DIR", required=True)
+    p.add_argument("--experiment", type=int, default=None, help="default: the latest")
+    p.add_argument("-n", type=int, default=BEST_N, help=f"best individuals shown "
+                                                        f"(default {BEST_N})")
+    p.set_defaults(func=report_command)
+
+
+def report_command(args: argparse.Namespace) -> None:
+    from tol.analysis.report import write_report
+    from tol.db.session import open_database
+    from tol.errors import InputError
+
+    if args.n < 1:
+        raise InputError("-n must be at least 1")
+
+    def log(message: str) -> None:
+        sys.stderr.write(message + "\n")
+        sys.stderr.flush()
+
+    page = write_report(open_database(args.db, create=False), args.output, args.experiment,
+                        args.n, log)
+    print(f"wrote {page}")
