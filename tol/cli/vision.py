@@ -72,7 +72,10 @@ def train(args: argparse.Namespace) -> None:
     path = MODEL_PATH if args.install else Path(args.output)
     if path.suffix != ".npz":
         raise InputError(f"{path}: the model file must end in .npz")
-    model = fit(args.seed, args.n, kinds)
+    from tol.progress import Progress
+
+    model = fit(args.seed, args.n, kinds,
+                progress=Progress(args.n * len(kinds), "rendering scenes", enabled=not args.json))
     try:
         save_model(model, path)
     except OSError as e:

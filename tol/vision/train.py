@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 import time
 import zipfile
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -28,6 +28,7 @@ import numpy as np
 
 from tol.errors import InputError
 from tol.files import atomic_path
+from tol.progress import Progress
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH
 from tol.vision.dataset import Scene, VisionWorld, make_world, scenes
 from tol.vision.detect import (
@@ -116,8 +117,9 @@ def _background(box: Box | None, w: int, h: int, rng: np.random.Generator) -> Bo
 
 def train(seed: int = 0, n_scenes: int = TRAIN_SCENES, kinds: tuple[str, ...] = KINDS,
           params: DetectorParams | None = None, c: float = C,
-          world: VisionWorld | None = None) -> VisionModel:
-    """Render ``n_scenes`` per kind from ``seed`` and fit one linear SVM per kind.
+          world: VisionWorld | None = None, progress: Progress | None = None) -> VisionModel:
+    """Render ``n_scenes`` per kind from ``seed`` and fit one linear SVM per kind;
+    ``progress`` counts the scenes rendered.
 
     The same seed gives the same model, bit for bit (renders, sampling and liblinear's
     coordinate order are all seeded).
@@ -130,9 +132,11 @@ def train(seed: int = 0, n_scenes: int = TRAIN_SCENES, kinds: tuple[str, ...] = 
     model = VisionModel(params or DetectorParams(), {})
     counts = {}
     try:
-        for kind in kinds:
+        for done, kind in enumerate(kinds):
             rng = np.random.default_rng([seed, 7, KINDS.index(kind)])
-            ex = gather(model, kind, scenes(world, kind, n_scenes, seed, "train"), rng)
+            drawn = scenes(world, kind, n_scenes, seed, "train")
+            ex = gather(model, kind, drawn if progress is None else
+                        _counted(drawn, progress, done * n_scenes, kind), rng)
             x, y = np.asarray(ex.features, dtype=np.float64), np.asarray(ex.labels)
             # liblinear takes a 32-bit seed; the scenes above use all of ``seed``
             svm = LinearSVC(C=c, class_weight="balanced", random_state=seed % 2**32,
@@ -150,6 +154,12 @@ def train(seed: int = 0, n_scenes: int = TRAIN_SCENES, kinds: tuple[str, ...] = 
                   "height": world.camera.height, "kinds": counts,
                   "seconds": round(time.perf_counter() - start, 1)}
     return model
+
+
+def _counted(items: Iterable, progress: Progress, before: int, note: str) -> Iterator:
+    for k, item in enumerate(items, 1):
+        yield item
+        progress.update(before + k, note)
 
 
 def evaluate(model: VisionModel, seed: int = 0, n_scenes: int = EVAL_SCENES,
