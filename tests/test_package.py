@@ -1,0 +1,24 @@
+"""What a plain `pip install .` gets: the wheel holds the shipped data and the licence."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import zipfile
+
+from tests.cli import ROOT
+from tol.shipped import DATA
+
+
+def test_the_wheel_ships_every_data_file_and_the_licence(tmp_path):
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
+                    "-q", "-w", tmp_path, ROOT], check=True, capture_output=True, cwd=tmp_path)
+    (wheel,) = tmp_path.glob("tol-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    shipped = {f"tol/data/{p.relative_to(DATA).as_posix()}" for p in DATA.rglob("*")
+               if p.is_file()}
+    assert {"tol/data/genomes/spider9.json", "tol/data/experiments/quick.toml",
+            "tol/data/learned/gecko7.json", "tol/data/vision_model.npz"} <= shipped
+    assert shipped <= names, shipped - names
+    assert any(n.endswith(".dist-info/licenses/LICENSE") or n.endswith("/LICENSE")
+               for n in names)
