@@ -3,8 +3,10 @@ the migrated schema is the one a new database gets."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
+import sqlite3
 
 import pytest
 from sqlalchemy import create_engine, inspect, text
@@ -14,6 +16,7 @@ from tol.db.migrations import SCHEMA_VERSION
 from tol.db.session import open_database
 
 SCHEMA1 = ROOT / "tests" / "data" / "schema1.db"  # written by tol 0.1.0 before migrations
+SCHEMA1_EXPERIMENT = ROOT / "tests" / "data" / "schema1.toml"  # the file it was run with
 PG = os.environ.get("TOL_TEST_POSTGRES_URL")
 
 
@@ -46,6 +49,14 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
     assert tol("db", "lineage", db, "g1-i0").code == 0
     best = tol("db", "best", db, "--export", tmp_path / "best", "--json")
     assert best.code == 0, best.err
+    # its stored settings predate selection.mode; the finished experiment still resumes
+    with sqlite3.connect(db) as con:
+        stored = json.loads(con.execute("SELECT config FROM experiments").fetchone()[0])
+    assert "mode" not in stored["selection"]
+    again = tol("evolve", SCHEMA1_EXPERIMENT, "--db", db, "--resume", "--quiet")
+    assert again.code == 0, again.err
+    assert_refused(tol("evolve", SCHEMA1_EXPERIMENT, "--db", db, "--resume", "--mode",
+                       "asynchronous"), "selection.mode")
 
 
 @pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
