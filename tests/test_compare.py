@@ -96,3 +96,49 @@ def test_compare_reports_where_the_gain_rule_switched(tmp_path):
     assert 20 <= switched <= 50
     md = (tmp_path / "out" / "table.md").read_text()
     assert f"BEA switched after (mean, min-max evaluations): gecko7 {switched:.0f}" in md
+
+
+def test_kill_9_of_compare_leaves_no_worker_behind(tmp_path):
+    """The workers watch their parent: killed with SIGKILL mid-run (once trials are being
+    stored), the comparison leaves no process behind within 10 s."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    from tests.cli import ROOT
+
+    path = write(tmp_path, TINY.replace("budget = 14", "budget = 400"))
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    main = subprocess.Popen([sys.executable, "-m", "tol.cli.main", "compare", path], cwd=ROOT,
+                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def stored() -> int:
+        try:
+            with sqlite3.connect(tmp_path / "cmp.db") as con:
+                return con.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+        except sqlite3.OperationalError:
+            return 0
+
+    def alive() -> list[int]:
+        pids = []
+        for proc in Path("/proc").iterdir():
+            try:
+                if proc.name.isdigit() and str(path).encode() in (proc / "cmdline").read_bytes():
+                    pids.append(int(proc.name))
+            except OSError:
+                pass
+        return pids
+
+    deadline = time.monotonic() + 120
+    while stored() < 10 and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert len(alive()) >= 3  # the main process and its two workers
+    os.kill(main.pid, signal.SIGKILL)
+    main.wait()
+    deadline = time.monotonic() + 10
+    while alive() and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert alive() == []
