@@ -77,9 +77,12 @@ def evolve_command(args: argparse.Namespace) -> int | None:
 
 
 def format_summary(result: dict) -> str:
+    blocks = result["mode"] == "asynchronous"  # populations after blocks of births
     lines = [f"experiment {result['experiment']} ({result['name']}, seed {result['seed']}): "
-             f"{result['status']}, {result['generations_completed']} generations"]
-    lines.append("generation  size  born    best    mean  median  bodies  diversity")
+             f"{result['status']}, {result['generations_completed']} "
+             f"{'blocks of births' if blocks else 'generations'}"]
+    lines.append(f"{'block' if blocks else 'generation':>10}  size  born    best    mean  median"
+                 "  bodies  diversity")
     for g in result["generations"]:
         lines.append(f"{g['generation']:>10}  {g['size']:>4}  {g['born']:>4}  {g['best']:>6.3f}"
                      f"  {g['mean']:>6.3f}  {g['median']:>6.3f}  {g['distinct_bodies']:>6}"

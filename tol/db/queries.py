@@ -36,7 +36,9 @@ def experiment_id(db: Database, experiment: int | None = None) -> int:
 
 
 def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
-    """Per generation: size, best, mean and median fitness, morphological diversity."""
+    """Per generation: size, best, mean and median fitness, morphological diversity. An
+    asynchronous run's "generations" are its blocks of ``offspring`` births, the population
+    recorded after each."""
     exp_id = experiment_id(db, experiment)
     with db.session() as s:
         exp = s.get(Experiment, exp_id)
@@ -51,8 +53,10 @@ def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
             Individual.experiment_id == exp_id).group_by(Individual.born)).all())
         failed = s.scalar(select(func.count()).where(Individual.experiment_id == exp_id,
                                                      Individual.status == "failed"))
+        mode = (exp.config.get("selection") or {}).get("mode", "generational")
         info = {"experiment": exp_id, "name": exp.name, "seed": exp.seed, "status": exp.status,
-                "generations_completed": exp.generation + 1, "failed_individuals": failed}
+                "mode": mode, "generations_completed": exp.generation + 1,
+                "failed_individuals": failed}
     gens: dict[int, list] = {}
     for gen, fit, digest, graph in rows:
         gens.setdefault(gen, []).append((fit, digest, graph))
