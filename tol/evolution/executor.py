@@ -44,7 +44,7 @@ class ExecutionConfig(Node):
     def check(self) -> None:
         if self.engine == "local" and (self.address or self.ship_package):
             key = "address" if self.address else "ship_package"
-            raise ConfigError(key, "is for engine = 'ray'")
+            raise ConfigError(key, "is only used with engine = 'ray' (--executor ray)")
 
     @property
     def processes(self) -> int:
