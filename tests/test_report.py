@@ -83,3 +83,28 @@ def test_the_check_sees_a_picture_or_video_that_does_not_load(report, tmp_path):
 def test_report_refuses_a_missing_database_and_leaves_nothing(tmp_path):
     assert_refused(tol("report", tmp_path / "none.db", "-o", tmp_path / "out"), "does not exist")
     assert not (tmp_path / "out").exists()
+
+
+def test_a_second_report_into_the_same_folder_replaces_the_first(report, tmp_path):
+    out, _ = report
+    copy = tmp_path / "again"
+    shutil.copytree(out, copy)
+    (copy / "bodies" / "stale.png").write_bytes(b"old")
+    db = out.parent / "r.db"
+    run = tol("report", db, "-o", copy, "-n", "2")
+    assert run.code == 0, run.err
+    assert not (copy / "bodies" / "stale.png").exists()  # the folder was replaced whole
+    assert len(list((copy / "bodies").glob("*.png"))) == 2
+
+
+def test_a_report_of_an_experiment_with_nobody_learned_is_one_line(tmp_path):
+    db = tmp_path / "empty.db"
+    from tol.config import override
+    from tol.db.session import open_database
+    from tol.evolution.experiment import ExperimentConfig
+    from tol.evolution.store import start_experiment
+
+    exp = override(ExperimentConfig(), {"name": "empty", "db": str(db)})
+    start_experiment(open_database(str(db)), exp, resume=False)
+    assert_refused(tol("report", db, "-o", tmp_path / "out"), "no individual that has learned")
+    assert not (tmp_path / "out").exists()

@@ -46,8 +46,9 @@ def write_atomic(path: str | Path, text: str) -> Path:
 @contextlib.contextmanager
 def atomic_folder(path: str | Path) -> Iterator[Path]:
     """Yield a temporary folder beside ``path`` for a set of files; on success it becomes
-    ``path`` (or, if ``path`` exists, its files move into it one by one, each replace
-    atomic); on failure it is removed, so the set appears whole or not at all."""
+    ``path`` (or, if ``path`` exists, its entries move into it one by one, each replace
+    atomic, a sub-folder replaced whole); on failure it is removed, so the set appears
+    whole or not at all."""
     import shutil
 
     path = Path(path)
@@ -61,7 +62,14 @@ def atomic_folder(path: str | Path) -> Iterator[Path]:
             tmp.rename(path)
         else:
             for entry in sorted(tmp.iterdir()):
-                entry.replace(path / entry.name)
+                target = path / entry.name
+                if entry.is_dir() and target.is_dir():  # a folder: the old one aside, whole
+                    old = tmp.with_name(f"{tmp.name}.old")
+                    target.rename(old)
+                    entry.rename(target)
+                    shutil.rmtree(old)
+                else:
+                    entry.replace(target)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
 

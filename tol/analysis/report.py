@@ -26,8 +26,9 @@ from tol.body.layout import build_body
 from tol.config import from_dict, to_toml
 from tol.db.export import export_best
 from tol.db.models import Experiment, LearningRun, TrialRecord
-from tol.db.queries import BEST_N, experiment_id, lineage, summary
+from tol.db.queries import BEST_N, best, experiment_id, lineage, summary
 from tol.db.session import Database
+from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, upgrade_stored
 from tol.files import atomic_folder, atomic_path, file_stem
 from tol.genome.io import load_genome
@@ -55,6 +56,9 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
     """Write the report of an experiment (default: the latest) into ``out``."""
     out = Path(out)
     exp_id = experiment_id(db, experiment)
+    if not best(db, 1, exp_id):
+        raise InputError(f"experiment {exp_id} in {db.url} has no individual that has "
+                         "learned yet: nothing to report")
     info = summary(db, exp_id)
     gens = info["generations"]
     with db.session() as s:

@@ -2,7 +2,9 @@
 
 The schema version is ``meta.schema_version``, read on every open. Version 1 is the first
 versioned schema; each later version is one function here, applied in order with
-Alembic's operations inside one transaction (``tol db upgrade DB``). New databases are
+Alembic's operations (``tol db upgrade DB``), in one transaction where the database
+makes DDL transactional (PostgreSQL); SQLite commits each ALTER TABLE by itself, so
+every step can be run again after an interruption. New databases are
 made at the latest version directly from the models, so the models and these steps must
 agree: a test upgrades a version-1 database and compares it with a new one.
 """
@@ -39,11 +41,18 @@ def births_and_leases(op: Operations, dialect: str) -> None:
     """Version 3: an individual's inherited starting weights and the order in which
     asynchronous evolution's results came back; the lease (holder and heartbeat) of the
     process running an experiment or a learning run."""
-    op.add_column("individuals", sa.Column("initial", sa.JSON(), nullable=True))
-    op.add_column("individuals", sa.Column("arrival", sa.Integer(), nullable=True))
+    _add_column(op, "individuals", sa.Column("initial", sa.JSON(), nullable=True))
+    _add_column(op, "individuals", sa.Column("arrival", sa.Integer(), nullable=True))
     for table in ("experiments", "learning_runs"):
-        op.add_column(table, sa.Column("lease", sa.String(255), nullable=True))
-        op.add_column(table, sa.Column("heartbeat", sa.DateTime(), nullable=True))
+        _add_column(op, table, sa.Column("lease", sa.String(255), nullable=True))
+        _add_column(op, table, sa.Column("heartbeat", sa.DateTime(), nullable=True))
+
+
+def _add_column(op: Operations, table: str, column: sa.Column) -> None:
+    """Add a column unless an interrupted upgrade already did: SQLite commits each ALTER
+    TABLE on its own, so a step must be safe to run again."""
+    if column.name not in {c["name"] for c in sa.inspect(op.get_bind()).get_columns(table)}:
+        op.add_column(table, column)
 
 
 # version -> the step that makes it from the one before

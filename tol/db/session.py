@@ -262,8 +262,14 @@ def _writable(path: Path) -> bool:
 
 def _read_only(path: Path) -> str:
     """Read without writing a byte: SQLite's read-only mode, and on a folder where not
-    even its shared-memory file can be made (a read-only medium), as an immutable file."""
-    return "mode=ro" + ("&immutable=1" if not os.access(path.parent, os.W_OK) else "")
+    even its shared-memory file can be made (a read-only medium), as an immutable file,
+    which is only right when no write-ahead log is left beside it."""
+    if os.access(path.parent, os.W_OK):
+        return "mode=ro"
+    if Path(f"{path}-wal").exists():
+        raise InputError(f"{path} has an unfinished write-ahead log beside it on a read-only "
+                         f"folder ({path.name}-wal): copy both files somewhere writable")
+    return "mode=ro&immutable=1"
 
 
 def _read_only_uri(path: Path) -> str:

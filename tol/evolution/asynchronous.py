@@ -97,11 +97,11 @@ def evolve_asynchronously(exp: ExperimentConfig, db: Database, exp_id: int, last
 
     births = stored_births(db, exp_id)
     arrived = sorted((b for b in births if b.arrival is not None), key=lambda b: b.arrival)
+    arrivals = len(arrived)
+    pace.add(arrivals - last * per_block, 0)
     for ind in arrived:
         if ind.arrival >= last * per_block:  # came back after the last recorded block
             join(ind)
-    arrivals = len(arrived)
-    pace.add(arrivals - last * per_block, 0)
     queue = deque(newborn_of(exp, b) for b in births if b.status == "conceived")
     conceived = len(births)
     if queue or conceived < total:

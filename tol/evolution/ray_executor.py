@@ -16,6 +16,7 @@ from __future__ import annotations
 import contextlib
 import itertools
 import logging
+import warnings
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
@@ -56,6 +57,9 @@ class RayExecutor:
     def _connect(self) -> Any:
         ray = _ray()
         if ray.is_initialized():  # the caller's own Ray session: use it, leave it running
+            if self.ship_package:
+                warnings.warn("Ray was already initialised by the caller: ship_package is "
+                              "ignored (pass runtime_env to ray.init instead)", stacklevel=3)
             return ray
         env = {"py_modules": [str(Path(__file__).resolve().parents[1])]} \
             if self.ship_package else None
