@@ -283,11 +283,14 @@ def _read_only_url(path: Path) -> str:
 def database_fault(e: BaseException) -> str | None:
     """One line for a database that failed under a command (a full disk, a lock held too
     long, a read-only file), or None for any other error."""
-    from sqlalchemy.exc import OperationalError
+    from sqlalchemy.exc import IntegrityError, OperationalError
 
-    if not isinstance(e, OperationalError):
+    if not isinstance(e, OperationalError | IntegrityError):
         return None
     reason = str(getattr(e, "orig", None) or e).splitlines()[0]
+    if isinstance(e, IntegrityError):  # e.g. a run taken over while this process slept
+        return (f"the database refused a write that would duplicate a row ({reason}): is "
+                "another process running the same experiment?")
     if "full" in reason:
         return f"the disk is full ({reason}): free some space, then resume"
     if "locked" in reason or "busy" in reason:
