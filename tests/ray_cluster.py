@@ -12,6 +12,7 @@ import secrets
 import signal
 import socket
 import subprocess
+import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager, suppress
@@ -21,6 +22,9 @@ from pathlib import Path
 from tests.cli import ROOT
 
 START_SECONDS = 90  # a head with its agents takes 15-20 s here; a loaded machine longer
+# the ray command of this Python (not whichever is first on PATH)
+RAY = str(Path(sys.executable).with_name("ray")) if Path(sys.executable).with_name(
+    "ray").exists() else "ray"
 
 
 @dataclass
@@ -63,7 +67,7 @@ def free_port() -> int:
 
 def _start(args: list[str], env: dict[str, str], log: Path) -> Node:
     out = log.open("w")
-    proc = subprocess.Popen(["ray", "start", *args, "--node-ip-address", "127.0.0.1",
+    proc = subprocess.Popen([RAY, "start", *args, "--node-ip-address", "127.0.0.1",
                              "--disable-usage-stats", "--block"], env=env, stdout=out,
                             stderr=subprocess.STDOUT, start_new_session=True)
     return Node(proc)
