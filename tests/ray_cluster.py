@@ -45,9 +45,10 @@ class Node:
         self.proc.wait()
 
     def has(self, pid: int) -> bool:
-        """Whether ``pid`` (a worker) belongs to this node."""
+        """Whether ``pid`` (a worker) belongs to this node: it is in the node's session
+        (Ray puts workers in process groups of their own, not in their session)."""
         try:
-            return os.getpgid(pid) == self.proc.pid
+            return os.getsid(pid) == self.proc.pid
         except ProcessLookupError:
             return False
 

@@ -77,7 +77,9 @@ def test_evolution_on_ray_into_postgres(cluster, local_run, tmp_path):
               "--address", cluster.address, "--quiet", "--json")
     assert run.code == 0, run.err
     local = tol("db", "summary", local_db, "--json").json()["generations"]
-    assert run.json()["generations"] == local
+    # the same individuals; a mean may differ in its last bit (rows come back in another
+    # order from PostgreSQL)
+    assert run.json()["generations"] == [pytest.approx(g, rel=1e-12) for g in local]
 
 
 def test_a_killed_worker_and_a_lost_node_are_survived(cluster, local_run, tmp_path):

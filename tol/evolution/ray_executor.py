@@ -41,6 +41,11 @@ def lost_errors(ray: Any) -> tuple[type[BaseException], ...]:
             e.OutOfMemoryError, e.TaskCancelledError)
 
 
+def _call(fn: Callable[[Any], Any], job: Any) -> Any:
+    """The one Ray task: a job's function applied to it, in a worker."""
+    return fn(job)
+
+
 class RayExecutor:
     """Jobs as Ray tasks, on a cluster at ``address`` or on one started here."""
 
@@ -50,7 +55,7 @@ class RayExecutor:
         self._workers = workers
         self._started = False
         self._running: dict[Any, int] = {}
-        self._tasks: dict[Callable, Any] = {}
+        self._remote: Any = None
         self.ray = self._connect()
         self.workers = workers or max(1, int(self.ray.cluster_resources().get("CPU", 1)))
 
@@ -76,19 +81,20 @@ class RayExecutor:
         self._started = True
         return ray
 
-    def _task(self, fn: Callable) -> Any:
-        if fn not in self._tasks:  # exported to the cluster once
-            self._tasks[fn] = self.ray.remote(fn).options(num_cpus=JOB_THREADS, max_retries=0)
-        return self._tasks[fn]
+    def _task(self) -> Any:
+        if self._remote is None:  # exported to the cluster once
+            self._remote = self.ray.remote(_call).options(num_cpus=JOB_THREADS, max_retries=0)
+        return self._remote
 
     def map_unordered(self, fn: Callable[[Any], Any],
                       jobs: Iterable[Any]) -> Iterator[tuple[int, Any]]:
-        task = self._task(fn)
+        task = self._task()
+        fn_ref = self.ray.put(fn)  # any picklable callable (a partial too), sent once
         queue = enumerate(jobs)
         try:
             while True:
                 for i, job in itertools.islice(queue, self.workers - len(self._running)):
-                    self._running[task.remote(job)] = i
+                    self._running[task.remote(fn_ref, job)] = i
                 if not self._running:
                     return
                 (ref,), _ = self.ray.wait(list(self._running), num_returns=1)
