@@ -1,6 +1,6 @@
 """How busy the workers are: generational vs asynchronous evolution, local and Ray.
 
-One small experiment (bodies of 4 to 16 modules, so that newborns differ in cost) is run
+One small experiment (random bodies of 3 to 25 modules, so that newborns differ in cost) is run
 in each mode on each engine with 2 workers; every job records when it started and ended
 in its worker. Utilisation = time spent in jobs / (workers x the time from the first
 newborn after generation 0 to the last). Generational runs wait for the slowest newborn
@@ -10,7 +10,7 @@ Then the Ray engine alone: its overhead per job (submission to start in the work
 the end of the job to the driver holding its result) over no-op jobs, and the throughput
 of 1 and 2 workers on equal learning jobs.
 
-    python benchmarks/utilisation.py            # about 6 minutes on 2 cores
+    python benchmarks/utilisation.py            # about 4 minutes on 2 cores
     python benchmarks/utilisation.py --json
 """
 
@@ -34,9 +34,9 @@ from tol.evolution.loop import evolve, initial_newborns, job_of
 TIMES = "TOL_BENCH_TIMES"  # the folder where each job leaves its (start, end)
 EXPERIMENT = {
     "name": "utilisation", "seed": 3, "generations": 3,
-    "population": {"size": 6, "offspring": 6, "initial": [], "random_modules": [4, 16]},
-    "reproduction": {"max_modules": 16},
-    "learning": {"budget": 6, "trial": {"duration": 6.0}, "bea": {"switch_after": 4}},
+    "population": {"size": 6, "offspring": 6, "initial": [], "random_modules": [3, 25]},
+    "reproduction": {"max_modules": 25},
+    "learning": {"budget": 12, "trial": {"duration": 20.0}, "bea": {"switch_after": 8}},
 }
 
 

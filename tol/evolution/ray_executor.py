@@ -74,7 +74,9 @@ class RayExecutor:
             if self.address:
                 ray.init(address=self.address, **kw)
             else:
-                ray.init(num_cpus=self._workers or None, include_dashboard=False, **kw)
+                # "local": a Ray of our own, even if another one runs on this machine
+                ray.init(address="local", num_cpus=self._workers or None,
+                         include_dashboard=False, **kw)
         except (ConnectionError, ValueError, RuntimeError) as e:
             where = self.address or "a local Ray"
             raise InputError(f"cannot start or reach {where}: {e}") from None
