@@ -243,7 +243,7 @@ def test_best_export_stays_in_its_folder_and_is_whole_or_absent(serial_run, tmp_
     written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file()
                      and ".db" not in p.name)
     assert all(p.parts[:2] == ("a", "out") for p in written) and len(written) == 6, written
-    assert shlex.split(run.json()[0]["render"])[-1] == "_.._escaped.mp4"
+    assert shlex.split(run.json()[0]["render"])[-1] == "_.._escaped.webm"
     with sqlite3.connect(db) as con:  # the second best's genome is broken: nothing appears
         con.execute("UPDATE genomes SET graph = '{\"nodes\": 3}' WHERE id = (SELECT genome_id "
                     "FROM individuals WHERE fitness IS NOT NULL ORDER BY fitness DESC, id "
