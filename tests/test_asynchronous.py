@@ -12,6 +12,8 @@ from tests import faults
 from tests.cli import tol
 from tests.test_evolution import experiment_file, final_population, individuals
 
+SMALL = ("--budget", "6")  # every run here: fewer trials per newborn than the TINY file
+
 
 def arrivals(db_path):
     with sqlite3.connect(db_path) as con:
@@ -24,7 +26,7 @@ def async_run(tmp_path_factory):
     """The reference: one worker, so the run is deterministic."""
     tmp = tmp_path_factory.mktemp("async")
     db = tmp / "a.db"
-    run = tol("evolve", experiment_file(tmp, workers=1), "--mode", "asynchronous",
+    run = tol("evolve", experiment_file(tmp, workers=1), "--mode", "asynchronous", *SMALL,
               "--db", db, "--json")
     assert run.code == 0, run.err
     return db, run
@@ -48,7 +50,7 @@ def test_births_join_one_by_one_and_are_summarised_per_block(async_run):
 def test_one_worker_is_deterministic_and_unlike_generational(async_run, tmp_path):
     db, _ = async_run
     again = tmp_path / "b.db"
-    assert tol("evolve", experiment_file(tmp_path, workers=1), "--mode", "asynchronous",
+    assert tol("evolve", experiment_file(tmp_path, workers=1), "--mode", "asynchronous", *SMALL,
                "--db", again, "--quiet").code == 0
     assert individuals(again) == individuals(db)
     assert arrivals(again) == arrivals(db)
@@ -61,13 +63,14 @@ def test_kill_9_and_resume_lose_and_repeat_nothing(async_run, tmp_path, moment):
     ref, _ = async_run
     db = tmp_path / "k.db"
     path = experiment_file(tmp_path, workers=1)
-    killed = faults.run_killed("evolve", path, "--mode", "asynchronous", "--db", db,
+    killed = faults.run_killed("evolve", path, "--mode", "asynchronous", *SMALL, "--db", db,
                                "--quiet", **{moment: "g1-i2"})
     assert killed == -signal.SIGKILL
     with sqlite3.connect(db) as con:
         status = dict(con.execute("SELECT key, status FROM individuals").fetchall())
     assert status["g1-i2"] == ("learned" if moment == "after_newborn" else "conceived")
-    resumed = tol("evolve", path, "--mode", "asynchronous", "--db", db, "--resume", "--quiet")
+    resumed = tol("evolve", path, "--mode", "asynchronous", *SMALL, "--db", db, "--resume",
+                  "--quiet")
     assert resumed.code == 0, resumed.err
     assert individuals(db) == individuals(ref)
     assert arrivals(db) == arrivals(ref)
@@ -76,7 +79,7 @@ def test_kill_9_and_resume_lose_and_repeat_nothing(async_run, tmp_path, moment):
 
 def test_two_workers_store_every_birth_once(tmp_path):
     db = tmp_path / "w.db"
-    run = tol("evolve", experiment_file(tmp_path, workers=2), "--mode", "asynchronous",
+    run = tol("evolve", experiment_file(tmp_path, workers=2), "--mode", "asynchronous", *SMALL,
               "--db", db, "--json")
     assert run.code == 0, run.err
     rows = arrivals(db)
