@@ -32,10 +32,10 @@ class Node:
     proc: subprocess.Popen
 
     def stop(self) -> None:
-        """SIGTERM the node's process group, then SIGKILL what is left after 10 s."""
+        """SIGTERM the node's process group, then SIGKILL what is left after 3 s."""
         try:
             os.killpg(self.proc.pid, signal.SIGTERM)
-            self.proc.wait(timeout=10)
+            self.proc.wait(timeout=3)
         except subprocess.TimeoutExpired:
             pass
         except ProcessLookupError:

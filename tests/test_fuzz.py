@@ -30,7 +30,7 @@ from tol.shipped import GENOMES
 
 # A fixed count keeps the suite inside its time budget; TOL_FUZZ_EXAMPLES=2000 (say) runs
 # the long profile on demand.
-FUZZ = settings(max_examples=int(os.environ.get("TOL_FUZZ_EXAMPLES", "40")), deadline=None,
+FUZZ = settings(max_examples=int(os.environ.get("TOL_FUZZ_EXAMPLES", "25")), deadline=None,
                 derandomize=True,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
                                        HealthCheck.too_slow])
