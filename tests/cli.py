@@ -59,3 +59,15 @@ switch_after = 4
 [execution]
 workers = 1
 """
+
+
+def empty_postgres(url: str) -> str:
+    """Drop every table of the test's PostgreSQL database: each test starts from nothing."""
+    from sqlalchemy import create_engine, text
+
+    engine = create_engine(url)
+    with engine.begin() as con:
+        con.execute(text("DROP SCHEMA public CASCADE"))
+        con.execute(text("CREATE SCHEMA public"))
+    engine.dispose()
+    return url

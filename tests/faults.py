@@ -114,6 +114,18 @@ def _main_killed(argv: list[str]) -> None:
     sys.exit(main(argv))
 
 
+def processes_naming(text: object) -> list[int]:
+    """The pids of every process whose command line contains ``text`` (a file of a run)."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        try:
+            if proc.name.isdigit() and str(text).encode() in (proc / "cmdline").read_bytes():
+                pids.append(int(proc.name))
+        except OSError:  # it ended while we looked
+            pass
+    return pids
+
+
 def hold_then_learn(folder: str, job: InfancyJob) -> InfancyResult:
     """The first attempt at each newborn leaves its worker's pid in FOLDER/KEY and waits
     for FOLDER/go (meanwhile the test kills workers and nodes); then it learns."""

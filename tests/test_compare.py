@@ -8,6 +8,7 @@ import sqlite3
 import cv2
 import pytest
 
+from tests import faults
 from tests.cli import assert_refused, tol
 
 
@@ -106,7 +107,6 @@ def test_kill_9_of_compare_leaves_no_worker_behind(tmp_path):
     import subprocess
     import sys
     import time
-    from pathlib import Path
 
     from tests.cli import ROOT
 
@@ -123,14 +123,7 @@ def test_kill_9_of_compare_leaves_no_worker_behind(tmp_path):
             return 0
 
     def alive() -> list[int]:
-        pids = []
-        for proc in Path("/proc").iterdir():
-            try:
-                if proc.name.isdigit() and str(path).encode() in (proc / "cmdline").read_bytes():
-                    pids.append(int(proc.name))
-            except OSError:
-                pass
-        return pids
+        return faults.processes_naming(path)
 
     deadline = time.monotonic() + 120
     while stored() < 10 and time.monotonic() < deadline:

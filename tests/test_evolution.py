@@ -9,7 +9,6 @@ import shutil
 import signal
 import sqlite3
 import time
-from pathlib import Path
 
 import pytest
 
@@ -143,14 +142,7 @@ def test_kill_9_of_evolve_leaves_no_worker_behind(tmp_path):
     assert killed == -signal.SIGKILL
 
     def alive() -> list[int]:
-        pids = []
-        for proc in Path("/proc").iterdir():
-            try:
-                if proc.name.isdigit() and str(db).encode() in (proc / "cmdline").read_bytes():
-                    pids.append(int(proc.name))
-            except OSError:
-                pass
-        return pids
+        return faults.processes_naming(db)
 
     deadline = time.monotonic() + 10
     while alive() and time.monotonic() < deadline:

@@ -11,7 +11,7 @@ import sqlite3
 import pytest
 from sqlalchemy import create_engine, inspect, text
 
-from tests.cli import ROOT, assert_refused, tol
+from tests.cli import ROOT, assert_refused, empty_postgres, tol
 from tol.db.migrations import SCHEMA_VERSION
 from tol.db.session import open_database
 
@@ -61,12 +61,7 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
 
 @pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
 def test_postgres_version_1_gets_64_bit_seeds_and_the_new_columns():
-    engine = create_engine(PG)
-    with engine.begin() as con:
-        con.execute(text("DROP SCHEMA public CASCADE"))
-        con.execute(text("CREATE SCHEMA public"))
-    engine.dispose()
-    open_database(PG).engine.dispose()
+    open_database(empty_postgres(PG)).engine.dispose()
     engine = create_engine(PG)
     with engine.begin() as con:  # as tol 0.1.0 made it: 32-bit seeds, version 1
         for table in ("experiments", "learning_runs"):

@@ -7,9 +7,8 @@ import os
 import sqlite3
 
 import pytest
-from sqlalchemy import create_engine, text
 
-from tests.cli import one_generation, tol
+from tests.cli import empty_postgres, one_generation, tol
 
 URL = os.environ.get("TOL_TEST_POSTGRES_URL")
 pytestmark = pytest.mark.skipif(not URL, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
@@ -18,12 +17,7 @@ pytestmark = pytest.mark.skipif(not URL, reason="no PostgreSQL server (TOL_TEST_
 
 @pytest.fixture()
 def pg():
-    engine = create_engine(URL)
-    with engine.begin() as con:
-        con.execute(text("DROP SCHEMA public CASCADE"))
-        con.execute(text("CREATE SCHEMA public"))
-    engine.dispose()
-    return URL
+    return empty_postgres(URL)
 
 
 def test_learn_and_evolve_on_postgres_match_sqlite(pg, tmp_path):

@@ -13,7 +13,7 @@ import time
 import pytest
 
 from tests import faults
-from tests.cli import tol
+from tests.cli import empty_postgres, tol
 from tests.ray_cluster import ray_cluster, wait_for_nodes
 from tests.test_evolution import experiment_file, final_population, individuals
 from tol.config import override
@@ -65,15 +65,8 @@ def test_evolution_on_ray_gives_what_the_local_engine_gives(cluster, local_run, 
 
 @pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
 def test_evolution_on_ray_into_postgres(cluster, local_run, tmp_path):
-    from sqlalchemy import create_engine, text
-
-    engine = create_engine(PG)
-    with engine.begin() as con:
-        con.execute(text("DROP SCHEMA public CASCADE"))
-        con.execute(text("CREATE SCHEMA public"))
-    engine.dispose()
     path, local_db = local_run
-    run = tol("evolve", path, "--generations", "1", "--db", PG, "--executor", "ray",
+    run = tol("evolve", path, "--generations", "1", "--db", empty_postgres(PG), "--executor", "ray",
               "--address", cluster.address, "--quiet", "--json")
     assert run.code == 0, run.err
     local = tol("db", "summary", local_db, "--json").json()["generations"]
