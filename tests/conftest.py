@@ -27,3 +27,10 @@ def seed_bodies(seed_genomes):
     from tol.body import build_body
 
     return {name: build_body(g) for name, g in seed_genomes.items()}
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """CI runs every PostgreSQL test: a server that is missing there is an error, not a skip."""
+    if os.environ.get("CI") and not os.environ.get("TOL_TEST_POSTGRES_URL"):
+        raise pytest.UsageError("CI runs the PostgreSQL tests: TOL_TEST_POSTGRES_URL is not set "
+                                "(.ci/run starts a server and sets it)")
