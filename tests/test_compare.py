@@ -96,7 +96,7 @@ def test_compare_reports_where_the_gain_rule_switched(tmp_path):
     switched = float(row["bea_switch_at_mean"])
     assert 20 <= switched <= 50
     md = (tmp_path / "out" / "table.md").read_text()
-    assert f"BEA switched after (mean, min-max evaluations): gecko7 {switched:.0f}" in md
+    assert f"Switched after (mean, min-max evaluations): BEA on gecko7 {switched:.0f}" in md
 
 
 def test_kill_9_of_compare_leaves_no_worker_behind(tmp_path):

@@ -31,9 +31,9 @@ def test_every_trial_is_stored_with_its_parts(tmp_path):
     assert run.code == 0, run.err
     out = run.json()
     for key in ("run_id", "best_fitness", "best_weights", "evaluations", "wall_seconds",
-                "optimizer_seconds", "simulation_seconds", "switch_at"):
+                "optimizer_seconds", "simulation_seconds", "record"):
         assert key in out
-    assert out["evaluations"] == 40 and out["switch_at"] == 20
+    assert out["evaluations"] == 40 and out["record"] == {"switch_at": 20}
     rows = trials(db)
     assert [r[0] for r in rows] == list(range(40))
     assert [r[1] for r in rows] == ["BO"] * 20 + ["EA"] * 20
@@ -45,6 +45,14 @@ def test_every_trial_is_stored_with_its_parts(tmp_path):
         status, algo, seed, cfg = con.execute(
             "SELECT status, algorithm, seed, config FROM learning_runs").fetchone()
     assert (status, algo, seed) == ("done", "bea", 3) and '"switch_after": 20' in cfg
+    with sqlite3.connect(db) as con:
+        parts, sources, versions = con.execute(
+            "SELECT t.parts, r.sources, r.versions FROM trials t JOIN learning_runs r "
+            "ON r.id = t.run_id WHERE t.\"index\" = 0").fetchone()
+    assert set(json.loads(parts)) == {"delta", "e1", "e2", "e3"}  # the directed task's own
+    assert json.loads(sources) == {"learner": {"name": "bea"}, "task": {"name": "directed"},
+                                   "terrain": {"name": "flat"}}
+    assert json.loads(versions)["mujoco"] == __import__("mujoco").__version__
 
 
 def test_kill_mid_run_then_resume_loses_and_repeats_nothing(tmp_path):
@@ -148,7 +156,8 @@ def test_bad_input_leaves_the_database_untouched(tmp_path):
     assert tol("learn", "gecko7", "--db", db, *SMALL).code == 0
     before = db.read_bytes()
     assert_refused(tol("learn", "gecko7", "--db", db, "--budget", "0"), "budget")
-    assert_refused(tol("learn", "gecko7", "--db", db, "--algorithm", "sgd"), "invalid choice")
+    assert_refused(tol("learn", "gecko7", "--db", db, "--algorithm", "sgd"), "unknown learner",
+                   "bea, bo, ea, cmaes")
     assert_refused(tol("learn", "--resume", "99", "--db", db), "no learning run 99")
     assert_refused(tol("learn", "gecko7", "--db", db, "--duration", "-1"), "duration")
     assert_refused(tol("learn", "gecko7", "--db", db, "--seed", "-3"), "seed")

@@ -9,7 +9,7 @@ from tol.body import HARDWARE, build_body
 from tol.genome import KINDS, GenomeError, add_module, new_genome, validate
 from tol.genome.lattice import lattice
 from tol.genome.modules import BACK_SLOT, BRICK, CORE, FRONT_SLOT, SLOTS
-from tol.genome.revolve import REVOLVE_TYPES
+from tol.genome.modules import revolve_types
 
 HANGING = [kind for kind in KINDS.values() if kind.attach_slots]
 
@@ -24,7 +24,7 @@ def test_every_kind_is_complete(kind):
     assert kind.joint is None or kind.joint in kind.parts
     assert kind.swap is None or kind.swap in KINDS
     assert not kind.attach_slots or kind.attach_slots[0] == BACK_SLOT
-    assert kind in REVOLVE_TYPES.values()
+    assert kind in revolve_types().values()
 
 
 def test_the_core_alone_is_the_root_and_has_the_camera():

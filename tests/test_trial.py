@@ -17,7 +17,9 @@ from tol.trial.closed_loop import Agent, SteeringMemory, bearing, run_closed_loo
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.evaluate import Evaluator, ParameterError, finish
 from tol.trial.result import FAILED_FITNESS, divergence
+from tol.sim.world import ground_of
 from tol.trial.run import run_trial
+from tol.trial.task import resolve_task
 
 SHORT = TrialConfig(duration=4.0)
 
@@ -33,8 +35,8 @@ def test_trial_returns_trajectory_heading_and_fitness(gecko):
     assert len(r.times) == 4 * 20 + 1  # the controller rate, 20 Hz
     assert r.xy.shape == (81, 2) and r.heading.shape == (81,)
     assert r.heading[0] == pytest.approx(math.pi / 2)  # starts facing North
-    assert r.fitness is not None and r.sim_seconds == pytest.approx(4.0)
-    assert r.value == r.fitness.fitness
+    assert r.score is not None and r.sim_seconds == pytest.approx(4.0)
+    assert r.value == r.score["fitness"]
 
 
 def test_same_inputs_same_fitness_bit_for_bit(gecko):
@@ -78,7 +80,7 @@ def test_oracle_steering_sees_the_target_side(seed_bodies):
     assert bearing(data, sim.robot, np.array([1.0, 1.0])) == pytest.approx(45.0)
     assert bearing(data, sim.robot, np.array([0.0, 2.0])) == pytest.approx(0.0)
     r = run_trial(body, np.full(18, 0.5), cfg, target_xy=(0.3, 1.0))
-    assert r.fitness is not None
+    assert r.score is not None
 
 
 def test_steering_memory():
@@ -94,7 +96,7 @@ def test_diverging_simulation_is_a_failed_trial(seed_bodies):
     body = build_body(seed_bodies["gecko7"].genome, wild)
     ev = Evaluator(body, TrialConfig(duration=2.0, physics=Physics(timestep=0.01)))
     (r,) = ev.evaluate(np.random.default_rng(0).random(ev.n_params))
-    assert r.failed and r.fitness is None
+    assert r.failed and r.score is None
     assert "diverged" in r.failure or "thrown" in r.failure
     assert r.value == FAILED_FITNESS
 
@@ -113,8 +115,9 @@ def test_divergence_reasons():
     jump = xy.copy()
     jump[4] = [2.0, 0.0]
     assert "diverged" in divergence(t, jump, z)
-    failed = finish(t, np.column_stack([bad, z, np.ones(5), np.zeros((5, 3))]), WorldConfig(),
-                    0.0)
+    world = WorldConfig()
+    failed = finish(t, np.column_stack([bad, z, np.ones(5), np.zeros((5, 3))]),
+                    resolve_task(world.task), world, ground_of(world), 0.0)
     assert failed.failed and failed.value == FAILED_FITNESS
 
 

@@ -108,6 +108,10 @@ def _convert(value: Any, hint: Any, key: str) -> Any:
             except ConfigError:
                 continue
         raise ConfigError(key, f"expected {describe(hint)}, got {value!r}")
+    if origin is dict:  # a free table (a user plug-in's options): TOML values, any keys
+        if not isinstance(value, dict):
+            raise ConfigError(key, f"expected a table, got {value!r}")
+        return {str(k): _table_value(v, f"{key}.{k}") for k, v in value.items()}
     if origin is tuple:
         if not isinstance(value, list | tuple):
             raise ConfigError(key, f"expected {describe(hint)}, got {value!r}")
@@ -142,6 +146,19 @@ def _convert(value: Any, hint: Any, key: str) -> Any:
     raise ConfigError(key, f"expected {describe(hint)}, got {value!r}")
 
 
+def _table_value(value: Any, key: str) -> Any:
+    """A value of a free table as plain TOML data (tables as dicts, arrays as lists)."""
+    if isinstance(value, dict):
+        return {str(k): _table_value(v, f"{key}.{k}") for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_table_value(v, key) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(key, f"must be a finite number, got {value!r}")
+    if isinstance(value, bool | int | float | str):
+        return value
+    raise ConfigError(key, f"expected a TOML value, got {value!r}")
+
+
 def describe(hint: Any) -> str:
     """What a type hint accepts, in words."""
     origin, args = typing.get_origin(hint), typing.get_args(hint)
@@ -149,6 +166,8 @@ def describe(hint: Any) -> str:
         return " or ".join(map(repr, args))
     if origin in (typing.Union, types.UnionType):
         return " or ".join(describe(a) for a in args)
+    if origin is dict:
+        return "a table"
     if origin is tuple:
         if len(args) == 2 and args[1] is Ellipsis:
             return f"a list of {_plural(args[0])}"
@@ -216,6 +235,8 @@ def to_dict(node: Node) -> dict[str, Any]:
 def _plain(value: Any) -> Any:
     if isinstance(value, Node):
         return to_dict(value)
+    if isinstance(value, dict):
+        return copy.deepcopy(value)
     if isinstance(value, tuple):
         return [_plain(v) for v in value]
     return value
@@ -339,7 +360,7 @@ def _toml_table(node: Node, where: str, comments: bool, lines: list[str]) -> Non
     body = []
     for f in fields(node):  # type: ignore[arg-type]
         value = getattr(node, f.name)
-        if isinstance(value, Node):
+        if isinstance(value, Node | dict):
             subs.append((f, value))
             continue
         text = f"{f.name} = {toml_value(_plain(value))}"
@@ -353,7 +374,29 @@ def _toml_table(node: Node, where: str, comments: bool, lines: list[str]) -> Non
         lines.append(f"[{where}]")
     lines.extend(body)
     for f, value in subs:
-        _toml_table(value, f"{where}.{f.name}" if where else f.name, comments, lines)
+        path = f"{where}.{f.name}" if where else f.name
+        if isinstance(value, dict):
+            _toml_free_table(value, path, f.metadata["help"] if comments else "", lines)
+        else:
+            _toml_table(value, path, comments, lines)
+
+
+def _toml_free_table(table: dict[str, Any], where: str, help: str, lines: list[str]) -> None:
+    """A free table and its sub-tables (a plug-in's options)."""
+    lines.append("")
+    if help:
+        lines.append(f"# {help}")
+    lines.append(f"[{where}]")
+    subs = {k: v for k, v in table.items() if isinstance(v, dict)}
+    lines.extend(f"{_toml_key(k)} = {toml_value(v)}" for k, v in table.items() if k not in subs)
+    for k, v in subs.items():
+        _toml_free_table(v, f"{where}.{_toml_key(k)}", "", lines)
+
+
+def _toml_key(key: str) -> str:
+    """A bare key where TOML allows one, else a quoted one."""
+    bare = key and all(c.isascii() and (c.isalnum() or c in "-_") for c in key)
+    return key if bare else _toml_string(key)
 
 
 def toml_value(v: Any) -> str:
@@ -367,6 +410,8 @@ def toml_value(v: Any) -> str:
         return _toml_string(v)
     if isinstance(v, list):
         return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{_toml_key(k)} = {toml_value(x)}" for k, x in v.items()) + "}"
     raise TypeError(f"no TOML form for {v!r}")
 
 

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from tol.genome.modules import NEW_PARTS
+
 
 @dataclass(frozen=True)
 class Hardware:
@@ -37,8 +39,11 @@ class Hardware:
     friction: float = 1.0
 
     def part(self, name: str) -> tuple[tuple[float, float, float], float]:
-        """Size and mass of a part by the name its module kind gives it."""
-        return getattr(self, f"{name}_size"), getattr(self, f"{name}_mass")
+        """Size and mass of a part by the name its module kind gives it: the hardware's,
+        or those a registered kind brought (:func:`tol.genome.modules.register_kind`)."""
+        if hasattr(self, f"{name}_size"):
+            return getattr(self, f"{name}_size"), getattr(self, f"{name}_mass")
+        return NEW_PARTS[name]
 
     @property
     def joint_damping(self) -> float:

@@ -1,4 +1,5 @@
-"""``tol learn``: teach a body to walk with the BEA, BO or the EA; every trial is stored."""
+"""``tol learn``: teach a body to walk with a learner (the BEA, BO, the ES, CMA-ES or one of
+the user's own); every trial is stored."""
 
 from __future__ import annotations
 
@@ -21,6 +22,7 @@ from tol.errors import InputError
 from tol.evolution.executor import ExecutionConfig
 from tol.files import writable_output
 from tol.learn.config import RunConfig
+from tol.learn.registry import learner_names
 
 # The options that set the learning run's configuration, and the keys they set.
 RUN_FLAGS = {"--algorithm": "learning.algorithm", "--budget": "learning.budget",
@@ -30,9 +32,12 @@ RUN_FLAGS = {"--algorithm": "learning.algorithm", "--budget": "learning.budget",
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("learn", help="learn a controller (BEA, BO or EA), storing every trial",
-                       description="Learn CPG weights for directed locomotion with the "
-                                   "Bayesian-Evolutionary Algorithm or its baselines. Every "
+    names = ", ".join(n.upper() for n in learner_names())
+    p = sub.add_parser("learn", help=f"learn a controller ({names} or your own), storing "
+                                     "every trial",
+                       description="Learn CPG weights for the world's task with the "
+                                   "Bayesian-Evolutionary Algorithm, its baselines or a "
+                                   "learner of your own (--algorithm module:Class). Every "
                                    "trial is committed to the database as it completes; "
                                    "--resume continues an interrupted run.")
     p.add_argument("genome", nargs="?", metavar="GENOME",
@@ -59,7 +64,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=learn_command)
 
 
-_METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N"}
+_METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N",
+             "--algorithm": "NAME"}
 
 
 def learn_command(args: argparse.Namespace) -> int | None:
@@ -117,6 +123,6 @@ def learn_command(args: argparse.Namespace) -> int | None:
               f"{summary['evaluations']} evaluations in {summary['wall_seconds']:.1f} s "
               f"(optimiser {summary['optimizer_seconds']:.1f} s, simulation "
               f"{summary['simulation_seconds']:.1f} s)"
-              + (f", switched to the EA at {summary['switch_at']}"
-                 if summary["switch_at"] else ""))
+              + "".join(f", {k.replace('_', ' ')} {v:g}" for k, v in summary["record"].items()
+                        if isinstance(v, int | float)))
     return None

@@ -80,9 +80,11 @@ def simulate(args: argparse.Namespace) -> None:
         "genome": body.name,
         "fitness": result.value,
         "failed": result.failure,
-        **({k: v for k, v in result.fitness.to_dict().items() if k != "fitness"}
-           if result.fitness else {}),
-        "final_position": result.xy[-1].tolist(),
+        "task": world.task,
+        "displacement": result.displacement,
+        "path_length": result.path_length,
+        "final_position": result.final_position,
+        **result.parts(),
         "final_heading_deg": math.degrees(result.heading[-1]),
         "sim_seconds": result.sim_seconds,
         "wall_seconds": result.wall_seconds,
@@ -94,10 +96,12 @@ def simulate(args: argparse.Namespace) -> None:
     if result.failed:
         print(f"trial failed: {result.failure}")
         return
-    f = result.fitness
-    print(f"fitness {f.fitness:.4f}: moved {f.displacement:.3f} m, {math.degrees(f.delta):.1f} "
-          f"degrees off the target direction, path {f.path_length:.3f} m, "
-          f"{result.sim_seconds:.0f} s simulated in {result.wall_seconds:.3f} s")
+    parts = result.parts()
+    off = (f", {math.degrees(parts['delta']):.1f} degrees off the target direction"
+           if "delta" in parts else "")
+    print(f"fitness {result.value:.4f} ({world.task}): moved {result.displacement:.3f} m{off}, "
+          f"path {result.path_length:.3f} m, {result.sim_seconds:.0f} s simulated in "
+          f"{result.wall_seconds:.3f} s")
 
 
 def render(args: argparse.Namespace) -> None:

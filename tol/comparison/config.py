@@ -18,7 +18,8 @@ from tol.evolution.executor import ExecutionConfig
 from tol.evolution.experiment import check_genome
 from tol.files import file_stem
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
-from tol.learn.config import ALGORITHMS, Algorithm, LearningConfig, RunConfig
+from tol.learn.config import LearningConfig, RunConfig
+from tol.learn.registry import check_learner_name
 from tol.shipped import find_experiment
 from tol.trial.config import WorldConfig
 
@@ -30,7 +31,8 @@ class CompareConfig(Node):
     name: str = setting("", "the comparison's name (empty: the file's name)")
     robots: tuple[str, ...] = setting(SEED_ROBOTS,
                                       "genomes (names or files)")
-    algorithms: tuple[Algorithm, ...] = setting(ALGORITHMS, "learners to compare")
+    algorithms: tuple[str, ...] = setting(("bea", "bo", "ea"), "learners to compare (the "
+                                          "first is set against the others in the table)")
     seeds: tuple[int, ...] = setting((1, 2, 3), "one run per robot, learner and seed", low=0,
                                      high=MAX_SEED)
     db: str = setting("database/compare.db", "database URL or SQLite file of the runs")
@@ -43,6 +45,13 @@ class CompareConfig(Node):
                 raise ConfigError(key, "must not be empty")
         for r in self.robots:
             check_genome(r, "robots")
+        for a in self.algorithms:
+            try:
+                check_learner_name(a)
+            except InputError as e:
+                raise ConfigError("algorithms", str(e)) from None
+        if len(set(self.algorithms)) < len(self.algorithms):
+            raise ConfigError("algorithms", "each learner at most once")
 
 
 @dataclass(frozen=True)

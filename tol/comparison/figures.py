@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-COLOURS = {"bo": "tab:blue", "ea": "black", "bea": "tab:green"}
+from tol.learn.registry import colour
 
 
 def curves_figure(robot: str, per_algo: dict[str, Any], n_seeds: int) -> Figure:
@@ -20,8 +20,8 @@ def curves_figure(robot: str, per_algo: dict[str, Any], n_seeds: int) -> Figure:
         c = np.array([r[:n] for r in c])
         mean, sd = c.mean(axis=0), c.std(axis=0)
         x = np.arange(1, n + 1)
-        ax.plot(x, mean, color=COLOURS[algo], label=algo.upper())
-        ax.fill_between(x, mean - 2 * sd, mean + 2 * sd, color=COLOURS[algo], alpha=0.15,
+        ax.plot(x, mean, color=colour(algo), label=algo.upper())
+        ax.fill_between(x, mean - 2 * sd, mean + 2 * sd, color=colour(algo), alpha=0.15,
                         linewidth=0)
         for s in sorted(set(st["switch_at"])):
             ax.axvline(s, color="purple", linestyle="--", linewidth=1)

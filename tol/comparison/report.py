@@ -19,7 +19,7 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
     c = cmp.compare
     stats = statistics(open_database(c.db), runs, cmp.robot_names, c.algorithms, c.seeds,
                        cmp.learning.budget)
-    rows = table_rows(stats)
+    rows = table_rows(stats, c.algorithms[0])
     out = cmp.output
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(out / "table.csv", csv_text(rows))

@@ -16,16 +16,17 @@ from sqlalchemy import select
 from threadpoolctl import threadpool_limits
 
 from tol.comparison.config import ComparisonConfig
-from tol.config import to_dict
 from tol.db.models import LearningRun
 from tol.db.session import Database, absolute_url, open_database
+from tol.errors import InputError
 from tol.evolution.executor import JOB_THREADS, make_executor
 from tol.genome.io import find_genome, load_genome
-from tol.learn.store import continue_run, create_run
+from tol.learn.config import RunConfig
+from tol.learn.registry import cost
+from tol.learn.store import continue_run, create_run, stored_config
 from tol.progress import clock, time_left
 
 RunKey = tuple[str, str, int]  # (robot, algorithm, seed)
-LONGEST_FIRST = ("bo", "bea", "ea")  # BO's runs are the longest: start them first
 
 
 def run_job(job: tuple[str, int]) -> int:
@@ -45,7 +46,7 @@ def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
     unfinished = completed_runs(db, cmp, status=("running", "interrupted", "failed"))
     todo, labels, resumed = [], [], 0
     c = cmp.compare
-    for algorithm in sorted(c.algorithms, key=LONGEST_FIRST.index):
+    for algorithm in sorted(c.algorithms, key=cost, reverse=True):  # the longest runs first
         for robot in c.robots:
             genome = load_genome(find_genome(robot))
             for seed in c.seeds:
@@ -91,6 +92,15 @@ def completed_runs(db: Database, cmp: ComparisonConfig, status: tuple[str, ...] 
             if run.robot not in robots or run.algorithm not in c.algorithms \
                     or run.seed not in c.seeds:
                 continue
-            if run.config == to_dict(cmp.run_config(run.algorithm, run.seed)):
+            if _stored_config(run) == cmp.run_config(run.algorithm, run.seed):
                 out.setdefault((run.robot, run.algorithm, run.seed), run.id)
     return out
+
+
+def _stored_config(run: LearningRun) -> RunConfig | None:
+    """A stored run's configuration as today's tree reads it (settings added since take
+    the values that do what was done then), or None if it no longer reads."""
+    try:
+        return stored_config(run.config)
+    except InputError:
+        return None

@@ -61,7 +61,9 @@ def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
                 "optimizer_seconds_mean": float(np.mean(opt)),
                 "seconds_per_trial": float(sum(sim) / max(trials, 1)),
                 "late_optimizer_seconds": late_optimizer_seconds(db, ids, budget),
-                "switch_at": [meta[i].switch_at for i in ids if meta[i].switch_at],
+                # where a learner recorded a switch of its own (the BEA's, from BO to the ES)
+                "switch_at": [r["switch_at"] for i in ids
+                              if "switch_at" in (r := meta[i].record or {})],
                 "curve": curves(db, ids, budget)}
     return stats
 
@@ -70,8 +72,9 @@ def _ratio(a: float, b: float) -> float | None:
     return a / b if b != 0 else None
 
 
-def table_rows(stats: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
-    """One row per robot: each learner's numbers and the BEA's ratios to the others."""
+def table_rows(stats: dict[str, dict[str, Any]], focus: str) -> list[dict[str, Any]]:
+    """One row per robot: each learner's numbers and the ratios of ``focus`` (the
+    comparison's first learner, the BEA in the paper's) to the others."""
     rows = []
     for robot, per in stats.items():
         row: dict[str, Any] = {"robot": robot}
@@ -84,15 +87,16 @@ def table_rows(stats: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
             row[f"{algo}_seconds_per_trial"] = st["seconds_per_trial"]
             row[f"{algo}_runs"] = st["runs"]
             row[f"{algo}_late_optimizer_seconds"] = st["late_optimizer_seconds"]
-        if "bea" in per and (switches := per["bea"]["switch_at"]):
-            row["bea_switch_at_mean"] = float(np.mean(switches))
-            row["bea_switch_at_min"], row["bea_switch_at_max"] = min(switches), max(switches)
-        if "bea" in per:
-            for other in ("bo", "ea"):
-                if other in per:
-                    row[f"fitness_bea_over_{other}"] = _ratio(per["bea"]["best_mean"],
-                                                              per[other]["best_mean"])
-                    row[f"time_bea_over_{other}"] = _ratio(per["bea"]["seconds_mean"],
-                                                           per[other]["seconds_mean"])
+            if switches := st["switch_at"]:
+                row[f"{algo}_switch_at_mean"] = float(np.mean(switches))
+                row[f"{algo}_switch_at_min"] = min(switches)
+                row[f"{algo}_switch_at_max"] = max(switches)
+        if focus in per:
+            for other in per:
+                if other != focus:
+                    row[f"fitness_{focus}_over_{other}"] = _ratio(per[focus]["best_mean"],
+                                                                  per[other]["best_mean"])
+                    row[f"time_{focus}_over_{other}"] = _ratio(per[focus]["seconds_mean"],
+                                                               per[other]["seconds_mean"])
         rows.append(row)
     return rows

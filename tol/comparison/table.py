@@ -21,8 +21,10 @@ def csv_text(rows: list[dict[str, Any]]) -> str:
 
 def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
                   machine: dict[str, Any]) -> str:
-    lrn = cmp.learning
-    lines = [f"# {cmp.compare.name}: BEA vs BO vs EA",
+    lrn, algos = cmp.learning, cmp.compare.algorithms
+    focus, others = algos[0], algos[1:]
+    names = {a: a.upper() for a in algos}
+    lines = [f"# {cmp.compare.name}: {' vs '.join(names.values())}",
              "",
              f"Seed{'s' if len(cmp.compare.seeds) > 1 else ''} "
              f"{', '.join(map(str, cmp.compare.seeds))}; {lrn.budget} evaluations of "
@@ -30,41 +32,44 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
              f"({lrn.bea.switch}); {cmp.execution.processes} runs side by side on "
              f"{machine['cpu']} ({machine['cores']} cores), MuJoCo {machine['mujoco']}. "
              "Fitness: mean (sd) of each run's best; time: mean simulation + optimiser "
-             "seconds per run." + _switches(rows, lrn.bea.switch),
+             "seconds per run." + _switches(rows, algos, lrn.bea.switch),
              "",
-             "| robot | BEA fitness | BO fitness | EA fitness | BEA/BO fitness | BEA/EA fitness "
-             "| BEA time (s) | BO time (s) | EA time (s) | BEA/BO time | BEA/EA time |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| robot | " + " | ".join(f"{names[a]} fitness" for a in algos) + " | "
+             + " | ".join(f"{names[focus]}/{names[o]} fitness" for o in others) + " | "
+             + " | ".join(f"{names[a]} time (s)" for a in algos) + " | "
+             + " | ".join(f"{names[focus]}/{names[o]} time" for o in others) + " |",
+             "|---" * (1 + 2 * len(algos) + 2 * len(others)) + "|"]
     for r in rows:
         lines.append("| " + " | ".join([
-            r["robot"], _fitness_cell(r, "bea"), _fitness_cell(r, "bo"), _fitness_cell(r, "ea"),
-            _fmt(r.get("fitness_bea_over_bo")), _fmt(r.get("fitness_bea_over_ea")),
-            _fmt(r.get("bea_seconds")), _fmt(r.get("bo_seconds")), _fmt(r.get("ea_seconds")),
-            _fmt(r.get("time_bea_over_bo")), _fmt(r.get("time_bea_over_ea"))]) + " |")
+            r["robot"], *(_fitness_cell(r, a) for a in algos),
+            *(_fmt(r.get(f"fitness_{focus}_over_{o}")) for o in others),
+            *(_fmt(r.get(f"{a}_seconds")) for a in algos),
+            *(_fmt(r.get(f"time_{focus}_over_{o}")) for o in others)]) + " |")
     lines += ["", "Where the time goes (means per run; physics: simulation seconds per trial; "
               "late ask: optimiser milliseconds per evaluation over the last "
               f"{lrn.budget - int(LATE * lrn.budget)} evaluations):",
               "", "| robot | learner | simulation (s) | optimiser (s) | optimiser share "
               "| physics per trial (s) | late ask (ms) |", "|---|---|---|---|---|---|---|"]
     for r in rows:
-        for algo in cmp.compare.algorithms:
+        for algo in algos:
             if f"{algo}_simulation_seconds" not in r:
                 continue
             sim, opt = r[f"{algo}_simulation_seconds"], r[f"{algo}_optimizer_seconds"]
-            lines.append(f"| {r['robot']} | {algo.upper()} | {sim:.1f} | {opt:.1f} | "
+            lines.append(f"| {r['robot']} | {names[algo]} | {sim:.1f} | {opt:.1f} | "
                          f"{opt / max(sim + opt, 1e-12):.1%} | "
                          f"{r[f'{algo}_seconds_per_trial']:.3f} | "
                          f"{1e3 * r[f'{algo}_late_optimizer_seconds']:.1f} |")
     return "\n".join(lines) + "\n"
 
 
-def _switches(rows: list[dict[str, Any]], rule: str) -> str:
-    """Where the BEA switched, per robot, when the rule decides it (not a fixed count)."""
+def _switches(rows: list[dict[str, Any]], algos: tuple[str, ...], rule: str) -> str:
+    """Where a learner switched, per robot, when a rule decides it (not a fixed count)."""
     if rule == "evaluations":
         return ""
-    cells = [f"{r['robot']} {r['bea_switch_at_mean']:.0f} ({r['bea_switch_at_min']}-"
-             f"{r['bea_switch_at_max']})" for r in rows if "bea_switch_at_mean" in r]
-    return " BEA switched after (mean, min-max evaluations): " + ", ".join(cells) + "." \
+    cells = [f"{a.upper()} on {r['robot']} {r[f'{a}_switch_at_mean']:.0f} "
+             f"({r[f'{a}_switch_at_min']}-{r[f'{a}_switch_at_max']})"
+             for r in rows for a in algos if f"{a}_switch_at_mean" in r]
+    return " Switched after (mean, min-max evaluations): " + ", ".join(cells) + "." \
         if cells else ""
 
 

@@ -48,6 +48,59 @@ def births_and_leases(op: Operations, dialect: str) -> None:
         _add_column(op, table, sa.Column("heartbeat", sa.DateTime(), nullable=True))
 
 
+TASK_PARTS = ("delta", "e1", "e2", "e3")  # the directed task's parts, columns until version 4
+
+
+def open_parts(op: Operations, dialect: str) -> None:
+    """Version 4: learners, tasks, terrains and module kinds as plug-ins. A learner's own
+    record moves out of a generic column (``switch_at``) into ``learning_runs.record``;
+    the directed task's parts (``delta``, ``e1``-``e3``) into ``trials.parts``; runs and
+    experiments gain the code of their parts (``sources``) and the package versions they
+    ran with; genomes and individuals their module counts per kind; trials the terrain's
+    seed; individuals the world they learned in. Rows written before keep every value
+    (the BEA's switch point, the parts); their sources are the built-ins that were all
+    there was then."""
+    bind = op.get_bind()
+    json_object = "json_object" if dialect == "sqlite" else "json_build_object"
+    for table in ("experiments", "learning_runs"):
+        _add_column(op, table, sa.Column("sources", sa.JSON(), nullable=True))
+        _add_column(op, table, sa.Column("versions", sa.JSON(), nullable=True))
+    _add_column(op, "learning_runs", sa.Column("record", sa.JSON(), nullable=True))
+    _add_column(op, "trials", sa.Column("parts", sa.JSON(), nullable=True))
+    _add_column(op, "trials", sa.Column("world_seed", sa.BigInteger(), nullable=True))
+    _add_column(op, "individuals", sa.Column("world", sa.JSON(), nullable=True))
+    for table in ("genomes", "individuals"):
+        _add_column(op, table, sa.Column("counts", sa.JSON(), nullable=True))
+        op.execute(f"UPDATE {table} SET counts = {json_object}('core', 1, 'brick', bricks, "
+                   "'hinge', hinges) WHERE counts IS NULL")
+    if dialect != "sqlite":
+        op.alter_column("learning_runs", "algorithm", type_=sa.String(255),
+                        existing_nullable=False)
+
+    def named(value: str) -> str:
+        return f"{json_object}('name', {value})"
+
+    builtins = f"'task', {named(repr('directed'))}, 'terrain', {named(repr('flat'))}"
+    op.execute(f"UPDATE learning_runs SET sources = {json_object}('learner', "
+               f"{named('algorithm')}, {builtins}) WHERE sources IS NULL")
+    algorithm = ("json_extract(config, '$.learning.algorithm')" if dialect == "sqlite"
+                 else "config->'learning'->>'algorithm'")
+    op.execute(f"UPDATE experiments SET sources = {json_object}('learner', "
+               f"{named(algorithm)}, {builtins}) WHERE sources IS NULL")
+    columns = {c["name"] for c in sa.inspect(bind).get_columns("learning_runs")}
+    if "switch_at" in columns:
+        op.execute(f"UPDATE learning_runs SET record = {json_object}('switch_at', switch_at) "
+                   "WHERE record IS NULL AND switch_at IS NOT NULL")
+        op.drop_column("learning_runs", "switch_at")
+    columns = {c["name"] for c in sa.inspect(bind).get_columns("trials")}
+    if "e1" in columns:
+        pairs = ", ".join(f"'{c}', {c}" for c in TASK_PARTS)
+        op.execute(f"UPDATE trials SET parts = {json_object}({pairs}) "
+                   "WHERE parts IS NULL AND e1 IS NOT NULL")
+        for c in TASK_PARTS:
+            op.drop_column("trials", c)
+
+
 def _add_column(op: Operations, table: str, column: sa.Column) -> None:
     """Add a column unless an interrupted upgrade already did: SQLite commits each ALTER
     TABLE on its own, so a step must be safe to run again."""
@@ -59,6 +112,7 @@ def _add_column(op: Operations, table: str, column: sa.Column) -> None:
 MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
     2: wide_seeds_and_names,
     3: births_and_leases,
+    4: open_parts,
 }
 SCHEMA_VERSION = max(MIGRATIONS)
 

@@ -2,13 +2,19 @@
 
 genomes        one row per distinct body plan (graph JSON; the hash leaves out the name)
 learning_runs  one learner on one body: algorithm, full configuration, seed, status,
-               times, result; optionally the individual it taught
-trials         every evaluation of a run: index, phase, parameters, fitness and parts,
-               simulated seconds, wall seconds of simulation and of the optimiser, failure
-experiments    an evolution run: configuration, seed, status
+               times, result, what its learner recorded of itself (``record``: the BEA's
+               switch point, CMA-ES's step size), the code of its learner, task and
+               terrain (``sources``) and the package versions it ran with; optionally the
+               individual it taught
+trials         every evaluation of a run: index, phase, parameters, fitness, what every
+               trial has (displacement, path length) and the task's own parts (``parts``),
+               the terrain's seed, simulated seconds, wall seconds of simulation and of
+               the optimiser, failure
+experiments    an evolution run: configuration, seed, status, sources, versions
 individuals    a robot of an experiment: genome, generation of birth, parents, body
-               statistics, learned fitness and weights, generation of death, status
-               (conceived, learned, failed), order of arrival (asynchronous mode)
+               statistics (modules per kind in ``counts``), learned fitness and weights,
+               generation of death, status (conceived, learned, failed), order of arrival
+               (asynchronous mode), the world it learned in
 population     who was alive in each generation
 scenario_runs  a test of a learned controller in a scenario, with its trajectories
 """
@@ -52,8 +58,9 @@ class GenomeRecord(Base):
     name: Mapped[str] = mapped_column(String(255))
     graph: Mapped[dict[str, Any]] = mapped_column(JSON)
     modules: Mapped[int] = mapped_column(Integer)
-    hinges: Mapped[int] = mapped_column(Integer)
-    bricks: Mapped[int] = mapped_column(Integer)
+    hinges: Mapped[int] = mapped_column(Integer)  # modules with a joint
+    bricks: Mapped[int] = mapped_column(Integer)  # passive modules other than the core
+    counts: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)  # per kind
 
 
 class Experiment(Base):
@@ -69,6 +76,9 @@ class Experiment(Base):
     error: Mapped[str | None] = mapped_column(Text, default=None)
     lease: Mapped[str | None] = mapped_column(String(255), default=None)  # "host:pid" running it
     heartbeat: Mapped[datetime | None] = mapped_column(default=None)  # the holder's last sign
+    # the code of its learner, task and terrain: {"learner": {"name": ...}, ...}
+    sources: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
+    versions: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
 
 
 class Individual(Base):
@@ -87,6 +97,7 @@ class Individual(Base):
     hinges: Mapped[int] = mapped_column(Integer)
     bricks: Mapped[int] = mapped_column(Integer)
     limbs: Mapped[int] = mapped_column(Integer)
+    counts: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)  # per kind
     fitness: Mapped[float | None] = mapped_column(Float, default=None)
     weights: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
     inherited: Mapped[int] = mapped_column(Integer, default=0)  # weights taken from parents
@@ -97,6 +108,8 @@ class Individual(Base):
     # asynchronous evolution: the order in which results came back (0, 1, ...) and so
     # joined the population; None in generational evolution
     arrival: Mapped[int | None] = mapped_column(Integer, default=None)
+    # the [world] it learned in, its terrain's seed resolved (None: the experiment's)
+    world: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
     genome: Mapped[GenomeRecord] = relationship()
 
 
@@ -114,7 +127,7 @@ class LearningRun(Base):
     individual_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), index=True,
                                                       default=None)
     robot: Mapped[str] = mapped_column(String(255))
-    algorithm: Mapped[str] = mapped_column(String(16))
+    algorithm: Mapped[str] = mapped_column(String(255))  # a name or module:Class
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
     seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
     budget: Mapped[int] = mapped_column(Integer)
@@ -124,13 +137,15 @@ class LearningRun(Base):
     evaluations: Mapped[int] = mapped_column(Integer, default=0)
     best_fitness: Mapped[float | None] = mapped_column(Float, default=None)
     best_weights: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
-    switch_at: Mapped[int | None] = mapped_column(Integer, default=None)
+    record: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
     wall_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     simulation_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     error: Mapped[str | None] = mapped_column(Text, default=None)
     lease: Mapped[str | None] = mapped_column(String(255), default=None)  # "host:pid" running it
     heartbeat: Mapped[datetime | None] = mapped_column(default=None)  # the holder's last sign
+    sources: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
+    versions: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
     genome: Mapped[GenomeRecord] = relationship()
 
 
@@ -144,11 +159,9 @@ class TrialRecord(Base):
     params: Mapped[list[Any]] = mapped_column(JSON)
     fitness: Mapped[float] = mapped_column(Float)  # the value the learner saw
     displacement: Mapped[float | None] = mapped_column(Float, default=None)
-    delta: Mapped[float | None] = mapped_column(Float, default=None)
     path_length: Mapped[float | None] = mapped_column(Float, default=None)
-    e1: Mapped[float | None] = mapped_column(Float, default=None)
-    e2: Mapped[float | None] = mapped_column(Float, default=None)
-    e3: Mapped[float | None] = mapped_column(Float, default=None)
+    parts: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)  # the task's
+    world_seed: Mapped[int | None] = mapped_column(BigInteger, default=None)  # the terrain's
     sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     wall_sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     wall_optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)

@@ -90,7 +90,8 @@ class Database:
         stats = module_stats(g)
         rec = GenomeRecord(hash=digest, name=str(g.graph.get("name", "robot")),
                            graph=genome_to_dict(g), modules=stats["modules"],
-                           hinges=stats["hinges"], bricks=stats["bricks"])
+                           hinges=stats["hinges"], bricks=stats["bricks"],
+                           counts=stats["counts"])
         session.add(rec)
         session.flush()
         return rec.id

@@ -132,8 +132,8 @@ def evolve_asynchronously(exp: ExperimentConfig, db: Database, exp_id: int, last
             n, cfg = sent[i][0], sent[i][1].learn
             if isinstance(result, InfancyResult):
                 ind = store_arrival(db, exp_id, n, result, cfg, arrivals)
-                log(f"  {n.key}: fitness {result.best_fitness:.3f} ({n.origin}, "
-                    f"{n.genome.number_of_nodes()} modules, {result.wall_seconds:.0f} s, "
+                log(f"  {n.key}: fitness {result.outcome.best_fitness:.3f} ({n.origin}, "
+                    f"{n.genome.number_of_nodes()} modules, {result.outcome.wall_seconds:.0f} s, "
                     f"arrival {arrivals})")
             elif retry_allowed(attempts, n.key, result):
                 queue.append(n)

@@ -26,6 +26,7 @@ from tol.config import (
     ConfigError,
     Node,
     fill_absent,
+    from_dict,
     in_file,
     load_toml,
     setting,
@@ -132,8 +133,13 @@ class ExperimentConfig(Node):
 
 def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
     """An experiment's stored configuration as today's tree reads it: settings added since
-    take the value that does what the experiment did then."""
-    return fill_absent(stored, {"selection.mode": "generational", **IMPLIED})
+    take the value that does what the experiment did then (settings whose default does
+    what was done then, such as ``world.terrain``, take their default)."""
+    data = fill_absent(stored, {"selection.mode": "generational", **IMPLIED})
+    try:
+        return from_dict(ExperimentConfig, data).stored()
+    except ConfigError:
+        return data  # a tree this tol does not read: compared as stored, so it differs
 
 
 @cache

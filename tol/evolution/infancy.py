@@ -18,7 +18,7 @@ from tol.config import from_dict
 from tol.evolution.executor import JOB_THREADS
 from tol.genome.io import genome_from_dict
 from tol.learn.config import RunConfig
-from tol.learn.loop import learn
+from tol.learn.loop import Outcome, learn
 from tol.learn.store import trial_fields
 
 
@@ -32,15 +32,11 @@ class InfancyJob:
 
 @dataclass
 class InfancyResult:
+    """A newborn's learning run as the main process stores it."""
+
     key: str
-    best_fitness: float
-    best_weights: list[float]
-    evaluations: int
-    wall_seconds: float
-    optimizer_seconds: float
-    simulation_seconds: float
-    switch_at: int | None
-    trials: list[dict[str, Any]] = field(default_factory=list)
+    outcome: Outcome
+    trials: list[dict[str, Any]] = field(default_factory=list)  # trial_fields rows
 
 
 def learn_newborn(job: InfancyJob) -> InfancyResult:
@@ -54,7 +50,4 @@ def learn_newborn(job: InfancyJob) -> InfancyResult:
         initial = None if job.initial is None else np.array([job.initial])
         outcome = learn(body, cfg, workers=1, initial=initial,
                         sink=lambda rows, _opt: trials.extend(trial_fields(r) for r in rows))
-    return InfancyResult(job.key, outcome.best_fitness,
-                         [float(v) for v in outcome.best_weights], outcome.evaluations,
-                         outcome.wall_seconds, outcome.optimizer_seconds,
-                         outcome.simulation_seconds, outcome.switch_at, trials)
+    return InfancyResult(job.key, outcome, trials)

@@ -177,8 +177,8 @@ def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[New
             cfg = jobs[i].learn
             if isinstance(result, InfancyResult):
                 done[n.key] = store_newborn(db, exp_id, n, result, cfg)
-                log(f"  {n.key}: fitness {result.best_fitness:.3f} ({n.origin}, "
-                    f"{n.genome.number_of_nodes()} modules, {result.wall_seconds:.0f} s)")
+                log(f"  {n.key}: fitness {result.outcome.best_fitness:.3f} ({n.origin}, "
+                    f"{n.genome.number_of_nodes()} modules, {result.outcome.wall_seconds:.0f} s)")
             elif retry_allowed(attempts, n.key, result):
                 retry.append(n)
                 log(f"  {n.key}: learning failed ({type(result).__name__}: {result}); retrying")

@@ -22,14 +22,13 @@ from tol.body.layout import build_body
 from tol.config import Node, setting
 from tol.genome.graph import children_by_slot, kind_of, root_of
 from tol.genome.modules import (
-    BRICK,
     DEFAULT_MAX_MODULES,
     FRONT_SLOT,
-    HINGE,
     KINDS,
     ModuleKind,
+    grown_kinds,
 )
-from tol.genome.random import free_slots, random_module
+from tol.genome.random import free_slots, pick_kind, random_module
 from tol.genome.validate import GenomeError, validate
 
 
@@ -164,12 +163,16 @@ def _add(g: nx.DiGraph, rng: np.random.Generator) -> bool:
     if not slots:
         return False
     parent, slot = slots[int(rng.integers(len(slots)))]
-    if rng.random() < 0.5:  # a limb: a hinge with a brick at its end
+    kinds = grown_kinds()
+    jointed = [k for k in kinds if k.joint is not None and FRONT_SLOT in k.child_slots]
+    ends = [k for k in kinds if k.passive]
+    if jointed and ends and rng.random() < 0.5:  # a limb: a joint with a passive end
+        joint = pick_kind(rng, jointed)
         h = _fresh(g, "h")
-        g.add_node(h, type=HINGE.name, orientation=int(rng.choice(HINGE.grown_orientations)))
+        g.add_node(h, type=joint.name, orientation=int(rng.choice(joint.grown_orientations)))
         g.add_edge(parent, h, slot=slot)
         b = _fresh(g, "b")
-        g.add_node(b, type=BRICK.name, orientation=0)
+        g.add_node(b, type=pick_kind(rng, ends).name, orientation=0)
         g.add_edge(h, b, slot=FRONT_SLOT)
     else:
         kind, orientation = random_module(rng)

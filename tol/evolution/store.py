@@ -25,12 +25,18 @@ from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, upgrade_stored
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_from_dict
+from tol.learn.config import check_sources, sources_of
+from tol.learn.store import apply_outcome
+from tol.versions import check_versions, versions
 
 
-def start_experiment(db: Database, exp: ExperimentConfig, resume: bool) -> tuple[int, int]:
+def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
+                     exact: bool = False) -> tuple[int, int]:
     """(experiment id, last completed generation); a new experiment unless ``resume``.
     Either way this process holds the experiment's lease afterwards (see
-    :mod:`tol.db.lease`): a resume of an experiment a live process runs is refused."""
+    :mod:`tol.db.lease`): a resume of an experiment a live process runs is refused, so is
+    one whose user code changed since; one under other package versions says so in a
+    line, and is refused with ``exact``."""
     config = exp.stored()
     if resume:
         with db.session() as s:
@@ -43,7 +49,10 @@ def start_experiment(db: Database, exp: ExperimentConfig, resume: bool) -> tuple
             raise InputError(f"experiment {exp.name!r} in {db.url} was run with other "
                              f"settings ({', '.join(changed)}); resume it with the same "
                              "file and overrides, or start a new one without --resume")
-        claim(db, Experiment, row.id, f"experiment {exp.name!r} in {db.url}")
+        what = f"experiment {exp.name!r} in {db.url}"
+        check_sources(row.sources, sources_of(exp.learning, exp.world), what)
+        check_versions(row.versions, what, exact)
+        claim(db, Experiment, row.id, what)
         with db.session() as s:
             row = s.get(Experiment, row.id)
             row.status = "running"
@@ -51,7 +60,8 @@ def start_experiment(db: Database, exp: ExperimentConfig, resume: bool) -> tuple
             return row.id, row.generation
     with db.session() as s:
         row = Experiment(name=exp.name, config=config, seed=exp.seed, lease=holder(),
-                         heartbeat=now())
+                         heartbeat=now(), sources=sources_of(exp.learning, exp.world),
+                         versions=versions())
         s.add(row)
         s.commit()
         return row.id, -1
@@ -118,15 +128,16 @@ def _add_learning(s, ind: Individual, born: int, result, learn_config: dict,
     if result is None:
         ind.status, ind.failure, ind.died = "failed", failure, born
         return
-    ind.status, ind.fitness, ind.weights = "learned", result.best_fitness, result.best_weights
+    outcome = result.outcome
+    ind.status, ind.fitness = "learned", outcome.best_fitness
+    ind.weights = [float(v) for v in outcome.best_weights]
     run = LearningRun(
         genome_id=ind.genome_id, individual_id=ind.id, robot=ind.key,
         algorithm=learn_config["learning"]["algorithm"], config=learn_config,
         seed=learn_config["seed"], budget=learn_config["learning"]["budget"], status="done",
-        finished_at=now(), evaluations=result.evaluations, best_fitness=result.best_fitness,
-        best_weights=result.best_weights, switch_at=result.switch_at,
-        wall_seconds=result.wall_seconds, optimizer_seconds=result.optimizer_seconds,
-        simulation_seconds=result.simulation_seconds)
+        finished_at=now(), sources=s.get(Experiment, ind.experiment_id).sources,
+        versions=versions())
+    apply_outcome(run, outcome)
     s.add(run)
     s.flush()
     s.add_all(TrialRecord(run_id=run.id, **t) for t in result.trials)

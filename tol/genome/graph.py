@@ -6,9 +6,12 @@ code building bodies, crossover and mutation agree on them.
 
 from __future__ import annotations
 
+from collections import Counter
+from typing import Any
+
 import networkx as nx
 
-from tol.genome.modules import BRICK, CORE, DEFAULT_CAMERA_SLOT, HINGE, KINDS, ModuleKind
+from tol.genome.modules import CORE, DEFAULT_CAMERA_SLOT, KINDS, ModuleKind
 
 
 def new_genome(name: str = "robot", core_id: str = "core",
@@ -37,11 +40,14 @@ def root_of(g: nx.DiGraph) -> str:
     raise ValueError("genome has no core")
 
 
-def module_stats(g: nx.DiGraph) -> dict[str, int]:
-    """Body statistics: modules, hinges, bricks and limbs (subtrees on the core)."""
-    kinds = [d["type"] for _, d in g.nodes(data=True)]
-    return {"modules": len(kinds), "hinges": kinds.count(HINGE.name),
-            "bricks": kinds.count(BRICK.name), "limbs": g.out_degree(root_of(g))}
+def module_stats(g: nx.DiGraph) -> dict[str, Any]:
+    """Body statistics: modules, hinges (modules with a joint), bricks (passive modules
+    besides the core), limbs (subtrees on the core) and ``counts``, modules per kind."""
+    kinds = [KINDS[d["type"]] for _, d in g.nodes(data=True)]
+    counts = Counter(k.name for k in kinds)
+    return {"modules": len(kinds), "hinges": sum(k.joint is not None for k in kinds),
+            "bricks": sum(k.passive for k in kinds), "limbs": g.out_degree(root_of(g)),
+            "counts": {name: counts[name] for name in KINDS if counts[name]}}
 
 
 def kind_of(g: nx.DiGraph, node: str) -> ModuleKind:

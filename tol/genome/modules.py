@@ -3,8 +3,12 @@
 Slots follow Revolve: 0 = back, 1 = front, 2 = left, 3 = right, seen from the module
 looking away from its parent. A module hangs from its own back slot, so its children
 attach at the others it has; the core hangs from nothing and has all four. Every stage
-that checks, grows, places or simulates modules reads :data:`KINDS` rather than asking
-which kind a module is, so a rule changes here or nowhere.
+that checks, grows, places, simulates, imports or counts modules reads :data:`KINDS`
+rather than asking which kind a module is, so a rule changes here or nowhere.
+
+A new kind is one :class:`ModuleKind` given to :func:`register_kind` (its parts' sizes and
+masses with it, where the hardware does not know them): validation, random genomes,
+mutation, bodies, models and the stored counts take it from there.
 """
 
 from __future__ import annotations
@@ -35,18 +39,75 @@ class ModuleKind:
     camera: bool = False  # looks out of one of its child slots (its ``camera_slot``)
     reversible: bool = False  # its ends differ: hung from its front it is ``reversed``, not turned
     swap: str | None = None  # the kind the swap mutation turns it into
+    grow_weight: float = 0.0  # its share of the modules random growth and mutation add
+    revolve: tuple[str, ...] = ()  # its ``type`` names in Revolve robot files
+    # parts the hardware does not know: (name, (forward, left, up) size in m, mass in kg)
+    new_parts: tuple[tuple[str, tuple[float, float, float], float], ...] = ()
+
+    @property
+    def passive(self) -> bool:
+        """A module without a joint that hangs from another (a brick, say)."""
+        return self.joint is None and bool(self.attach_slots)
 
 
 CORE = ModuleKind("core", parts=("core",), child_slots=SLOTS, attach_slots=(),
-                  orientations=(0,), grown_orientations=(0,), camera=True)
+                  orientations=(0,), grown_orientations=(0,), camera=True,
+                  revolve=("Core", "CoreComponent"))
 BRICK = ModuleKind("brick", parts=("brick",), child_slots=(FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT),
                    attach_slots=SLOTS, orientations=ORIENTATIONS,
-                   grown_orientations=ORIENTATIONS, swap="hinge")
+                   grown_orientations=ORIENTATIONS, swap="hinge", grow_weight=0.5,
+                   revolve=("FixedBrick",))
 # A hinge turned by 0 lifts its limb, by 90 swings it: new hinges get one or the other.
 HINGE = ModuleKind("hinge", parts=("frame", "servo"), child_slots=(FRONT_SLOT,),
                    attach_slots=(BACK_SLOT, FRONT_SLOT), orientations=ORIENTATIONS,
-                   grown_orientations=(0, 90), joint="servo", reversible=True, swap="brick")
-KINDS = {kind.name: kind for kind in (CORE, BRICK, HINGE)}
+                   grown_orientations=(0, 90), joint="servo", reversible=True, swap="brick",
+                   grow_weight=0.5, revolve=("ActiveHinge",))
+# Random growth draws in this order (hinge first), so that a uniform draw below the
+# hinge's share is a hinge, as it always was.
+KINDS: dict[str, ModuleKind] = {kind.name: kind for kind in (CORE, HINGE, BRICK)}
+NEW_PARTS: dict[str, tuple[tuple[float, float, float], float]] = {}
+
+
+def register_kind(kind: ModuleKind) -> ModuleKind:
+    """Add a kind of module to the alphabet (a test's long brick, a new sensor): genomes
+    may then use its name. Checked here, so a kind that cannot work is refused now."""
+    from tol.errors import InputError
+
+    if kind.name in KINDS and KINDS[kind.name] != kind:
+        raise InputError(f"module kind {kind.name!r} is already defined differently")
+    problems = []
+    if not kind.attach_slots:
+        problems.append("it must hang from a slot (only the core is the root)")
+    elif kind.attach_slots[0] != BACK_SLOT:
+        problems.append("its first attach slot must be the back (0)")
+    if not set(kind.child_slots) <= set(SLOTS):
+        problems.append(f"child slots must be among {SLOTS}")
+    if not set(kind.grown_orientations) <= set(kind.orientations):
+        problems.append("grown orientations must be among its orientations")
+    if kind.joint is not None and kind.joint not in kind.parts:
+        problems.append(f"its joint {kind.joint!r} is not one of its parts")
+    if kind.swap is not None and kind.swap not in KINDS and kind.swap != kind.name:
+        problems.append(f"it swaps into {kind.swap!r}, which is not a kind")
+    if kind.camera:
+        problems.append("only the core carries the camera")
+    if kind.grow_weight < 0:
+        problems.append("its grow weight must not be negative")
+    if problems:
+        raise InputError(f"module kind {kind.name!r}: {'; '.join(problems)}")
+    for name, size, mass in kind.new_parts:
+        NEW_PARTS[name] = (tuple(float(v) for v in size), float(mass))
+    KINDS[kind.name] = kind
+    return kind
+
+
+def grown_kinds() -> list[ModuleKind]:
+    """The kinds growth and mutation add, each with its share (``grow_weight``)."""
+    return [k for k in KINDS.values() if k.grow_weight > 0]
+
+
+def revolve_types() -> dict[str, ModuleKind]:
+    """Revolve's ``type`` names and the kinds they mean."""
+    return {name: k for k in KINDS.values() for name in k.revolve}
 
 DEFAULT_CAMERA_SLOT = FRONT_SLOT
 DEFAULT_MAX_MODULES = 40

@@ -12,7 +12,7 @@ import numpy as np
 
 from tol.body.layout import build_body
 from tol.genome.graph import add_module, kind_of, new_genome
-from tol.genome.modules import BRICK, HINGE
+from tol.genome.modules import ModuleKind, grown_kinds
 from tol.genome.validate import GenomeError
 
 
@@ -36,13 +36,28 @@ def buildable(g: nx.DiGraph, max_modules: int | None = None) -> bool:
     return True
 
 
-def random_module(rng: np.random.Generator, p_hinge: float = 0.5) -> tuple[str, int]:
-    """A random module type and one of the orientations its kind is grown with."""
-    kind = HINGE if rng.random() < p_hinge else BRICK
+def pick_kind(rng: np.random.Generator, kinds: list[ModuleKind]) -> ModuleKind:
+    """One of ``kinds`` with probability proportional to its grow weight (one uniform
+    draw; none when there is a single kind)."""
+    if len(kinds) == 1:
+        return kinds[0]
+    total = sum(k.grow_weight for k in kinds)
+    u, acc = rng.random(), 0.0
+    for kind in kinds:
+        acc += kind.grow_weight / total
+        if u < acc:
+            return kind
+    return kinds[-1]
+
+
+def random_module(rng: np.random.Generator) -> tuple[str, int]:
+    """A random module type (by the kinds' grow weights) and one of the orientations its
+    kind is grown with."""
+    kind = pick_kind(rng, grown_kinds())
     return kind.name, int(rng.choice(kind.grown_orientations))
 
 
-def grow(g: nx.DiGraph, rng: np.random.Generator, n_new: int, p_hinge: float = 0.5,
+def grow(g: nx.DiGraph, rng: np.random.Generator, n_new: int,
          prefix: str = "m", max_modules: int | None = None, attempts: int = 200) -> nx.DiGraph:
     """Add up to ``n_new`` random modules to a copy of ``g``, keeping it buildable."""
     g = g.copy()
@@ -56,7 +71,7 @@ def grow(g: nx.DiGraph, rng: np.random.Generator, n_new: int, p_hinge: float = 0
         if not slots:
             break
         parent, slot = slots[int(rng.integers(len(slots)))]
-        kind, orientation = random_module(rng, p_hinge)
+        kind, orientation = random_module(rng)
         while f"{prefix}{counter}" in taken:
             counter += 1
         node = f"{prefix}{counter}"
@@ -70,10 +85,10 @@ def grow(g: nx.DiGraph, rng: np.random.Generator, n_new: int, p_hinge: float = 0
 
 
 def random_genome(rng: np.random.Generator, n_modules: int | tuple[int, int] = (6, 16),
-                  p_hinge: float = 0.5, name: str = "random") -> nx.DiGraph:
+                  name: str = "random") -> nx.DiGraph:
     """A random buildable genome with about ``n_modules`` modules (a size or a range)."""
     if isinstance(n_modules, tuple):
         lo, hi = n_modules
         n_modules = int(rng.integers(lo, hi + 1))
     g = new_genome(name=name)
-    return grow(g, rng, max(0, n_modules - 1), p_hinge)
+    return grow(g, rng, max(0, n_modules - 1))

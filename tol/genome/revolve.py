@@ -20,15 +20,8 @@ import numpy as np
 import yaml
 
 from tol.genome.lattice import SLOT_DIRECTION
-from tol.genome.modules import BACK_SLOT, BRICK, CORE, HINGE, SLOTS
+from tol.genome.modules import BACK_SLOT, CORE, SLOTS, revolve_types
 from tol.genome.validate import GenomeError, validate
-
-REVOLVE_TYPES = {
-    "Core": CORE,
-    "CoreComponent": CORE,
-    "FixedBrick": BRICK,
-    "ActiveHinge": HINGE,
-}
 
 
 def genome_from_revolve_text(text: str, name: str = "robot") -> nx.DiGraph:
@@ -68,10 +61,11 @@ def _add_part(g: nx.DiGraph, part: Any, parent: str | None, parent_slot: int | N
     if node in g:
         raise GenomeError(f"module {node!r}: id used twice")
     rtype = part.get("type")
-    if rtype not in REVOLVE_TYPES:
+    types = revolve_types()
+    if rtype not in types:
         raise GenomeError(f"module {node!r}: Revolve type {rtype!r} is not supported "
-                          f"(supported: {', '.join(REVOLVE_TYPES)})")
-    kind = REVOLVE_TYPES[rtype]
+                          f"(supported: {', '.join(types)})")
+    kind = types[rtype]
     orientation = _orientation(node, part.get("orientation", 0))
     attrs: dict[str, Any] = {"type": kind.name, "orientation": orientation}
     color = _color(part.get("params"))

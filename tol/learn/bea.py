@@ -21,13 +21,16 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from tol.config import Node, setting
 from tol.learn.bo import BayesianOptimizer, BOConfig
 from tol.learn.ea import EAConfig, EvolutionStrategy
+
+if TYPE_CHECKING:
+    from tol.learn.config import LearningConfig
 
 
 @dataclass(frozen=True)
@@ -68,6 +71,11 @@ def transfer(x: np.ndarray, y: np.ndarray, k: int, top_fraction: float = 0.5,
 class BEA:
     """BO, then the ES seeded by a K-means transfer; ask/tell."""
 
+    name = "bea"
+    summary = "the Bayesian-Evolutionary Algorithm: BO, then the ES"
+    colour = "tab:red"
+    cost = 2
+
     def __init__(self, dim: int, seed: int = 0, config: BEAConfig | None = None,
                  bo: BOConfig | None = None, ea: EAConfig | None = None,
                  switch_at: int | None = None, initial: np.ndarray | None = None) -> None:
@@ -85,9 +93,21 @@ class BEA:
         self._best: list[float] = []
         self._opt_clock = 0.0
 
+    @classmethod
+    def from_settings(cls, dim: int, seed: int, learning: LearningConfig,
+                      initial: np.ndarray | None = None,
+                      record: dict[str, Any] | None = None) -> BEA:
+        """A stored run's record replays its switch point (the gain rule is timed)."""
+        return cls(dim, seed, learning.bea, learning.bo, learning.ea,
+                   switch_at=(record or {}).get("switch_at"), initial=initial)
+
     @property
     def phase(self) -> str:
         return "BO" if self.ea is None else "EA"
+
+    def record(self) -> dict[str, Any]:
+        """Where the run switched from BO to the ES (stored with the run)."""
+        return {} if self.switch_at is None else {"switch_at": self.switch_at}
 
     @property
     def active(self) -> BayesianOptimizer | EvolutionStrategy:

@@ -20,12 +20,15 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from tol.config import Node, setting
 from tol.learn.gp import GaussianProcess
+
+if TYPE_CHECKING:
+    from tol.learn.config import LearningConfig
 
 
 @dataclass(frozen=True)
@@ -53,6 +56,10 @@ class BOConfig(Node):
 class BayesianOptimizer:
     """GP-UCB over the unit cube; ask/tell."""
 
+    name = "bo"
+    summary = "Bayesian optimisation (GP-UCB) alone"
+    colour = "tab:blue"
+    cost = 3  # the GP's ask grows with the data: the longest runs
     phase = "BO"
 
     def __init__(self, dim: int, seed: int = 0, config: BOConfig | None = None,
@@ -71,6 +78,12 @@ class BayesianOptimizer:
         sampler = qmc.LatinHypercube(d=dim, seed=np.random.default_rng([seed, 0x1A5]))
         lhs = sampler.random(n_lhs) if n_lhs else np.empty((0, dim))
         self._design = np.vstack([first, lhs])
+
+    @classmethod
+    def from_settings(cls, dim: int, seed: int, learning: LearningConfig,
+                      initial: np.ndarray | None = None,
+                      record: dict[str, Any] | None = None) -> BayesianOptimizer:
+        return cls(dim, seed, learning.bo, initial=initial)
 
     @property
     def n(self) -> int:

@@ -9,16 +9,20 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
-from typing import Any, Literal, get_args
+from typing import Any
 
-from tol.config import MAX_SEED, Node, fill_absent, setting
+from tol.config import MAX_SEED, ConfigError, Node, fill_absent, setting
+from tol.errors import InputError
 from tol.learn.bea import BEAConfig
 from tol.learn.bo import BOConfig
+from tol.learn.cmaes import CMAESConfig
 from tol.learn.ea import EAConfig
+from tol.learn.registry import check_learner_name, learner_names, resolve
+from tol.plugins import Source, check_same, is_user_name
+from tol.sim.world import resolve_terrain
 from tol.trial.config import TrialConfig, WorldConfig
+from tol.trial.task import resolve_task
 
-Algorithm = Literal["bea", "bo", "ea"]
-ALGORITHMS: tuple[str, ...] = get_args(Algorithm)
 MAX_BUDGET = 100_000  # BO's exact GP would need tens of GB beyond this
 
 
@@ -26,12 +30,25 @@ MAX_BUDGET = 100_000  # BO's exact GP would need tens of GB beyond this
 class LearningConfig(Node):
     """Infancy: how a body learns its controller."""
 
-    algorithm: Algorithm = setting("bea", "the learner: 'bea' (BO, then the ES), 'bo' or 'ea'")
+    algorithm: str = setting("bea", f"the learner: {', '.join(map(repr, learner_names()))} "
+                             "or 'module:Class' for your own")
     budget: int = setting(1500, "evaluations (trials) per learning run", low=1, high=MAX_BUDGET)
     trial: TrialConfig = setting(TrialConfig, "each evaluation")
     bo: BOConfig = setting(BOConfig, "BO, alone and as the BEA's first phase")
     ea: EAConfig = setting(EAConfig, "the ES, alone and as the BEA's second phase")
     bea: BEAConfig = setting(BEAConfig, "the BEA's switch and transfer")
+    cmaes: CMAESConfig = setting(CMAESConfig, "CMA-ES")
+    options: dict[str, Any] = setting(dict, "a learner of your own: the keyword arguments "
+                                      "it is built with")
+
+    def check(self) -> None:
+        try:
+            check_learner_name(self.algorithm)
+        except InputError as e:
+            raise ConfigError("algorithm", str(e)) from None
+        if self.options and not is_user_name(self.algorithm):
+            raise ConfigError("options", f"only for a learner of your own (module:Class), not "
+                              f"{self.algorithm!r}")
 
 
 @dataclass(frozen=True)
@@ -41,6 +58,25 @@ class RunConfig(Node):
     learning: LearningConfig = setting(LearningConfig, "the learner and its trials")
     world: WorldConfig = setting(WorldConfig, "the task")
     seed: int = setting(0, "the run's random seed", low=0, high=MAX_SEED)
+
+    def sources(self) -> dict[str, dict[str, Any]]:
+        """The code of the run's learner, task and terrain (names; file and hash for
+        user code), resolved now: stored with the run."""
+        return sources_of(self.learning, self.world)
+
+
+def sources_of(learning: LearningConfig, world: WorldConfig) -> dict[str, dict[str, Any]]:
+    """The code of a learner, task and terrain, as stored (one line if any is missing)."""
+    return {"learner": resolve(learning.algorithm).source.to_dict(),
+            "task": resolve_task(world.task).source.to_dict(),
+            "terrain": resolve_terrain(world.terrain).source.to_dict()}
+
+
+def check_sources(stored: dict[str, Any] | None, now: dict[str, dict[str, Any]],
+                  what: str) -> None:
+    """A resume or replay runs the code that made the run (user code by its hash)."""
+    for part, source in now.items():
+        check_same((stored or {}).get(part), Source(**source), what)
 
 
 

@@ -33,11 +33,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
 from tol.config import ConfigError, Node, setting
+
+if TYPE_CHECKING:
+    from tol.learn.config import LearningConfig
 
 
 @dataclass(frozen=True)
@@ -81,6 +84,10 @@ class EAConfig(Node):
 class EvolutionStrategy:
     """The ES over the unit cube; ask/tell, one generation per ask."""
 
+    name = "ea"
+    summary = "the gain-controlled evolution strategy alone"
+    colour = "tab:green"
+    cost = 1
     phase = "EA"
 
     def __init__(self, dim: int, seed: int = 0, config: EAConfig | None = None,
@@ -111,6 +118,13 @@ class EvolutionStrategy:
             self.pop_f = np.array(f, dtype=float)
             self.pop_sigma = np.full_like(self.pop_x, c.sigma0)
             self._record()
+
+
+    @classmethod
+    def from_settings(cls, dim: int, seed: int, learning: LearningConfig,
+                      initial: np.ndarray | None = None,
+                      record: dict[str, Any] | None = None) -> EvolutionStrategy:
+        return cls(dim, seed, learning.ea, initial=initial)
 
     def _rng(self) -> np.random.Generator:
         return np.random.default_rng([self.seed, 0xEA, self.generation])

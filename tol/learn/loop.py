@@ -12,28 +12,45 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from tol.body.layout import Body
+from tol.brain.cpg import CPGNetwork
 from tol.learn.base import Optimizer, ReplayMismatch, replay
-from tol.learn.bea import BEA
-from tol.learn.bo import BayesianOptimizer
 from tol.learn.config import RunConfig
-from tol.learn.ea import EvolutionStrategy
+from tol.learn.registry import check_options, resolve
 from tol.progress import Progress
+from tol.sim.world import check_builder
 from tol.trial.evaluate import Evaluator
 from tol.trial.result import TrialResult
+from tol.trial.task import TaskError, resolve_task
 
 
-def make_optimizer(run: RunConfig, dim: int, switch_at: int | None = None,
+def make_optimizer(run: RunConfig, dim: int, record: dict[str, Any] | None = None,
                    initial: np.ndarray | None = None) -> Optimizer:
-    cfg, seed = run.learning, run.seed
-    if cfg.algorithm == "bo":
-        return BayesianOptimizer(dim, seed, cfg.bo, initial=initial)
-    if cfg.algorithm == "ea":
-        return EvolutionStrategy(dim, seed, cfg.ea, initial=initial)
-    return BEA(dim, seed, cfg.bea, cfg.bo, cfg.ea, switch_at=switch_at, initial=initial)
+    """The run's learner, found by name; ``record`` is what a stored run's learner
+    recorded (the BEA's switch point), so that a resume replays it."""
+    return resolve(run.learning.algorithm).build(dim, run.seed, run.learning, initial, record)
+
+
+def check_buildable(body: Body, run: RunConfig) -> None:
+    """The run's parts load and its learner builds for this body (one line if not), before
+    anything is stored or simulated."""
+    resolved = resolve(run.learning.algorithm)
+    check_options(resolved, run.learning.options)
+    resolve_task(run.world.task)
+    check_builder(run.world.terrain, run.world.options)
+    dim = CPGNetwork.from_body(body).n_params
+    if dim:
+        resolved.build(dim, run.seed, run.learning)
+
+
+def learner_record(opt: Optimizer | None) -> dict[str, Any]:
+    """What a learner records beyond the shared fields (stored with the run)."""
+    record = getattr(opt, "record", None)
+    return dict(record()) if callable(record) else {}
 
 
 @dataclass
@@ -56,18 +73,20 @@ class Outcome:
     wall_seconds: float
     optimizer_seconds: float
     simulation_seconds: float
-    switch_at: int | None
+    record: dict[str, Any]  # what the learner records of itself (the BEA's switch point)
 
 
 def learn(body: Body, run: RunConfig, *, workers: int = 1,
-          history: Sequence[tuple[np.ndarray, float]] = (), switch_at: int | None = None,
+          history: Sequence[tuple[np.ndarray, float]] = (),
+          record: dict[str, Any] | None = None,
           initial: np.ndarray | None = None,
           sink: Callable[[list[TrialRow], Optimizer], None] | None = None,
           progress: Progress | None = None, evaluator: Evaluator | None = None,
           spent: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Outcome:
     """Run (or continue) a learning run of ``run.learning.budget`` evaluations.
 
-    ``history`` = stored (params, fitness) in index order; ``spent`` = the stored run's
+    ``history`` = stored (params, fitness) in index order; ``record`` = what the stored
+    run's learner recorded of itself; ``spent`` = the stored run's
     (wall, optimiser, simulation) seconds, so that resumed runs report their total cost.
     """
     start = time.perf_counter()
@@ -77,7 +96,7 @@ def learn(body: Body, run: RunConfig, *, workers: int = 1,
     opt_seconds, sim_seconds = spent[1], spent[2]
     if dim == 0:
         return _nothing_to_learn(ev, history, sink, start, spent)
-    opt = make_optimizer(run, dim, switch_at, initial)
+    opt = make_optimizer(run, dim, record, initial)
     xs = np.array([h[0] for h in history], dtype=float).reshape(len(history), dim)
     ys = np.array([h[1] for h in history], dtype=float)
     best = float(ys.max()) if len(ys) else -np.inf
@@ -114,12 +133,14 @@ def learn(body: Body, run: RunConfig, *, workers: int = 1,
         best = max([best, *(r.value for r in results)])
         if sink is not None and rows:
             sink(rows, opt)
+        broken = next((r for r in results if r.task_failed), None)
+        if broken is not None:  # stored as failed above; the run fails naming the task
+            raise TaskError(broken.failure)
         if progress is not None:
             progress.update(n, f"{phase} best {best:.3f}")
     best_x, best_y = opt.best()
     wall = spent[0] + time.perf_counter() - start
-    return Outcome(best_y, best_x, n, wall, opt_seconds, sim_seconds,
-                   getattr(opt, "switch_at", None))
+    return Outcome(best_y, best_x, n, wall, opt_seconds, sim_seconds, learner_record(opt))
 
 
 def _nothing_to_learn(ev: Evaluator, history, sink, start: float,
@@ -136,4 +157,4 @@ def _nothing_to_learn(ev: Evaluator, history, sink, start: float,
         value = r.value
         if sink is not None:
             sink([TrialRow(0, "none", empty, r, r.value)], None)
-    return Outcome(value, empty, 1, spent[0] + time.perf_counter() - start, 0.0, sim, None)
+    return Outcome(value, empty, 1, spent[0] + time.perf_counter() - start, 0.0, sim, {})

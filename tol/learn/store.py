@@ -17,18 +17,23 @@ from tol.db.session import Database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
 from tol.learn.base import Optimizer
-from tol.learn.config import RunConfig, upgrade_stored
-from tol.learn.loop import Outcome, TrialRow, learn
+from tol.learn.config import RunConfig, check_sources, upgrade_stored
+from tol.learn.loop import Outcome, TrialRow, check_buildable, learn, learner_record
 from tol.progress import Progress
+from tol.versions import versions
 
 
 def create_run(db: Database, genome: nx.DiGraph, cfg: RunConfig,
                individual_id: int | None = None) -> int:
+    """Store a new run; its learner, task and terrain must load and its learner be
+    buildable for this body first (one line if not), so nothing is stored in vain."""
+    check_buildable(build_body(genome), cfg)
     with db.session() as s:
         run = LearningRun(genome_id=db.genome_id(s, genome), individual_id=individual_id,
                           robot=str(genome.graph.get("name", "robot")),
                           algorithm=cfg.learning.algorithm, config=to_dict(cfg), seed=cfg.seed,
-                          budget=cfg.learning.budget)
+                          budget=cfg.learning.budget, sources=cfg.sources(),
+                          versions=versions())
         s.add(run)
         s.commit()
         return run.id
@@ -37,12 +42,13 @@ def create_run(db: Database, genome: nx.DiGraph, cfg: RunConfig,
 def trial_fields(row: TrialRow) -> dict:
     """A trial's columns as plain values (picklable, for worker processes)."""
     r = row.result
-    parts = r.fitness.to_dict() if r is not None and r.fitness is not None else {}
     return dict(
         index=row.index, phase=row.phase, params=[float(v) for v in row.params],
-        fitness=row.fitness, displacement=parts.get("displacement"), delta=parts.get("delta"),
-        path_length=parts.get("path_length"), e1=parts.get("e1"), e2=parts.get("e2"),
-        e3=parts.get("e3"), sim_seconds=r.sim_seconds if r is not None else 0.0,
+        fitness=row.fitness, displacement=r.displacement if r is not None else None,
+        path_length=r.path_length if r is not None else None,
+        parts=(r.parts() or None) if r is not None else None,
+        world_seed=r.world_seed if r is not None else None,
+        sim_seconds=r.sim_seconds if r is not None else 0.0,
         wall_sim_seconds=r.wall_seconds if r is not None else 0.0,
         wall_optimizer_seconds=row.wall_optimizer_seconds,
         failure=r.failure if r is not None else None)
@@ -65,9 +71,7 @@ def run_sink(db: Database, run_id: int):
                 i = int(np.argmax([row.fitness for row in rows]))
                 run.best_fitness = best
                 run.best_weights = [float(v) for v in rows[i].params]
-            switch = getattr(opt, "switch_at", None)
-            if switch is not None and run.switch_at is None:
-                run.switch_at = switch
+            run.record = learner_record(opt) or None
             s.commit()
 
     return sink
@@ -81,14 +85,19 @@ def finish_run(db: Database, run_id: int, outcome: Outcome | None, status: str,
         run.finished_at = now()
         run.error = error
         if outcome is not None:
-            run.evaluations = outcome.evaluations
-            run.best_fitness = outcome.best_fitness
-            run.best_weights = [float(v) for v in outcome.best_weights]
-            run.switch_at = outcome.switch_at
-            run.wall_seconds = outcome.wall_seconds
-            run.optimizer_seconds = outcome.optimizer_seconds
-            run.simulation_seconds = outcome.simulation_seconds
+            apply_outcome(run, outcome)
         s.commit()
+
+
+def apply_outcome(run: LearningRun, outcome: Outcome) -> None:
+    """A finished learning run's result and costs into its row (every store uses this)."""
+    run.evaluations = outcome.evaluations
+    run.best_fitness = outcome.best_fitness
+    run.best_weights = [float(v) for v in outcome.best_weights]
+    run.record = outcome.record or None
+    run.wall_seconds = outcome.wall_seconds
+    run.optimizer_seconds = outcome.optimizer_seconds
+    run.simulation_seconds = outcome.simulation_seconds
 
 
 def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, RunConfig,
@@ -106,11 +115,20 @@ def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, RunCon
         history = [(np.array(t.params, dtype=float), t.fitness) for t in trials]
         s.expunge(run)
     try:
-        cfg = from_dict(RunConfig, upgrade_stored(run.config))
-    except ConfigError as e:
-        raise InputError(f"learning run {run_id} in {db.url} was stored with a configuration "
-                         f"this version of tol does not read ({e})") from None
+        cfg = stored_config(run.config)
+    except InputError as e:
+        raise InputError(f"learning run {run_id} in {db.url}: {e}") from None
     return run, genome, cfg, history
+
+
+def stored_config(config: dict) -> RunConfig:
+    """A stored run's configuration as today's tree reads it: settings added since take
+    the values that do what the run did then (:func:`tol.learn.config.upgrade_stored`)."""
+    try:
+        return from_dict(RunConfig, upgrade_stored(config))
+    except ConfigError as e:
+        raise InputError(f"stored with a configuration this version of tol does not read "
+                         f"({e})") from None
 
 
 def spent_seconds(db: Database, run_id: int) -> tuple[float, float, float]:
@@ -133,11 +151,12 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
     """
     with leased(db, LearningRun, run_id, f"learning run {run_id} in {db.url}"):
         run, genome, cfg, history = load_run(db, run_id)
+        check_sources(run.sources, cfg.sources(), f"learning run {run_id} in {db.url}")
         if progress is not None:
             progress.update(len(history))
         try:
             outcome = learn(build_body(genome), cfg, workers=workers, history=history,
-                            switch_at=run.switch_at, sink=run_sink(db, run_id),
+                            record=run.record, sink=run_sink(db, run_id),
                             progress=progress, spent=spent_seconds(db, run_id))
         except BaseException as e:
             with contextlib.suppress(SQLAlchemyError):  # a full disk may refuse this too
@@ -169,6 +188,6 @@ def run_summary(db: Database, run_id: int) -> dict:
                 "best_fitness": run.best_fitness, "best_weights": run.best_weights,
                 "evaluations": run.evaluations, "wall_seconds": run.wall_seconds,
                 "optimizer_seconds": run.optimizer_seconds,
-                "simulation_seconds": run.simulation_seconds, "switch_at": run.switch_at,
+                "simulation_seconds": run.simulation_seconds, "record": run.record or {},
                 "optimizer_share": run.optimizer_seconds / max(run.wall_seconds, 1e-12),
                 "database": db.url}

@@ -20,9 +20,9 @@ from tol.brain.steering import BETA_DEG
 from tol.config import MAX_SEED, ConfigError, Node, setting, to_dict
 from tol.errors import InputError
 from tol.scenario.worlds import FixedTarget, Path, add_wheeled_robot, s_curve, standing
-from tol.sim.model import add_robot, compile_world, new_world
+from tol.sim.model import add_robot, compile_world
 from tol.sim.render import TrialFilm
-from tol.sim.world import add_target
+from tol.sim.world import add_target, new_world
 from tol.trial.closed_loop import Mover, OracleSensor, SlowSensor, make_agent, run_closed_loop
 from tol.trial.config import MAX_DURATION, TrialConfig
 

@@ -18,6 +18,7 @@ import numpy as np
 from tol.body.layout import Body
 from tol.genome.graph import kind_of
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
+from tol.sim.world import FLOOR_FRICTION, Ground, TerrainSettings, ground_of, new_world
 
 CAMERA = "camera"  # name of the core's camera
 BLUE = (0.04, 0.26, 0.72)
@@ -59,45 +60,32 @@ class SimModel:
         return self.robots[0]
 
 
-def new_world(physics: Physics = DEFAULT_PHYSICS, floor_size: float = 20.0) -> mujoco.MjSpec:
-    """An empty world: a flat floor with friction 1, a light and a sky."""
-    spec = mujoco.MjSpec()
-    spec.modelname = "tol"
-    spec.compiler.degree = False
-    physics.apply(spec)
-    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
-    spec.visual.headlight.diffuse = [0.5, 0.5, 0.5]
-    spec.visual.quality.shadowsize = 1024
-    spec.visual.global_.offwidth = 1920
-    spec.visual.global_.offheight = 1080
-    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
-                     rgb1=[0.55, 0.56, 0.58], rgb2=[0.62, 0.63, 0.65])
-    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
-                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=64, height=64,
-                     rgb1=[0.75, 0.82, 0.9], rgb2=[0.95, 0.95, 0.95])
-    mat = spec.add_material(name="floor", texrepeat=[floor_size, floor_size])
-    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
-                            size=[floor_size, floor_size, 0.1], material="floor",
-                            friction=[1.0, 0.005, 0.0001])
-    spec.worldbody.add_light(name="sun", pos=[0, 0, 6], dir=[0.2, 0.3, -1],
-                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
-                             diffuse=[0.6, 0.6, 0.6], castshadow=True)
-    return spec
+def spawn_height(body: Body, xy: tuple[float, float], yaw: float,
+                 ground: Ground | None = None) -> float:
+    """Where the core starts so that the body rests just above the surface under it: its
+    lowest part ``SPAWN_CLEARANCE`` above the highest ground under its footprint."""
+    lowest = min(b.center[2] - b.extents()[2] for b in body.boxes)
+    if ground is None:
+        return -lowest + SPAWN_CLEARANCE
+    corners = np.array([[sx, sy] for sx in (-1, 1) for sy in (-1, 1)])
+    points = np.vstack([b.center[:2] + corners * b.extents()[:2] for b in body.boxes])
+    c, s = math.cos(yaw), math.sin(yaw)
+    points = points @ np.array([[c, s], [-s, c]]) + np.asarray(xy)
+    return float(ground.heights(points).max()) - lowest + SPAWN_CLEARANCE
 
 
 def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
-              xy: tuple[float, float] = (0.0, 0.0), heading: float = math.pi / 2) -> str:
-    """Add a robot to a world spec; its camera faces ``heading`` (radians, from +x).
+              xy: tuple[float, float] = (0.0, 0.0), heading: float = math.pi / 2,
+              ground: Ground | None = None) -> str:
+    """Add a robot to a world spec; its camera faces ``heading`` (radians, from +x). On a
+    ``ground`` other than the flat floor it starts resting on the surface under it.
 
     Returns the name of its core body. Every name the robot adds starts with ``prefix``.
     """
     hw = body.hardware
     yaw = heading - math.pi / 2  # the body is laid out with the camera facing +y
-    lowest = min(b.center[2] - b.extents()[2] for b in body.boxes)
     root = spec.worldbody.add_body(name=f"{prefix}core",
-                                   pos=[xy[0], xy[1], -lowest + SPAWN_CLEARANCE],
+                                   pos=[xy[0], xy[1], spawn_height(body, xy, yaw, ground)],
                                    quat=[math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)])
     root.add_freejoint(name=f"{prefix}root")
     links = {body.core: (root, np.zeros(3))}
@@ -130,7 +118,7 @@ def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
         link.add_geom(name=f"{prefix}{box.module}/{box.part}/{i}",
                       type=mujoco.mjtGeom.mjGEOM_BOX, size=(box.size / 2).tolist(),
                       pos=(box.center - origin).tolist(), quat=quat.tolist(), mass=box.mass,
-                      rgba=[*color, 1.0], friction=[hw.friction, 0.005, 0.0001])
+                      rgba=[*color, 1.0], friction=[hw.friction, *FLOOR_FRICTION[1:]])
     # On the core's camera face, which looks North (+y).
     half = next(b for b in body.boxes if b.module == body.core).extents()[1]
     root.add_camera(name=f"{prefix}{CAMERA}", pos=[0, half + 0.001, 0],
@@ -164,8 +152,10 @@ def compile_world(spec: mujoco.MjSpec, robots: list[tuple[str, Body]]) -> SimMod
     return SimModel(model, handles, spec)
 
 
-def build_model(body: Body, physics: Physics = DEFAULT_PHYSICS) -> SimModel:
-    """A world with one robot at the origin, its camera facing North (+y)."""
-    spec = new_world(physics)
-    add_robot(spec, body)
+def build_model(body: Body, physics: Physics = DEFAULT_PHYSICS,
+                world: TerrainSettings | None = None) -> SimModel:
+    """A world (its terrain from ``world``) with one robot at the origin, its camera facing
+    North (+y), resting on the ground."""
+    spec = new_world(physics, world)
+    add_robot(spec, body, ground=ground_of(world))
     return compile_world(spec, [("", body)])

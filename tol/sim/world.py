@@ -1,12 +1,313 @@
-"""Things in the world besides robots: targets and scripted movers (mocap bodies)."""
+"""The world robots live in: ground and terrain, light and sky, targets and movers.
+
+Morphogenesis, first half of the scene: :func:`new_world` makes the world's ``MjSpec``
+(a floor, the terrain ``[world] terrain`` names, a light, a sky); robots are added to it
+by :mod:`tol.sim.model`. Terrains:
+
+- ``"flat"``: the floor alone (the paper's world);
+- ``"hills"``: a smooth heightfield, smoothed noise ``height`` m from valley to top with
+  hills about ``scale`` m across;
+- ``"rough"``: a random heightfield, heights uniform in [0, ``height``] m on a grid of
+  ``scale`` m, linear between;
+- ``"steps"``: square tiles ``width`` m wide, each at a random whole number of steps of
+  ``height`` m, up to ``levels`` steps;
+- ``"slope"``: the floor tilted by ``angle`` degrees, rising towards North (the robot's
+  initial heading, the default target direction);
+- ``"module:function"``: a builder of the user's own, called as
+  ``function(spec, seed, **options)`` with the world's ``MjSpec`` (add geoms to
+  ``spec.worldbody``), the terrain's seed and the ``[world.options]`` table.
+
+The random terrains draw from ``terrain_seed``. Terrain covers a square of
+:data:`EXTENT` m around the start; the flat floor goes on beyond it. A robot is spawned
+resting on the surface under its start point (:class:`Ground` finds the surface by
+casting rays, whatever built it).
+"""
 
 from __future__ import annotations
 
+import inspect
+import json
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, Protocol
+
 import mujoco
+import numpy as np
+
+from tol.config import Node, setting, to_dict
+from tol.errors import InputError
+from tol.plugins import Source, builtin, check_name, is_user_name, load_user
+from tol.sim.physics import DEFAULT_PHYSICS, Physics
 
 RED = (0.85, 0.05, 0.05, 1.0)
 TARGET_RADIUS = 0.05  # m
 TARGET_HEIGHT = 0.20  # m
+FLOOR_SIZE = 20.0  # m, half the floor's side
+FLOOR_FRICTION = (1.0, 0.005, 0.0001)  # sliding, torsional, rolling (MuJoCo's defaults)
+EXTENT = 8.0  # m, half the side of the square the terrain covers
+RAY_TOP = 100.0  # m; rays that find the surface start this high
+
+
+@dataclass(frozen=True)
+class Hills(Node):
+    """Hills: a smooth heightfield."""
+
+    height: float = setting(0.1, "m from the lowest valley to the highest top", positive=True,
+                            high=2.0)
+    scale: float = setting(1.0, "m, about the width of a hill", positive=True, high=EXTENT)
+
+
+@dataclass(frozen=True)
+class Rough(Node):
+    """Rough ground: a random heightfield."""
+
+    height: float = setting(0.02, "m, the largest height of a grid point", positive=True,
+                            high=0.5)
+    scale: float = setting(0.1, "m between grid points", low=0.02, high=EXTENT)
+
+
+@dataclass(frozen=True)
+class Steps(Node):
+    """Steps: square tiles at random heights."""
+
+    height: float = setting(0.02, "m, the height of one step", positive=True, high=0.5)
+    width: float = setting(0.4, "m, the side of a tile", low=0.05, high=EXTENT)
+    levels: int = setting(3, "the most steps a tile stands above the floor", low=1, high=20)
+
+
+@dataclass(frozen=True)
+class Slope(Node):
+    """A slope: the floor tilted, rising towards North."""
+
+    angle: float = setting(5.0, "degrees; negative falls towards North", low=-45.0, high=45.0)
+
+
+class TerrainSettings(Protocol):
+    """The keys of ``[world]`` that say what the ground is like."""
+
+    terrain: str
+    terrain_seed: int
+    hills: Hills
+    rough: Rough
+    steps: Steps
+    slope: Slope
+    options: dict[str, Any]
+
+
+# -- the built-in terrains ---------------------------------------------------------------
+
+
+def _grid(step: float) -> int:
+    """Points along a side of the terrain square for a grid of about ``step`` m."""
+    return math.ceil(2 * EXTENT / step) + 1
+
+
+def _add_heightfield(spec: mujoco.MjSpec, heights: np.ndarray, top: float) -> None:
+    """A square heightfield over the terrain's extent; heights in [0, 1] times ``top``."""
+    n = heights.shape[0]
+    spec.add_hfield(name="terrain", size=[EXTENT, EXTENT, top, 0.1], nrow=n, ncol=n,
+                    userdata=np.clip(heights, 0.0, 1.0).ravel().tolist())
+    spec.worldbody.add_geom(name="terrain", type=mujoco.mjtGeom.mjGEOM_HFIELD,
+                            hfieldname="terrain", material="floor",
+                            friction=list(FLOOR_FRICTION))
+
+
+def _hills(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
+    from scipy.ndimage import gaussian_filter  # here: only hills need it
+
+    c = world.hills
+    step = min(0.05, c.scale / 4)
+    noise = gaussian_filter(rng.standard_normal((_grid(step), _grid(step))),
+                            sigma=c.scale / (2 * step), mode="wrap")
+    lo, hi = noise.min(), noise.max()
+    _add_heightfield(spec, (noise - lo) / max(hi - lo, 1e-12), c.height)
+
+
+def _rough(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
+    n = _grid(world.rough.scale)
+    _add_heightfield(spec, rng.random((n, n)), world.rough.height)
+
+
+def _steps(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
+    c = world.steps
+    n = int(2 * EXTENT // c.width)
+    levels = rng.integers(0, c.levels + 1, size=(n, n))
+    start = -n * c.width / 2
+    for i in range(n):
+        for j in range(n):
+            if levels[i, j] == 0:
+                continue
+            h = levels[i, j] * c.height
+            spec.worldbody.add_geom(
+                name=f"step{i}_{j}", type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[c.width / 2, c.width / 2, h / 2],
+                pos=[start + (j + 0.5) * c.width, start + (i + 0.5) * c.width, h / 2],
+                material="floor", friction=list(FLOOR_FRICTION))
+
+
+def _slope(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
+    floor = spec.geom("floor")
+    a = math.radians(world.slope.angle)
+    floor.quat = [math.cos(-a / 2), math.sin(-a / 2), 0.0, 0.0]  # about x: +y rises
+
+
+@dataclass(frozen=True)
+class Terrain:
+    """A terrain builder and the code it comes from."""
+
+    name: str
+    build: Callable[[mujoco.MjSpec, TerrainSettings, np.random.Generator], None] | None
+    source: Source
+    summary: str = ""
+    flat: bool = False  # the paper's world: what scenarios and vision are made for
+
+
+TERRAINS: dict[str, Terrain] = {t.name: t for t in (
+    Terrain("flat", None, builtin("flat"), "the floor alone", flat=True),
+    Terrain("hills", _hills, builtin("hills"), "a smooth heightfield"),
+    Terrain("rough", _rough, builtin("rough"), "a random heightfield"),
+    Terrain("steps", _steps, builtin("steps"), "tiles at random heights"),
+    Terrain("slope", _slope, builtin("slope"), "the floor tilted, rising towards North"),
+)}
+
+
+def check_terrain_name(name: str) -> None:
+    check_name(name, "terrain", tuple(TERRAINS))
+
+
+def resolve_terrain(name: str) -> Terrain:
+    """The terrain a name means; one line if it is unknown or its code does not load."""
+    check_terrain_name(name)
+    if not is_user_name(name):
+        return TERRAINS[name]
+    fn, source = _user_builder(name)
+
+    def build(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
+        try:
+            fn(spec, world.terrain_seed, **world.options)
+        except Exception as e:  # the user's builder: whatever it raises is theirs
+            raise InputError(f"terrain {name} failed while building the world "
+                             f"({type(e).__name__}: {e})") from None
+
+    return Terrain(name, build, source)
+
+
+def _user_builder(name: str) -> tuple[Callable[..., Any], Source]:
+    fn, source = load_user(name, "terrain")
+    if not callable(fn):
+        raise InputError(f"terrain {name}: {source.module}.{name.partition(':')[2]} is not a "
+                         "function")
+    return fn, source
+
+
+def check_builder(name: str, options: dict[str, Any]) -> None:
+    """A user's builder must take ``(spec, seed, **options)``, before anything runs."""
+    if not is_user_name(name):
+        return
+    fn, _ = _user_builder(name)
+    try:
+        inspect.signature(fn).bind(None, 0, **options)
+    except (TypeError, ValueError) as e:
+        raise InputError(f"terrain {name} cannot be called as "
+                         f"{name.partition(':')[2]}(spec, seed, **world.options): {e}") from None
+
+
+# -- the world -------------------------------------------------------------------------------
+
+
+def new_world(physics: Physics = DEFAULT_PHYSICS,
+              world: TerrainSettings | None = None) -> mujoco.MjSpec:
+    """An empty world: a floor with friction 1 and the terrain, a light and a sky."""
+    spec = mujoco.MjSpec()
+    spec.modelname = "tol"
+    spec.compiler.degree = False
+    physics.apply(spec)
+    spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
+    spec.visual.headlight.diffuse = [0.5, 0.5, 0.5]
+    spec.visual.quality.shadowsize = 1024
+    spec.visual.global_.offwidth = 1920
+    spec.visual.global_.offheight = 1080
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
+                     rgb1=[0.55, 0.56, 0.58], rgb2=[0.62, 0.63, 0.65])
+    spec.add_texture(name="sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=64, height=64,
+                     rgb1=[0.75, 0.82, 0.9], rgb2=[0.95, 0.95, 0.95])
+    mat = spec.add_material(name="floor", texrepeat=[FLOOR_SIZE, FLOOR_SIZE])
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
+                            size=[FLOOR_SIZE, FLOOR_SIZE, 0.1], material="floor",
+                            friction=list(FLOOR_FRICTION))
+    spec.worldbody.add_light(name="sun", pos=[0, 0, 6], dir=[0.2, 0.3, -1],
+                             type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
+                             diffuse=[0.6, 0.6, 0.6], castshadow=True)
+    if world is not None:
+        terrain = resolve_terrain(world.terrain)
+        if terrain.build is not None:
+            rng = np.random.default_rng([world.terrain_seed, 0x7E22])
+            terrain.build(spec, world, rng)
+    return spec
+
+
+def terrain_key(world: TerrainSettings | None) -> str:
+    """What decides the ground: the keys of :class:`TerrainSettings`, as text."""
+    if world is None:
+        return "flat"
+    keys = ("terrain", "terrain_seed", "hills", "rough", "steps", "slope", "options")
+    return json.dumps({k: _plain(getattr(world, k)) for k in keys}, sort_keys=True)
+
+
+def _plain(value: Any) -> Any:
+    return to_dict(value) if isinstance(value, Node) else value
+
+
+class Ground:
+    """The ground alone, compiled: where its surface is under points (cast rays, so any
+    builder's terrain works)."""
+
+    def __init__(self, world: TerrainSettings | None) -> None:
+        self.flat = world is None or resolve_terrain(world.terrain).flat
+        self.model = new_world(DEFAULT_PHYSICS, world).compile()
+        self.data = mujoco.MjData(self.model)
+        mujoco.mj_forward(self.model, self.data)
+        self._geomid = np.zeros(1, dtype=np.int32)
+        edge = np.linspace(-EXTENT, EXTENT, 33)
+        grid = np.stack(np.meshgrid(edge, edge), axis=-1).reshape(-1, 2)
+        self.lowest = 0.0 if self.flat else float(self.heights(grid).min())
+
+    def heights(self, xy: np.ndarray) -> np.ndarray:
+        """The surface's height under each (x, y) (-inf where there is none)."""
+        xy = np.atleast_2d(np.asarray(xy, dtype=float))
+        if self.flat:
+            return np.zeros(len(xy))
+        out = np.empty(len(xy))
+        for i, (x, y) in enumerate(xy):
+            d = mujoco.mj_ray(self.model, self.data, np.array([x, y, RAY_TOP]),
+                              np.array([0.0, 0.0, -1.0]), None, 1, -1, self._geomid)
+            out[i] = RAY_TOP - d if d >= 0 else -np.inf
+        return out
+
+
+_GROUNDS: dict[str, Ground] = {}
+_GROUNDS_KEPT = 16
+
+
+def ground_of(world: TerrainSettings | None) -> Ground:
+    """The ground of a world, made once per distinct terrain in a process."""
+    key = terrain_key(world)
+    if key not in _GROUNDS:
+        if len(_GROUNDS) >= _GROUNDS_KEPT:
+            _GROUNDS.clear()
+        _GROUNDS[key] = Ground(world)
+    return _GROUNDS[key]
+
+
+def check_flat(world: TerrainSettings | None, what: str) -> None:
+    """Scenarios and vision are made for the paper's flat world: refuse others in one line."""
+    if world is not None and not resolve_terrain(world.terrain).flat:
+        raise InputError(f"{what} runs on flat ground only, not on terrain "
+                         f"{world.terrain!r}: set world.terrain = \"flat\"")
 
 
 def add_target(spec: mujoco.MjSpec, name: str = "target", xy: tuple[float, float] = (0.0, 1.0),

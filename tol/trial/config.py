@@ -3,10 +3,15 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 from tol.brain.cpg import CPG, CPGNetwork, CPGUpdate
-from tol.config import ConfigError, Node, setting
+from tol.config import MAX_SEED, ConfigError, Node, setting
+from tol.errors import InputError
+from tol.plugins import is_user_name
 from tol.sim.physics import Physics
+from tol.sim.world import TERRAINS, Hills, Rough, Slope, Steps, check_terrain_name
+from tol.trial.task import TASKS, check_task_name
 
 MAX_DURATION = 3600.0  # s; a longer trial is almost surely a typo
 
@@ -57,7 +62,28 @@ class TrialConfig(Node):
 
 @dataclass(frozen=True)
 class WorldConfig(Node):
-    """The task's world: where the robots are asked to go."""
+    """The task's world: what the robots are asked to do, and the ground they do it on."""
 
     target_angle: float = setting(0.0, "direction to walk, degrees clockwise from the initial "
                                   "heading", low=-360.0, high=360.0)
+    task: str = setting("directed", f"the fitness: {', '.join(map(repr, TASKS))} or "
+                        "'module:function' for your own")
+    terrain: str = setting("flat", f"the ground: {', '.join(map(repr, TERRAINS))} or "
+                           "'module:function' for your own builder")
+    terrain_seed: int = setting(0, "the random terrains' seed", low=0, high=MAX_SEED)
+    hills: Hills = setting(Hills, "terrain 'hills'")
+    rough: Rough = setting(Rough, "terrain 'rough'")
+    steps: Steps = setting(Steps, "terrain 'steps'")
+    slope: Slope = setting(Slope, "terrain 'slope'")
+    options: dict[str, Any] = setting(dict, "a terrain builder of your own: the keyword "
+                                      "arguments it is called with")
+
+    def check(self) -> None:
+        for key, check in (("task", check_task_name), ("terrain", check_terrain_name)):
+            try:
+                check(getattr(self, key))
+            except InputError as e:
+                raise ConfigError(key, str(e)) from None
+        if self.options and not is_user_name(self.terrain):
+            raise ConfigError("options", f"only for a terrain builder of your own "
+                              f"(module:function), not {self.terrain!r}")

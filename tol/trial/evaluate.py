@@ -19,9 +19,10 @@ from tol.body.layout import Body
 from tol.brain.cpg import CPGNetwork
 from tol.errors import InputError
 from tol.sim.model import SimModel, build_model
+from tol.sim.world import Ground, ground_of
 from tol.trial.config import TrialConfig, WorldConfig
-from tol.trial.fitness import directed_locomotion
-from tol.trial.result import TrialResult, divergence, heading_from_quat
+from tol.trial.result import MAX_HEIGHT, TrialResult, divergence, heading_from_quat
+from tol.trial.task import Task, TaskError, resolve_task
 
 _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -52,7 +53,9 @@ class Evaluator:
         self.body = body
         self.config = config or TrialConfig()
         self.world = world or WorldConfig()
-        self.sim: SimModel = build_model(body, self.config.physics)
+        self.task = resolve_task(self.world.task)
+        self.ground = ground_of(self.world)
+        self.sim: SimModel = build_model(body, self.config.physics, self.world)
         self.network = CPGNetwork.from_body(body)
         self.cpg = self.config.cpg(self.network)
         self.threads = max(1, int(threads))
@@ -95,15 +98,33 @@ class Evaluator:
         samples = np.vstack([initial[None, :], states[spc - 1::spc]])
         qpos = samples[:, 1 + h.qpos: 1 + h.qpos + 7]
         times = samples[:, 0]
-        return finish(times, qpos, self.world, wall)
+        return finish(times, qpos, self.task, self.world, self.ground, wall)
 
 
-def finish(times: np.ndarray, qpos: np.ndarray, world: WorldConfig, wall: float,
-           failure: str | None = None) -> TrialResult:
-    """Turn sampled free-joint states into a scored (or failed) trial."""
+def finish(times: np.ndarray, qpos: np.ndarray, task: Task, world: WorldConfig,
+           ground: Ground, wall: float, failure: str | None = None) -> TrialResult:
+    """Turn sampled free-joint states into a trial scored by ``task`` (or failed)."""
     xy, z = qpos[:, :2].copy(), qpos[:, 2].copy()
     heading = heading_from_quat(qpos[:, 3:7])
-    failure = failure or divergence(times, xy, z)
-    fit = None if failure else directed_locomotion(xy, world.target_angle)
+    failure = failure or divergence(times, xy, z, _ground_under(ground, xy, z))
     sim = round(float(times[-1] - times[0]), 9)  # MuJoCo sums its timesteps in floating point
-    return TrialResult(times, xy, z, heading, fit, sim, wall, failure)
+    score, broken = None, False
+    if not failure:
+        trajectory = np.column_stack([xy, z]) - np.array([*xy[0], z[0]])
+        try:
+            score = task(trajectory, world.target_angle)
+        except TaskError as e:
+            failure, broken = str(e), True
+    return TrialResult(times, xy, z, heading, score, sim, wall, failure, broken)
+
+
+def _ground_under(ground: Ground, xy: np.ndarray, z: np.ndarray) -> np.ndarray | None:
+    """The ground's height under the samples that could be too high above it (rays are
+    cast only there: none on the flat floor, few on any other)."""
+    if ground.flat:
+        return None
+    heights = np.full(len(z), ground.lowest)
+    near = np.isfinite(z) & (z > MAX_HEIGHT + ground.lowest)
+    if near.any():
+        heights[near] = ground.heights(xy[near])
+    return heights

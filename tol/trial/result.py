@@ -6,45 +6,69 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from tol.trial.fitness import Fitness
+from tol.trial.fitness import path_length
 
 FAILED_FITNESS = -1.0  # what a failed trial scores: below any trial that moved forward
-MAX_HEIGHT = 1.0  # m; a core this high was thrown off the ground
+MAX_HEIGHT = 1.0  # m; a core this high above the ground under it was thrown off
 MAX_SPEED = 5.0  # m/s between trajectory samples; no gait of these robots comes close
 
 
 @dataclass
 class TrialResult:
-    """The core's trajectory and the fitness (None with a reason when the trial failed)."""
+    """The core's trajectory and the task's score (None with a reason when the trial
+    failed): the fitness and the task's own parts, such as the directed task's delta."""
 
     times: np.ndarray  # (T,) s
     xy: np.ndarray  # (T, 2) m, world = starting frame of reference
     z: np.ndarray  # (T,) m
     heading: np.ndarray  # (T,) rad, direction the camera faces, from +x counter-clockwise
-    fitness: Fitness | None
+    score: dict[str, float] | None
     sim_seconds: float
     wall_seconds: float
     failure: str | None = None
+    task_failed: bool = False  # the task itself broke (raised, or gave no finite number)
+    world_seed: int | None = None  # the terrain's seed this trial ran on
 
     @property
     def value(self) -> float:
         """The number a learner maximises: the fitness, or FAILED_FITNESS."""
-        return self.fitness.fitness if self.fitness is not None else FAILED_FITNESS
+        return self.score["fitness"] if self.score is not None else FAILED_FITNESS
 
     @property
     def failed(self) -> bool:
         return self.failure is not None
 
+    @property
+    def displacement(self) -> float:
+        """Straight-line distance in the ground plane from the first to the last position."""
+        return float(np.hypot(*(self.xy[-1] - self.xy[0])))
 
-def divergence(times: np.ndarray, xy: np.ndarray, z: np.ndarray) -> str | None:
-    """Why a trajectory cannot be trusted, or None when it looks physical."""
+    @property
+    def path_length(self) -> float:
+        return path_length(self.xy)
+
+    @property
+    def final_position(self) -> list[float]:
+        return self.xy[-1].tolist()
+
+    def parts(self) -> dict[str, float]:
+        """The task's parts besides the fitness."""
+        return {k: v for k, v in (self.score or {}).items() if k != "fitness"}
+
+
+def divergence(times: np.ndarray, xy: np.ndarray, z: np.ndarray,
+               ground: np.ndarray | None = None) -> str | None:
+    """Why a trajectory cannot be trusted, or None when it looks physical; ``ground`` is
+    the surface's height under each sample (0: the flat floor)."""
     bad = ~(np.isfinite(xy).all(axis=1) & np.isfinite(z))
     if bad.any():
         return f"simulation diverged (NaN at t = {times[np.argmax(bad)]:.2f} s)"
-    high = z > MAX_HEIGHT
+    lift = z if ground is None else z - ground
+    high = lift > MAX_HEIGHT
     if high.any():
         k = int(np.argmax(high))
-        return f"body thrown off the ground (core at z = {z[k]:.2f} m, t = {times[k]:.2f} s)"
+        return (f"body thrown off the ground (core {lift[k]:.2f} m above it, "
+                f"t = {times[k]:.2f} s)")
     if len(times) > 1:
         with np.errstate(all="ignore"):
             speed = np.linalg.norm(np.diff(xy, axis=0), axis=1) / np.diff(times)

@@ -9,12 +9,13 @@ import numpy as np
 
 from tol.body.layout import Body
 from tol.brain.cpg import CPGNetwork
-from tol.sim.model import add_robot, compile_world, new_world
-from tol.sim.world import add_target
+from tol.sim.model import add_robot, compile_world
+from tol.sim.world import add_target, check_flat, ground_of, new_world
 from tol.trial.closed_loop import OracleSensor, make_agent, run_closed_loop
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.evaluate import Evaluator, check_params, finish
 from tol.trial.result import TrialResult
+from tol.trial.task import resolve_task
 
 
 def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
@@ -24,6 +25,7 @@ def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
     config, world = config or TrialConfig(), world or WorldConfig()
     if target_xy is None:
         return Evaluator(body, config, world=world).evaluate(params)[0]
+    check_flat(world, "a trial that steers towards a target")
     start = time.perf_counter()
     network = CPGNetwork.from_body(body)
     p = check_params(params, network.n_params)
@@ -34,4 +36,5 @@ def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
     target = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "target")
     agent = make_agent(sim.robot, body, p, config, OracleSensor(target))
     rec = run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz)
-    return finish(rec.times, rec.qpos[0], world, time.perf_counter() - start)
+    return finish(rec.times, rec.qpos[0], resolve_task(world.task), world, ground_of(world),
+                  time.perf_counter() - start)

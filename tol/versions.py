@@ -1,0 +1,52 @@
+"""The package versions a result was made with: stored with every run and experiment.
+
+Learning and selection amplify the last digits of a simulation, so a run resumed or
+repeated under another MuJoCo (or NumPy, SciPy, scikit-learn, pycma) goes elsewhere; the
+versions are recorded so that a resume under other ones says so, and refuses where
+exactness was asked for.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+from importlib.metadata import PackageNotFoundError, version
+
+from tol.errors import InputError
+
+PACKAGES = ("tol", "mujoco", "numpy", "scipy", "scikit-learn", "cma")
+
+
+@cache
+def versions() -> dict[str, str]:
+    """The versions of :data:`PACKAGES` in this process (read from their metadata, so
+    nothing heavy is imported)."""
+    out = {}
+    for name in PACKAGES:
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            out[name] = "absent"
+    return out
+
+
+def changed(stored: dict[str, str] | None) -> list[str]:
+    """``name then -> now`` for each package whose version differs from the stored one."""
+    if not stored:
+        return []
+    now = versions()
+    return [f"{k} {stored[k]} -> {now.get(k, 'absent')}" for k in sorted(stored)
+            if stored[k] != now.get(k, "absent")]
+
+
+def check_versions(stored: dict[str, str] | None, what: str, exact: bool,
+                   warn=print) -> None:
+    """Say in one line that ``what`` was made under other versions; refuse if ``exact``."""
+    diff = changed(stored)
+    if not diff:
+        return
+    line = (f"{what} was made with other package versions ({', '.join(diff)}): "
+            "the results will not match a run made under one set")
+    if exact:
+        raise InputError(f"{line}; install the versions it was made with "
+                         "(requirements.lock), or resume without --exact")
+    warn(f"note: {line}")
