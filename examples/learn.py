@@ -14,4 +14,5 @@ run = override(RunConfig(), {"learning.budget": 20, "learning.bea.switch_after":
                              "learning.trial.duration": 5.0, "seed": 3})
 outcome = learn(body, run)
 print(f"best fitness {outcome.best_fitness:.3f} after {outcome.evaluations} trials "
-      f"(switched to the ES after {outcome.switch_at}) in {outcome.wall_seconds:.1f} s")
+      f"(switched to the ES after {outcome.record['switch_at']}) in "
+      f"{outcome.wall_seconds:.1f} s")

@@ -17,5 +17,5 @@ print(f"{genome.number_of_nodes()} modules, {len(body.joints)} joints")
 evaluator = Evaluator(body, TrialConfig(duration=10.0))
 weights = np.random.default_rng(1).random((1, evaluator.n_params))  # one controller
 (result,) = evaluator.evaluate(weights)
-print(f"fitness {result.value:.3f}, displacement {result.fitness.displacement:.3f} m, "
+print(f"fitness {result.value:.3f}, displacement {result.displacement:.3f} m, "
       f"{result.sim_seconds:.0f} s simulated in {result.wall_seconds:.2f} s")

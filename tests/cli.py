@@ -1,4 +1,6 @@
-"""Running the real ``tol`` command in a subprocess, as a user would."""
+"""Running the real ``tol`` command: in a subprocess, as a user would (:func:`tol`), or in
+this process (:func:`tol_here`: the same ``main`` with its streams captured and its exit
+status returned), where the process boundary is not what a test is about."""
 
 from __future__ import annotations
 
@@ -28,6 +30,31 @@ def tol(*args: str, cwd: Path | None = None, timeout: float = 300) -> Run:
                        capture_output=True, text=True, cwd=cwd or ROOT, env=env,
                        timeout=timeout)
     return Run(p.returncode, p.stdout, p.stderr)
+
+
+def tol_here(*args: str, cwd: Path | None = None) -> Run:
+    """``tol ARGS`` run by this process's ``main``: stdout, stderr and the exit status as a
+    subprocess would give them (argparse's own exits included), the working directory and
+    the SIGTERM handler restored afterwards."""
+    import contextlib
+    import io
+    import signal
+
+    from tol.cli.main import main
+
+    out, err = io.StringIO(), io.StringIO()
+    here, handler = Path.cwd(), signal.getsignal(signal.SIGTERM)
+    try:
+        os.chdir(cwd or ROOT)
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                code = main([str(a) for a in args])
+            except SystemExit as e:
+                code = e.code if isinstance(e.code, int) else (0 if e.code is None else 2)
+    finally:
+        os.chdir(here)
+        signal.signal(signal.SIGTERM, handler)
+    return Run(code, out.getvalue(), err.getvalue())
 
 
 def assert_refused(run: Run, *needles: str) -> None:

@@ -3,7 +3,9 @@ folder outside the repository, and prints what it promises."""
 
 from __future__ import annotations
 
+import json
 import os
+import shlex
 import subprocess
 import sys
 
@@ -31,3 +33,40 @@ def test_example_runs_anywhere(script, tmp_path):
 
 def test_every_example_is_tested():
     assert {p.name for p in (ROOT / "examples").glob("*.py")} == set(EXPECT)
+    assert {p.name for p in EXTENDING.glob("*.py")} == set(EXTENSIONS)
+
+
+EXTENDING = ROOT / "examples" / "extending"
+# each extension, defined in a folder of the user's, and how it is used
+EXTENSIONS = {
+    "random_search.py": (["tol", "learn", "gecko7", "--config", "random_search.toml",
+                          "--db", "rs.db", "--quiet"], ["best fitness", "told 20"]),
+    "eastward.py": (["tol", "evolve", "eastward.toml", "--quiet"], ["2 generations"]),
+    "ramps.py": (["python", "ramps.py"], ["best fitness", "on ramps:ramps after 12 trials"]),
+    "long_brick.py": (["python", "long_brick.py"], ["longlegs: 10 boxes, 3 hinges",
+                                                    "individuals stored", "generations: 2"]),
+}
+
+
+@pytest.mark.parametrize("extension", sorted(EXTENSIONS))
+def test_an_extension_lives_in_the_users_folder(extension, tmp_path):
+    import shutil
+
+    folder = shutil.copytree(EXTENDING, tmp_path / "mine")
+    command, expected = EXTENSIONS[extension]
+    program = [sys.executable, "-m", "tol.cli.main"] if command[0] == "tol" else [sys.executable]
+    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+    run = subprocess.run([*program, *command[1:]], cwd=folder, capture_output=True, text=True,
+                         env=env, timeout=600)
+    assert run.returncode == 0, run.stderr
+    for needle in expected:
+        assert needle in run.stdout, run.stdout
+    if extension == "eastward.py":  # the champion replays to its stored fitness
+        best = subprocess.run([*program, "db", "best", "eastward.db", "-n", "1", "--json"],
+                              cwd=folder, capture_output=True, text=True, env=env, timeout=300)
+        (row,) = json.loads(best.stdout)
+        replay = subprocess.run([*program, *shlex.split(row["simulate"])[1:], "--json"],
+                                cwd=folder, capture_output=True, text=True, env=env, timeout=300)
+        out = json.loads(replay.stdout)
+        assert out["task"] == "eastward:east" and "drift" in out
+        assert out["fitness"] == pytest.approx(row["fitness"], abs=1e-12)

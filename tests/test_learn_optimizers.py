@@ -64,8 +64,11 @@ def test_rebuilt_from_stored_trials(name):
     whole = np.vstack(drive(OPTIMISERS[name](5), sphere, 60))
     stored = whole[:33]
     rebuilt = OPTIMISERS[name](5)
-    done = replay(rebuilt, stored, sphere(stored))
-    assert 33 - 10 < done <= 33  # whole batches replayed; a cut batch is re-asked
+    done, cut = replay(rebuilt, stored, sphere(stored))
+    assert 33 - 10 < done <= 33  # whole batches replayed; a cut batch handed back
+    assert (cut is None) == (done == 33)
+    if cut is not None:
+        np.testing.assert_array_equal(cut[: 33 - done], stored[done:])
     rest = np.vstack(drive(rebuilt, sphere, 60 - done))
     np.testing.assert_array_equal(rest, whole[done:])
 

@@ -33,6 +33,9 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
     db = tmp_path / "old.db"
     shutil.copy(SCHEMA1, db)
     before = db.read_bytes()
+    with sqlite3.connect(db) as con:  # what version 4 moves out of generic columns
+        old_parts = con.execute('SELECT id, delta, e1, e2, e3 FROM trials').fetchall()
+        old_switch = con.execute("SELECT id, switch_at FROM learning_runs").fetchall()
     run = tol("db", "summary", db)
     assert_refused(run, "schema version 1", f"tol db upgrade {db}")
     assert db.read_bytes() == before
@@ -40,6 +43,16 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
     assert up.code == 0, up.err
     assert up.out.strip() == f"{db}: schema version 1 -> {SCHEMA_VERSION}"
     assert tol("db", "upgrade", db).out.strip().endswith("up to date")
+    with sqlite3.connect(db) as con:
+        parts = {i: json.loads(p) for i, p in con.execute("SELECT id, parts FROM trials")}
+        records = dict(con.execute("SELECT id, record FROM learning_runs"))
+        sources = {json.loads(s)["task"]["name"]
+                   for (s,) in con.execute("SELECT sources FROM learning_runs")}
+    assert all(parts[i] == {"delta": d, "e1": a, "e2": b, "e3": c}
+               for i, d, a, b, c in old_parts)
+    assert all((json.loads(records[i]) if records[i] else None) ==
+               ({"switch_at": n} if n is not None else None) for i, n in old_switch)
+    assert sources == {"directed"}
     fresh = tmp_path / "new.db"
     open_database(str(fresh)).engine.dispose()
     assert columns(f"sqlite:///{db}") == columns(f"sqlite:///{fresh}")

@@ -8,8 +8,7 @@ import pytest
 from tol.body import HARDWARE, build_body
 from tol.genome import KINDS, GenomeError, add_module, new_genome, validate
 from tol.genome.lattice import lattice
-from tol.genome.modules import BACK_SLOT, BRICK, CORE, FRONT_SLOT, SLOTS
-from tol.genome.modules import revolve_types
+from tol.genome.modules import BACK_SLOT, BRICK, CORE, FRONT_SLOT, SLOTS, revolve_types
 
 HANGING = [kind for kind in KINDS.values() if kind.attach_slots]
 

@@ -13,11 +13,11 @@ from tol.brain.cpg import CPGNetwork
 from tol.errors import InputError
 from tol.sim.model import build_model
 from tol.sim.physics import Physics
+from tol.sim.world import ground_of
 from tol.trial.closed_loop import Agent, SteeringMemory, bearing, run_closed_loop
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.evaluate import Evaluator, ParameterError, finish
 from tol.trial.result import FAILED_FITNESS, divergence
-from tol.sim.world import ground_of
 from tol.trial.run import run_trial
 from tol.trial.task import resolve_task
 

@@ -23,6 +23,7 @@ from sqlalchemy import select
 
 from tol.analysis.lineage import draw_lineage
 from tol.body.layout import build_body
+from tol.comparison.config import load_learning
 from tol.config import from_dict, to_toml
 from tol.db.export import export_best
 from tol.db.models import Experiment, LearningRun, TrialRecord
@@ -87,7 +88,9 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
         for k, r in enumerate(rows, 1):
             log(f"report {2 + k}/{steps}: picture of {r['key']}")
             body = build_body(load_genome(r["genome_file"]))
-            picture_body(body, tmp / "bodies" / f"{file_stem(r['key'])}.png", *PICTURE)
+            world = load_learning(r["config_file"]).world if "config_file" in r else None
+            picture_body(body, tmp / "bodies" / f"{file_stem(r['key'])}.png", *PICTURE,
+                         world=world)
         champion = rows[0]
         log(f"report {3 + n_best}/{steps}: {champion['key']}'s ancestry and learning curve")
         draw_lineage(lineage(db, champion["key"], exp_id), tmp / "ancestry.png")
@@ -107,7 +110,7 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
         run = from_dict(RunConfig, upgrade_run(learned_with))
         film_trial(build_body(load_genome(champion["genome_file"])),
                    np.array(champion["weights"], dtype=float), run.learning.trial,
-                   tmp / "gait.webm", *VIDEO)
+                   tmp / "gait.webm", *VIDEO, world=run.world)
         log(f"report {5 + n_best}/{steps}: the page")
         (tmp / "index.html").write_text(_page(info, settings, rows, champion))
     return out / "index.html"

@@ -7,7 +7,7 @@ import argparse
 import mujoco
 
 from tol.body import build_body, frame_of_reference
-from tol.cli.common import print_json, read_genome
+from tol.cli.common import add_set_option, configured, print_json, read_genome
 from tol.errors import InputError
 from tol.files import PICTURE_SUFFIXES, output_file, write_atomic
 from tol.genome.io import save_genome
@@ -38,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         description="Write a genome's MuJoCo model (world and robot) as MJCF.")
     p.add_argument("genome", metavar="GENOME")
     p.add_argument("--mjcf", required=True, metavar="OUT.xml")
+    add_world_options(p)
     p.set_defaults(func=export)
 
     p = cmds.add_parser("picture", help="render a genome's body to PNG (offscreen)",
@@ -47,7 +48,23 @@ def register(sub: argparse._SubParsersAction) -> None:
                    type=output_file(*PICTURE_SUFFIXES))
     p.add_argument("--width", type=int, default=PICTURE_SIZE[0])
     p.add_argument("--height", type=int, default=PICTURE_SIZE[1])
+    add_world_options(p)
     p.set_defaults(func=picture)
+
+
+def add_world_options(p: argparse.ArgumentParser) -> None:
+    """The world a body is shown or exported in: a file's [world] table, then --set."""
+    p.add_argument("--config", metavar="FILE.toml", default=None,
+                   help="take the [world] table of an experiment, comparison or exported "
+                        "trial file (its terrain); --set overrides it")
+    add_set_option(p, "world (world.*)")
+
+
+def world_of(args: argparse.Namespace):
+    """The world the arguments name (the flat floor by default)."""
+    from tol.comparison.config import load_learning
+
+    return configured(load_learning(args.config), args, {}).world
 
 
 def info(args: argparse.Namespace) -> None:
@@ -85,7 +102,7 @@ def import_revolve(args: argparse.Namespace) -> None:
 def export(args: argparse.Namespace) -> None:
     from tol.sim.model import build_model
 
-    sim = build_model(build_body(read_genome(args.genome)))
+    sim = build_model(build_body(read_genome(args.genome)), world=world_of(args))
     xml = sim.spec.to_xml()
     mujoco.MjModel.from_xml_string(xml)  # what we write must load on its own
     write_atomic(args.mjcf, xml)
@@ -96,5 +113,6 @@ def picture(args: argparse.Namespace) -> None:
     from tol.trial.film import picture_body
 
     check_size(args.width, args.height, "picture")
-    picture_body(build_body(read_genome(args.genome)), args.output, args.width, args.height)
+    picture_body(build_body(read_genome(args.genome)), args.output, args.width, args.height,
+                 world_of(args))
     print(f"wrote {args.output}")

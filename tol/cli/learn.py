@@ -7,7 +7,6 @@ import argparse
 import shlex
 import sys
 
-from tol.body import build_body
 from tol.cli.common import (
     add_set_option,
     add_setting,
@@ -70,7 +69,7 @@ _METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N",
 
 def learn_command(args: argparse.Namespace) -> int | None:
     from tol.db.session import open_database
-    from tol.learn.store import create_run, load_run, run_to_budget
+    from tol.learn.store import load_run, new_run, run_to_budget
     from tol.progress import Progress
 
     workers = configured(ExecutionConfig(), args, {"--workers": "workers"},
@@ -81,10 +80,8 @@ def learn_command(args: argparse.Namespace) -> int | None:
         if args.genome is None:
             raise InputError("a GENOME is needed (or --resume RUN_ID)")
         genome = read_genome(args.genome)
-        build_body(genome)
         cfg = configured(load_learning(args.config), args, RUN_FLAGS)
-        db = open_database(args.db)
-        run_id = create_run(db, genome, cfg)
+        db, run_id = new_run(args.db, genome, cfg)
     else:
         given = settings_given(args, RUN_FLAGS)
         if given or args.config:

@@ -7,6 +7,7 @@ import argparse
 import sys
 
 from tol.brain.steering import BETA_DEG
+from tol.cli.body import add_world_options, world_of
 from tol.cli.common import add_setting, configured, print_json, read_genome
 from tol.config import choices
 from tol.db.session import DEFAULT_FILE
@@ -51,6 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--video", metavar="OUT.webm", default=None, help="film the first repetition",
                    type=output_file(*VIDEO_SUFFIXES))
     p.add_argument("--json", action="store_true")
+    add_world_options(p)
     p.set_defaults(func=scenario_command)
 
 
@@ -74,7 +76,9 @@ def scenario_command(args: argparse.Namespace) -> None:
     from tol.db.session import open_database
     from tol.scenario.run import SIDES
     from tol.scenario.study import brief, run_study
+    from tol.sim.world import check_flat
 
+    check_flat(world_of(args), "a scenario")
     sides = list(SIDES) if args.target == "all" else [args.target]
     if args.target_angle is not None and args.target == "all":
         raise InputError("--target-angle names one target; do not combine it with --target all")

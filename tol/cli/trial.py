@@ -10,12 +10,12 @@ import numpy as np
 from tol.body import build_body
 from tol.brain.cpg import CPGNetwork
 from tol.brain.weights import load_weights
-from tol.cli.common import add_setting, configured, print_json, read_genome
+from tol.cli.common import add_set_option, add_setting, configured, print_json, read_genome
 from tol.comparison.config import load_learning
 from tol.config import check_seed
 from tol.files import VIDEO_SUFFIXES, output_file
+from tol.learn.config import RunConfig
 from tol.sim.render import VIDEO_SIZE, check_size
-from tol.trial.config import TrialConfig, WorldConfig
 
 
 def add_controller_args(p: argparse.ArgumentParser) -> None:
@@ -30,7 +30,8 @@ def add_controller_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", metavar="FILE.toml", default=None,
                    help="take the [learning.trial] and [world] tables of an experiment, "
                         "comparison or exported trial file; options given here override them")
-    add_setting(p, "--duration", TrialConfig, "duration", metavar="S")
+    add_setting(p, "--duration", RunConfig, TRIAL_FLAGS["--duration"], metavar="S")
+    add_set_option(p, "trial and its world (learning.trial.*, world.*)")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -38,7 +39,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Run one open-loop trial of a controller and score it "
                                    "with the directed-locomotion fitness.")
     add_controller_args(p)
-    add_setting(p, "--target-angle", WorldConfig, "target_angle", metavar="DEG")
+    add_setting(p, "--target-angle", RunConfig, TRIAL_FLAGS["--target-angle"], metavar="DEG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=simulate)
 
@@ -53,6 +54,15 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--width", type=int, default=VIDEO_SIZE[0])
     p.add_argument("--height", type=int, default=VIDEO_SIZE[1])
     p.set_defaults(func=render)
+
+
+TRIAL_FLAGS = {"--duration": "learning.trial.duration", "--target-angle": "world.target_angle"}
+
+
+def trial_settings(args: argparse.Namespace) -> RunConfig:
+    """The trial's settings and world: the --config file's, then the flags and --set."""
+    flags = {f: k for f, k in TRIAL_FLAGS.items() if hasattr(args, f[2:].replace("-", "_"))}
+    return configured(load_learning(args.config), args, flags)
 
 
 def controller(args: argparse.Namespace):
@@ -71,9 +81,8 @@ def controller(args: argparse.Namespace):
 def simulate(args: argparse.Namespace) -> None:
     from tol.trial.evaluate import Evaluator
 
-    run = load_learning(args.config)
-    config = configured(run.learning.trial, args, {"--duration": "duration"})
-    world = configured(run.world, args, {"--target-angle": "target_angle"})
+    run = trial_settings(args)
+    config, world = run.learning.trial, run.world
     body, params = controller(args)
     result = Evaluator(body, config, world=world).evaluate(params)[0]
     out = {
@@ -108,8 +117,8 @@ def render(args: argparse.Namespace) -> None:
     from tol.trial.film import film_trial
 
     check_size(args.width, args.height, "video")
-    config = configured(load_learning(args.config).learning.trial, args,
-                        {"--duration": "duration"})
+    run = trial_settings(args)
+    config = run.learning.trial
     body, params = controller(args)
-    frames = film_trial(body, params, config, args.output, args.width, args.height)
+    frames = film_trial(body, params, config, args.output, args.width, args.height, run.world)
     print(f"wrote {args.output} ({frames} frames at {config.control_hz:g} fps)")

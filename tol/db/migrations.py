@@ -94,11 +94,24 @@ def open_parts(op: Operations, dialect: str) -> None:
         op.drop_column("learning_runs", "switch_at")
     columns = {c["name"] for c in sa.inspect(bind).get_columns("trials")}
     if "e1" in columns:
-        pairs = ", ".join(f"'{c}', {c}" for c in TASK_PARTS)
-        op.execute(f"UPDATE trials SET parts = {json_object}({pairs}) "
-                   "WHERE parts IS NULL AND e1 IS NOT NULL")
+        _move_parts(bind)
         for c in TASK_PARTS:
             op.drop_column("trials", c)
+
+
+def _move_parts(bind: Connection) -> None:
+    """The directed task's parts into ``trials.parts``, written by Python's JSON (every
+    digit of a float kept: SQLite's json_object rounds to 15)."""
+    import json
+
+    names = ", ".join(TASK_PARTS)
+    rows = bind.execute(sa.text(f"SELECT id, {names} FROM trials "
+                                "WHERE parts IS NULL AND e1 IS NOT NULL")).all()
+    value = ":parts" if bind.dialect.name == "sqlite" else "CAST(:parts AS JSON)"
+    if rows:
+        bind.execute(sa.text(f"UPDATE trials SET parts = {value} WHERE id = :id"),
+                     [{"id": r[0], "parts": json.dumps(dict(zip(TASK_PARTS, r[1:], strict=True)))}
+                      for r in rows])
 
 
 def _add_column(op: Operations, table: str, column: sa.Column) -> None:

@@ -41,11 +41,14 @@ class ReplayMismatch(InputError):
     """Stored trials that this optimiser (with this seed and configuration) did not ask."""
 
 
-def replay(opt: Optimizer, x: np.ndarray, y: np.ndarray, atol: float = 1e-9) -> int:
-    """Feed stored (x, y) through ask/tell; returns how many were consumed.
+def replay(opt: Optimizer, x: np.ndarray, y: np.ndarray,
+           atol: float = 1e-9) -> tuple[int, np.ndarray | None]:
+    """Feed stored (x, y) through ask/tell; returns how many were consumed and, when the
+    stored trials end inside a batch (the process died mid-batch), that batch as asked.
 
-    The stored trials must be the ones the optimiser asks for; what is left of a batch
-    that was cut short (the process died mid-batch) is returned to the caller to run.
+    The stored trials must be the ones the optimiser asks for. The cut batch is handed
+    back rather than asked again, since a learner need not give the same batch twice;
+    the caller runs what is left of it.
     """
     done = 0
     while done < len(x):
@@ -61,7 +64,7 @@ def replay(opt: Optimizer, x: np.ndarray, y: np.ndarray, atol: float = 1e-9) -> 
             raise ReplayMismatch(f"stored trial {done} is not what the optimiser asks for: "
                                  "the seed or the configuration differ from the run's")
         if k < len(batch):
-            return done  # a partial batch: the caller re-asks and runs the rest
+            return done, batch  # a partial batch: the caller runs the rest of it
         opt.tell(x[done:done + k], y[done:done + k])
         done += k
-    return done
+    return done, None

@@ -101,14 +101,15 @@ def learn(body: Body, run: RunConfig, *, workers: int = 1,
     ys = np.array([h[1] for h in history], dtype=float)
     best = float(ys.max()) if len(ys) else -np.inf
     t = time.perf_counter()
-    done = replay(opt, xs, ys)
+    done, cut = replay(opt, xs, ys)
     opt_seconds += time.perf_counter() - t
     pending = list(zip(xs[done:], ys[done:], strict=True))  # the start of a cut batch
     n = len(history)
     while n < budget:
         t = time.perf_counter()
         phase = opt.phase
-        batch = opt.ask()[: budget - (n - len(pending))]
+        batch = (opt.ask() if cut is None else cut)[: budget - (n - len(pending))]
+        cut = None
         asked = time.perf_counter() - t
         known = pending[: len(batch)]
         for (px, _), bx in zip(known, batch, strict=False):

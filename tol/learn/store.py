@@ -13,7 +13,7 @@ from tol.body.layout import build_body
 from tol.config import ConfigError, from_dict, to_dict
 from tol.db.lease import leased
 from tol.db.models import LearningRun, TrialRecord, now
-from tol.db.session import Database
+from tol.db.session import Database, open_database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
 from tol.learn.base import Optimizer
@@ -23,11 +23,21 @@ from tol.progress import Progress
 from tol.versions import versions
 
 
-def create_run(db: Database, genome: nx.DiGraph, cfg: RunConfig,
-               individual_id: int | None = None) -> int:
-    """Store a new run; its learner, task and terrain must load and its learner be
-    buildable for this body first (one line if not), so nothing is stored in vain."""
+def new_run(url: str | None, genome: nx.DiGraph, cfg: RunConfig) -> tuple[Database, int]:
+    """A new learning run in the database at ``url`` (made if need be), once its learner,
+    task and terrain load and its learner builds for this body: a run that cannot start
+    leaves no database behind."""
     check_buildable(build_body(genome), cfg)
+    db = open_database(url)
+    return db, create_run(db, genome, cfg, checked=True)
+
+
+def create_run(db: Database, genome: nx.DiGraph, cfg: RunConfig,
+               individual_id: int | None = None, checked: bool = False) -> int:
+    """Store a new run; its learner, task and terrain must load and its learner be
+    buildable for this body first (one line if not; ``checked``: the caller did it)."""
+    if not checked:
+        check_buildable(build_body(genome), cfg)
     with db.session() as s:
         run = LearningRun(genome_id=db.genome_id(s, genome), individual_id=individual_id,
                           robot=str(genome.graph.get("name", "robot")),

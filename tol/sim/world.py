@@ -46,6 +46,9 @@ TARGET_HEIGHT = 0.20  # m
 FLOOR_SIZE = 20.0  # m, half the floor's side
 FLOOR_FRICTION = (1.0, 0.005, 0.0001)  # sliding, torsional, rolling (MuJoCo's defaults)
 EXTENT = 8.0  # m, half the side of the square the terrain covers
+LIFT = 0.001  # m a heightfield stands above the floor, so the two never draw over each other
+STEP_EDGE = 0.02  # m, the heightfield's grid on steps: how wide a step's edge slopes
+TERRAIN_SQUARES = 2.0  # checker repeats per metre on terrain (squares of 0.25 m)
 RAY_TOP = 100.0  # m; rays that find the surface start this high
 
 
@@ -109,7 +112,7 @@ def _add_heightfield(spec: mujoco.MjSpec, heights: np.ndarray, top: float) -> No
     spec.add_hfield(name="terrain", size=[EXTENT, EXTENT, top, 0.1], nrow=n, ncol=n,
                     userdata=np.clip(heights, 0.0, 1.0).ravel().tolist())
     spec.worldbody.add_geom(name="terrain", type=mujoco.mjtGeom.mjGEOM_HFIELD,
-                            hfieldname="terrain", material="floor",
+                            hfieldname="terrain", material="terrain", pos=[0, 0, LIFT],
                             friction=list(FLOOR_FRICTION))
 
 
@@ -117,7 +120,7 @@ def _hills(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator
     from scipy.ndimage import gaussian_filter  # here: only hills need it
 
     c = world.hills
-    step = min(0.05, c.scale / 4)
+    step = c.scale / 8  # linear between points an eighth of a hill apart: smooth enough
     noise = gaussian_filter(rng.standard_normal((_grid(step), _grid(step))),
                             sigma=c.scale / (2 * step), mode="wrap")
     lo, hi = noise.min(), noise.max()
@@ -131,25 +134,22 @@ def _rough(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator
 
 def _steps(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
     c = world.steps
-    n = int(2 * EXTENT // c.width)
+    n = int(2 * EXTENT // c.width)  # whole tiles, centred; the floor beyond
     levels = rng.integers(0, c.levels + 1, size=(n, n))
-    start = -n * c.width / 2
-    for i in range(n):
-        for j in range(n):
-            if levels[i, j] == 0:
-                continue
-            h = levels[i, j] * c.height
-            spec.worldbody.add_geom(
-                name=f"step{i}_{j}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                size=[c.width / 2, c.width / 2, h / 2],
-                pos=[start + (j + 0.5) * c.width, start + (i + 0.5) * c.width, h / 2],
-                material="floor", friction=list(FLOOR_FRICTION))
+    points = _grid(STEP_EDGE)
+    # each grid point takes the level of the tile it falls in (edges STEP_EDGE m wide);
+    # a heightfield, since hundreds of boxes make every physics step's broadphase slow
+    tile = np.floor((np.linspace(-EXTENT, EXTENT, points) + n * c.width / 2) / c.width)
+    inside = (tile >= 0) & (tile < n)
+    index = np.clip(tile, 0, n - 1).astype(int)
+    heights = levels[np.ix_(index, index)] * (inside[:, None] & inside[None, :])
+    _add_heightfield(spec, heights / c.levels, c.levels * c.height)
 
 
 def _slope(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
     floor = spec.geom("floor")
     a = math.radians(world.slope.angle)
-    floor.quat = [math.cos(-a / 2), math.sin(-a / 2), 0.0, 0.0]  # about x: +y rises
+    floor.quat = [math.cos(a / 2), math.sin(a / 2), 0.0, 0.0]  # about x: z = y tan(angle)
 
 
 @dataclass(frozen=True)
@@ -184,6 +184,7 @@ def resolve_terrain(name: str) -> Terrain:
     fn, source = _user_builder(name)
 
     def build(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
+        _check_call(fn, name, world.options)
         try:
             fn(spec, world.terrain_seed, **world.options)
         except Exception as e:  # the user's builder: whatever it raises is theirs
@@ -203,9 +204,11 @@ def _user_builder(name: str) -> tuple[Callable[..., Any], Source]:
 
 def check_builder(name: str, options: dict[str, Any]) -> None:
     """A user's builder must take ``(spec, seed, **options)``, before anything runs."""
-    if not is_user_name(name):
-        return
-    fn, _ = _user_builder(name)
+    if is_user_name(name):
+        _check_call(_user_builder(name)[0], name, options)
+
+
+def _check_call(fn: Callable[..., Any], name: str, options: dict[str, Any]) -> None:
     try:
         inspect.signature(fn).bind(None, 0, **options)
     except (TypeError, ValueError) as e:
@@ -235,6 +238,10 @@ def new_world(physics: Physics = DEFAULT_PHYSICS,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=64, height=64,
                      rgb1=[0.75, 0.82, 0.9], rgb2=[0.95, 0.95, 0.95])
     mat = spec.add_material(name="floor", texrepeat=[FLOOR_SIZE, FLOOR_SIZE])
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    # terrain: the same checker, its squares a fixed size whatever the geom's
+    mat = spec.add_material(name="terrain", texrepeat=[TERRAIN_SQUARES, TERRAIN_SQUARES],
+                            texuniform=True, rgba=[0.85, 0.82, 0.75, 1.0])
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
     spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE,
                             size=[FLOOR_SIZE, FLOOR_SIZE, 0.1], material="floor",

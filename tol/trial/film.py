@@ -12,13 +12,15 @@ from tol.body.layout import Body
 from tol.sim.model import build_model
 from tol.sim.render import VIDEO_SIZE, TrialFilm, render_picture
 from tol.trial.closed_loop import make_agent, run_closed_loop
-from tol.trial.config import TrialConfig
+from tol.trial.config import TrialConfig, WorldConfig
 
 
 def film_trial(body: Body, params: np.ndarray, config: TrialConfig, path: str | Path,
-               width: int = VIDEO_SIZE[0], height: int = VIDEO_SIZE[1]) -> int:
-    """Write the video of one trial (one frame per controller step); returns the frames."""
-    sim = build_model(body, config.physics)
+               width: int = VIDEO_SIZE[0], height: int = VIDEO_SIZE[1],
+               world: WorldConfig | None = None) -> int:
+    """Write the video of one trial in its world (one frame per controller step); returns
+    the frames."""
+    sim = build_model(body, config.physics, world)
     agent = make_agent(sim.robot, body, params, config)
     with TrialFilm(sim.model, sim.robot.root, path, config.control_hz, width,
                    height) as film:
@@ -27,8 +29,9 @@ def film_trial(body: Body, params: np.ndarray, config: TrialConfig, path: str | 
     return config.n_controls
 
 
-def picture_body(body: Body, path: str | Path, width: int, height: int) -> Path:
-    """A still picture of a body at rest."""
-    sim = build_model(body)
+def picture_body(body: Body, path: str | Path, width: int, height: int,
+                 world: WorldConfig | None = None) -> Path:
+    """A still picture of a body at rest, on the ground of ``world``."""
+    sim = build_model(body, world=world)
     data = mujoco.MjData(sim.model)
     return render_picture(sim.model, data, sim.robot.root, path, width, height)
