@@ -219,7 +219,7 @@ def test_every_cli_default_is_the_trees():
             assert shown.group(1) == ("unset" if default is None else toml_value(default)), \
                 (command, key)
     assert {("learn", "learning.budget"), ("evolve", "learning.budget"),
-            ("simulate", "duration"), ("bench", "duration"), ("scenario", "duration"),
+            ("simulate", "learning.trial.duration"), ("bench", "duration"), ("scenario", "duration"),
             ("compare", "execution.workers"), ("learn", "workers")} <= checked
 
 

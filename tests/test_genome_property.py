@@ -16,7 +16,8 @@ from tol.genome.random import random_genome
 from tol.sim.model import build_model
 
 genomes = st.builds(
-    lambda seed, size, p: random_genome(np.random.default_rng(seed), size, p),
+    lambda seed, size, p: random_genome(np.random.default_rng(seed), size,
+                                        {"hinge": p, "brick": 1.0 - p}),
     st.integers(0, 2**32 - 1), st.integers(1, 25), st.floats(0.0, 1.0),
 )
 

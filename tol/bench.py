@@ -59,7 +59,7 @@ def trial_speed(body: Body, config: TrialConfig, reps: int = REPS,
         controls = np.repeat(ev.controls(p), config.steps_per_control, axis=1)
         data = mujoco.MjData(ev.sim.model)
         t = time.perf_counter()
-        rollout.rollout(ev.sim.model, data, ev._initial, controls)
+        rollout.rollout(ev.sim.model, data, ev.scene(ev.world.terrain_seed).initial, controls)
         bare.append(time.perf_counter() - t)
     overhead = statistics.median(t / i - 1.0 for t, i in zip(trial, inside, strict=True))
     steps = config.n_controls * config.steps_per_control

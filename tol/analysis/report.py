@@ -22,6 +22,7 @@ from matplotlib.figure import Figure
 from sqlalchemy import select
 
 from tol.analysis.lineage import draw_lineage
+from tol.analysis.worlds import stored_replays
 from tol.body.layout import build_body
 from tol.comparison.config import load_learning
 from tol.config import from_dict, to_toml
@@ -112,18 +113,29 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
                    np.array(champion["weights"], dtype=float), run.learning.trial,
                    tmp / "gait.webm", *VIDEO, world=run.world)
         log(f"report {5 + n_best}/{steps}: the page")
-        (tmp / "index.html").write_text(_page(info, settings, rows, champion))
+        (tmp / "index.html").write_text(_page(info, settings, rows, champion,
+                                              stored_replays(db, exp_id)))
     return out / "index.html"
 
 
 def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
-          champion: dict[str, Any]) -> str:
+          champion: dict[str, Any], replays: dict[str, dict[str, float]]) -> str:
     e = html.escape
     gens = info["generations"]
     summary_rows = "".join(
         f"<tr><td>{g['generation']}</td><td>{g['size']}</td><td>{g['born']}</td>"
         f"<td>{g['best']:.3f}</td><td>{g['mean']:.3f}</td><td>{g['median']:.3f}</td>"
-        f"<td>{g['distinct_bodies']}</td><td>{g['diversity']:.2f}</td></tr>" for g in gens)
+        f"<td>{g['distinct_bodies']}</td><td>{g['diversity']:.2f}</td>"
+        f"<td>{e(g['world'].get('terrain', ''))} ({e(g['world'].get('task', ''))})</td></tr>"
+        for g in gens)
+    terrains = list(dict.fromkeys(t for per in replays.values() for t in per))
+    replay_table = "" if not replays else (
+        "<h2>The best on other worlds</h2><p>Each learned controller replayed on each terrain "
+        "(<code>tol db best --worlds</code>).</p><table><tr><th>key</th>"
+        + "".join(f"<th>{e(t)}</th>" for t in terrains) + "</tr>" + "".join(
+            f"<tr><td>{e(k)}</td>" + "".join(
+                f"<td>{per[t]:.3f}</td>" if t in per else "<td></td>" for t in terrains)
+            + "</tr>" for k, per in replays.items()) + "</table>")
     bodies = "".join(
         f"<figure><img src=\"bodies/{e(file_stem(r['key']))}.png\" alt=\"{e(r['key'])}\">"
         f"<figcaption>{e(r['key'])}: {r['fitness']:.3f}, {r['modules']} modules</figcaption>"
@@ -148,7 +160,8 @@ recorded, {info['failed_individuals']} newborns that could not learn.</p>
 <h2>Fitness per generation</h2><img src="fitness.png" alt="fitness per generation">
 <h2>Diversity per generation</h2><img src="diversity.png" alt="diversity per generation">
 <table><tr><th>generation</th><th>size</th><th>born</th><th>best</th><th>mean</th>
-<th>median</th><th>bodies</th><th>diversity</th></tr>{summary_rows}</table>
+<th>median</th><th>bodies</th><th>diversity</th><th>world (task)</th></tr>{summary_rows}
+</table>
 <h2>The best bodies</h2><div class="grid">{bodies}</div>
 <h2>The champion, {e(champion['key'])}</h2>
 <div class="grid"><img src="ancestry.png" alt="ancestry">
@@ -159,6 +172,7 @@ height="{VIDEO[1]}"></video>
 <p>Run the commands from this folder; the files are in <code>best/</code>.</p>
 <table><tr><th>key</th><th>fitness</th><th>born</th><th>modules</th><th>hinges</th>
 <th>origin</th><th>replay</th></tr>{best_rows}</table>
+{replay_table}
 <h2>Settings</h2><pre>{e(settings)}</pre>
 <p id="media-check">checking the pictures and the video ...</p>
 <script>

@@ -25,6 +25,18 @@ def descriptor(graph: dict[str, Any]) -> np.ndarray:
     return np.array([s["modules"], s["hinges"], s["bricks"], s["limbs"], *extent], dtype=float)
 
 
+def size(graph: dict[str, Any]) -> dict[str, float]:
+    """A body's size at rest in metres: ``extent``, the larger side of the ground it
+    covers, and ``height``, from its lowest to its highest part."""
+    from tol.body.layout import build_body
+
+    body = build_body(genome_from_dict(graph))
+    low = np.min([b.center - b.extents() for b in body.boxes], axis=0)
+    high = np.max([b.center + b.extents() for b in body.boxes], axis=0)
+    span = high - low
+    return {"extent": float(max(span[0], span[1])), "height": float(span[2])}
+
+
 def diversity(graphs: list[dict[str, Any]]) -> float:
     """Mean pairwise L1 distance between body descriptors (0 when all bodies match)."""
     if len(graphs) < 2:

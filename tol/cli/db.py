@@ -41,6 +41,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--export", metavar="DIR", default=None,
                    help="write each one's genome and weights files here (default: "
                         f"{EXPORT_FOLDER.format(id='<id>')}, in the working directory)")
+    q.add_argument("--worlds", metavar="TERRAINS", default=None,
+                   help="also replay each on these terrains (flat,hills,rough), print and "
+                        "store the fitness on each")
     q.add_argument("--json", action="store_true")
     q.set_defaults(func=best_command)
 
@@ -110,10 +113,25 @@ def best_command(args: argparse.Namespace) -> None:
 
     if args.n < 1:
         raise InputError("-n must be at least 1")
-    rows = export_best(_open(args.db), args.n, args.experiment, args.export)
+    terrains = None
+    if args.worlds is not None:
+        from tol.analysis.worlds import parse_worlds
+
+        terrains = parse_worlds(args.worlds)
+    db = _open(args.db)
+    rows = export_best(db, args.n, args.experiment, args.export)
+    replays = []
+    if terrains:
+        from tol.analysis.worlds import format_worlds, replay_on_worlds
+
+        replays = replay_on_worlds(db, terrains, args.n, args.experiment)
+        for r, w in zip(rows, replays, strict=True):
+            r["worlds"] = w["worlds"]
     if args.json:
         print_json(rows)
         return
+    if replays:
+        print(format_worlds(replays, terrains))
     for r in rows:
         print(f"{r['key']} (id {r['id']}): fitness {r['fitness']:.3f}, {r['modules']} modules, "
               f"{r['hinges']} hinges, born in generation {r['generation']} ({r['origin']})")

@@ -81,12 +81,17 @@ def format_summary(result: dict) -> str:
     lines = [f"experiment {result['experiment']} ({result['name']}, seed {result['seed']}): "
              f"{result['status']}, {result['generations_completed']} "
              f"{'blocks of births' if blocks else 'generations'}"]
+    # the world of each generation, where it is not the paper's flat ground throughout
+    worlds = any(g["world"].get("terrain", "flat") != "flat" or g["world"].get("task",
+                 "directed") != "directed" for g in result["generations"])
     lines.append(f"{'block' if blocks else 'generation':>10}  size  born    best    mean  median"
-                 "  bodies  diversity")
+                 "  bodies  diversity" + ("  world" if worlds else ""))
     for g in result["generations"]:
         lines.append(f"{g['generation']:>10}  {g['size']:>4}  {g['born']:>4}  {g['best']:>6.3f}"
                      f"  {g['mean']:>6.3f}  {g['median']:>6.3f}  {g['distinct_bodies']:>6}"
-                     f"  {g['diversity']:>9.2f}")
+                     f"  {g['diversity']:>9.2f}"
+                     + (f"  {g['world'].get('terrain')} ({g['world'].get('task')})"
+                        if worlds else ""))
     if result.get("failed_individuals"):
         lines.append(f"{result['failed_individuals']} newborns could not learn")
     return "\n".join(lines)

@@ -4,11 +4,15 @@ replay it, so a result can be watched again without the database."""
 from __future__ import annotations
 
 import shlex
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from sqlalchemy import select
+
 from tol.brain.weights import save_weights
 from tol.config import from_dict, to_toml
+from tol.db.models import TrialRecord
 from tol.db.queries import BEST_N, best, experiment_id
 from tol.db.session import Database
 from tol.files import atomic_folder, file_stem, write_atomic
@@ -16,6 +20,19 @@ from tol.genome.io import genome_from_dict, save_genome
 from tol.learn.config import RunConfig, upgrade_stored
 
 EXPORT_FOLDER = "database/best/experiment-{id}"  # relative to the working directory
+
+
+def replay_config(db: Database, run_id: int, run: RunConfig) -> RunConfig:
+    """The settings that replay a run's best trial: a run that drew its terrain per trial
+    is replayed on the terrain of that trial."""
+    if run.world.resample != "trial":
+        return run
+    with db.session() as s:
+        seed = s.scalar(select(TrialRecord.world_seed).where(TrialRecord.run_id == run_id)
+                        .order_by(TrialRecord.fitness.desc(), TrialRecord.index).limit(1))
+    if seed is None:
+        return run
+    return replace(run, world=replace(run.world, terrain_seed=seed, resample="never"))
 
 
 def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
@@ -38,7 +55,8 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
             stored = r.pop("run_config")
             if stored is not None:  # the trial settings and the world it learned in
                 cfile = folder / f"{stem}.trial.toml"
-                run = from_dict(RunConfig, upgrade_stored(stored))
+                run = replay_config(db, r["learning_run"], from_dict(RunConfig,
+                                                                     upgrade_stored(stored)))
                 write_atomic(tmp / cfile.name, to_toml(run))
                 files += f" --config {shlex.quote(str(cfile))}"
                 r["config_file"] = str(cfile)

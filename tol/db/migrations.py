@@ -57,11 +57,24 @@ def open_parts(op: Operations, dialect: str) -> None:
     the directed task's parts (``delta``, ``e1``-``e3``) into ``trials.parts``; runs and
     experiments gain the code of their parts (``sources``) and the package versions they
     ran with; genomes and individuals their module counts per kind; trials the terrain's
-    seed; individuals the world they learned in. Rows written before keep every value
-    (the BEA's switch point, the parts); their sources are the built-ins that were all
-    there was then."""
+    seed; individuals the world they learned in; a new table holds controllers replayed
+    on other worlds (``world_replays``). Rows written before keep every value (the BEA's
+    switch point, the parts); their sources are the built-ins that were all there was
+    then."""
     bind = op.get_bind()
     json_object = "json_object" if dialect == "sqlite" else "json_build_object"
+    if "world_replays" not in sa.inspect(bind).get_table_names():
+        op.create_table(
+            "world_replays", sa.Column("id", sa.Integer(), primary_key=True),
+            sa.Column("experiment_id", sa.Integer(), sa.ForeignKey("experiments.id"),
+                      nullable=False, index=True),
+            sa.Column("individual_id", sa.Integer(), sa.ForeignKey("individuals.id"),
+                      nullable=False),
+            sa.Column("terrain", sa.String(255), nullable=False),
+            sa.Column("world", sa.JSON(), nullable=False),
+            sa.Column("fitness", sa.Float(), nullable=False),
+            sa.Column("failure", sa.Text(), nullable=True),
+            sa.Column("created_at", sa.DateTime(), nullable=False))
     for table in ("experiments", "learning_runs"):
         _add_column(op, table, sa.Column("sources", sa.JSON(), nullable=True))
         _add_column(op, table, sa.Column("versions", sa.JSON(), nullable=True))

@@ -16,6 +16,7 @@ individuals    a robot of an experiment: genome, generation of birth, parents, b
                generation of death, status (conceived, learned, failed), order of arrival
                (asynchronous mode), the world it learned in
 population     who was alive in each generation
+world_replays  an individual's learned controller replayed on another world
 scenario_runs  a test of a learned controller in a scenario, with its trajectories
 """
 
@@ -166,6 +167,21 @@ class TrialRecord(Base):
     wall_sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     wall_optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     failure: Mapped[str | None] = mapped_column(Text, default=None)
+
+
+class WorldReplay(Base):
+    """An individual's learned controller replayed on another world (``tol db best
+    --worlds``): how a gait carries over."""
+
+    __tablename__ = "world_replays"
+    id: Mapped[int] = mapped_column(primary_key=True)
+    experiment_id: Mapped[int] = mapped_column(ForeignKey("experiments.id"), index=True)
+    individual_id: Mapped[int] = mapped_column(ForeignKey("individuals.id"))
+    terrain: Mapped[str] = mapped_column(String(255))
+    world: Mapped[dict[str, Any]] = mapped_column(JSON)  # the whole [world] it ran in
+    fitness: Mapped[float] = mapped_column(Float)
+    failure: Mapped[str | None] = mapped_column(Text, default=None)
+    created_at: Mapped[datetime] = mapped_column(default=now)
 
 
 class ScenarioRun(Base):

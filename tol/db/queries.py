@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 from sqlalchemy import func, select
 
-from tol.body.morphology import diversity
+from tol.body.morphology import diversity, size
+from tol.config import ConfigError, from_dict, to_dict
 from tol.db.models import (
     Experiment,
     GenomeRecord,
@@ -20,6 +21,8 @@ from tol.db.models import (
 )
 from tol.db.session import Database
 from tol.errors import InputError
+from tol.sim.world import TERRAIN_SETTINGS
+from tol.trial.config import WorldConfig
 
 
 def experiment_id(db: Database, experiment: int | None = None) -> int:
@@ -54,6 +57,7 @@ def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
         failed = s.scalar(select(func.count()).where(Individual.experiment_id == exp_id,
                                                      Individual.status == "failed"))
         mode = (exp.config.get("selection") or {}).get("mode", "generational")
+        world = stored_world(exp.config)
         info = {"experiment": exp_id, "name": exp.name, "seed": exp.seed, "status": exp.status,
                 "mode": mode, "generations_completed": exp.generation + 1,
                 "failed_individuals": failed}
@@ -67,8 +71,33 @@ def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
                       "best": float(f.max()), "mean": float(f.mean()),
                       "median": float(np.median(f)),
                       "distinct_bodies": len({m[1] for m in members}),
-                      "diversity": diversity([m[2] for m in members])})
+                      "diversity": diversity([m[2] for m in members]),
+                      "world": world_of_generation(world, gen)})
     return {**info, "generations": table}
+
+
+def stored_world(config: dict[str, Any]) -> WorldConfig | None:
+    """An experiment's ``[world]`` as today's tree reads it (None if it no longer reads)."""
+    try:
+        return from_dict(WorldConfig, config.get("world") or {})
+    except ConfigError:
+        return None
+
+
+def world_of_generation(world: WorldConfig | None, generation: int) -> dict[str, Any]:
+    """The world a generation's newborns learned in: task, terrain and the terrain's
+    settings and seed (with ``resample``, each newborn's or trial's seed is its own)."""
+    if world is None:
+        return {}
+    w = world.at(generation)
+    out: dict[str, Any] = {"task": w.task, "terrain": w.terrain}
+    if w.terrain in TERRAIN_SETTINGS:
+        out[w.terrain] = to_dict(getattr(w, w.terrain))
+    if w.terrain != "flat":
+        out.update(terrain_seed=w.terrain_seed, resample=w.resample)
+    if w.options:
+        out["options"] = w.options
+    return out
 
 
 def find_individual(db: Database, ref: str, experiment: int | None = None) -> Individual:
@@ -182,18 +211,25 @@ def learning_delta(db: Database, experiment: int) -> dict[int, float]:
     return {g: float(np.mean(v)) for g, v in sorted(per.items())}
 
 
-TRAITS = ("modules", "hinges", "bricks", "limbs")
+COUNTS = ("modules", "hinges", "bricks", "limbs")  # stored with every individual
+SIZES = ("extent", "height")  # metres, from the body at rest
+TRAITS = (*COUNTS, *SIZES)
 
 
 def body_traits(db: Database, experiment: int) -> dict[int, dict[str, float]]:
     """Per generation: the population's mean of each body trait."""
-    columns = [getattr(Individual, t) for t in TRAITS]
+    columns = [getattr(Individual, t) for t in COUNTS]
     with db.session() as s:
-        rows = s.execute(select(PopulationMember.generation, *columns)
+        rows = s.execute(select(PopulationMember.generation, GenomeRecord.hash,
+                                GenomeRecord.graph, *columns)
                          .join(Individual, Individual.id == PopulationMember.individual_id)
+                         .join(GenomeRecord, GenomeRecord.id == Individual.genome_id)
                          .where(PopulationMember.experiment_id == experiment)).all()
+    sizes: dict[str, dict[str, float]] = {}
     per: dict[int, list] = {}
-    for gen, *values in rows:
-        per.setdefault(gen, []).append(values)
+    for gen, digest, graph, *counts in rows:
+        if digest not in sizes:
+            sizes[digest] = size(graph)
+        per.setdefault(gen, []).append([*counts, *(sizes[digest][k] for k in SIZES)])
     return {g: dict(zip(TRAITS, np.mean(v, axis=0).tolist(), strict=True))
             for g, v in sorted(per.items())}

@@ -117,14 +117,19 @@ class ExperimentConfig(Node):
                               "population.size with generational survivors")
         for g in pop.initial:
             check_genome(g, "population.initial")
+        for i, change in enumerate(self.world.changes):
+            if change["generation"] > self.generations:
+                raise ConfigError(f"world.changes[{i}].generation", f"{change['generation']} is "
+                                  f"past the last generation ({self.generations})")
 
     @property
     def database(self) -> str:
         return self.db or f"database/{file_stem(self.name)}.db"
 
-    def run_config(self, seed: int) -> RunConfig:
-        """A newborn's learning run."""
-        return RunConfig(self.learning, self.world, seed)
+    def run_config(self, seed: int, generation: int) -> RunConfig:
+        """A newborn's learning run: in the world of its generation (the changes up to
+        it applied), its terrain seed its own where the experiment resamples per newborn."""
+        return RunConfig(self.learning, self.world.at(generation).for_run(seed), seed)
 
     def stored(self) -> dict[str, Any]:
         """What is stored with the experiment and compared on resume: what it computes."""

@@ -151,7 +151,8 @@ def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: i
 
 
 def job_of(exp: ExperimentConfig, n: Newborn) -> InfancyJob:
-    return InfancyJob(n.key, genome_to_dict(n.genome), to_dict(exp.run_config(n.learn_seed)),
+    run = exp.run_config(n.learn_seed, n.generation)
+    return InfancyJob(n.key, genome_to_dict(n.genome), to_dict(run),
                       None if n.initial is None else [float(v) for v in n.initial])
 
 

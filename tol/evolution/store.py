@@ -125,6 +125,7 @@ def _add_learning(s, ind: Individual, born: int, result, learn_config: dict,
                   failure: str | None) -> None:
     """The learned brain and its run and trials on ``ind``; without a result, the failure
     (a newborn that cannot learn dies at birth)."""
+    ind.world = learn_config["world"]  # the world it learned in, its terrain seed drawn
     if result is None:
         ind.status, ind.failure, ind.died = "failed", failure, born
         return

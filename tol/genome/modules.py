@@ -100,9 +100,10 @@ def register_kind(kind: ModuleKind) -> ModuleKind:
     return kind
 
 
-def grown_kinds() -> list[ModuleKind]:
-    """The kinds growth and mutation add, each with its share (``grow_weight``)."""
-    return [k for k in KINDS.values() if k.grow_weight > 0]
+def grown_kinds(weights: dict[str, float] | None = None) -> list[ModuleKind]:
+    """The kinds growth and mutation add: those with a share above 0 (``grow_weight``,
+    or ``weights`` where it names the kind)."""
+    return [k for k in KINDS.values() if (weights or {}).get(k.name, k.grow_weight) > 0]
 
 
 def revolve_types() -> dict[str, ModuleKind]:

@@ -36,28 +36,34 @@ def buildable(g: nx.DiGraph, max_modules: int | None = None) -> bool:
     return True
 
 
-def pick_kind(rng: np.random.Generator, kinds: list[ModuleKind]) -> ModuleKind:
-    """One of ``kinds`` with probability proportional to its grow weight (one uniform
-    draw; none when there is a single kind)."""
-    if len(kinds) == 1:
-        return kinds[0]
-    total = sum(k.grow_weight for k in kinds)
+Weights = dict[str, float] | None  # kind -> share of grown modules; None: the kinds' own
+
+
+def pick_kind(rng: np.random.Generator, kinds: list[ModuleKind],
+              weights: Weights = None) -> ModuleKind:
+    """One of ``kinds`` with probability proportional to its grow weight (``weights``
+    overrides the kinds' own), by one uniform draw; none when there is a single kind."""
+    w = [(weights or {}).get(k.name, k.grow_weight) for k in kinds]
+    chosen = [(k, x) for k, x in zip(kinds, w, strict=True) if x > 0]
+    if len(chosen) == 1:
+        return chosen[0][0]
+    total = sum(x for _, x in chosen)
     u, acc = rng.random(), 0.0
-    for kind in kinds:
-        acc += kind.grow_weight / total
+    for kind, x in chosen:
+        acc += x / total
         if u < acc:
             return kind
-    return kinds[-1]
+    return chosen[-1][0]
 
 
-def random_module(rng: np.random.Generator) -> tuple[str, int]:
-    """A random module type (by the kinds' grow weights) and one of the orientations its
-    kind is grown with."""
-    kind = pick_kind(rng, grown_kinds())
+def random_module(rng: np.random.Generator, weights: Weights = None) -> tuple[str, int]:
+    """A random module type (by grow weights) and one of the orientations its kind is
+    grown with."""
+    kind = pick_kind(rng, grown_kinds(weights), weights)
     return kind.name, int(rng.choice(kind.grown_orientations))
 
 
-def grow(g: nx.DiGraph, rng: np.random.Generator, n_new: int,
+def grow(g: nx.DiGraph, rng: np.random.Generator, n_new: int, weights: Weights = None,
          prefix: str = "m", max_modules: int | None = None, attempts: int = 200) -> nx.DiGraph:
     """Add up to ``n_new`` random modules to a copy of ``g``, keeping it buildable."""
     g = g.copy()
@@ -71,7 +77,7 @@ def grow(g: nx.DiGraph, rng: np.random.Generator, n_new: int,
         if not slots:
             break
         parent, slot = slots[int(rng.integers(len(slots)))]
-        kind, orientation = random_module(rng)
+        kind, orientation = random_module(rng, weights)
         while f"{prefix}{counter}" in taken:
             counter += 1
         node = f"{prefix}{counter}"
@@ -85,10 +91,10 @@ def grow(g: nx.DiGraph, rng: np.random.Generator, n_new: int,
 
 
 def random_genome(rng: np.random.Generator, n_modules: int | tuple[int, int] = (6, 16),
-                  name: str = "random") -> nx.DiGraph:
+                  weights: Weights = None, name: str = "random") -> nx.DiGraph:
     """A random buildable genome with about ``n_modules`` modules (a size or a range)."""
     if isinstance(n_modules, tuple):
         lo, hi = n_modules
         n_modules = int(rng.integers(lo, hi + 1))
     g = new_genome(name=name)
-    return grow(g, rng, max(0, n_modules - 1))
+    return grow(g, rng, max(0, n_modules - 1), weights)

@@ -118,7 +118,9 @@ def learn(body: Body, run: RunConfig, *, workers: int = 1,
                                      "seed or the configuration differ from the run's")
         pending = pending[len(known):]
         t = time.perf_counter()
-        results = ev.evaluate(batch[len(known):]) if len(batch) > len(known) else []
+        fresh = batch[len(known):]
+        seeds = run.world.trial_seeds(run.seed, n, len(fresh))  # None: the world's own
+        results = ev.evaluate(fresh, terrain_seeds=seeds) if len(fresh) else []
         sim_wall = time.perf_counter() - t
         sim_seconds += sim_wall
         values = np.array([p[1] for p in known] + [r.value for r in results])

@@ -86,6 +86,9 @@ class Slope(Node):
     angle: float = setting(5.0, "degrees; negative falls towards North", low=-45.0, high=45.0)
 
 
+TERRAIN_SETTINGS = ("hills", "rough", "steps", "slope")  # terrains with a [world.NAME] table
+
+
 class TerrainSettings(Protocol):
     """The keys of ``[world]`` that say what the ground is like."""
 
@@ -261,7 +264,7 @@ def terrain_key(world: TerrainSettings | None) -> str:
     """What decides the ground: the keys of :class:`TerrainSettings`, as text."""
     if world is None:
         return "flat"
-    keys = ("terrain", "terrain_seed", "hills", "rough", "steps", "slope", "options")
+    keys = ("terrain", "terrain_seed", *TERRAIN_SETTINGS, "options")
     return json.dumps({k: _plain(getattr(world, k)) for k in keys}, sort_keys=True)
 
 

@@ -25,6 +25,7 @@ from tol.evolution.executor import ExecutionConfig
 from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.files import file_stem
 from tol.shipped import find_experiment
+from tol.sim.world import check_terrain_name
 
 
 @dataclass(frozen=True)
@@ -39,10 +40,17 @@ class StudyTable(Node):
     db: str = setting("", "database URL or SQLite file (empty: database/<name>.db)")
     output: str = setting("", "folder of the table and figures (empty: "
                           "experiments/results/<name>)")
+    worlds: tuple[str, ...] = setting((), "terrains every repetition's champion is replayed "
+                                      "on (the table of champions across worlds)")
 
     def check(self) -> None:
         if not self.seeds:
             raise ConfigError("seeds", "must not be empty")
+        for w in self.worlds:
+            try:
+                check_terrain_name(w)
+            except InputError as e:
+                raise ConfigError("worlds", str(e)) from None
 
 
 @dataclass(frozen=True)

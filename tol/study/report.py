@@ -2,7 +2,10 @@
 
 ``table.csv`` has one row per (arm, generation): best and mean fitness (mean and sd over
 seeds), the learning delta and the body traits; ``table.md`` the last generation of each
-arm; ``fitness.png``, ``delta.png`` and ``traits.png`` the curves with bands of one sd.
+arm, rank tests between the arms' final best fitness (Mann-Whitney U, Wilcoxon
+signed-rank by seed, A12) and, with ``study.worlds``, each arm's champions replayed on
+every world; ``fitness.png``, ``delta.png`` and ``traits.png`` the curves with bands of
+one sd.
 """
 
 from __future__ import annotations
@@ -14,8 +17,10 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from tol.db.queries import TRAITS, body_traits, learning_delta, summary
-from tol.db.session import open_database
+from tol.analysis.statistics import markdown, pairwise
+from tol.analysis.worlds import stored_replays
+from tol.db.queries import SIZES, TRAITS, best, body_traits, learning_delta, summary
+from tol.db.session import Database, open_database
 from tol.files import atomic_path, write_atomic
 from tol.study.config import Arm, StudyConfig
 from tol.study.run import RepKey
@@ -61,23 +66,56 @@ def write_report(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int]
         w.writeheader()
         w.writerows(rows)
     write_atomic(out / "table.csv", buf.getvalue())
-    write_atomic(out / "table.md", _markdown(cfg, rows))
+    db = open_database(cfg.database, create=False)
+    finals = final_best(db, cfg, arms, reps)
+    tests = pairwise(finals, paired=len({len(v) for v in finals.values()}) == 1)
+    champions = champions_across_worlds(db, cfg, arms, reps)
+    write_atomic(out / "table.md", _markdown(cfg, rows, tests, champions))
     for name, measures, label in (("fitness", ("best", "mean"), "fitness"),
                                   ("delta", ("delta",), "learned - inherited fitness"),
                                   ("traits", TRAITS, "mean per body")):
         fig = _figure(rows, measures, label)
         with atomic_path(out / f"{name}.png") as tmp:
             fig.savefig(tmp, dpi=110)
-    return {"rows": rows, "output": str(out)}
+    return {"rows": rows, "tests": tests, "champions": champions, "output": str(out)}
 
 
-def _markdown(cfg: StudyConfig, rows: list[dict[str, Any]]) -> str:
+def final_best(db: Database, cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int]
+               ) -> dict[str, list[float]]:
+    """Per arm, the best fitness of the last generation of each seed's run (seed order)."""
+    out: dict[str, list[float]] = {}
+    for arm in arms:
+        out[arm.name] = [summary(db, reps[(arm.name, seed)])["generations"][-1]["best"]
+                         for seed in cfg.study.seeds if (arm.name, seed) in reps]
+    return out
+
+
+def champions_across_worlds(db: Database, cfg: StudyConfig, arms: list[Arm],
+                            reps: dict[RepKey, int]) -> dict[str, dict[str, list[float]]]:
+    """Per arm and world of ``study.worlds``: each seed's champion's fitness there."""
+    out: dict[str, dict[str, list[float]]] = {}
+    for arm in arms:
+        per: dict[str, list[float]] = {w: [] for w in cfg.study.worlds}
+        for seed in cfg.study.seeds:
+            if (arm.name, seed) not in reps:
+                continue
+            exp = reps[(arm.name, seed)]
+            scores = stored_replays(db, exp).get(best(db, 1, exp)[0]["key"], {})
+            for w in per:
+                if w in scores:
+                    per[w].append(scores[w])
+        out[arm.name] = per
+    return out
+
+
+def _markdown(cfg: StudyConfig, rows: list[dict[str, Any]], tests: list[dict[str, Any]],
+              champions: dict[str, dict[str, list[float]]]) -> str:
     lines = [f"# {cfg.study.name}", "",
              f"Seeds {', '.join(map(str, cfg.study.seeds))}; the last generation of each arm "
              "(mean (sd) over seeds; delta: learned minus inherited fitness, of that "
-             "generation's newborns).", "",
-             "| arm | generation | best | mean | delta | modules | hinges | limbs |",
-             "|---|---|---|---|---|---|---|---|"]
+             "generation's newborns; extent and height of the bodies in metres).", "",
+             "| arm | generation | best | mean | delta | modules | hinges | limbs | extent "
+             "| height |", "|---|---|---|---|---|---|---|---|---|---|"]
     last: dict[str, dict[str, Any]] = {}
     for r in rows:
         last[r["arm"]] = r
@@ -85,13 +123,29 @@ def _markdown(cfg: StudyConfig, rows: list[dict[str, Any]]) -> str:
         cells = [f"{r[m]:.3f} ({r[m + '_sd']:.3f})" if r[m] is not None else "n/a"
                  for m in ("best", "mean", "delta")]
         cells += [f"{r[m]:.1f}" for m in ("modules", "hinges", "limbs")]
+        cells += [f"{r[m]:.3f}" for m in SIZES]
         lines.append(f"| {r['arm']} | {r['generation']} | " + " | ".join(cells) + " |")
+    if tests:
+        lines += ["", *markdown(tests, "the last generation's best fitness")]
+    worlds = list(cfg.study.worlds)
+    if worlds and any(any(v) for per in champions.values() for v in per.values()):
+        lines += ["", "Each seed's champion replayed on every world (mean (sd) over seeds):", "",
+                  "| arm | " + " | ".join(worlds) + " |", "|---" * (1 + len(worlds)) + "|"]
+        for arm, per in champions.items():
+            lines.append(f"| {arm} | " + " | ".join(
+                f"{np.mean(per[w]):.3f} ({np.std(per[w]):.3f})" if per[w] else "n/a"
+                for w in worlds) + " |")
     return "\n".join(lines) + "\n"
 
 
 def _figure(rows: list[dict[str, Any]], measures: tuple[str, ...], label: str) -> Figure:
-    fig = Figure(figsize=(4 * len(measures), 3.4))
-    axes = np.atleast_1d(fig.subplots(1, len(measures)))
+    cols = min(3, len(measures))
+    lines = -(-len(measures) // cols)
+    fig = Figure(figsize=(4 * cols, 3.4 * lines))
+    axes = np.atleast_1d(fig.subplots(lines, cols)).ravel()
+    for ax in axes[len(measures):]:
+        ax.set_visible(False)
+    axes = axes[: len(measures)]
     arms = list(dict.fromkeys(r["arm"] for r in rows))
     for ax, m in zip(axes, measures, strict=True):
         for arm in arms:

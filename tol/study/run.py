@@ -11,7 +11,9 @@ from collections.abc import Callable
 
 from sqlalchemy import select
 
+from tol.analysis.worlds import replay_on_worlds, stored_replays
 from tol.db.models import Experiment
+from tol.db.queries import best
 from tol.db.session import Database, open_database
 from tol.evolution.executor import make_executor
 from tol.evolution.loop import evolve
@@ -37,7 +39,21 @@ def run_study(cfg: StudyConfig, arms: list[Arm], log: Callable[[str], None] = pr
                        log=lambda m: log("  " + m))
     finally:
         executor.close()
-    return repetitions(db, cfg, arms)
+    reps = repetitions(db, cfg, arms)
+    replay_champions(db, cfg, reps, log)
+    return reps
+
+
+def replay_champions(db: Database, cfg: StudyConfig, reps: dict[RepKey, int],
+                     log: Callable[[str], None]) -> None:
+    """Each repetition's champion on every world of ``study.worlds`` (once; stored)."""
+    worlds = list(cfg.study.worlds)
+    for (arm, seed), exp in reps.items():
+        done = stored_replays(db, exp)
+        champion = best(db, 1, exp)[0]["key"]
+        if worlds and set(worlds) - set(done.get(champion, {})):
+            log(f"{arm}-seed{seed}: the champion {champion} on {', '.join(worlds)}")
+            replay_on_worlds(db, worlds, 1, exp)
 
 
 def _status(db: Database, name: str) -> str | None:

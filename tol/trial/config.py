@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Any
+from dataclasses import dataclass, replace
+from typing import Any, Literal
+
+import numpy as np
 
 from tol.brain.cpg import CPG, CPGNetwork, CPGUpdate
-from tol.config import MAX_SEED, ConfigError, Node, setting
+from tol.config import MAX_SEED, ConfigError, Node, flatten, override, setting
 from tol.errors import InputError
 from tol.plugins import is_user_name
 from tol.sim.physics import Physics
 from tol.sim.world import TERRAINS, Hills, Rough, Slope, Steps, check_terrain_name
 from tol.trial.task import TASKS, check_task_name
 
+NEWBORN_TERRAIN, TRIAL_TERRAIN = 0x7E5, 0x7E6  # random streams of resampled terrain seeds
 MAX_DURATION = 3600.0  # s; a longer trial is almost surely a typo
 
 
@@ -77,6 +80,12 @@ class WorldConfig(Node):
     slope: Slope = setting(Slope, "terrain 'slope'")
     options: dict[str, Any] = setting(dict, "a terrain builder of your own: the keyword "
                                       "arguments it is called with")
+    resample: Literal["never", "newborn", "trial"] = setting(
+        "never", "the random terrains' seed: terrain_seed always, or drawn (from the run's "
+        "seed) for every newborn or every trial")
+    changes: tuple[dict[str, Any], ...] = setting(
+        (), "an experiment's world at later generations: [[world.changes]] with generation "
+        "= N and the [world] keys that change then (the others keep their values)")
 
     def check(self) -> None:
         for key, check in (("task", check_task_name), ("terrain", check_terrain_name)):
@@ -87,3 +96,45 @@ class WorldConfig(Node):
         if self.options and not is_user_name(self.terrain):
             raise ConfigError("options", f"only for a terrain builder of your own "
                               f"(module:function), not {self.terrain!r}")
+        seen: set[int] = set()
+        for i, change in enumerate(self.changes):
+            where = f"changes[{i}]"
+            g = change.get("generation")
+            if isinstance(g, bool) or not isinstance(g, int) or g < 1:
+                raise ConfigError(f"{where}.generation", f"must be a generation from 1 on, got "
+                                  f"{g!r}")
+            if g in seen:
+                raise ConfigError(f"{where}.generation", f"two changes at generation {g}")
+            seen.add(g)
+            if "changes" in change:
+                raise ConfigError(f"{where}.changes", "a change cannot hold changes")
+            try:
+                self.at(g)
+            except ConfigError as e:
+                raise ConfigError(f"{where}.{e.key}", e.message) from None
+
+    def at(self, generation: int) -> WorldConfig:
+        """The world of a generation: every change up to it applied in order, no changes
+        left (what a newborn of that generation learns in)."""
+        world = replace(self, changes=())
+        for change in sorted(self.changes, key=lambda c: c["generation"]):
+            if change["generation"] <= generation:
+                keys = {k: v for k, v in flatten(change).items() if k != "generation"}
+                world = override(world, keys)
+        return world
+
+    def for_run(self, seed: int) -> WorldConfig:
+        """The world one learning run with this ``seed`` learns in: with ``resample =
+        "newborn"`` its own terrain seed, drawn from ``seed`` (then fixed)."""
+        if self.resample != "newborn":
+            return self
+        drawn = int(np.random.SeedSequence([seed, NEWBORN_TERRAIN]).generate_state(1, np.uint64)[0])
+        return replace(self, terrain_seed=drawn % (MAX_SEED + 1), resample="never")
+
+    def trial_seeds(self, seed: int, first: int, n: int) -> list[int] | None:
+        """With ``resample = "trial"``, the terrain seed of each of ``n`` trials from index
+        ``first`` of a run with this ``seed``; else None (every trial on terrain_seed)."""
+        if self.resample != "trial":
+            return None
+        return [int(np.random.SeedSequence([seed, TRIAL_TERRAIN, first + i])
+                    .generate_state(1, np.uint64)[0]) % (MAX_SEED + 1) for i in range(n)]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
@@ -45,6 +46,19 @@ def check_params(params: np.ndarray, n: int) -> np.ndarray:
     return p
 
 
+@dataclass
+class Scene:
+    """The body compiled into one world: the model, a data per thread, the start state."""
+
+    sim: SimModel
+    ground: Ground
+    datas: list[mujoco.MjData]
+    initial: np.ndarray
+
+
+SCENES_KEPT = 4  # compiled worlds an evaluator keeps (terrains resampled per trial)
+
+
 class Evaluator:
     """Scores controllers of one body; reuse it for every batch of that body."""
 
@@ -54,18 +68,27 @@ class Evaluator:
         self.config = config or TrialConfig()
         self.world = world or WorldConfig()
         self.task = resolve_task(self.world.task)
-        self.ground = ground_of(self.world)
-        self.sim: SimModel = build_model(body, self.config.physics, self.world)
         self.network = CPGNetwork.from_body(body)
         self.cpg = self.config.cpg(self.network)
         self.threads = max(1, int(threads))
-        self._datas = [mujoco.MjData(self.sim.model) for _ in range(self.threads)]
-        data = self._datas[0]
-        mujoco.mj_resetData(self.sim.model, data)
-        mujoco.mj_forward(self.sim.model, data)
-        self._initial = np.empty(mujoco.mj_stateSize(self.sim.model, _STATE))
-        mujoco.mj_getState(self.sim.model, data, self._initial, _STATE)
+        self._scenes: dict[int, Scene] = {}
+        self.sim: SimModel = self.scene(self.world.terrain_seed).sim
         self.last_physics_seconds = 0.0  # wall time of the C rollout in the last evaluate
+
+    def scene(self, terrain_seed: int) -> Scene:
+        """The body on the world's terrain drawn with this seed (compiled once)."""
+        if terrain_seed not in self._scenes:
+            if len(self._scenes) >= SCENES_KEPT:
+                self._scenes.pop(next(iter(self._scenes)))
+            world = replace(self.world, terrain_seed=terrain_seed)
+            sim = build_model(self.body, self.config.physics, world)
+            datas = [mujoco.MjData(sim.model) for _ in range(self.threads)]
+            mujoco.mj_resetData(sim.model, datas[0])
+            mujoco.mj_forward(sim.model, datas[0])
+            initial = np.empty(mujoco.mj_stateSize(sim.model, _STATE))
+            mujoco.mj_getState(sim.model, datas[0], initial, _STATE)
+            self._scenes[terrain_seed] = Scene(sim, ground_of(world), datas, initial)
+        return self._scenes[terrain_seed]
 
     @property
     def n_params(self) -> int:
@@ -76,29 +99,44 @@ class Evaluator:
         out = self.cpg.outputs(params, self.config.n_controls)
         return out * self.body.hardware.joint_range
 
-    def evaluate(self, params: np.ndarray | Sequence[Sequence[float]]) -> list[TrialResult]:
-        """Run one open-loop trial per row of ``params`` (unit cube) and score each."""
+    def evaluate(self, params: np.ndarray | Sequence[Sequence[float]],
+                 terrain_seeds: Sequence[int] | None = None) -> list[TrialResult]:
+        """Run one open-loop trial per row of ``params`` (unit cube) and score each; with
+        ``terrain_seeds``, row i runs on the terrain drawn with seed i (the trials of one
+        seed batched together)."""
         start = time.perf_counter()
         p = check_params(params, self.n_params)
         cfg = self.config
-        targets = self.controls(p)
-        per_step = np.repeat(targets, cfg.steps_per_control, axis=1)
-        t = time.perf_counter()
-        states, _ = rollout.rollout(self.sim.model, self._datas, self._initial, per_step,
-                                    persistent_pool=self.threads > 1)
-        self.last_physics_seconds = time.perf_counter() - t
+        seeds = [self.world.terrain_seed] * len(p) if terrain_seeds is None else \
+            [int(v) for v in terrain_seeds]
+        per_step = np.repeat(self.controls(p), cfg.steps_per_control, axis=1)
+        results: list[TrialResult | None] = [None] * len(p)
+        physics = 0.0
+        for seed in dict.fromkeys(seeds):
+            rows = [i for i, v in enumerate(seeds) if v == seed]
+            scene = self.scene(seed)
+            t = time.perf_counter()
+            controls = per_step if len(rows) == len(p) else per_step[rows]
+            states, _ = rollout.rollout(scene.sim.model, scene.datas, scene.initial, controls,
+                                        persistent_pool=self.threads > 1)
+            physics += time.perf_counter() - t
+            for k, i in enumerate(rows):
+                results[i] = self._result(scene, states[k], seed)
+        self.last_physics_seconds = physics
         wall = (time.perf_counter() - start) / len(p)
-        return [self._result(self._initial, states[b], wall) for b in range(len(p))]
+        for r in results:
+            r.wall_seconds = wall
+        return results  # type: ignore[return-value]
 
-    def _result(self, initial: np.ndarray, states: np.ndarray, wall: float) -> TrialResult:
-        cfg = self.config
-        spc = cfg.steps_per_control
-        h = self.sim.robot
+    def _result(self, scene: Scene, states: np.ndarray, seed: int) -> TrialResult:
+        spc = self.config.steps_per_control
+        h = scene.sim.robot
         # state columns: time, then qpos; sample at every controller step, t = 0 included
-        samples = np.vstack([initial[None, :], states[spc - 1::spc]])
+        samples = np.vstack([scene.initial[None, :], states[spc - 1::spc]])
         qpos = samples[:, 1 + h.qpos: 1 + h.qpos + 7]
-        times = samples[:, 0]
-        return finish(times, qpos, self.task, self.world, self.ground, wall)
+        result = finish(samples[:, 0], qpos, self.task, self.world, scene.ground, 0.0)
+        result.world_seed = None if scene.ground.flat else seed
+        return result
 
 
 def finish(times: np.ndarray, qpos: np.ndarray, task: Task, world: WorldConfig,
