@@ -26,7 +26,8 @@ from threadpoolctl import threadpool_limits
 
 from tol.body import build_body
 from tol.config import from_dict, override, to_dict
-from tol.evolution.executor import ExecutionConfig, make_executor
+from tol.execution.base import ExecutionConfig
+from tol.execution.engines import make_executor
 from tol.files import write_atomic
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.learn.config import RunConfig

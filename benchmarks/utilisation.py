@@ -26,10 +26,12 @@ from pathlib import Path
 
 from tol.config import from_dict, override
 from tol.db.session import open_database
-from tol.evolution.executor import ExecutionConfig, make_executor
+from tol.evolution.births import initial_newborns, job_of
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
-from tol.evolution.loop import evolve, initial_newborns, job_of
+from tol.evolution.loop import evolve
+from tol.execution.base import ExecutionConfig
+from tol.execution.engines import make_executor
 
 TIMES = "TOL_BENCH_TIMES"  # the folder where each job leaves its (start, end)
 EXPERIMENT = {
@@ -87,7 +89,7 @@ def noop(job: float) -> tuple[float, float]:
 
 def ray_overhead(jobs: int = 200) -> dict:
     """Per no-op job on a local Ray with 1 worker: submission -> start, end -> driver."""
-    from tol.evolution.ray_executor import RayExecutor
+    from tol.execution.ray_engine import RayExecutor
 
     executor = RayExecutor(workers=1)
     try:

@@ -10,7 +10,8 @@ from pathlib import Path
 
 from tol.config import override
 from tol.db import best, lineage, open_database, summary
-from tol.evolution import evolve, load_experiment, make_executor
+from tol.evolution import evolve, load_experiment
+from tol.execution import make_executor
 
 folder = tempfile.TemporaryDirectory()
 db_file = sys.argv[1] if len(sys.argv) > 1 else str(Path(folder.name) / "example.db")

@@ -27,7 +27,7 @@ from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, experiment_template, load_experiment
 from tol.learn.bo import BayesianOptimizer, BOConfig
 from tol.learn.config import RunConfig
-from tol.scenario.run import Settings
+from tol.scenario.config import Settings
 
 NESTED = """
 name = "nested"
@@ -219,7 +219,8 @@ def test_every_cli_default_is_the_trees():
             assert shown.group(1) == ("unset" if default is None else toml_value(default)), \
                 (command, key)
     assert {("learn", "learning.budget"), ("evolve", "learning.budget"),
-            ("simulate", "learning.trial.duration"), ("bench", "duration"), ("scenario", "duration"),
+            ("simulate", "learning.trial.duration"), ("bench", "duration"),
+            ("scenario", "duration"),
             ("compare", "execution.workers"), ("learn", "workers")} <= checked
 
 

@@ -9,11 +9,11 @@ import pytest
 from scipy.linalg import expm
 
 from tol.body import build_body, frame_of_reference
+from tol.body.random import random_genome
 from tol.brain.cpg import CPG, INITIAL_STATE, CPGNetwork, weights_from_unit
 from tol.brain.steering import BETA_DEG, steering_gain, steering_scale
 from tol.errors import InputError
 from tol.genome.io import find_genome, load_genome
-from tol.genome.random import random_genome
 from tol.trial.config import TrialConfig
 
 

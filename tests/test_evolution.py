@@ -16,9 +16,9 @@ from tests import faults
 from tests.cli import assert_refused, tol
 from tol.config import override
 from tol.db.session import open_database
-from tol.evolution.executor import ProcessExecutor, SerialExecutor
 from tol.evolution.experiment import load_experiment
 from tol.evolution.loop import evolve, survivors
+from tol.execution.local import ProcessExecutor, SerialExecutor
 
 TINY = """
 name = "tiny"

@@ -9,10 +9,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tol.body import build_body, frame_of_reference
+from tol.body.random import random_genome
 from tol.brain.cpg import CPGNetwork
 from tol.genome import validate
 from tol.genome.io import genome_from_dict, genome_to_dict
-from tol.genome.random import random_genome
 from tol.sim.model import build_model
 
 genomes = st.builds(

@@ -322,6 +322,7 @@ def test_scenarios_refuse_a_terrain_in_one_line():
 
 
 def test_a_kind_defined_here_is_built_mutated_and_stored(tmp_path):
+    from tol.body.random import random_genome
     from tol.db.session import open_database
     from tol.evolution.reproduction import ReproductionConfig, make_child
     from tol.genome import add_module, new_genome
@@ -335,7 +336,6 @@ def test_a_kind_defined_here_is_built_mutated_and_stored(tmp_path):
         ModuleKind,
         register_kind,
     )
-    from tol.genome.random import random_genome
 
     long = register_kind(ModuleKind(
         "test_long_brick", parts=("test_long",), child_slots=(FRONT_SLOT, LEFT_SLOT),

@@ -18,9 +18,10 @@ from tests.ray_cluster import ray_cluster, wait_for_nodes
 from tests.test_evolution import experiment_file, final_population, individuals
 from tol.config import override
 from tol.db.session import open_database
-from tol.evolution.executor import SerialExecutor, WorkerLost
 from tol.evolution.experiment import load_experiment
 from tol.evolution.loop import evolve
+from tol.execution.base import WorkerLost
+from tol.execution.local import SerialExecutor
 
 ray = pytest.importorskip("ray", reason="the Ray extra is not installed (pip install '.[ray]')")
 
@@ -79,7 +80,7 @@ def test_a_killed_worker_and_a_lost_node_are_survived(cluster, local_run, tmp_pa
     """The first two jobs run one on each node; the test SIGKILLs the head's worker and
     stops the second node while both are mid-job. Both come back as WorkerLost, are run
     again on the head, and the experiment ends as the local one did."""
-    from tol.evolution.ray_executor import RayExecutor
+    from tol.execution.ray_engine import RayExecutor
 
     path, local_db = local_run
     hold = tmp_path / "hold"

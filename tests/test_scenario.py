@@ -13,7 +13,8 @@ from tests.cli import assert_refused, tol
 from tol.body import build_body
 from tol.brain.weights import load_weights
 from tol.genome.io import load_genome
-from tol.scenario.run import Controller, Settings, measure, run_repetition
+from tol.scenario.config import Settings
+from tol.scenario.run import Controller, measure, run_repetition
 from tol.shipped import GENOMES, LEARNED
 
 

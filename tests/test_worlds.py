@@ -59,8 +59,9 @@ def test_each_generation_learns_in_its_world_and_the_database_says_so(tmp_path):
 
 def test_a_resume_across_a_change_is_exact(tmp_path):
     from tol.db.session import open_database
-    from tol.evolution import evolve, load_experiment, make_executor
+    from tol.evolution import evolve, load_experiment
     from tol.evolution.infancy import learn_newborn
+    from tol.execution import make_executor
 
     (tmp_path / "c.toml").write_text(CHANGING)
     exp = load_experiment(tmp_path / "c.toml")

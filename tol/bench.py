@@ -11,19 +11,18 @@ import time
 from dataclasses import replace
 from typing import Any
 
-import mujoco
 import numpy as np
-from mujoco import rollout
 
 from tol.body.layout import Body
 from tol.config import to_dict
 from tol.sim.physics import REFERENCE_PHYSICS, Physics
 from tol.trial.config import TrialConfig
-from tol.trial.evaluate import Evaluator
 
 
 def machine() -> dict[str, Any]:
     """What the figures were measured on."""
+    import mujoco
+
     cpu = platform.processor() or "unknown"
     try:
         with open("/proc/cpuinfo") as f:
@@ -47,6 +46,11 @@ def trial_speed(body: Body, config: TrialConfig, reps: int = REPS,
     cancels out. As a cross-check, the same controls are also stepped on their own by
     ``mujoco.rollout`` (bare physics, nothing else), interleaved with the trials.
     """
+    import mujoco
+    from mujoco import rollout
+
+    from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
+
     ev = Evaluator(body, config, threads=1)
     params = np.random.default_rng(seed).random((reps, ev.n_params))
     ev.evaluate(params[:1])  # warm up
@@ -76,6 +80,7 @@ def throughput(body: Body, config: TrialConfig, batch: int = 16, pairs: int = 5,
     The two are timed back to back, ``pairs`` times, and the speedup is the median of
     the paired ratios: on a shared virtual machine a single pair can be off by 20 %.
     """
+    from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
     evs = {w: Evaluator(body, config, threads=w) for w in (1, 2)}
     params = np.random.default_rng(seed).random((batch, evs[1].n_params))
     for w, ev in evs.items():
@@ -95,6 +100,7 @@ def throughput(body: Body, config: TrialConfig, batch: int = 16, pairs: int = 5,
 def fidelity(body: Body, config: TrialConfig, n: int = 20, seed: int = 12345,
              reference: Physics = REFERENCE_PHYSICS, workers: int = 1) -> dict[str, Any]:
     """Spearman correlation of the fitness of ``n`` random controllers: default vs fine."""
+    from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
     ev = Evaluator(body, config, threads=workers)
     params = np.random.default_rng(seed).random((n, ev.n_params))
     fast = np.array([r.value for r in ev.evaluate(params)])

@@ -14,10 +14,18 @@ from pathlib import Path
 from tol.body import build_body
 from tol.config import override
 from tol.db import open_database, summary
-from tol.evolution import evolve, load_experiment, make_executor
+from tol.evolution import evolve, load_experiment
+from tol.execution import make_executor
 from tol.genome import add_module, new_genome
-from tol.genome.modules import FRONT_SLOT, LEFT_SLOT, ORIENTATIONS, RIGHT_SLOT, SLOTS, \
-    ModuleKind, register_kind
+from tol.genome.modules import (
+    FRONT_SLOT,
+    LEFT_SLOT,
+    ORIENTATIONS,
+    RIGHT_SLOT,
+    SLOTS,
+    ModuleKind,
+    register_kind,
+)
 
 LONG_BRICK = register_kind(ModuleKind(
     "long_brick", parts=("long_brick",), child_slots=(FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT),

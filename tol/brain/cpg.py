@@ -29,7 +29,6 @@ from dataclasses import dataclass
 from typing import Literal, get_args
 
 import numpy as np
-from scipy.linalg import expm
 
 from tol.body.frame import couplings
 from tol.body.layout import Body
@@ -106,6 +105,8 @@ class CPG:
         The oscillator state does not depend on the sensory input (sen only scales the
         output), so even closed-loop trials can compute it up front.
         """
+        from scipy.linalg import expm
+
         u = np.atleast_2d(np.asarray(unit_params, dtype=float))
         a = self.network.system_matrix(weights_from_unit(u, self.weight_range))
         n = self.network.n_oscillators

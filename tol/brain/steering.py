@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-BETA_DEG = 31.1  # half the Raspberry Pi camera v2's 62.2-degree horizontal field of view
+from tol.body.camera import BETA_DEG
+
 P = 7.0
 
 

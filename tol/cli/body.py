@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-import mujoco
-
 from tol.body import build_body, frame_of_reference
 from tol.cli.common import add_set_option, configured, print_json, read_genome
 from tol.errors import InputError
@@ -104,6 +102,8 @@ def export(args: argparse.Namespace) -> None:
 
     sim = build_model(build_body(read_genome(args.genome)), world=world_of(args))
     xml = sim.spec.to_xml()
+    import mujoco
+
     mujoco.MjModel.from_xml_string(xml)  # what we write must load on its own
     write_atomic(args.mjcf, xml)
     print(f"wrote {args.mjcf}")

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from tol.analysis.best import EXPORT_FOLDER
 from tol.cli.common import print_json
-from tol.db.export import EXPORT_FOLDER
 from tol.db.queries import BEST_N
 from tol.db.tables import FORMATS
 from tol.errors import InputError
@@ -109,7 +109,7 @@ def lineage_command(args: argparse.Namespace) -> None:
 
 
 def best_command(args: argparse.Namespace) -> None:
-    from tol.db.export import export_best
+    from tol.analysis.best import export_best
 
     if args.n < 1:
         raise InputError("-n must be at least 1")

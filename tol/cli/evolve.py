@@ -45,9 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 def evolve_command(args: argparse.Namespace) -> int | None:
     from tol.db.queries import summary
     from tol.db.session import open_database
-    from tol.evolution.executor import make_executor
     from tol.evolution.experiment import load_experiment
     from tol.evolution.loop import evolve
+    from tol.execution.engines import make_executor
 
     offspring = {} if args.population is None else {"population.offspring": args.population}
     exp = configured(load_experiment(args.experiment), args,

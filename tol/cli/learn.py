@@ -18,7 +18,7 @@ from tol.cli.common import (
 from tol.comparison.config import load_learning
 from tol.db.session import DEFAULT_FILE, genome_hash
 from tol.errors import InputError
-from tol.evolution.executor import ExecutionConfig
+from tol.execution.base import ExecutionConfig
 from tol.files import writable_output
 from tol.learn.config import RunConfig
 from tol.learn.registry import learner_names

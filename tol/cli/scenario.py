@@ -13,7 +13,7 @@ from tol.config import choices
 from tol.db.session import DEFAULT_FILE
 from tol.errors import InputError
 from tol.files import FIGURE_SUFFIXES, VIDEO_SUFFIXES, output_file
-from tol.scenario.run import Settings
+from tol.scenario.config import Settings
 
 # Options that set a scenario setting, and the settings they set.
 FLAGS = {"--distance": "distance", "--reps": "reps", "--duration": "duration",
@@ -74,7 +74,7 @@ def _controller(genome_arg: str, weights: str | None, run: int | None, db_url: s
 
 def scenario_command(args: argparse.Namespace) -> None:
     from tol.db.session import open_database
-    from tol.scenario.run import SIDES
+    from tol.scenario.config import SIDES
     from tol.scenario.study import brief, run_study
     from tol.sim.world import check_flat
 

@@ -14,8 +14,8 @@ from pathlib import Path
 
 from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, setting
 from tol.errors import InputError
-from tol.evolution.executor import ExecutionConfig
 from tol.evolution.experiment import check_genome
+from tol.execution.base import ExecutionConfig
 from tol.files import file_stem
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.learn.config import LearningConfig, RunConfig

@@ -2,7 +2,7 @@
 
 Every run is stored; runs already done with the same configuration are reused and
 unfinished ones continue from their trials, so an interrupted comparison goes on where it
-stopped. The runs are jobs on the same :class:`~tol.evolution.executor.Executor` as
+stopped. The runs are jobs on the same :class:`~tol.execution.base.Executor` as
 evolution's newborns; each writes its own trials (SQLite in WAL mode takes one writer at
 a time and makes the others wait).
 """
@@ -19,7 +19,8 @@ from tol.comparison.config import ComparisonConfig
 from tol.db.models import LearningRun
 from tol.db.session import Database, absolute_url, open_database
 from tol.errors import InputError
-from tol.evolution.executor import JOB_THREADS, make_executor
+from tol.execution.base import JOB_THREADS
+from tol.execution.engines import make_executor
 from tol.genome.io import find_genome, load_genome
 from tol.learn.config import RunConfig
 from tol.learn.registry import cost

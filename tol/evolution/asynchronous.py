@@ -20,32 +20,21 @@ import time
 from collections import Counter, deque
 from collections.abc import Callable, Iterator
 
-import numpy as np
 from sqlalchemy import select
 
 from tol.db.models import Individual
 from tol.db.session import Database
-from tol.evolution.executor import Executor
+from tol.evolution.births import Newborn, birth_order, conceive, job_of, newborn_of, rank_key
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult
-from tol.evolution.loop import (
-    Newborn,
-    Pace,
-    birth_order,
-    conceive,
-    describe,
-    job_of,
-    learn_seed,
-    rank_key,
-    retry_allowed,
-)
+from tol.evolution.results import Pace, describe, settle
 from tol.evolution.store import (
-    genome_of,
     population_of,
     record_generation,
     store_arrival,
     store_conceived,
 )
+from tol.execution.base import Executor
 
 
 def stored_births(db: Database, exp_id: int) -> list[Individual]:
@@ -56,14 +45,6 @@ def stored_births(db: Database, exp_id: int) -> list[Individual]:
         for r in rows:
             _ = r.genome
     return sorted(rows, key=birth_order)
-
-
-def newborn_of(exp: ExperimentConfig, ind: Individual) -> Newborn:
-    """A stored conception as it was conceived."""
-    gen, k = birth_order(ind)
-    initial = None if ind.initial is None else np.array(ind.initial, dtype=float)
-    return Newborn(ind.key, gen, k, genome_of(ind), (ind.parent1_id, ind.parent2_id),
-                   ind.origin, initial, ind.inherited, learn_seed(exp.seed, gen, k))
 
 
 def evolve_asynchronously(exp: ExperimentConfig, db: Database, exp_id: int, last: int,
@@ -130,19 +111,12 @@ def evolve_asynchronously(exp: ExperimentConfig, db: Database, exp_id: int, last
         sent: list[tuple[Newborn, InfancyJob]] = []
         for i, result in executor.map_unordered(learner, jobs(sent)):
             n, cfg = sent[i][0], sent[i][1].learn
-            if isinstance(result, InfancyResult):
-                ind = store_arrival(db, exp_id, n, result, cfg, arrivals)
-                log(f"  {n.key}: fitness {result.outcome.best_fitness:.3f} ({n.origin}, "
-                    f"{n.genome.number_of_nodes()} modules, {result.outcome.wall_seconds:.0f} s, "
-                    f"arrival {arrivals})")
-            elif retry_allowed(attempts, n.key, result):
+            ind = settle(n, result, attempts, lambda n, r, failure, cfg=cfg, k=arrivals:
+                         store_arrival(db, exp_id, n, r, cfg, k, failure=failure), log,
+                         note=f", arrival {arrivals}")
+            if ind is None:
                 queue.append(n)
-                log(f"  {n.key}: learning failed ({type(result).__name__}: {result}); retrying")
                 continue
-            else:
-                reason = f"{type(result).__name__}: {result}"
-                ind = store_arrival(db, exp_id, n, None, cfg, arrivals, failure=reason)
-                log(f"  {n.key}: failed ({reason})")
             arrivals += 1
             pace.add(1, 1)
             join(ind)

@@ -34,8 +34,8 @@ from tol.config import (
     to_toml,
 )
 from tol.errors import InputError
-from tol.evolution.executor import ExecutionConfig
 from tol.evolution.reproduction import ReproductionConfig
+from tol.execution.base import ExecutionConfig
 from tol.files import file_stem
 from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.learn.config import IMPLIED, LearningConfig, RunConfig

@@ -15,7 +15,7 @@ from threadpoolctl import threadpool_limits
 
 from tol.body.layout import build_body
 from tol.config import from_dict
-from tol.evolution.executor import JOB_THREADS
+from tol.execution.base import JOB_THREADS
 from tol.genome.io import genome_from_dict
 from tol.learn.config import RunConfig
 from tol.learn.loop import Outcome, learn

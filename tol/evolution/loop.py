@@ -3,7 +3,7 @@
 Generation 0 is the seed genomes and random ones. Then, every generation: parents are
 chosen by tournament, their genomes recombined and mutated into buildable children
 (morphogenesis), each child gets its frame of reference and CPG and learns with the
-BEA (infancy, in parallel behind an :class:`~tol.evolution.executor.Executor`), and
+BEA (infancy, in parallel behind an :class:`~tol.execution.base.Executor`), and
 survivors are selected (mature life). Every random choice derives from the experiment
 seed and the individual's identity (its generation and birth index), so the run is
 the same with any number of workers and in any order of arrival; a killed run resumes
@@ -17,143 +17,27 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
-import networkx as nx
-import numpy as np
 from sqlalchemy.exc import SQLAlchemyError
 
-from tol.config import to_dict
 from tol.db.lease import kept
 from tol.db.models import Experiment, Individual
 from tol.db.session import Database, genome_hash
 from tol.errors import InputError
-from tol.evolution.executor import Executor, WorkerLost
+from tol.evolution.asynchronous import evolve_asynchronously
+from tol.evolution.births import Newborn, initial_newborns, job_of, offspring, rank_key
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
-from tol.evolution.inheritance import inherit
-from tol.evolution.reproduction import Birth, canonical, make_child
+from tol.evolution.results import Pace, describe, settle
 from tol.evolution.store import (
     finish_experiment,
-    genome_of,
     population_of,
     record_generation,
     start_experiment,
     store_newborn,
     stored_individuals,
-    weights_of,
 )
-from tol.genome.io import find_genome, genome_to_dict, load_genome
-from tol.genome.random import random_genome
-from tol.genome.validate import GenomeError
-from tol.progress import clock, time_left
-
-RETRIES = 1  # a newborn whose learning raised is tried once more, then marked failed
-# A dead worker (a local one breaks its whole pool: every job in flight fails with it, the
-# culprit and its innocent neighbours alike) or a lost Ray node gets more chances.
-LOST_RETRIES = 3
-
-
-@dataclass
-class Newborn:
-    """An individual before infancy: everything decided, nothing learned yet."""
-
-    key: str
-    generation: int
-    index: int
-    genome: nx.DiGraph
-    parents: tuple[int | None, int | None]
-    origin: str
-    initial: np.ndarray | None
-    inherited: int
-    learn_seed: int
-
-
-def rng_for(seed: int, generation: int, index: int, stream: int) -> np.random.Generator:
-    """An individual's own random stream: (experiment seed, identity, purpose)."""
-    return np.random.default_rng(np.random.SeedSequence([seed, generation, index, stream]))
-
-
-def learn_seed(seed: int, generation: int, index: int) -> int:
-    return int(np.random.SeedSequence([seed, generation, index, 3]).generate_state(1)[0])
-
-
-def initial_newborns(exp: ExperimentConfig) -> list[Newborn]:
-    out = []
-    for k in range(exp.population.size):
-        key = f"g0-i{k}"
-        if k < len(exp.population.initial):
-            g = load_genome(find_genome(exp.population.initial[k]))
-            origin = f"seed:{g.graph.get('name', exp.population.initial[k])}"
-        else:
-            g = random_genome(rng_for(exp.seed, 0, k, 0), exp.population.random_modules, name=key)
-            origin = "random"
-        out.append(Newborn(key, 0, k, canonical(g, key), (None, None), origin, None, 0,
-                           learn_seed(exp.seed, 0, k)))
-    return out
-
-
-def tournament(pop: list[Individual], size: int, rng: np.random.Generator,
-               exclude: int | None = None) -> Individual:
-    pool = [p for p in pop if p.id != exclude] or pop
-    entrants = [pool[int(i)] for i in rng.integers(len(pool), size=size)]
-    return max(entrants, key=rank_key)
-
-
-def birth_order(ind: Individual) -> tuple[int, int]:
-    """(generation, index) from the key "g3-i7": fixed, unlike database ids, which follow
-    the order in which results arrived."""
-    gen, index = ind.key[1:].split("-i")
-    return int(gen), int(index)
-
-
-def rank_key(ind: Individual) -> tuple[float, int, int]:
-    """Best first: higher fitness, then the earlier-born (a deterministic tie-break)."""
-    gen, index = birth_order(ind)
-    return (ind.fitness if ind.fitness is not None else -np.inf, -gen, -index)
-
-
-def offspring(exp: ExperimentConfig, pop: list[Individual], generation: int,
-              failures: Counter) -> list[Newborn]:
-    return [conceive(exp, pop, generation, k, failures)
-            for k in range(exp.population.offspring)]
-
-
-def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: int,
-             failures: Counter) -> Newborn:
-    """Newborn ``k`` of ``generation``: parents by tournament from ``pop``, their genomes
-    recombined and mutated, their brains inherited; random only by the newborn's own
-    streams."""
-    pop = sorted(pop, key=birth_order)  # the same order however the population was loaded
-    rng = rng_for(exp.seed, generation, k, 1)
-    a = tournament(pop, exp.selection.tournament, rng)
-    b = tournament(pop, exp.selection.tournament, rng, exclude=a.id)
-    key = f"g{generation}-i{k}"
-    try:
-        birth = make_child(genome_of(a), genome_of(b) if b.id != a.id else None, rng,
-                           exp.reproduction, name=key)
-    except GenomeError:  # nothing buildable came of these parents: the first, unchanged
-        failures["no buildable child: cloned the first parent"] += 1
-        birth = Birth(canonical(genome_of(a), key), False, [])
-    failures.update(birth.failures)
-    origin = "crossover" if birth.crossover else "clone"
-    if birth.mutations:
-        origin += "+" + "+".join(birth.mutations)
-    initial, inherited = None, 0
-    if exp.reproduction.inherit:
-        w, inherited = inherit(birth.genome, [(genome_of(a), weights_of(a)),
-                                              (genome_of(b), weights_of(b))],
-                               rng_for(exp.seed, generation, k, 2))
-        initial = w if len(w) else None
-    parents = (a.id, b.id if birth.crossover else None)
-    return Newborn(key, generation, k, birth.genome, parents, origin, initial, inherited,
-                   learn_seed(exp.seed, generation, k))
-
-
-def job_of(exp: ExperimentConfig, n: Newborn) -> InfancyJob:
-    run = exp.run_config(n.learn_seed, n.generation)
-    return InfancyJob(n.key, genome_to_dict(n.genome), to_dict(run),
-                      None if n.initial is None else [float(v) for v in n.initial])
+from tol.execution.base import Executor
 
 
 def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[Newborn],
@@ -174,29 +58,15 @@ def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[New
         jobs = [job_of(exp, n) for n in todo]
         retry = []
         for i, result in executor.map_unordered(learner, jobs):
-            n = todo[i]
-            cfg = jobs[i].learn
-            if isinstance(result, InfancyResult):
-                done[n.key] = store_newborn(db, exp_id, n, result, cfg)
-                log(f"  {n.key}: fitness {result.outcome.best_fitness:.3f} ({n.origin}, "
-                    f"{n.genome.number_of_nodes()} modules, {result.outcome.wall_seconds:.0f} s)")
-            elif retry_allowed(attempts, n.key, result):
+            n, cfg = todo[i], jobs[i].learn
+            ind = settle(n, result, attempts, lambda n, r, failure, cfg=cfg: store_newborn(
+                db, exp_id, n, r, cfg, failure=failure), log)
+            if ind is None:
                 retry.append(n)
-                log(f"  {n.key}: learning failed ({type(result).__name__}: {result}); retrying")
             else:
-                reason = f"{type(result).__name__}: {result}"
-                done[n.key] = store_newborn(db, exp_id, n, None, cfg, failure=reason)
-                log(f"  {n.key}: failed ({reason})")
+                done[n.key] = ind
         todo = retry
     return [done[n.key] for n in newborns], len(newborns) - len(stored)
-
-
-def retry_allowed(attempts: Counter, key: str, error: BaseException) -> bool:
-    """Whether a newborn whose learning ended in ``error`` gets another try (counted)."""
-    if attempts[key] >= (LOST_RETRIES if isinstance(error, WorkerLost) else RETRIES):
-        return False
-    attempts[key] += 1
-    return True
 
 
 def survivors(exp: ExperimentConfig, pop: list[Individual], children: list[Individual]
@@ -210,37 +80,6 @@ def survivors(exp: ExperimentConfig, pop: list[Individual], children: list[Indiv
         rest = [p for p in sorted(pop, key=rank_key, reverse=True) if p not in elite]
         fill += rest[: exp.population.size - len(elite) - len(fill)]
     return elite + fill
-
-
-def describe(generation: int, pop: list[Individual], seconds: float) -> str:
-    f = np.array([p.fitness for p in pop], dtype=float)
-    bodies = len({p.genome_id for p in pop})
-    return (f"generation {generation}: {len(pop)} alive, best {f.max():.3f}, mean "
-            f"{f.mean():.3f}, median {np.median(f):.3f}, {bodies} distinct bodies "
-            f"({seconds:.0f} s)")
-
-
-@dataclass
-class Pace:
-    """How far an experiment is and how fast it goes: newborns learned out of all it will
-    make, trials per second in this process, and the time left at that pace."""
-
-    total: int
-    trials_each: int
-    done: int = 0
-    learned_here: int = 0
-    start: float = field(default_factory=time.perf_counter)
-
-    def add(self, stored: int, learned: int) -> None:
-        self.done += stored
-        self.learned_here += learned
-
-    def text(self) -> str:
-        elapsed = time.perf_counter() - self.start
-        rate = self.learned_here / elapsed if elapsed > 0 else 0.0
-        left = time_left(self.learned_here, self.total - self.done, elapsed)
-        return (f"{self.done}/{self.total} newborns, {rate * self.trials_each:.1f} trials/s, "
-                f"about {clock(left)} left")
 
 
 def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: int,
@@ -280,8 +119,6 @@ def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool
 def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executor: Executor,
             log: Callable[[str], None], learner: Callable[[InfancyJob], InfancyResult]
             ) -> None:
-    from tol.evolution.asynchronous import evolve_asynchronously  # it builds on this module
-
     failures: Counter = Counter()
     pace = Pace(exp.population.size + exp.generations * exp.population.offspring,
                 exp.learning.budget)

@@ -1,12 +1,20 @@
-"""Infancy: learners that find CPG weights (BO, an evolution strategy and the BEA)."""
+"""Infancy: learners that find CPG weights (BO, an evolution strategy, the BEA, CMA-ES and
+any of the user's own), the learning loop and its storage.
 
-from tol.learn.base import Optimizer, replay
-from tol.learn.bea import BEA, BEAConfig
-from tol.learn.bo import BayesianOptimizer, BOConfig
-from tol.learn.config import LearningConfig, RunConfig
-from tol.learn.ea import EAConfig, EvolutionStrategy
-from tol.learn.loop import Outcome, learn
+The names below are imported on first use (the loop loads MuJoCo).
+"""
 
-__all__ = ["BEA", "BEAConfig", "BOConfig", "BayesianOptimizer", "EAConfig",
-           "EvolutionStrategy", "LearningConfig", "Optimizer", "Outcome", "RunConfig", "learn",
-           "replay"]
+from __future__ import annotations
+
+from tol.lazy import exports
+
+_EXPORTS = {
+    "Optimizer": "tol.learn.base", "replay": "tol.learn.base", "BEA": "tol.learn.bea",
+    "BEAConfig": "tol.learn.bea", "BayesianOptimizer": "tol.learn.bo",
+    "BOConfig": "tol.learn.bo", "CMAES": "tol.learn.cmaes", "CMAESConfig": "tol.learn.cmaes",
+    "LearningConfig": "tol.learn.config", "RunConfig": "tol.learn.config",
+    "EAConfig": "tol.learn.ea", "EvolutionStrategy": "tol.learn.ea",
+    "LEARNERS": "tol.learn.registry", "Outcome": "tol.learn.loop", "learn": "tol.learn.loop",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__ = exports("tol.learn", _EXPORTS)

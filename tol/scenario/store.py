@@ -11,7 +11,8 @@ from tol.db.models import ScenarioRun
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.learn.store import load_run
-from tol.scenario.run import Controller, Repetition, Settings
+from tol.scenario.config import Settings
+from tol.scenario.run import Controller, Repetition
 
 
 def stored_controller(db: Database, body: Body, learning_run: int) -> Controller:

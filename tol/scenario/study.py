@@ -11,8 +11,9 @@ from pathlib import Path
 from typing import Any
 
 from tol.db.session import Database
+from tol.scenario.config import Settings
 from tol.scenario.plot import draw, title
-from tol.scenario.run import Controller, Repetition, Settings, run_repetition, summarise
+from tol.scenario.run import Controller, Repetition, run_repetition, summarise
 from tol.scenario.store import store_repetition
 
 # What a line about a repetition or a summary shows, in this order, when present.

@@ -9,29 +9,30 @@ is limited to the servo's effort; angles are radians (the compiler is told so).
 
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
+from tol.body.camera import NAME as CAMERA
+from tol.body.camera import NEAR_CLIP, vertical_fov
 from tol.body.layout import Body
 from tol.genome.graph import kind_of
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 from tol.sim.world import FLOOR_FRICTION, Ground, TerrainSettings, ground_of, new_world
 
-CAMERA = "camera"  # name of the core's camera
+_log = logging.getLogger("tol.sim")
+
+# MuJoCo prints instability warnings to stderr; a diverging trial is already recorded
+# as failed with its reason, so the warning goes to the log instead (set wherever a model
+# is built: every simulation passes through here).
+mujoco.set_mju_user_warning(lambda msg: _log.debug("mujoco: %s", msg.strip()))
+
 BLUE = (0.04, 0.26, 0.72)
 WHITE = (0.98, 0.98, 0.98)
-CAMERA_HFOV = 62.2  # degrees, Raspberry Pi camera v2
-CAMERA_ASPECT = 4 / 3
 SPAWN_CLEARANCE = 0.0005  # m between the lowest part and the floor at the start
-NEAR_CLIP = 0.01  # m; MuJoCo's default (1 % of a 20-m world's extent) hid nearby robots
-
-
-def vertical_fov(hfov_deg: float = CAMERA_HFOV, aspect: float = CAMERA_ASPECT) -> float:
-    """MuJoCo cameras take the vertical field of view; the paper gives the horizontal."""
-    return math.degrees(2 * math.atan(math.tan(math.radians(hfov_deg) / 2) / aspect))
 
 
 @dataclass

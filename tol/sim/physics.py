@@ -8,11 +8,12 @@ cost of a trial and how well its fitness ranking agrees with the fine reference
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
-
-import mujoco
+from typing import TYPE_CHECKING, Literal
 
 from tol.config import Node, setting
+
+if TYPE_CHECKING:
+    import mujoco
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,8 @@ class Physics(Node):
 
     def apply(self, spec: mujoco.MjSpec) -> None:
         """Write these settings into a spec's options."""
+        import mujoco
+
         opt = spec.option
         opt.timestep = self.timestep
         opt.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{self.integrator.upper()}")

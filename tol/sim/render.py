@@ -7,18 +7,22 @@ import os
 import sys
 from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-import cv2
-import mujoco
 import numpy as np
 
 from tol.errors import InputError
 from tol.files import VIDEO_CODECS, atomic_path
 
+if TYPE_CHECKING:
+    import mujoco
+
 
 def overview_camera(center: np.ndarray, distance: float, azimuth: float = 135.0,
                     elevation: float = -35.0) -> mujoco.MjvCamera:
     """A free camera looking at ``center`` from above and aside."""
+    import mujoco
+
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
     cam.lookat[:] = center
@@ -60,6 +64,9 @@ def check_size(width: int, height: int, what: str) -> None:
 def render_picture(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: str | Path,
                    width: int = PICTURE_SIZE[0], height: int = PICTURE_SIZE[1]) -> Path:
     """Write a PNG of the robot rooted at body ``root``, framed to fit."""
+    import cv2
+    import mujoco
+
     mujoco.mj_forward(model, data)
     center, radius = robot_extent(model, data, root)
     cam = overview_camera(center, distance=max(0.3, 2.6 * radius))
@@ -103,6 +110,9 @@ class TrialFilm:
         self._atomic = atomic_path(self.path)
 
     def __enter__(self) -> TrialFilm:
+        import cv2
+        import mujoco
+
         w, h = self.size
         self._renderer = mujoco.Renderer(self.model, h, w)  # first: it is what fails
         self._tmp = self._atomic.__enter__()
@@ -117,6 +127,8 @@ class TrialFilm:
         return self
 
     def capture(self, data: mujoco.MjData, step: int | None = None) -> None:
+        import cv2
+
         # follow the robot smoothly: the camera's target moves with the core
         self.camera.lookat[:] = data.xpos[self.root]
         self._renderer.update_scene(data, self.camera)

@@ -30,15 +30,17 @@ import json
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
-import mujoco
 import numpy as np
 
 from tol.config import Node, setting, to_dict
 from tol.errors import InputError
 from tol.plugins import Source, builtin, check_name, is_user_name, load_user
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
+
+if TYPE_CHECKING:
+    import mujoco
 
 RED = (0.85, 0.05, 0.05, 1.0)
 TARGET_RADIUS = 0.05  # m
@@ -111,6 +113,8 @@ def _grid(step: float) -> int:
 
 def _add_heightfield(spec: mujoco.MjSpec, heights: np.ndarray, top: float) -> None:
     """A square heightfield over the terrain's extent; heights in [0, 1] times ``top``."""
+    import mujoco
+
     n = heights.shape[0]
     spec.add_hfield(name="terrain", size=[EXTENT, EXTENT, top, 0.1], nrow=n, ncol=n,
                     userdata=np.clip(heights, 0.0, 1.0).ravel().tolist())
@@ -181,6 +185,7 @@ def check_terrain_name(name: str) -> None:
 
 def resolve_terrain(name: str) -> Terrain:
     """The terrain a name means; one line if it is unknown or its code does not load."""
+
     check_terrain_name(name)
     if not is_user_name(name):
         return TERRAINS[name]
@@ -225,6 +230,8 @@ def _check_call(fn: Callable[..., Any], name: str, options: dict[str, Any]) -> N
 def new_world(physics: Physics = DEFAULT_PHYSICS,
               world: TerrainSettings | None = None) -> mujoco.MjSpec:
     """An empty world: a floor with friction 1 and the terrain, a light and a sky."""
+    import mujoco
+
     spec = mujoco.MjSpec()
     spec.modelname = "tol"
     spec.compiler.degree = False
@@ -277,6 +284,8 @@ class Ground:
     builder's terrain works)."""
 
     def __init__(self, world: TerrainSettings | None) -> None:
+        import mujoco
+
         self.flat = world is None or resolve_terrain(world.terrain).flat
         self.model = new_world(DEFAULT_PHYSICS, world).compile()
         self.data = mujoco.MjData(self.model)
@@ -288,6 +297,8 @@ class Ground:
 
     def heights(self, xy: np.ndarray) -> np.ndarray:
         """The surface's height under each (x, y) (-inf where there is none)."""
+        import mujoco
+
         xy = np.atleast_2d(np.asarray(xy, dtype=float))
         if self.flat:
             return np.zeros(len(xy))
@@ -328,6 +339,8 @@ def add_target(spec: mujoco.MjSpec, name: str = "target", xy: tuple[float, float
     With ``solid`` robots bump into it (a moving target they catch up with); otherwise
     they pass through (a fixed target, whose run ends once it is reached).
     """
+    import mujoco
+
     body = spec.worldbody.add_body(name=name, pos=[xy[0], xy[1], 0.0], mocap=True)
     body.add_geom(name=f"{name}/geom", type=mujoco.mjtGeom.mjGEOM_CYLINDER,
                   size=[radius, height / 2, 0], pos=[0, 0, height / 2 + 0.002 * solid],

@@ -21,8 +21,8 @@ from tol.config import (
     to_dict,
 )
 from tol.errors import InputError
-from tol.evolution.executor import ExecutionConfig
 from tol.evolution.experiment import ExperimentConfig, load_experiment
+from tol.execution.base import ExecutionConfig
 from tol.files import file_stem
 from tol.shipped import find_experiment
 from tol.sim.world import check_terrain_name

@@ -15,8 +15,8 @@ from tol.analysis.worlds import replay_on_worlds, stored_replays
 from tol.db.models import Experiment
 from tol.db.queries import best
 from tol.db.session import Database, open_database
-from tol.evolution.executor import make_executor
 from tol.evolution.loop import evolve
+from tol.execution.engines import make_executor
 from tol.study.config import Arm, StudyConfig
 
 RepKey = tuple[str, int]  # (arm, seed)

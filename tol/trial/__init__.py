@@ -1,6 +1,14 @@
-"""Trials: a body with a controller in a world for a while, scored by the fitness."""
+"""Trials: a body with a controller in a world for a while, scored by the world's task.
 
-from tol.trial.config import TrialConfig, WorldConfig
-from tol.trial.evaluate import Evaluator
+The names below are imported on first use: the settings are wanted by every command
+line, the evaluator (and MuJoCo with it) only where trials run.
+"""
 
-__all__ = ["Evaluator", "TrialConfig", "WorldConfig"]
+from __future__ import annotations
+
+from tol.lazy import exports
+
+_EXPORTS = {"TrialConfig": "tol.trial.config", "WorldConfig": "tol.trial.config",
+            "Evaluator": "tol.trial.evaluate"}
+__all__ = sorted(_EXPORTS)
+__getattr__ = exports('tol.trial', _EXPORTS)

@@ -10,24 +10,19 @@ kind of object, and the angle from the detection's pixel columns.
 - :mod:`tol.vision.sensor`: :class:`CameraSensor` for closed-loop trials.
 """
 
-from tol.vision.camera import angle_from_column, column_from_angle
-from tol.vision.detect import KINDS, Box, Detection, VisionModel, detect, find_rois
-from tol.vision.sensor import CameraSensor
-from tol.vision.train import MODEL_PATH, evaluate, load_model, save_model, train
+from __future__ import annotations
 
-__all__ = [
-    "KINDS",
-    "MODEL_PATH",
-    "Box",
-    "CameraSensor",
-    "Detection",
-    "VisionModel",
-    "angle_from_column",
-    "column_from_angle",
-    "detect",
-    "evaluate",
-    "find_rois",
-    "load_model",
-    "save_model",
-    "train",
-]
+from tol.lazy import exports
+
+# imported on first use, so that the command line (which needs only the kinds) stays cheap
+_EXPORTS = {
+    "angle_from_column": "tol.vision.camera", "column_from_angle": "tol.vision.camera",
+    "KINDS": "tol.vision.detect", "Box": "tol.vision.detect", "Detection": "tol.vision.detect",
+    "VisionModel": "tol.vision.detect", "detect": "tol.vision.detect",
+    "find_rois": "tol.vision.detect", "CameraSensor": "tol.vision.sensor",
+    "MODEL_PATH": "tol.vision.train", "evaluate": "tol.vision.train",
+    "load_model": "tol.vision.train", "save_model": "tol.vision.train",
+    "train": "tol.vision.train",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__ = exports('tol.vision', _EXPORTS)

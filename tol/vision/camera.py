@@ -14,15 +14,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 
+from tol.body.camera import HFOV_DEG, IMAGE_SIZE, vertical_fov
 from tol.brain.steering import BETA_DEG
-from tol.sim.model import CAMERA_HFOV, vertical_fov
 
-DEFAULT_WIDTH = 160
-DEFAULT_HEIGHT = 120
+if TYPE_CHECKING:
+    import mujoco
+
+DEFAULT_WIDTH, DEFAULT_HEIGHT = IMAGE_SIZE
 SHADOW_MAP = 256  # texels; the world's 1024 costs ~3x more per frame in software GL
 HIDDEN_Z = -1000.0  # where hidden geoms go: under the opaque floor, beyond any shadow
 NEAR = 0.01  # m, near clipping distance of the robot camera
@@ -77,6 +79,7 @@ class RobotCamera:
     _renderer: mujoco.Renderer | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
+        import mujoco
         q = self.model.vis.quality
         saved = q.offsamples, q.shadowsize
         # the renderer reads these once, when it builds its GL context
@@ -87,11 +90,12 @@ class RobotCamera:
             q.offsamples, q.shadowsize = saved
 
     def _update(self, data: mujoco.MjData, camera: int, hide: np.ndarray | None) -> None:
+        import mujoco
         if self._renderer is None:
             raise RuntimeError("the camera is closed")
         m = self.model
         fovy, znear = m.cam_fovy[camera], m.vis.map.znear
-        m.cam_fovy[camera] = vertical_fov(CAMERA_HFOV, self.width / self.height)
+        m.cam_fovy[camera] = vertical_fov(HFOV_DEG, self.width / self.height)
         # MuJoCo clips at znear * extent, and the extent grows with the world: a world
         # 14 m across would hide the floor and a target closer than 0.14 m
         m.vis.map.znear = NEAR / max(m.stat.extent, 1e-6)
@@ -118,6 +122,7 @@ class RobotCamera:
     def segment(self, data: mujoco.MjData, camera: int,
                 hide: np.ndarray | None = None) -> np.ndarray:
         """Per pixel the id of the geom seen there, -1 for none (ground truth for datasets)."""
+        import mujoco
         self._update(data, camera, hide)
         self._renderer.enable_segmentation_rendering()
         try:

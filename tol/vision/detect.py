@@ -19,7 +19,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import cv2
 import numpy as np
 
 from tol.brain.steering import BETA_DEG
@@ -128,6 +127,7 @@ class Detection:
 
 def colour_mask(image: np.ndarray, kind: str, params: DetectorParams) -> np.ndarray:
     """Pixels (uint8 0/255) whose colour is that of ``kind``; ``image`` is RGB."""
+    import cv2
     hsv = cv2.cvtColor(image, cv2.COLOR_RGB2HSV)
     mask = np.zeros(hsv.shape[:2], dtype=np.uint8)
     for lo, hi in params.hsv[kind]:
@@ -137,6 +137,7 @@ def colour_mask(image: np.ndarray, kind: str, params: DetectorParams) -> np.ndar
 
 def find_rois(image: np.ndarray, kind: str, params: DetectorParams) -> list[Box]:
     """The fast ROI search: colour regions, grouped, as boxes in ``image`` pixels."""
+    import cv2
     scale = max(1, image.shape[1] // params.roi_width)
     small = image if scale == 1 else cv2.resize(
         image, (image.shape[1] // scale, image.shape[0] // scale),
@@ -197,6 +198,7 @@ def roi_window(image: np.ndarray, box: Box, params: DetectorParams) -> np.ndarra
     Parts outside the image are filled by repeating the border pixels, so an object cut
     by the image edge keeps its place in the window.
     """
+    import cv2
     side = max(box.width, box.height) * (1 + 2 * params.margin)
     half = max(1, int(np.ceil(side / 2)))
     cx, cy = (box.x0 + box.x1) // 2, (box.y0 + box.y1) // 2

@@ -23,6 +23,7 @@ import zipfile
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -30,7 +31,6 @@ from tol.errors import InputError
 from tol.files import atomic_path
 from tol.progress import Progress
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH
-from tol.vision.dataset import Scene, VisionWorld, make_world, scenes
 from tol.vision.detect import (
     KINDS,
     Box,
@@ -41,6 +41,9 @@ from tol.vision.detect import (
     find_rois,
     hog_features,
 )
+
+if TYPE_CHECKING:
+    from tol.vision.dataset import Scene, VisionWorld
 
 MODEL_PATH = Path(__file__).resolve().parents[1] / "data" / "vision_model.npz"
 FORMAT = "tol-vision-model"
@@ -126,6 +129,8 @@ def train(seed: int = 0, n_scenes: int = TRAIN_SCENES, kinds: tuple[str, ...] = 
     """
     from sklearn.svm import LinearSVC
 
+    from tol.vision.dataset import make_world, scenes
+
     start = time.perf_counter()
     own = world is None
     world = world or make_world()
@@ -171,6 +176,7 @@ def evaluate(model: VisionModel, seed: int = 0, n_scenes: int = EVAL_SCENES,
     with a positive where some detection was correct. The angle error is that of the
     best detection (what the sensor returns), over the positive scenes with any.
     """
+    from tol.vision.dataset import make_world, scenes
     own = world is None
     world = world or make_world(DEFAULT_WIDTH, DEFAULT_HEIGHT)
     out: dict = {"seed": seed, "scenes_per_kind": n_scenes}

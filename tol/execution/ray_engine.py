@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from tol.errors import InputError
-from tol.evolution.executor import JOB_THREADS, WorkerLost
+from tol.execution.base import JOB_THREADS, WorkerLost
 
 
 def _ray() -> Any:

@@ -1,0 +1,92 @@
+"""The shape of the code: no import cycles, and a command line that starts light."""
+
+from __future__ import annotations
+
+import ast
+import subprocess
+import sys
+from pathlib import Path
+
+from tests.cli import ROOT
+
+PACKAGE = ROOT / "tol"
+HEAVY = ("mujoco", "sklearn", "scipy", "cv2", "matplotlib")
+
+
+def imports() -> dict[str, set[str]]:
+    """Every module of tol and the tol modules it imports (lazy imports inside functions
+    too; those under ``if TYPE_CHECKING`` not, since they never run)."""
+    modules = {}
+    for f in PACKAGE.rglob("*.py"):
+        parts = list(f.relative_to(ROOT).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        modules[".".join(parts)] = f
+    edges: dict[str, set[str]] = {m: set() for m in modules}
+    for m, f in modules.items():
+        tree = ast.parse(f.read_text())
+        skipped = {id(n) for node in ast.walk(tree) if isinstance(node, ast.If)
+                   and "TYPE_CHECKING" in ast.unparse(node.test) for b in node.body
+                   for n in ast.walk(b)}
+        for node in ast.walk(tree):
+            if id(node) in skipped:
+                continue
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [f"{node.module}.{a.name}" for a in node.names] + [node.module] \
+                if isinstance(node, ast.ImportFrom) and node.module else []
+            for name in names:
+                while name and name not in modules:
+                    name = name.rpartition(".")[0]
+                # a package's face re-exports: importing it ties to no part of it
+                if name and name != m and modules[name].name != "__init__.py":
+                    edges[m].add(name)
+    return edges
+
+
+def cycles(edges: dict[str, set[str]]) -> list[tuple[str, str]]:
+    """Pairs that reach each other (each cycle shows as at least one pair)."""
+    reach = {}
+    for start in edges:
+        seen, todo = set(), list(edges[start])
+        while todo:
+            n = todo.pop()
+            if n not in seen:
+                seen.add(n)
+                todo.extend(edges[n])
+        reach[start] = seen
+    return sorted((a, b) for a in edges for b in reach[a] if a < b and a in reach[b])
+
+
+def test_no_import_cycle_between_files():
+    assert cycles(imports()) == []
+
+
+def test_no_import_cycle_between_packages():
+    def package(m: str) -> str:
+        return ".".join(m.split(".")[:2])
+
+    edges: dict[str, set[str]] = {}
+    for m, targets in imports().items():
+        edges.setdefault(package(m), set()).update(
+            package(t) for t in targets if package(t) != package(m))
+    for targets in list(edges.values()):
+        for t in targets:
+            edges.setdefault(t, set())
+    assert cycles(edges) == []
+
+
+def test_help_imports_nothing_heavy():
+    """``tol --help`` and every command's help load none of the simulation, learning,
+    vision or plotting libraries: start-up is the parser alone."""
+    probe = (
+        "import sys, contextlib, io\n"
+        "from tol.cli.main import build_parser, main\n"
+        "commands = [a for a in build_parser()._subparsers._group_actions[0].choices]\n"
+        "for argv in [['--help']] + [[c, '--help'] for c in commands]:\n"
+        "    with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+        "        main(argv)\n"
+        f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))\n")
+    run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         cwd=Path(ROOT), timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip() == "[]"

@@ -1,0 +1,135 @@
+"""Newborns: who is born, of whom, with what genome and brain, decided before infancy.
+
+Every random choice derives from the experiment seed and the newborn's identity (its
+generation and birth index), so a newborn is the same whichever process makes it, in
+whatever order, and a resumed run makes the same ones again.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass
+
+import networkx as nx
+import numpy as np
+
+from tol.body.random import random_genome
+from tol.config import to_dict
+from tol.db.models import Individual
+from tol.evolution.experiment import ExperimentConfig
+from tol.evolution.infancy import InfancyJob
+from tol.evolution.inheritance import inherit
+from tol.evolution.reproduction import Birth, canonical, make_child
+from tol.evolution.store import genome_of, weights_of
+from tol.genome.io import find_genome, genome_to_dict, load_genome
+from tol.genome.validate import GenomeError
+
+
+@dataclass
+class Newborn:
+    """An individual before infancy: everything decided, nothing learned yet."""
+
+    key: str
+    generation: int
+    index: int
+    genome: nx.DiGraph
+    parents: tuple[int | None, int | None]
+    origin: str
+    initial: np.ndarray | None
+    inherited: int
+    learn_seed: int
+
+
+def rng_for(seed: int, generation: int, index: int, stream: int) -> np.random.Generator:
+    """An individual's own random stream: (experiment seed, identity, purpose)."""
+    return np.random.default_rng(np.random.SeedSequence([seed, generation, index, stream]))
+
+
+def learn_seed(seed: int, generation: int, index: int) -> int:
+    return int(np.random.SeedSequence([seed, generation, index, 3]).generate_state(1)[0])
+
+
+def initial_newborns(exp: ExperimentConfig) -> list[Newborn]:
+    out = []
+    for k in range(exp.population.size):
+        key = f"g0-i{k}"
+        if k < len(exp.population.initial):
+            g = load_genome(find_genome(exp.population.initial[k]))
+            origin = f"seed:{g.graph.get('name', exp.population.initial[k])}"
+        else:
+            g = random_genome(rng_for(exp.seed, 0, k, 0), exp.population.random_modules, name=key)
+            origin = "random"
+        out.append(Newborn(key, 0, k, canonical(g, key), (None, None), origin, None, 0,
+                           learn_seed(exp.seed, 0, k)))
+    return out
+
+
+def tournament(pop: list[Individual], size: int, rng: np.random.Generator,
+               exclude: int | None = None) -> Individual:
+    pool = [p for p in pop if p.id != exclude] or pop
+    entrants = [pool[int(i)] for i in rng.integers(len(pool), size=size)]
+    return max(entrants, key=rank_key)
+
+
+def birth_order(ind: Individual) -> tuple[int, int]:
+    """(generation, index) from the key "g3-i7": fixed, unlike database ids, which follow
+    the order in which results arrived."""
+    gen, index = ind.key[1:].split("-i")
+    return int(gen), int(index)
+
+
+def rank_key(ind: Individual) -> tuple[float, int, int]:
+    """Best first: higher fitness, then the earlier-born (a deterministic tie-break)."""
+    gen, index = birth_order(ind)
+    return (ind.fitness if ind.fitness is not None else -np.inf, -gen, -index)
+
+
+def offspring(exp: ExperimentConfig, pop: list[Individual], generation: int,
+              failures: Counter) -> list[Newborn]:
+    return [conceive(exp, pop, generation, k, failures)
+            for k in range(exp.population.offspring)]
+
+
+def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: int,
+             failures: Counter) -> Newborn:
+    """Newborn ``k`` of ``generation``: parents by tournament from ``pop``, their genomes
+    recombined and mutated, their brains inherited; random only by the newborn's own
+    streams."""
+    pop = sorted(pop, key=birth_order)  # the same order however the population was loaded
+    rng = rng_for(exp.seed, generation, k, 1)
+    a = tournament(pop, exp.selection.tournament, rng)
+    b = tournament(pop, exp.selection.tournament, rng, exclude=a.id)
+    key = f"g{generation}-i{k}"
+    try:
+        birth = make_child(genome_of(a), genome_of(b) if b.id != a.id else None, rng,
+                           exp.reproduction, name=key)
+    except GenomeError:  # nothing buildable came of these parents: the first, unchanged
+        failures["no buildable child: cloned the first parent"] += 1
+        birth = Birth(canonical(genome_of(a), key), False, [])
+    failures.update(birth.failures)
+    origin = "crossover" if birth.crossover else "clone"
+    if birth.mutations:
+        origin += "+" + "+".join(birth.mutations)
+    initial, inherited = None, 0
+    if exp.reproduction.inherit:
+        w, inherited = inherit(birth.genome, [(genome_of(a), weights_of(a)),
+                                              (genome_of(b), weights_of(b))],
+                               rng_for(exp.seed, generation, k, 2))
+        initial = w if len(w) else None
+    parents = (a.id, b.id if birth.crossover else None)
+    return Newborn(key, generation, k, birth.genome, parents, origin, initial, inherited,
+                   learn_seed(exp.seed, generation, k))
+
+
+def job_of(exp: ExperimentConfig, n: Newborn) -> InfancyJob:
+    run = exp.run_config(n.learn_seed, n.generation)
+    return InfancyJob(n.key, genome_to_dict(n.genome), to_dict(run),
+                      None if n.initial is None else [float(v) for v in n.initial])
+
+
+def newborn_of(exp: ExperimentConfig, ind: Individual) -> Newborn:
+    """A stored conception as it was conceived."""
+    gen, k = birth_order(ind)
+    initial = None if ind.initial is None else np.array(ind.initial, dtype=float)
+    return Newborn(ind.key, gen, k, genome_of(ind), (ind.parent1_id, ind.parent2_id),
+                   ind.origin, initial, ind.inherited, learn_seed(exp.seed, gen, k))
