@@ -17,7 +17,7 @@ from threadpoolctl import threadpool_limits
 
 from tol.body import build_body
 from tol.config import override
-from tol.genome.io import find_genome, load_genome
+from tol.genome.io import load_genome
 from tol.learn.bea import BEA
 from tol.learn.config import RunConfig
 from tol.learn.loop import make_optimizer
@@ -25,7 +25,7 @@ from tol.trial.evaluate import Evaluator
 
 
 def trace(robot: str, run: RunConfig) -> list[dict]:
-    body = build_body(load_genome(find_genome(robot)))
+    body = build_body(load_genome(robot))
     ev = Evaluator(body, run.learning.trial, world=run.world)
     opt = make_optimizer(run, ev.n_params)
     n = 0

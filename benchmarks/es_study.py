@@ -29,7 +29,7 @@ from tol.config import from_dict, override, to_dict
 from tol.execution.base import ExecutionConfig
 from tol.execution.engines import make_executor
 from tol.files import write_atomic
-from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
+from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.learn.config import RunConfig
 from tol.learn.loop import learn
 
@@ -48,7 +48,7 @@ def run_to(job: tuple[str, dict, list]) -> dict:
 
     with threadpool_limits(limits=1):
         t = time.perf_counter()
-        outcome = learn(build_body(load_genome(find_genome(robot))), cfg, sink=sink,
+        outcome = learn(build_body(load_genome(robot)), cfg, sink=sink,
                         history=[(np.array(x), y) for x, y in history])
     fitness = np.maximum.accumulate([y for _, y in history] + [y for _, y in rows])
     return {"robot": robot, "config": run, "best": outcome.best_fitness,

@@ -11,12 +11,12 @@ from __future__ import annotations
 import numpy as np
 
 from tol.body import build_body
-from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
+from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.trial.config import TrialConfig
 from tol.trial.evaluate import Evaluator
 
 for name in SEED_ROBOTS:
-    ev = Evaluator(build_body(load_genome(find_genome(name))), TrialConfig(), threads=2)
+    ev = Evaluator(build_body(load_genome(name)), TrialConfig(), threads=2)
     results = ev.evaluate(np.random.default_rng(2024).random((50, ev.n_params)))
     forward = np.array([r.xy[-1, 1] - r.xy[0, 1] for r in results])
     fitness = np.array([r.value for r in results])

@@ -6,10 +6,10 @@ evaluations of 60 s), without a database.
 
 from tol.body import build_body
 from tol.config import override
-from tol.genome import find_genome, load_genome
+from tol.genome import load_genome
 from tol.learn import RunConfig, learn
 
-body = build_body(load_genome(find_genome("gecko7")))
+body = build_body(load_genome("gecko7"))
 run = override(RunConfig(), {"learning.budget": 20, "learning.bea.switch_after": 12,
                              "learning.trial.duration": 5.0, "seed": 3})
 outcome = learn(body, run)

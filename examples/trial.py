@@ -7,10 +7,10 @@ CPG weights for 10 simulated seconds.
 import numpy as np
 
 from tol.body import build_body
-from tol.genome import find_genome, load_genome
+from tol.genome import load_genome
 from tol.trial import Evaluator, TrialConfig
 
-genome = load_genome(find_genome("spider9"))  # a shipped genome, by name
+genome = load_genome("spider9")  # a shipped genome, by name
 body = build_body(genome)
 print(f"{genome.number_of_nodes()} modules, {len(body.joints)} joints")
 

@@ -13,7 +13,7 @@ from tol.body.random import random_genome
 from tol.brain.cpg import CPG, INITIAL_STATE, CPGNetwork, weights_from_unit
 from tol.brain.steering import BETA_DEG, steering_gain, steering_scale
 from tol.errors import InputError
-from tol.genome.io import find_genome, load_genome
+from tol.genome.io import load_genome
 from tol.trial.config import TrialConfig
 
 
@@ -101,7 +101,7 @@ def test_unknown_update_is_refused():
     with pytest.raises(InputError, match="cpg_update: must be one of 'exact', 'literal'"):
         single_oscillator(0.5, cpg_update="euler")
     with pytest.raises(ValueError, match="unknown CPG update"):
-        CPG(CPGNetwork.from_body(build_body(load_genome(find_genome("gecko7")))), 20.0, 1.0,
+        CPG(CPGNetwork.from_body(build_body(load_genome("gecko7"))), 20.0, 1.0,
             "euler", (-1.0, 1.0))
 
 

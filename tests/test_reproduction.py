@@ -146,7 +146,7 @@ def test_children_do_not_depend_on_string_hashing():
     code = ("import numpy as np, json;"
             "from tol.genome.io import find_genome, load_genome, genome_to_dict;"
             "from tol.evolution.reproduction import make_child, ReproductionConfig;"
-            "a = load_genome(find_genome('gecko7')); b = load_genome(find_genome('spider9'));"
+            "a = load_genome('gecko7'); b = load_genome('spider9');"
             "rng = np.random.default_rng(0);"
             "print(json.dumps([genome_to_dict(make_child(a, b, rng, ReproductionConfig()).genome)"
             " for _ in range(20)]))")

@@ -8,6 +8,7 @@ exactness was asked for.
 
 from __future__ import annotations
 
+import sys
 from functools import cache
 from importlib.metadata import PackageNotFoundError, version
 
@@ -38,8 +39,7 @@ def changed(stored: dict[str, str] | None) -> list[str]:
             if stored[k] != now.get(k, "absent")]
 
 
-def check_versions(stored: dict[str, str] | None, what: str, exact: bool,
-                   warn=print) -> None:
+def check_versions(stored: dict[str, str] | None, what: str, exact: bool) -> None:
     """Say in one line that ``what`` was made under other versions; refuse if ``exact``."""
     diff = changed(stored)
     if not diff:
@@ -49,4 +49,4 @@ def check_versions(stored: dict[str, str] | None, what: str, exact: bool,
     if exact:
         raise InputError(f"{line}; install the versions it was made with "
                          "(requirements.lock), or resume without --exact")
-    warn(f"note: {line}")
+    sys.stderr.write(f"note: {line}\n")

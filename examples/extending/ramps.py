@@ -28,10 +28,10 @@ def ramps(spec: mujoco.MjSpec, seed: int, count: int = 3, height: float = 0.03) 
 if __name__ == "__main__":
     from tol.body import build_body
     from tol.config import override
-    from tol.genome import find_genome, load_genome
+    from tol.genome import load_genome
     from tol.learn import RunConfig, learn
 
-    body = build_body(load_genome(find_genome("gecko7")))
+    body = build_body(load_genome("gecko7"))
     run = override(RunConfig(), {"world.terrain": "ramps:ramps", "world.options.count": 4,
                                  "learning.budget": 12, "learning.bea.switch_after": 8,
                                  "learning.trial.duration": 5.0, "seed": 1})

@@ -22,7 +22,7 @@ from tol.config import (
     parse_value,
     toml_value,
 )
-from tol.genome.io import find_genome, load_genome
+from tol.genome.io import load_genome
 
 
 class Parser(argparse.ArgumentParser):
@@ -107,7 +107,7 @@ def configured(node: N, args: argparse.Namespace, flags: dict[str, str],
 
 def read_genome(arg: str | Path) -> nx.DiGraph:
     """Load a genome given as a path or a seed name."""
-    return load_genome(find_genome(arg))
+    return load_genome(arg)
 
 
 def print_json(obj: Any) -> None:

@@ -37,6 +37,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_set_option(p, "experiment")
     p.add_argument("--resume", action="store_true",
                    help="continue the latest experiment of this name in the database")
+    p.add_argument("--exact", action="store_true",
+                   help="with --resume: refuse if this machine's package versions (tol, "
+                        "MuJoCo, NumPy, SciPy, scikit-learn, pycma) differ from the run's")
     p.add_argument("--quiet", action="store_true", help="only the final summary")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
     p.set_defaults(func=evolve_command)
@@ -61,7 +64,7 @@ def evolve_command(args: argparse.Namespace) -> int | None:
             sys.stderr.flush()
 
     try:
-        exp_id = evolve(exp, db, executor, resume=args.resume, log=log)
+        exp_id = evolve(exp, db, executor, resume=args.resume, log=log, exact=args.exact)
     except KeyboardInterrupt:
         again = ["tol", *sys.argv[1:], *([] if args.resume else ["--resume"])]
         sys.stderr.write(f"interrupted: continue with {shlex.join(again)}\n")

@@ -56,6 +56,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--resume", type=int, metavar="RUN_ID", default=None,
                    help="continue a stored run from its trials (with its stored settings: "
                         "the learning options are not used)")
+    p.add_argument("--exact", action="store_true",
+                   help="with --resume: refuse if this machine's package versions differ "
+                        "from the run's")
     p.add_argument("-o", "--output", metavar="FILE.json", default=None,
                    help="also write the best controller as a weights file")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -96,7 +99,7 @@ def learn_command(args: argparse.Namespace) -> int | None:
     algorithm, budget = cfg.learning.algorithm, cfg.learning.budget
     progress = Progress(budget, f"{algorithm} {name} run {run_id}", enabled=not args.quiet)
     try:
-        summary, ran = run_to_budget(db, run_id, workers, progress)
+        summary, ran = run_to_budget(db, run_id, workers, progress, args.exact)
     except KeyboardInterrupt:
         progress.close()
         sys.stderr.write(f"interrupted: resume with tol learn --resume {run_id}"

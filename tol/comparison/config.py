@@ -16,10 +16,10 @@ from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, setting
 from tol.errors import InputError
 from tol.evolution.experiment import check_genome
 from tol.execution.base import ExecutionConfig
-from tol.files import file_stem
-from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
+from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.learn.config import LearningConfig, RunConfig
 from tol.learn.registry import check_learner_name
+from tol.places import REPETITION_SEEDS, RESULTS, database_of, results_of
 from tol.shipped import find_experiment
 from tol.trial.config import WorldConfig
 
@@ -33,11 +33,11 @@ class CompareConfig(Node):
                                       "genomes (names or files)")
     algorithms: tuple[str, ...] = setting(("bea", "bo", "ea"), "learners to compare (the "
                                           "first is set against the others in the table)")
-    seeds: tuple[int, ...] = setting((1, 2, 3), "one run per robot, learner and seed", low=0,
+    seeds: tuple[int, ...] = setting(REPETITION_SEEDS, "one run per robot, learner and seed", low=0,
                                      high=MAX_SEED)
-    db: str = setting("database/compare.db", "database URL or SQLite file of the runs")
+    db: str = setting(database_of("compare"), "database URL or SQLite file of the runs")
     output: str = setting("", "folder of the table and figures (empty: "
-                          "experiments/results/<name>)")
+                          f"{RESULTS}/<name>)")
 
     def check(self) -> None:
         for key in ("robots", "algorithms", "seeds"):
@@ -66,12 +66,13 @@ class ComparisonConfig(Node):
     @property
     def robot_names(self) -> list[str]:
         """The robots as their learning runs name them (a genome's own name)."""
-        return [str(load_genome(find_genome(r)).graph.get("name", r))
+        return [str(load_genome(r).graph.get("name", r))
                 for r in self.compare.robots]
 
     @property
     def output(self) -> Path:
-        return Path(self.compare.output or f"experiments/results/{file_stem(self.compare.name)}")
+        return Path(self.compare.output) if self.compare.output else \
+            results_of(self.compare.name)
 
     def run_config(self, algorithm: str, seed: int) -> RunConfig:
         return RunConfig(replace(self.learning, algorithm=algorithm), self.world, seed)

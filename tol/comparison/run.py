@@ -16,12 +16,12 @@ from sqlalchemy import select
 from threadpoolctl import threadpool_limits
 
 from tol.comparison.config import ComparisonConfig
-from tol.db.models import LearningRun
+from tol.db.models import LearningRun, Status
 from tol.db.session import Database, absolute_url, open_database
 from tol.errors import InputError
 from tol.execution.base import JOB_THREADS
 from tol.execution.engines import make_executor
-from tol.genome.io import find_genome, load_genome
+from tol.genome.io import load_genome
 from tol.learn.config import RunConfig
 from tol.learn.registry import cost
 from tol.learn.store import continue_run, create_run, stored_config
@@ -44,12 +44,13 @@ def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
     """Run what is missing; returns the run id of every (robot, algorithm, seed)."""
     db = open_database(cmp.compare.db)
     done = completed_runs(db, cmp)
-    unfinished = completed_runs(db, cmp, status=("running", "interrupted", "failed"))
+    unfinished = completed_runs(db, cmp, status=(Status.RUNNING, Status.INTERRUPTED,
+                                                           Status.FAILED))
     todo, labels, resumed = [], [], 0
     c = cmp.compare
     for algorithm in sorted(c.algorithms, key=cost, reverse=True):  # the longest runs first
         for robot in c.robots:
-            genome = load_genome(find_genome(robot))
+            genome = load_genome(robot)
             for seed in c.seeds:
                 key = (genome.graph.get("name", robot), algorithm, seed)
                 if key in done:
@@ -80,7 +81,7 @@ def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
     return completed_runs(db, cmp)
 
 
-def completed_runs(db: Database, cmp: ComparisonConfig, status: tuple[str, ...] = ("done",)
+def completed_runs(db: Database, cmp: ComparisonConfig, status: tuple[str, ...] = (Status.DONE,)
                    ) -> dict[RunKey, int]:
     """The comparison's stored runs with one of these statuses, by (robot, algorithm, seed)."""
     c = cmp.compare

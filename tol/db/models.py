@@ -23,6 +23,7 @@ scenario_runs  a test of a learned controller in a scenario, with its trajectori
 from __future__ import annotations
 
 from datetime import UTC, datetime
+from enum import StrEnum
 from typing import Any, ClassVar
 
 from sqlalchemy import (
@@ -36,6 +37,17 @@ from sqlalchemy import (
     UniqueConstraint,
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
+
+
+class Status(StrEnum):
+    """Where an experiment, a learning run or an individual stands (stored as its text)."""
+
+    RUNNING = "running"  # experiments and learning runs under way (or killed while so)
+    DONE = "done"
+    FAILED = "failed"  # raised, or (an individual) could not learn
+    INTERRUPTED = "interrupted"  # Ctrl-C or SIGTERM: resumable
+    CONCEIVED = "conceived"  # an asynchronous newborn stored before it learned
+    LEARNED = "learned"  # an individual with its learned brain
 
 
 def now() -> datetime:
@@ -70,7 +82,7 @@ class Experiment(Base):
     name: Mapped[str] = mapped_column(String(255))
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
     seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
-    status: Mapped[str] = mapped_column(String(16), default="running")
+    status: Mapped[str] = mapped_column(String(16), default=Status.RUNNING)
     generation: Mapped[int] = mapped_column(Integer, default=-1)  # last completed generation
     created_at: Mapped[datetime] = mapped_column(default=now)
     finished_at: Mapped[datetime | None] = mapped_column(default=None)
@@ -102,7 +114,7 @@ class Individual(Base):
     fitness: Mapped[float | None] = mapped_column(Float, default=None)
     weights: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
     inherited: Mapped[int] = mapped_column(Integer, default=0)  # weights taken from parents
-    status: Mapped[str] = mapped_column(String(16), default="learned")
+    status: Mapped[str] = mapped_column(String(16), default=Status.LEARNED)
     failure: Mapped[str | None] = mapped_column(Text, default=None)
     # the starting weights inherited from the parents (None: learned from scratch)
     initial: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
@@ -132,7 +144,7 @@ class LearningRun(Base):
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
     seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
     budget: Mapped[int] = mapped_column(Integer)
-    status: Mapped[str] = mapped_column(String(16), default="running")
+    status: Mapped[str] = mapped_column(String(16), default=Status.RUNNING)
     created_at: Mapped[datetime] = mapped_column(default=now)
     finished_at: Mapped[datetime | None] = mapped_column(default=None)
     evaluations: Mapped[int] = mapped_column(Integer, default=0)

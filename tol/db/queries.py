@@ -17,6 +17,7 @@ from tol.db.models import (
     Individual,
     LearningRun,
     PopulationMember,
+    Status,
     TrialRecord,
 )
 from tol.db.session import Database
@@ -55,7 +56,7 @@ def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
         born = dict(s.execute(select(Individual.born, func.count()).where(
             Individual.experiment_id == exp_id).group_by(Individual.born)).all())
         failed = s.scalar(select(func.count()).where(Individual.experiment_id == exp_id,
-                                                     Individual.status == "failed"))
+                                                     Individual.status == Status.FAILED))
         mode = (exp.config.get("selection") or {}).get("mode", "generational")
         world = stored_world(exp.config)
         info = {"experiment": exp_id, "name": exp.name, "seed": exp.seed, "status": exp.status,

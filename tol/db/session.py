@@ -28,8 +28,9 @@ from tol.db.models import Base, GenomeRecord, Meta
 from tol.errors import InputError
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_to_dict
+from tol.places import database_of
 
-DEFAULT_FILE = "database/tol.db"  # relative to the working directory
+DEFAULT_FILE = database_of("tol")  # relative to the working directory
 DEFAULT_URL = f"sqlite:///{DEFAULT_FILE}"
 BUSY_SECONDS = 30.0  # how long SQLite waits for another writer; URL: ?timeout=SECONDS
 

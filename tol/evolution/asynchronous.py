@@ -22,7 +22,7 @@ from collections.abc import Callable, Iterator
 
 from sqlalchemy import select
 
-from tol.db.models import Individual
+from tol.db.models import Individual, Status
 from tol.db.session import Database
 from tol.evolution.births import Newborn, birth_order, conceive, job_of, newborn_of, rank_key
 from tol.evolution.experiment import ExperimentConfig
@@ -83,7 +83,7 @@ def evolve_asynchronously(exp: ExperimentConfig, db: Database, exp_id: int, last
     for ind in arrived:
         if ind.arrival >= last * per_block:  # came back after the last recorded block
             join(ind)
-    queue = deque(newborn_of(exp, b) for b in births if b.status == "conceived")
+    queue = deque(newborn_of(exp, b) for b in births if b.status == Status.CONCEIVED)
     conceived = len(births)
     if queue or conceived < total:
         log(f"asynchronous births {arrivals}-{total - 1} ({len(queue)} conceived before), "

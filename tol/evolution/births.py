@@ -21,7 +21,7 @@ from tol.evolution.infancy import InfancyJob
 from tol.evolution.inheritance import inherit
 from tol.evolution.reproduction import Birth, canonical, make_child
 from tol.evolution.store import genome_of, weights_of
-from tol.genome.io import find_genome, genome_to_dict, load_genome
+from tol.genome.io import genome_to_dict, load_genome
 from tol.genome.validate import GenomeError
 
 
@@ -54,7 +54,7 @@ def initial_newborns(exp: ExperimentConfig) -> list[Newborn]:
     for k in range(exp.population.size):
         key = f"g0-i{k}"
         if k < len(exp.population.initial):
-            g = load_genome(find_genome(exp.population.initial[k]))
+            g = load_genome(exp.population.initial[k])
             origin = f"seed:{g.graph.get('name', exp.population.initial[k])}"
         else:
             g = random_genome(rng_for(exp.seed, 0, k, 0), exp.population.random_modules, name=key)

@@ -36,9 +36,9 @@ from tol.config import (
 from tol.errors import InputError
 from tol.evolution.reproduction import ReproductionConfig
 from tol.execution.base import ExecutionConfig
-from tol.files import file_stem
-from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
+from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.learn.config import IMPLIED, LearningConfig, RunConfig
+from tol.places import database_of
 from tol.shipped import find_experiment
 from tol.trial.config import WorldConfig
 
@@ -124,7 +124,7 @@ class ExperimentConfig(Node):
 
     @property
     def database(self) -> str:
-        return self.db or f"database/{file_stem(self.name)}.db"
+        return self.db or database_of(self.name)
 
     def run_config(self, seed: int, generation: int) -> RunConfig:
         """A newborn's learning run: in the world of its generation (the changes up to
@@ -151,7 +151,7 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
 def check_genome(name: str, key: str) -> None:
     """A genome named in a file must load and build (each is read once per process)."""
     try:
-        build_body(load_genome(find_genome(name)))
+        build_body(load_genome(name))
     except InputError as e:
         raise ConfigError(key, f"genome {name!r}: {e}") from None
 

@@ -21,7 +21,7 @@ from collections.abc import Callable
 from sqlalchemy.exc import SQLAlchemyError
 
 from tol.db.lease import kept
-from tol.db.models import Experiment, Individual
+from tol.db.models import Experiment, Individual, Status
 from tol.db.session import Database, genome_hash
 from tol.errors import InputError
 from tol.evolution.asynchronous import evolve_asynchronously
@@ -104,13 +104,16 @@ def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: i
 
 def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool = False,
            log: Callable[[str], None] | None = None,
-           learner: Callable[[InfancyJob], InfancyResult] = learn_newborn) -> int:
-    """Run (or resume) an experiment; returns its id.
+           learner: Callable[[InfancyJob], InfancyResult] = learn_newborn,
+           exact: bool = False) -> int:
+    """Run (or resume) an experiment; returns its id. A resume with more generations
+    than the stored experiment extends it, exactly as if it had been planned so; with
+    ``exact`` a resume under other package versions than the experiment's is refused.
 
     ``learner`` is what a worker runs for each newborn (a picklable function).
     """
     log = log or (lambda m: sys.stderr.write(m + "\n"))
-    exp_id, last = start_experiment(db, exp, resume)
+    exp_id, last = start_experiment(db, exp, resume, exact)
     with kept(db, Experiment, exp_id):
         _evolve(exp, db, exp_id, last, executor, log, learner)
     return exp_id
@@ -147,7 +150,7 @@ def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executo
                 f"{k} {v}" for k, v in failures.most_common()))
     except BaseException as e:
         with contextlib.suppress(SQLAlchemyError):  # a full disk may refuse this too
-            finish_experiment(db, exp_id, "interrupted" if isinstance(e, KeyboardInterrupt)
-                              else "failed", f"{type(e).__name__}: {e}")
+            finish_experiment(db, exp_id, Status.INTERRUPTED if isinstance(e, KeyboardInterrupt)
+                              else Status.FAILED, f"{type(e).__name__}: {e}")
         raise
-    finish_experiment(db, exp_id, "done")
+    finish_experiment(db, exp_id, Status.DONE)

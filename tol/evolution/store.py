@@ -17,6 +17,7 @@ from tol.db.models import (
     Individual,
     LearningRun,
     PopulationMember,
+    Status,
     TrialRecord,
     now,
 )
@@ -44,18 +45,24 @@ def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
                             .order_by(Experiment.id.desc())).first()
         if row is None:
             raise InputError(f"no experiment {exp.name!r} to resume in {db.url}")
-        changed = differences(upgrade_stored(row.config), config)
-        if changed:
-            raise InputError(f"experiment {exp.name!r} in {db.url} was run with other "
-                             f"settings ({', '.join(changed)}); resume it with the same "
-                             "file and overrides, or start a new one without --resume")
         what = f"experiment {exp.name!r} in {db.url}"
+        changed = differences(upgrade_stored(row.config), config)
+        extended = changed == ["generations"]  # more generations: it goes on as if planned
+        if extended and exp.generations < row.generation:
+            raise InputError(f"{what} has {row.generation} generations after generation 0 "
+                             f"already: it cannot be cut to {exp.generations}")
+        if changed and not extended:
+            raise InputError(f"{what} was run with other settings ({', '.join(changed)}); "
+                             "resume it with the same file and overrides (or more "
+                             "--generations), or start a new one without --resume")
         check_sources(row.sources, sources_of(exp.learning, exp.world), what)
         check_versions(row.versions, what, exact)
         claim(db, Experiment, row.id, what)
         with db.session() as s:
             row = s.get(Experiment, row.id)
-            row.status = "running"
+            row.status = Status.RUNNING
+            if extended:
+                row.config = config  # the new length, as if it had been planned so
             s.commit()
             return row.id, row.generation
     with db.session() as s:
@@ -92,7 +99,7 @@ def store_conceived(db: Database, exp_id: int, newborn) -> None:
     learns it again instead of conceiving another one."""
     with db.session() as s:
         ind = _add_individual(s, db, exp_id, newborn)
-        ind.status = "conceived"
+        ind.status = Status.CONCEIVED
         s.commit()
 
 
@@ -127,15 +134,15 @@ def _add_learning(s, ind: Individual, born: int, result, learn_config: dict,
     (a newborn that cannot learn dies at birth)."""
     ind.world = learn_config["world"]  # the world it learned in, its terrain seed drawn
     if result is None:
-        ind.status, ind.failure, ind.died = "failed", failure, born
+        ind.status, ind.failure, ind.died = Status.FAILED, failure, born
         return
     outcome = result.outcome
-    ind.status, ind.fitness = "learned", outcome.best_fitness
+    ind.status, ind.fitness = Status.LEARNED, outcome.best_fitness
     ind.weights = [float(v) for v in outcome.best_weights]
     run = LearningRun(
         genome_id=ind.genome_id, individual_id=ind.id, robot=ind.key,
         algorithm=learn_config["learning"]["algorithm"], config=learn_config,
-        seed=learn_config["seed"], budget=learn_config["learning"]["budget"], status="done",
+        seed=learn_config["seed"], budget=learn_config["learning"]["budget"], status=Status.DONE,
         finished_at=now(), sources=s.get(Experiment, ind.experiment_id).sources,
         versions=versions())
     apply_outcome(run, outcome)

@@ -92,11 +92,10 @@ def find_genome(name_or_path: str | Path) -> Path:
     return found
 
 
-def load_genome(path: str | Path) -> nx.DiGraph:
-    """Read a genome from a tol JSON file or a Revolve YAML file."""
-    path = Path(path)
-    if not path.is_file():
-        raise GenomeError(f"{path}: no such file")
+def load_genome(name_or_path: str | Path) -> nx.DiGraph:
+    """Read a genome from a tol JSON file or a Revolve YAML file, or by name as
+    :func:`find_genome` finds it (``load_genome("spider9")``)."""
+    path = find_genome(name_or_path)
     text = path.read_text(encoding="utf-8", errors="replace")
     if path.suffix.lower() in (".yaml", ".yml"):
         from tol.genome.revolve import genome_from_revolve_text

@@ -12,7 +12,7 @@ from sqlalchemy.exc import SQLAlchemyError
 from tol.body.layout import build_body
 from tol.config import ConfigError, from_dict, to_dict
 from tol.db.lease import leased
-from tol.db.models import LearningRun, TrialRecord, now
+from tol.db.models import LearningRun, Status, TrialRecord, now
 from tol.db.session import Database, open_database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
@@ -20,7 +20,7 @@ from tol.learn.base import Optimizer
 from tol.learn.config import RunConfig, check_sources, upgrade_stored
 from tol.learn.loop import Outcome, TrialRow, check_buildable, learn, learner_record
 from tol.progress import Progress
-from tol.versions import versions
+from tol.versions import check_versions, versions
 
 
 def new_run(url: str | None, genome: nx.DiGraph, cfg: RunConfig) -> tuple[Database, int]:
@@ -152,7 +152,7 @@ def spent_seconds(db: Database, run_id: int) -> tuple[float, float, float]:
 
 
 def continue_run(db: Database, run_id: int, workers: int = 1,
-                 progress: Progress | None = None) -> Outcome:
+                 progress: Progress | None = None, exact: bool = False) -> Outcome:
     """Run a stored learning run to its budget, from wherever its trials stop.
 
     A new run (no trials yet) starts from scratch; an interrupted one is replayed and
@@ -161,7 +161,10 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
     """
     with leased(db, LearningRun, run_id, f"learning run {run_id} in {db.url}"):
         run, genome, cfg, history = load_run(db, run_id)
-        check_sources(run.sources, cfg.sources(), f"learning run {run_id} in {db.url}")
+        what = f"learning run {run_id} in {db.url}"
+        check_sources(run.sources, cfg.sources(), what)
+        if history:  # a resume: say so if it runs under other versions than the run's
+            check_versions(run.versions, what, exact)
         if progress is not None:
             progress.update(len(history))
         try:
@@ -171,21 +174,21 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
         except BaseException as e:
             with contextlib.suppress(SQLAlchemyError):  # a full disk may refuse this too
                 if isinstance(e, KeyboardInterrupt):
-                    finish_run(db, run_id, None, "interrupted")
+                    finish_run(db, run_id, None, Status.INTERRUPTED)
                 else:
-                    finish_run(db, run_id, None, "failed", error=f"{type(e).__name__}: {e}")
+                    finish_run(db, run_id, None, Status.FAILED, error=f"{type(e).__name__}: {e}")
             raise
-        finish_run(db, run_id, outcome, "done")
+        finish_run(db, run_id, outcome, Status.DONE)
     return outcome
 
 
 def run_to_budget(db: Database, run_id: int, workers: int = 1,
-                  progress: Progress | None = None) -> tuple[dict, bool]:
+                  progress: Progress | None = None, exact: bool = False) -> tuple[dict, bool]:
     """Continue a stored run to its budget; (its summary, whether anything had to run)."""
     run, _, cfg, history = load_run(db, run_id)
-    complete = run.status == "done" and len(history) >= cfg.learning.budget
+    complete = run.status == Status.DONE and len(history) >= cfg.learning.budget
     if not complete:
-        continue_run(db, run_id, workers, progress)
+        continue_run(db, run_id, workers, progress, exact)
     return run_summary(db, run_id), not complete
 
 

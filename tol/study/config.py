@@ -23,7 +23,7 @@ from tol.config import (
 from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.execution.base import ExecutionConfig
-from tol.files import file_stem
+from tol.places import REPETITION_SEEDS, RESULTS, database_of, results_of
 from tol.shipped import find_experiment
 from tol.sim.world import check_terrain_name
 
@@ -35,11 +35,11 @@ class StudyTable(Node):
     name: str = setting("", "the study's name (empty: the file's name)")
     experiments: tuple[str, ...] = setting((), "experiment files, one arm each (relative to "
                                            "the study file)")
-    seeds: tuple[int, ...] = setting((1, 2, 3), "one repetition of every arm per seed",
+    seeds: tuple[int, ...] = setting(REPETITION_SEEDS, "one repetition of every arm per seed",
                                      low=0, high=MAX_SEED)
     db: str = setting("", "database URL or SQLite file (empty: database/<name>.db)")
     output: str = setting("", "folder of the table and figures (empty: "
-                          "experiments/results/<name>)")
+                          f"{RESULTS}/<name>)")
     worlds: tuple[str, ...] = setting((), "terrains every repetition's champion is replayed "
                                       "on (the table of champions across worlds)")
 
@@ -62,11 +62,11 @@ class StudyConfig(Node):
 
     @property
     def database(self) -> str:
-        return self.study.db or f"database/{file_stem(self.study.name)}.db"
+        return self.study.db or database_of(self.study.name)
 
     @property
     def output(self) -> Path:
-        return Path(self.study.output or f"experiments/results/{file_stem(self.study.name)}")
+        return Path(self.study.output) if self.study.output else results_of(self.study.name)
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ from collections.abc import Callable
 from sqlalchemy import select
 
 from tol.analysis.worlds import replay_on_worlds, stored_replays
-from tol.db.models import Experiment
+from tol.db.models import Experiment, Status
 from tol.db.queries import best
 from tol.db.session import Database, open_database
 from tol.evolution.loop import evolve
@@ -32,7 +32,7 @@ def run_study(cfg: StudyConfig, arms: list[Arm], log: Callable[[str], None] = pr
             for seed in cfg.study.seeds:
                 exp = arm.repetition(cfg, seed)
                 status = _status(db, exp.name)
-                if status == "done":
+                if status == Status.DONE:
                     continue
                 log(f"{exp.name}: {'resuming' if status else 'starting'}")
                 evolve(exp, db, executor, resume=status is not None,
@@ -69,7 +69,7 @@ def repetitions(db: Database, cfg: StudyConfig, arms: list[Arm]) -> dict[RepKey,
         for arm in arms:
             for seed in cfg.study.seeds:
                 found = s.scalar(select(Experiment.id).where(
-                    Experiment.name == f"{arm.name}-seed{seed}", Experiment.status == "done")
+                    Experiment.name == f"{arm.name}-seed{seed}", Experiment.status == Status.DONE)
                     .order_by(Experiment.id.desc()))
                 if found is not None:
                     out[(arm.name, seed)] = found

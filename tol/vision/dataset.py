@@ -41,7 +41,7 @@ import numpy as np
 from tol.body import build_body
 from tol.body.layout import Body
 from tol.brain.steering import BETA_DEG
-from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
+from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.sim.model import RobotHandle, SimModel, add_robot, compile_world
 from tol.sim.world import TARGET_HEIGHT, TARGET_RADIUS, add_target, new_world
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH, RobotCamera, subtree_geoms
@@ -159,7 +159,7 @@ class VisionWorld:
 def make_world(width: int = DEFAULT_WIDTH, height: int = DEFAULT_HEIGHT,
                bodies: dict[str, Body] | None = None) -> VisionWorld:
     """Build and compile the dataset world (about a second, renderer included)."""
-    bodies = bodies or {name: build_body(load_genome(find_genome(name))) for name in GENOMES}
+    bodies = bodies or {name: build_body(load_genome(name)) for name in GENOMES}
     spec = new_world()
     robots = [("eye_", bodies[OBSERVER])]
     add_robot(spec, bodies[OBSERVER], prefix="eye_")
