@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import sqlite3
 
 import cv2
@@ -135,3 +136,34 @@ def test_kill_9_of_compare_leaves_no_worker_behind(tmp_path):
     while alive() and time.monotonic() < deadline:
         time.sleep(0.2)
     assert alive() == []
+
+
+def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
+    """The BEA's BO phase is BO's: a comparison that has the BO run copies its trials up to
+    the switch (decided on them) and simulates only the ES phase."""
+    from tests.cli import tol_here
+    from tol.learn.bea import switch_point
+    from tol.learn.config import RunConfig
+
+    bo = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["bo"]') \
+        .replace("budget = 14", "budget = 40").replace("workers = 2", "workers = 1")
+    assert tol_here("compare", write(tmp_path, bo)).code == 0
+    gain = bo.replace('algorithms = ["bo"]', 'algorithms = ["bea"]').replace(
+        "switch_after = 10", 'switch = "gain"\nswitch_after = 40\nmin_bo = 15\nwindow = 10')
+    run = tol_here("compare", write(tmp_path, gain))
+    assert run.code == 0, run.err
+    with sqlite3.connect(tmp_path / "cmp.db") as con:
+        (bo_id,), (bea_id,) = con.execute("SELECT id FROM learning_runs ORDER BY id").fetchall()
+        trials = 'SELECT params, fitness, phase FROM trials WHERE run_id = ? ORDER BY "index"'
+        bo_trials, bea_trials = (con.execute(trials, (i,)).fetchall() for i in (bo_id, bea_id))
+        costs = con.execute('SELECT fitness, wall_sim_seconds + wall_optimizer_seconds, '
+                            'wall_sim_seconds FROM trials WHERE run_id = ? ORDER BY "index"',
+                            (bo_id,)).fetchall()
+        (record,) = con.execute("SELECT record FROM learning_runs WHERE id = ?",
+                                (bea_id,)).fetchone()
+    cfg = RunConfig().learning.bea.__class__(switch="gain", switch_after=40, min_bo=15,
+                                             window=10)
+    at = switch_point(cfg, RunConfig().learning.bo.initial_samples, *map(list, zip(*costs)))
+    assert at is not None and json.loads(record) == {"switch_at": at}
+    assert bea_trials[:at] == bo_trials[:at] and len(bea_trials) == 40
+    assert {p for _, _, p in bea_trials[at:]} == {"EA"}

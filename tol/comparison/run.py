@@ -1,5 +1,8 @@
 """Running a comparison: one learning run per (robot, algorithm, seed), resumable.
 
+A BEA run whose BO phase a stored BO run already made starts from that run's trials
+(:mod:`tol.comparison.prefix`), so only its ES phase is simulated.
+
 Every run is stored; runs already done with the same configuration are reused and
 unfinished ones continue from their trials, so an interrupted comparison goes on where it
 stopped. The runs are jobs on the same :class:`~tol.execution.base.Executor` as
@@ -16,6 +19,7 @@ from sqlalchemy import select
 from threadpoolctl import threadpool_limits
 
 from tol.comparison.config import ComparisonConfig
+from tol.comparison.prefix import bea_from_bo
 from tol.db.models import LearningRun, Status
 from tol.db.session import Database, absolute_url, open_database
 from tol.errors import InputError
@@ -59,7 +63,9 @@ def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
                     run_id = unfinished[key]
                     resumed += 1
                 else:  # created here, so only the main process adds genomes and runs
-                    run_id = create_run(db, genome, cmp.run_config(algorithm, seed))
+                    cfg = cmp.run_config(algorithm, seed)
+                    run_id = (bea_from_bo(db, genome, key[0], cfg) if algorithm == "bea"
+                              else None) or create_run(db, genome, cfg)
                 todo.append((absolute_url(db.url), run_id))
                 labels.append(f"{robot} {algorithm} seed {seed}")
     executor = make_executor(cmp.execution)

@@ -163,17 +163,10 @@ class BEA:
         self._best.append(max(y, self._best[-1]) if self._best else y)
 
     def _should_switch(self) -> bool:
-        n, c = self.bo.n, self.config
         if self._forced_switch is not None:
-            return n >= self._forced_switch
-        if n >= c.switch_after:
-            return True
-        initial = self.bo.config.initial_samples
-        if c.switch != "gain" or n < max(c.min_bo, initial + c.window) \
-                or len(self._times) < c.window:
-            return False
-        return gain_switch(self._best, self._times, self._sim_seconds, initial, c.window,
-                           c.ea_efficiency)
+            return self.bo.n >= self._forced_switch
+        return should_switch(self.config, self.bo.config.initial_samples, self.bo.n,
+                             self._best, self._times, self._sim_seconds)
 
     def _switch(self) -> None:
         c = self.config
@@ -181,6 +174,32 @@ class BEA:
                           c.top_fraction, self.seed)
         self.ea = EvolutionStrategy(self.dim, self.seed, self.ea_config, population=(x0, y0))
         self.switch_at = self.bo.n
+
+
+def should_switch(c: BEAConfig, initial_samples: int, n: int, best: list[float],
+                  seconds: list[float], sim_seconds: list[float]) -> bool:
+    """The switch rule after ``n`` BO evaluations: ``best`` so far, and each evaluation's
+    seconds (simulation plus optimiser) and simulation seconds."""
+    if n >= c.switch_after:
+        return True
+    if c.switch != "gain" or n < max(c.min_bo, initial_samples + c.window) \
+            or len(seconds) < c.window:
+        return False
+    return gain_switch(best, seconds, sim_seconds, initial_samples, c.window, c.ea_efficiency)
+
+
+def switch_point(c: BEAConfig, initial_samples: int, fitness: list[float],
+                 seconds: list[float], sim_seconds: list[float]) -> int | None:
+    """Where the BEA would switch, given a BO run's stored trials (fitness and costs in
+    order): the BEA's BO phase asks exactly what BO alone asks, so a stored BO run is the
+    BEA's first phase, and the rule replayed on its measured costs decides as it would
+    have. None when the run ends first."""
+    best: list[float] = []
+    for n, y in enumerate(fitness, 1):
+        best.append(max(y, best[-1]) if best else y)
+        if should_switch(c, initial_samples, n, best, seconds[:n], sim_seconds[:n]):
+            return n
+    return None
 
 
 def gain_switch(best: list[float], seconds: list[float], sim_seconds: list[float],
