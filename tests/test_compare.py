@@ -142,7 +142,7 @@ def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
     """The BEA's BO phase is BO's: a comparison that has the BO run copies its trials up to
     the switch (decided on them) and simulates only the ES phase."""
     from tests.cli import tol_here
-    from tol.learn.bea import switch_point
+    from tol.learn.bea import BEAConfig, switch_point
     from tol.learn.config import RunConfig
 
     bo = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["bo"]') \
@@ -161,9 +161,9 @@ def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
                             (bo_id,)).fetchall()
         (record,) = con.execute("SELECT record FROM learning_runs WHERE id = ?",
                                 (bea_id,)).fetchone()
-    cfg = RunConfig().learning.bea.__class__(switch="gain", switch_after=40, min_bo=15,
-                                             window=10)
-    at = switch_point(cfg, RunConfig().learning.bo.initial_samples, *map(list, zip(*costs)))
+    rule = BEAConfig(switch="gain", switch_after=40, min_bo=15, window=10)
+    fitness, seconds, sims = ([c[k] for c in costs] for k in range(3))
+    at = switch_point(rule, RunConfig().learning.bo.initial_samples, fitness, seconds, sims)
     assert at is not None and json.loads(record) == {"switch_at": at}
     assert bea_trials[:at] == bo_trials[:at] and len(bea_trials) == 40
     assert {p for _, _, p in bea_trials[at:]} == {"EA"}
