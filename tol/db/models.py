@@ -116,7 +116,9 @@ class Individual(Base):
     inherited: Mapped[int] = mapped_column(Integer, default=0)  # weights taken from parents
     status: Mapped[str] = mapped_column(String(16), default=Status.LEARNED)
     failure: Mapped[str | None] = mapped_column(Text, default=None)
-    # the starting weights inherited from the parents (None: learned from scratch)
+    # what its learning started from, inherited from the parents: a list of points (the
+    # learned weights, then the parents' best trials); one point in rows stored before
+    # schema 4; None: learned from scratch
     initial: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
     # asynchronous evolution: the order in which results came back (0, 1, ...) and so
     # joined the population; None in generational evolution

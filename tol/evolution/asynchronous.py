@@ -19,6 +19,7 @@ from __future__ import annotations
 import time
 from collections import Counter, deque
 from collections.abc import Callable, Iterator
+from functools import partial
 
 from sqlalchemy import select
 
@@ -29,6 +30,7 @@ from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult
 from tol.evolution.results import Pace, describe, settle
 from tol.evolution.store import (
+    best_trials,
     population_of,
     record_generation,
     store_arrival,
@@ -98,7 +100,7 @@ def evolve_asynchronously(exp: ExperimentConfig, db: Database, exp_id: int, last
                 n = queue.popleft()
             elif conceived < total:
                 n = conceive(exp, pop, conceived // per_block + 1, conceived % per_block,
-                             failures)
+                             failures, partial(best_trials, db))
                 store_conceived(db, exp_id, n)
                 conceived += 1
             else:

@@ -8,6 +8,7 @@ whatever order, and a resumed run makes the same ones again.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import networkx as nx
@@ -35,7 +36,7 @@ class Newborn:
     genome: nx.DiGraph
     parents: tuple[int | None, int | None]
     origin: str
-    initial: np.ndarray | None
+    initial: np.ndarray | None  # (points, weights) its learning starts from: inherited
     inherited: int
     learn_seed: int
 
@@ -85,16 +86,20 @@ def rank_key(ind: Individual) -> tuple[float, int, int]:
 
 
 def offspring(exp: ExperimentConfig, pop: list[Individual], generation: int,
-              failures: Counter) -> list[Newborn]:
-    return [conceive(exp, pop, generation, k, failures)
+              failures: Counter, samples: Samples | None = None) -> list[Newborn]:
+    return [conceive(exp, pop, generation, k, failures, samples)
             for k in range(exp.population.offspring)]
 
 
+Samples = Callable[[Individual, int], list[np.ndarray]]  # an individual's n best trials
+
+
 def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: int,
-             failures: Counter) -> Newborn:
+             failures: Counter, samples: Samples | None = None) -> Newborn:
     """Newborn ``k`` of ``generation``: parents by tournament from ``pop``, their genomes
-    recombined and mutated, their brains inherited; random only by the newborn's own
-    streams."""
+    recombined and mutated, what its learning starts from inherited (the parents' learned
+    weights, their best trials from ``samples``, or both, as ``reproduction.inherit``
+    says); random only by the newborn's own streams."""
     pop = sorted(pop, key=birth_order)  # the same order however the population was loaded
     rng = rng_for(exp.seed, generation, k, 1)
     a = tournament(pop, exp.selection.tournament, rng)
@@ -110,12 +115,24 @@ def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: i
     origin = "crossover" if birth.crossover else "clone"
     if birth.mutations:
         origin += "+" + "+".join(birth.mutations)
-    initial, inherited = None, 0
-    if exp.reproduction.inherit:
+    repro, points, inherited = exp.reproduction, [], 0
+    if repro.weights:
         w, inherited = inherit(birth.genome, [(genome_of(a), weights_of(a)),
                                               (genome_of(b), weights_of(b))],
                                rng_for(exp.seed, generation, k, 2))
-        initial = w if len(w) else None
+        points.append(w)
+    if repro.inherits_samples and samples is not None:
+        # each parent's best trials, carried over onto the child's brain by place
+        srng = rng_for(exp.seed, generation, k, 4)
+        for parent in (a, b) if birth.crossover else (a,):
+            taken = 0  # a parent's learned weights are one of its best trials: not twice
+            for x in samples(parent, repro.samples + 1):
+                mapped = inherit(birth.genome, [(genome_of(parent), x)], srng)[0]
+                if taken < repro.samples and not any(np.array_equal(mapped, p)
+                                                     for p in points):
+                    points.append(mapped)
+                    taken += 1
+    initial = np.array(points) if points and len(points[0]) else None
     parents = (a.id, b.id if birth.crossover else None)
     return Newborn(key, generation, k, birth.genome, parents, origin, initial, inherited,
                    learn_seed(exp.seed, generation, k))
@@ -124,12 +141,12 @@ def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: i
 def job_of(exp: ExperimentConfig, n: Newborn) -> InfancyJob:
     run = exp.run_config(n.learn_seed, n.generation)
     return InfancyJob(n.key, genome_to_dict(n.genome), to_dict(run),
-                      None if n.initial is None else [float(v) for v in n.initial])
+                      None if n.initial is None else n.initial.tolist())
 
 
 def newborn_of(exp: ExperimentConfig, ind: Individual) -> Newborn:
     """A stored conception as it was conceived."""
     gen, k = birth_order(ind)
-    initial = None if ind.initial is None else np.array(ind.initial, dtype=float)
+    initial = None if ind.initial is None else np.atleast_2d(np.array(ind.initial, dtype=float))
     return Newborn(ind.key, gen, k, genome_of(ind), (ind.parent1_id, ind.parent2_id),
                    ind.origin, initial, ind.inherited, learn_seed(exp.seed, gen, k))

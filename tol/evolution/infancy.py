@@ -27,7 +27,7 @@ class InfancyJob:
     key: str
     genome: dict[str, Any]  # genome_to_dict form
     learn: dict[str, Any]  # a RunConfig as plain data (to_dict), seed included
-    initial: list[float] | None = None  # inherited weights, the learner's first sample
+    initial: list[list[float]] | None = None  # inherited points, the learner's first samples
 
 
 @dataclass
@@ -47,7 +47,7 @@ def learn_newborn(job: InfancyJob) -> InfancyResult:
         body = build_body(genome_from_dict(job.genome))
         cfg = from_dict(RunConfig, job.learn)
         trials: list[dict[str, Any]] = []
-        initial = None if job.initial is None else np.array([job.initial])
+        initial = None if job.initial is None else np.atleast_2d(np.array(job.initial))
         outcome = learn(body, cfg, workers=1, initial=initial,
                         sink=lambda rows, _opt: trials.extend(trial_fields(r) for r in rows))
     return InfancyResult(job.key, outcome, trials)

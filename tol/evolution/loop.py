@@ -17,6 +17,7 @@ import sys
 import time
 from collections import Counter
 from collections.abc import Callable
+from functools import partial
 
 from sqlalchemy.exc import SQLAlchemyError
 
@@ -30,6 +31,7 @@ from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
 from tol.evolution.results import Pace, describe, settle
 from tol.evolution.store import (
+    best_trials,
     finish_experiment,
     population_of,
     record_generation,
@@ -91,7 +93,8 @@ def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: i
     for gen in range(last + 1, exp.generations + 1):
         t = time.perf_counter()
         log(f"generation {gen}: {exp.population.offspring} newborns")
-        children, learned = infancy(db, exp_id, exp, offspring(exp, pop, gen, failures),
+        born = offspring(exp, pop, gen, failures, partial(best_trials, db))
+        children, learned = infancy(db, exp_id, exp, born,
                                     executor, log, learner)
         pace.add(len(children), learned)
         new = survivors(exp, pop, children)

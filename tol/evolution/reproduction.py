@@ -14,6 +14,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field, fields
+from typing import Literal
 
 import networkx as nx
 import numpy as np
@@ -56,9 +57,23 @@ class ReproductionConfig(Node):
                                high=DEFAULT_MAX_MODULES)
     attempts: int = setting(50, "tries at a buildable child before cloning the first parent",
                             low=1)
-    inherit: bool = setting(True, "start learning from the parents' weights (Lamarckian); "
-                            "false: from scratch (Darwinian)")
+    inherit: Literal["weights", "samples", "both", "none"] | bool = setting(
+        True, "what a newborn's learning starts from: 'weights', the parents' learned weights "
+        "(Lamarckian; also true); 'samples', the parents' best trials re-evaluated on the "
+        "child; 'both'; 'none', from scratch (Darwinian; also false)")
+    samples: int = setting(5, "inherit 'samples' or 'both': each parent's best trials that "
+                           "open the child's learning", low=1, high=1000)
     mutation: MutationConfig = setting(MutationConfig, "mutation operators")
+
+    @property
+    def weights(self) -> bool:
+        """Whether a child starts from its parents' learned weights."""
+        return self.inherit in (True, "weights", "both")
+
+    @property
+    def inherits_samples(self) -> bool:
+        """Whether a child's learning opens with its parents' best trials."""
+        return self.inherit in ("samples", "both")
 
 
 @dataclass

@@ -121,7 +121,7 @@ def _add_individual(s, db: Database, exp_id: int, newborn) -> Individual:
         experiment_id=exp_id, key=newborn.key, genome_id=db.genome_id(s, newborn.genome),
         born=newborn.generation, parent1_id=newborn.parents[0],
         parent2_id=newborn.parents[1], origin=newborn.origin, inherited=newborn.inherited,
-        initial=None if newborn.initial is None else [float(v) for v in newborn.initial],
+        initial=None if newborn.initial is None else newborn.initial.tolist(),
         **module_stats(newborn.genome))
     s.add(ind)
     s.flush()
@@ -149,6 +149,17 @@ def _add_learning(s, ind: Individual, born: int, result, learn_config: dict,
     s.add(run)
     s.flush()
     s.add_all(TrialRecord(run_id=run.id, **t) for t in result.trials)
+
+
+def best_trials(db: Database, individual: Individual, n: int) -> list[np.ndarray]:
+    """The parameters of an individual's ``n`` best trials (its learning run's), best first."""
+    with db.session() as s:
+        run = s.scalar(select(LearningRun.id).where(LearningRun.individual_id == individual.id))
+        if run is None:
+            return []
+        rows = s.scalars(select(TrialRecord.params).where(TrialRecord.run_id == run)
+                         .order_by(TrialRecord.fitness.desc(), TrialRecord.index).limit(n)).all()
+    return [np.array(p, dtype=float) for p in rows]
 
 
 def record_generation(db: Database, exp_id: int, generation: int, alive: list[int],
