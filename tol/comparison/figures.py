@@ -11,7 +11,8 @@ from tol.learn.registry import colour
 
 
 def curves_figure(robot: str, per_algo: dict[str, Any], n_seeds: int) -> Figure:
-    """Mean and a band of two standard deviations over seeds; the switch points dashed."""
+    """The mean (solid, with a band of two standard deviations) and the median (dashed,
+    with the interquartile band) over seeds; the switch points dotted."""
     fig = Figure(figsize=(6, 4))
     ax = fig.subplots()
     for algo, st in per_algo.items():
@@ -20,14 +21,18 @@ def curves_figure(robot: str, per_algo: dict[str, Any], n_seeds: int) -> Figure:
         c = np.array([r[:n] for r in c])
         mean, sd = c.mean(axis=0), c.std(axis=0)
         x = np.arange(1, n + 1)
-        ax.plot(x, mean, color=colour(algo), label=algo.upper())
-        ax.fill_between(x, mean - 2 * sd, mean + 2 * sd, color=colour(algo), alpha=0.15,
+        q1, median, q3 = np.percentile(c, [25, 50, 75], axis=0)
+        ax.plot(x, mean, color=colour(algo), label=f"{algo.upper()} mean")
+        ax.fill_between(x, mean - 2 * sd, mean + 2 * sd, color=colour(algo), alpha=0.1,
                         linewidth=0)
+        ax.plot(x, median, color=colour(algo), linestyle="--", linewidth=1,
+                label=f"{algo.upper()} median")
+        ax.fill_between(x, q1, q3, color=colour(algo), alpha=0.2, linewidth=0)
         for s in sorted(set(st["switch_at"])):
-            ax.axvline(s, color="purple", linestyle="--", linewidth=1)
+            ax.axvline(s, color=colour(algo), linestyle=":", linewidth=1)
     ax.set_xlabel("evaluations")
     ax.set_ylabel("best fitness so far")
-    ax.set_title(f"{robot}: mean and 2 sd over {n_seeds} seeds")
-    ax.legend(loc="lower right")
+    ax.set_title(f"{robot}: {n_seeds} seeds (mean and 2 sd; median and quartiles)")
+    ax.legend(loc="lower right", fontsize=7, ncol=2)
     fig.tight_layout()
     return fig

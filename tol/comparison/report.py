@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 from tol.bench import machine
 from tol.comparison.config import ComparisonConfig
 from tol.comparison.figures import curves_figure
 from tol.comparison.run import RunKey
-from tol.comparison.stats import statistics, table_rows
+from tol.comparison.stats import robot_tests, statistics, table_rows
 from tol.comparison.table import csv_text, markdown_text
 from tol.db.session import open_database
 from tol.files import atomic_path, file_stem, write_atomic
@@ -20,11 +21,13 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
     stats = statistics(open_database(c.db), runs, cmp.robot_names, c.algorithms, c.seeds,
                        cmp.learning.budget)
     rows = table_rows(stats, c.algorithms[0])
+    tests = robot_tests(stats)
     out = cmp.output
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(out / "table.csv", csv_text(rows))
-    write_atomic(out / "table.md", markdown_text(cmp, rows, machine()))
+    write_atomic(out / "table.md", markdown_text(cmp, rows, machine(), tests))
+    write_atomic(out / "tests.json", json.dumps(tests, indent=1) + "\n")
     for robot, per_algo in stats.items():
         with atomic_path(out / f"{file_stem(robot)}.png") as tmp:
             curves_figure(robot, per_algo, len(c.seeds)).savefig(tmp, dpi=120)
-    return {"rows": rows, "output": str(out)}
+    return {"rows": rows, "tests": tests, "output": str(out)}

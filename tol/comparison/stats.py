@@ -54,7 +54,8 @@ def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
             opt = [meta[i].optimizer_seconds for i in ids]
             trials = sum(meta[i].evaluations for i in ids)
             stats[robot][algo] = {
-                "runs": len(ids), "best_mean": float(np.mean(best)),
+                "runs": len(ids), "best": [float(b) for b in best],
+                "best_mean": float(np.mean(best)),
                 "best_std": float(np.std(best)),
                 "seconds_mean": float(np.mean(sim) + np.mean(opt)),
                 "simulation_seconds_mean": float(np.mean(sim)),
@@ -70,6 +71,16 @@ def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
 
 def _ratio(a: float, b: float) -> float | None:
     return a / b if b != 0 else None
+
+
+def robot_tests(stats: dict[str, dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """Per robot, rank tests and effect sizes between every pair of learners' best
+    fitness (runs paired by seed for the Wilcoxon test)."""
+    from tol.analysis.statistics import pairwise
+
+    return {robot: pairwise({a: st["best"] for a, st in per.items()},
+                            paired=len({st["runs"] for st in per.values()}) == 1)
+            for robot, per in stats.items()}
 
 
 def table_rows(stats: dict[str, dict[str, Any]], focus: str) -> list[dict[str, Any]]:

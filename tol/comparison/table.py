@@ -6,6 +6,7 @@ import csv
 import io
 from typing import Any
 
+from tol.analysis.statistics import markdown
 from tol.comparison.config import ComparisonConfig
 from tol.comparison.stats import LATE
 
@@ -20,7 +21,8 @@ def csv_text(rows: list[dict[str, Any]]) -> str:
 
 
 def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
-                  machine: dict[str, Any]) -> str:
+                  machine: dict[str, Any],
+                  tests: dict[str, list[dict[str, Any]]] | None = None) -> str:
     lrn, algos = cmp.learning, cmp.compare.algorithms
     focus, others = algos[0], algos[1:]
     names = {a: a.upper() for a in algos}
@@ -59,6 +61,9 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
                          f"{opt / max(sim + opt, 1e-12):.1%} | "
                          f"{r[f'{algo}_seconds_per_trial']:.3f} | "
                          f"{1e3 * r[f'{algo}_late_optimizer_seconds']:.1f} |")
+    for robot, pairs in (tests or {}).items():
+        if pairs:
+            lines += ["", f"### {robot}", "", *markdown(pairs, "the runs' best fitness")]
     return "\n".join(lines) + "\n"
 
 

@@ -1,11 +1,12 @@
 """A study's report: per arm and generation, means over seeds with their spread.
 
-``table.csv`` has one row per (arm, generation): best and mean fitness (mean and sd over
-seeds), the learning delta and the body traits; ``table.md`` the last generation of each
-arm, rank tests between the arms' final best fitness (Mann-Whitney U, Wilcoxon
-signed-rank by seed, A12) and, with ``study.worlds``, each arm's champions replayed on
-every world; ``fitness.png``, ``delta.png`` and ``traits.png`` the curves with bands of
-one sd.
+``table.csv`` has one row per (arm, generation): best and mean fitness (mean and sd,
+median and quartiles over seeds), the learning delta and the body traits; ``table.md``
+the last generation of each arm, rank tests between the arms' final best fitness
+(Mann-Whitney U, Wilcoxon signed-rank by seed, A12) and, with ``study.worlds``, each
+arm's champions replayed on every world; ``fitness.png``, ``delta.png`` and
+``traits.png`` the curves: the mean (solid, a band of one sd) and the median (dashed,
+the interquartile band).
 """
 
 from __future__ import annotations
@@ -50,8 +51,11 @@ def study_rows(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int]
             row: dict[str, Any] = {"arm": arm.name, "generation": g, "seeds": len(per_seed)}
             for m in MEASURES:
                 v = np.array([p[g].get(m, np.nan) for p in per_seed], dtype=float)
-                row[m] = float(np.nanmean(v)) if np.isfinite(v).any() else None
-                row[f"{m}_sd"] = float(np.nanstd(v)) if np.isfinite(v).any() else None
+                known = np.isfinite(v).any()
+                row[m] = float(np.nanmean(v)) if known else None
+                row[f"{m}_sd"] = float(np.nanstd(v)) if known else None
+                for name, q in (("q1", 25), ("median", 50), ("q3", 75)):
+                    row[f"{m}_{name}"] = float(np.nanpercentile(v, q)) if known else None
             rows.append(row)
     return rows
 
@@ -155,8 +159,12 @@ def _figure(rows: list[dict[str, Any]], measures: tuple[str, ...], label: str) -
             g = np.array([r["generation"] for r in mine])
             y = np.array([r[m] for r in mine])
             sd = np.array([r[m + "_sd"] for r in mine])
-            ax.plot(g, y, label=arm)
-            ax.fill_between(g, y - sd, y + sd, alpha=0.2, linewidth=0)
+            (line,) = ax.plot(g, y, label=arm)
+            ax.fill_between(g, y - sd, y + sd, alpha=0.12, linewidth=0, color=line.get_color())
+            ax.plot(g, [r[m + "_median"] for r in mine], linestyle="--", linewidth=1,
+                    color=line.get_color())
+            ax.fill_between(g, [r[m + "_q1"] for r in mine], [r[m + "_q3"] for r in mine],
+                            alpha=0.2, linewidth=0, color=line.get_color())
         ax.set_xlabel("generation")
         ax.set_ylabel(f"{m} ({label})" if len(measures) > 1 else label)
         ax.set_title(m)
