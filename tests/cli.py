@@ -1,6 +1,6 @@
-"""Running the real ``tol`` command: in a subprocess, as a user would (:func:`tol`), or in
-this process (:func:`tol_here`: the same ``main`` with its streams captured and its exit
-status returned), where the process boundary is not what a test is about."""
+"""Running the real ``tol`` command: in this process (:func:`tol`: the same ``main`` with
+its streams captured and its exit status returned), or in a process of its own
+(:func:`tol_process`) where the process boundary is what a test is about."""
 
 from __future__ import annotations
 
@@ -24,7 +24,9 @@ class Run:
         return json.loads(self.out)
 
 
-def tol(*args: str, cwd: Path | None = None, timeout: float = 300) -> Run:
+def tol_process(*args: str, cwd: Path | None = None, timeout: float = 300) -> Run:
+    """``tol ARGS`` in a process of its own: where the process is the point (signals, a
+    kill, the environment, what a shell sees)."""
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
     p = subprocess.run([sys.executable, "-m", "tol.cli.main", *map(str, args)],
                        capture_output=True, text=True, cwd=cwd or ROOT, env=env,
@@ -32,20 +34,24 @@ def tol(*args: str, cwd: Path | None = None, timeout: float = 300) -> Run:
     return Run(p.returncode, p.stdout, p.stderr)
 
 
-def tol_here(*args: str, cwd: Path | None = None) -> Run:
+def tol(*args: str, cwd: Path | None = None) -> Run:
     """``tol ARGS`` run by this process's ``main``: stdout, stderr and the exit status as a
-    subprocess would give them (argparse's own exits included), the working directory and
-    the SIGTERM handler restored afterwards."""
+    subprocess would give them (argparse's own exits included; ``sys.argv`` as the
+    command's), the working directory, ``sys.argv`` and the SIGTERM handler restored
+    afterwards. Most tests run the command line so: a process start costs more than most
+    commands."""
     import contextlib
+    import gc
     import io
     import signal
 
     from tol.cli.main import main
 
     out, err = io.StringIO(), io.StringIO()
-    here, handler = Path.cwd(), signal.getsignal(signal.SIGTERM)
+    here, handler, argv = Path.cwd(), signal.getsignal(signal.SIGTERM), sys.argv
     try:
         os.chdir(cwd or ROOT)
+        sys.argv = ["tol", *map(str, args)]
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
             try:
                 code = main([str(a) for a in args])
@@ -53,7 +59,9 @@ def tol_here(*args: str, cwd: Path | None = None) -> Run:
                 code = e.code if isinstance(e.code, int) else (0 if e.code is None else 2)
     finally:
         os.chdir(here)
+        sys.argv = argv
         signal.signal(signal.SIGTERM, handler)
+        gc.collect()  # the command's databases close, as at the end of a process
     return Run(code, out.getvalue(), err.getvalue())
 
 

@@ -141,16 +141,16 @@ def test_kill_9_of_compare_leaves_no_worker_behind(tmp_path):
 def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
     """The BEA's BO phase is BO's: a comparison that has the BO run copies its trials up to
     the switch (decided on them) and simulates only the ES phase."""
-    from tests.cli import tol_here
+    from tests.cli import tol
     from tol.learn.bea import BEAConfig, switch_point
     from tol.learn.config import RunConfig
 
     bo = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["bo"]') \
         .replace("budget = 14", "budget = 40").replace("workers = 2", "workers = 1")
-    assert tol_here("compare", write(tmp_path, bo)).code == 0
+    assert tol("compare", write(tmp_path, bo)).code == 0
     gain = bo.replace('algorithms = ["bo"]', 'algorithms = ["bea"]').replace(
         "switch_after = 10", 'switch = "gain"\nswitch_after = 40\nmin_bo = 15\nwindow = 10')
-    run = tol_here("compare", write(tmp_path, gain))
+    run = tol("compare", write(tmp_path, gain))
     assert run.code == 0, run.err
     with sqlite3.connect(tmp_path / "cmp.db") as con:
         (bo_id,), (bea_id,) = con.execute("SELECT id FROM learning_runs ORDER BY id").fetchall()

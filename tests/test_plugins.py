@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from tests.cli import assert_refused, tol_here
+from tests.cli import assert_refused, tol
 from tol.body import build_body
 from tol.config import override
 from tol.learn import RunConfig, learn
@@ -73,10 +73,10 @@ def stored(db: Path, sql: str) -> list[tuple]:
 def test_every_list_of_learners_comes_from_the_registry(tmp_path):
     names = tuple(LEARNERS)
     assert names == ("bea", "bo", "ea", "cmaes")
-    refused = tol_here("learn", "gecko7", "--db", tmp_path / "x.db", "--algorithm", "sgd")
+    refused = tol("learn", "gecko7", "--db", tmp_path / "x.db", "--algorithm", "sgd")
     assert_refused(refused, "unknown learner 'sgd'", ", ".join(names), "module:Name")
     assert not (tmp_path / "x.db").exists()
-    shown = " ".join(tol_here("learn", "--help").out.split())
+    shown = " ".join(tol("learn", "--help").out.split())
     assert all(f"'{n}'" in shown for n in names)
     from tol.comparison.config import CompareConfig
 
@@ -85,7 +85,7 @@ def test_every_list_of_learners_comes_from_the_registry(tmp_path):
 
 def test_cmaes_learns_and_resumes_exactly_like_the_others(tmp_path):
     db = tmp_path / "c.db"
-    whole = tol_here("learn", "gecko7", "--algorithm", "cmaes", "--seed", "2", "--db", db,
+    whole = tol("learn", "gecko7", "--algorithm", "cmaes", "--seed", "2", "--db", db,
                      "--budget", "30", "--duration", "3", "--quiet", "--json")
     assert whole.code == 0, whole.err
     record = whole.json()["record"]
@@ -128,7 +128,7 @@ def test_a_learner_of_ones_own_is_built_from_the_options_and_recorded(tmp_path):
     name = module(tmp_path, RANDOM_SEARCH)
     (tmp_path / "run.toml").write_text(f'[learning]\nalgorithm = "{name}:Search"\n'
                                        "[learning.options]\nbatch = 4\n")
-    run = tol_here("learn", "gecko7", "--config", "run.toml", "--db", "r.db", *SMALL, "--json",
+    run = tol("learn", "gecko7", "--config", "run.toml", "--db", "r.db", *SMALL, "--json",
                    cwd=tmp_path)
     assert run.code == 0, run.err
     assert run.json()["record"] == {"batch": 4} and run.json()["algorithm"] == f"{name}:Search"
@@ -154,7 +154,7 @@ def test_a_broken_learner_is_one_line_before_anything_is_stored(tmp_path, source
     name = module(tmp_path, source)
     (tmp_path / "run.toml").write_text(f'[learning]\nalgorithm = "{name}:Search"\n'
                                        f"[learning.options]\n{options}")
-    run = tol_here("learn", "gecko7", "--config", "run.toml", "--db", "b.db", *SMALL,
+    run = tol("learn", "gecko7", "--config", "run.toml", "--db", "b.db", *SMALL,
                    cwd=tmp_path)
     assert_refused(run, f"learner {name}:Search", needle)
     assert not (tmp_path / "b.db").exists()
@@ -164,7 +164,7 @@ def test_points_outside_the_cube_fail_the_run_naming_the_learner(tmp_path):
     name = module(tmp_path, RANDOM_SEARCH)
     (tmp_path / "run.toml").write_text(f'[learning]\nalgorithm = "{name}:Search"\n'
                                        "[learning.options]\nlow = 1.5\n")
-    run = tol_here("learn", "gecko7", "--config", "run.toml", "--db", "o.db", *SMALL,
+    run = tol("learn", "gecko7", "--config", "run.toml", "--db", "o.db", *SMALL,
                    cwd=tmp_path)
     assert_refused(run, f"learner {name}:Search", "outside the unit cube")
     assert stored(tmp_path / "o.db", "SELECT status FROM learning_runs") == [("failed",)]
@@ -173,20 +173,20 @@ def test_points_outside_the_cube_fail_the_run_naming_the_learner(tmp_path):
 def test_a_learners_changed_or_vanished_code_is_refused_on_resume(tmp_path):
     name = module(tmp_path, RANDOM_SEARCH)
     args = ["learn", "gecko7", "--algorithm", f"{name}:Search", "--db", "v.db", *SMALL]
-    assert tol_here(*args, cwd=tmp_path).code == 0
+    assert tol(*args, cwd=tmp_path).code == 0
     with sqlite3.connect(tmp_path / "v.db") as con:  # as if it had been interrupted
         con.execute("UPDATE learning_runs SET status = 'interrupted'")
         con.execute('DELETE FROM trials WHERE "index" >= 6')
     source = tmp_path / f"{name}.py"
     source.write_text(source.read_text() + "\n# changed\n")
     resume = ["learn", "--resume", "1", "--db", "v.db", "--quiet"]
-    assert_refused(tol_here(*resume, cwd=tmp_path), f"{name}:Search is not the code",
+    assert_refused(tol(*resume, cwd=tmp_path), f"{name}:Search is not the code",
                    "has changed since")
     source.unlink()
     import sys
 
     sys.modules.pop(name, None)
-    assert_refused(tol_here(*resume, cwd=tmp_path), f"module {name!r} does not import")
+    assert_refused(tol(*resume, cwd=tmp_path), f"module {name!r} does not import")
 
 
 # -- tasks ---------------------------------------------------------------------------------
@@ -212,7 +212,7 @@ def test_a_task_of_ones_own_gets_the_trajectory_and_its_parts_are_stored(tmp_pat
             assert trajectory.shape[1] == 3 and not trajectory[0].any()
             return {"fitness": float(trajectory[-1, 0]), "north": float(trajectory[-1, 1])}
     """)
-    run = tol_here("learn", "gecko7", "--set", f"world.task={name}:east", "--db", "t.db",
+    run = tol("learn", "gecko7", "--set", f"world.task={name}:east", "--db", "t.db",
                    *SMALL, cwd=tmp_path)
     assert run.code == 0, run.err
     rows = stored(tmp_path / "t.db", "SELECT fitness, parts, displacement FROM trials")
@@ -223,7 +223,7 @@ def test_a_task_of_ones_own_gets_the_trajectory_and_its_parts_are_stored(tmp_pat
 @pytest.mark.parametrize("returned", ["float('nan')", "'fast'", "{'speed': 1.0}"])
 def test_a_task_without_a_finite_number_fails_the_run_naming_it(tmp_path, returned):
     name = module(tmp_path, f"def bad(trajectory):\n    return {returned}\n")
-    run = tol_here("learn", "gecko7", "--set", f"world.task={name}:bad", "--db", "n.db",
+    run = tol("learn", "gecko7", "--set", f"world.task={name}:bad", "--db", "n.db",
                    *SMALL, cwd=tmp_path)
     assert_refused(run, f"task {name}:bad")
     assert stored(tmp_path / "n.db", "SELECT status FROM learning_runs") == [("failed",)]
@@ -234,7 +234,7 @@ def test_a_task_without_a_finite_number_fails_the_run_naming_it(tmp_path, return
 def test_unknown_task_and_terrain_names_list_the_known_ones(tmp_path):
     for key, kind, known in (("world.task", "task", TASKS), ("world.terrain", "terrain",
                                                               TERRAINS)):
-        run = tol_here("simulate", "gecko7", "--set", f"{key}=moon", cwd=tmp_path)
+        run = tol("simulate", "gecko7", "--set", f"{key}=moon", cwd=tmp_path)
         assert_refused(run, f"unknown {kind} 'moon'", ", ".join(known))
 
 
@@ -293,27 +293,27 @@ def test_a_terrain_of_ones_own_shows_in_pictures_and_trials(tmp_path):
             spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[2, 0.05, height / 2],
                                     pos=[0, 0.4, height / 2], rgba=[0.9, 0.2, 0.1, 1])
     """)
-    flat = tol_here("simulate", "gecko7", "--seed", "3", "--json", cwd=tmp_path)
-    walled = tol_here("simulate", "gecko7", "--seed", "3", "--json", "--set",
+    flat = tol("simulate", "gecko7", "--seed", "3", "--json", cwd=tmp_path)
+    walled = tol("simulate", "gecko7", "--seed", "3", "--json", "--set",
                       f"world.terrain={name}:wall", cwd=tmp_path)
     assert walled.code == 0, walled.err
     assert walled.json()["fitness"] != flat.json()["fitness"]
     assert walled.json()["final_position"][1] < 0.4  # it cannot pass the wall
     for extra in ([], ["--set", f"world.terrain={name}:wall"]):
         out = tmp_path / f"p{len(extra)}.png"
-        assert tol_here("body", "picture", "gecko7", "-o", out, *extra, cwd=tmp_path).code == 0
+        assert tol("body", "picture", "gecko7", "-o", out, *extra, cwd=tmp_path).code == 0
     import cv2
 
     a, b = (cv2.imread(str(tmp_path / f"p{k}.png")) for k in (0, 2))
     red = lambda im: int(((im[..., 2] > 180) & (im[..., 1] < 90)).sum())  # noqa: E731
     assert red(b) > 100 * max(red(a), 1)  # the red wall is in the picture
-    bad = tol_here("simulate", "gecko7", "--set", f"world.terrain={name}:wall", "--set",
+    bad = tol("simulate", "gecko7", "--set", f"world.terrain={name}:wall", "--set",
                    "world.options.colour=1", cwd=tmp_path)
     assert_refused(bad, f"terrain {name}:wall cannot be called as wall(spec, seed")
 
 
 def test_scenarios_refuse_a_terrain_in_one_line():
-    run = tol_here("scenario", "fixed", "--robot", "spider9", "--weights", "spider9", "--set",
+    run = tol("scenario", "fixed", "--robot", "spider9", "--weights", "spider9", "--set",
                    "world.terrain=hills")
     assert_refused(run, "flat ground only", "'hills'")
 

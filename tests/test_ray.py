@@ -13,7 +13,7 @@ import time
 import pytest
 
 from tests import faults
-from tests.cli import empty_postgres, tol
+from tests.cli import empty_postgres, tol_process
 from tests.ray_cluster import ray_cluster, wait_for_nodes
 from tests.test_evolution import experiment_file, final_population, individuals
 from tol.config import override
@@ -57,7 +57,7 @@ def local_run(tmp_path_factory):
 def test_evolution_on_ray_gives_what_the_local_engine_gives(cluster, local_run, tmp_path):
     path, local_db = local_run
     db = tmp_path / "ray.db"
-    run = tol("evolve", path, "--generations", "1", "--db", db, "--executor", "ray",
+    run = tol_process("evolve", path, "--generations", "1", "--db", db, "--executor", "ray",
               "--address", cluster.address, "--workers", "2", "--quiet")
     assert run.code == 0, run.err
     assert individuals(db) == individuals(local_db)
@@ -67,10 +67,10 @@ def test_evolution_on_ray_gives_what_the_local_engine_gives(cluster, local_run, 
 @pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
 def test_evolution_on_ray_into_postgres(cluster, local_run, tmp_path):
     path, local_db = local_run
-    run = tol("evolve", path, "--generations", "1", "--db", empty_postgres(PG), "--executor", "ray",
-              "--address", cluster.address, "--quiet", "--json")
+    run = tol_process("evolve", path, "--generations", "1", "--db", empty_postgres(PG),
+                      "--executor", "ray", "--address", cluster.address, "--quiet", "--json")
     assert run.code == 0, run.err
-    local = tol("db", "summary", local_db, "--json").json()["generations"]
+    local = tol_process("db", "summary", local_db, "--json").json()["generations"]
     # the same individuals; a mean may differ in its last bit (rows come back in another
     # order from PostgreSQL)
     assert run.json()["generations"] == [pytest.approx(g, rel=1e-12) for g in local]

@@ -9,7 +9,7 @@ import sqlite3
 import numpy as np
 import pytest
 
-from tests.cli import assert_refused, one_generation, tol_here
+from tests.cli import assert_refused, one_generation, tol
 
 
 @pytest.mark.parametrize("mode", ["samples", "both"])
@@ -18,7 +18,7 @@ def test_children_learn_first_from_their_parents_best_trials(tmp_path, mode):
                                            "samples = 2\n[learning]").replace(
         "budget = 6", "budget = 8").replace("switch_after = 4", "switch_after = 6")
     (tmp_path / "e.toml").write_text(text)
-    run = tol_here("evolve", "e.toml", "--db", "e.db", "--quiet", cwd=tmp_path)
+    run = tol("evolve", "e.toml", "--db", "e.db", "--quiet", cwd=tmp_path)
     assert run.code == 0, run.err
     with sqlite3.connect(tmp_path / "e.db") as con:
         children = con.execute("SELECT i.id, i.initial, i.parent2_id FROM individuals i "
@@ -37,5 +37,5 @@ def test_children_learn_first_from_their_parents_best_trials(tmp_path, mode):
 def test_an_unknown_inheritance_is_refused(tmp_path):
     (tmp_path / "e.toml").write_text(one_generation("x", 1).replace(
         "[learning]", '[reproduction]\ninherit = "genes"\n[learning]'))
-    assert_refused(tol_here("evolve", "e.toml", "--db", "x.db", cwd=tmp_path),
+    assert_refused(tol("evolve", "e.toml", "--db", "x.db", cwd=tmp_path),
                    "reproduction.inherit", "'samples'")

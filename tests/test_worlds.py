@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.cli import assert_refused, one_generation, tol_here
+from tests.cli import assert_refused, one_generation, tol
 from tol.trial.config import WorldConfig
 
 CHANGING = one_generation("changing", 3).replace("generations = 1", "generations = 2") + """
@@ -41,7 +41,7 @@ def test_a_world_changes_on_its_schedule_and_the_keys_not_named_stay():
 
 def test_each_generation_learns_in_its_world_and_the_database_says_so(tmp_path):
     (tmp_path / "c.toml").write_text(CHANGING)
-    run = tol_here("evolve", "c.toml", "--db", "c.db", "--quiet", cwd=tmp_path)
+    run = tol("evolve", "c.toml", "--db", "c.db", "--quiet", cwd=tmp_path)
     assert run.code == 0, run.err
     worlds = {born: json.loads(w)["terrain"] for born, w in
               rows(tmp_path / "c.db", "SELECT born, world FROM individuals")}
@@ -49,9 +49,9 @@ def test_each_generation_learns_in_its_world_and_the_database_says_so(tmp_path):
     heights = {json.loads(w)["rough"]["height"] for (w,) in
                rows(tmp_path / "c.db", "SELECT world FROM individuals WHERE born = 2")}
     assert heights == {0.04}
-    summary = tol_here("db", "summary", "c.db", "--json", cwd=tmp_path).json()
+    summary = tol("db", "summary", "c.db", "--json", cwd=tmp_path).json()
     assert [g["world"]["terrain"] for g in summary["generations"]] == ["flat", "rough", "rough"]
-    text = tol_here("db", "summary", "c.db", cwd=tmp_path).out
+    text = tol("db", "summary", "c.db", cwd=tmp_path).out
     assert "rough (directed)" in text.splitlines()[-1]
     seeds = {s for (s,) in rows(tmp_path / "c.db", "SELECT world_seed FROM trials")}
     assert seeds == {None, 4}  # flat trials have no terrain; the rough ones its seed
@@ -96,7 +96,7 @@ def test_a_resume_across_a_change_is_exact(tmp_path):
 def test_a_bad_schedule_is_refused_before_anything_is_written(tmp_path, change, needle):
     (tmp_path / "b.toml").write_text(one_generation("b", 1).replace(
         "generations = 1", "generations = 2") + f"\n[[world.changes]]\n{change}\n")
-    assert_refused(tol_here("evolve", "b.toml", "--db", "b.db", cwd=tmp_path), needle)
+    assert_refused(tol("evolve", "b.toml", "--db", "b.db", cwd=tmp_path), needle)
     assert not (tmp_path / "b.db").exists()
 
 
@@ -105,7 +105,7 @@ def test_terrain_seeds_are_drawn_per_newborn_and_per_trial_reproducibly(tmp_path
         text = one_generation(mode, 2) + f'\n[world]\nterrain = "rough"\nresample = "{mode}"\n'
         (tmp_path / f"{mode}.toml").write_text(text)
         for db in ("a.db", "b.db"):
-            run = tol_here("evolve", f"{mode}.toml", "--db", f"{mode}-{db}", "--quiet",
+            run = tol("evolve", f"{mode}.toml", "--db", f"{mode}-{db}", "--quiet",
                            cwd=tmp_path)
             assert run.code == 0, run.err
         trials = "SELECT r.individual_id, t.world_seed, t.fitness FROM trials t JOIN " \
@@ -124,8 +124,8 @@ def test_terrain_seeds_are_drawn_per_newborn_and_per_trial_reproducibly(tmp_path
 
 def test_champions_are_replayed_on_every_named_world_and_stored(tmp_path):
     (tmp_path / "e.toml").write_text(one_generation("e", 1))
-    assert tol_here("evolve", "e.toml", "--db", "e.db", "--quiet", cwd=tmp_path).code == 0
-    run = tol_here("db", "best", "e.db", "-n", "2", "--worlds", "flat,hills,rough", "--export",
+    assert tol("evolve", "e.toml", "--db", "e.db", "--quiet", cwd=tmp_path).code == 0
+    run = tol("db", "best", "e.db", "-n", "2", "--worlds", "flat,hills,rough", "--export",
                    "best", "--json", cwd=tmp_path)
     assert run.code == 0, run.err
     for r in run.json():
@@ -133,8 +133,8 @@ def test_champions_are_replayed_on_every_named_world_and_stored(tmp_path):
         assert r["worlds"]["flat"] == pytest.approx(r["fitness"], abs=1e-12)  # as it learned
     stored = rows(tmp_path / "e.db", "SELECT terrain, fitness FROM world_replays")
     assert len(stored) == 6
-    text = tol_here("db", "best", "e.db", "-n", "1", "--worlds", "hills", "--export", "b2",
+    text = tol("db", "best", "e.db", "-n", "1", "--worlds", "hills", "--export", "b2",
                     cwd=tmp_path).out
     assert text.splitlines()[0].split() == ["individual", "learned", "on", "stored", "hills"]
-    assert_refused(tol_here("db", "best", "e.db", "--worlds", "moon", cwd=tmp_path),
+    assert_refused(tol("db", "best", "e.db", "--worlds", "moon", cwd=tmp_path),
                    "unknown terrain 'moon'")

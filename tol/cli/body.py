@@ -77,7 +77,11 @@ def info(args: argparse.Namespace) -> None:
     sides = summary["sides"]
     print(f"joints: {sides['left']} left, {sides['right']} right, {sides['middle']} middle")
     for j in summary["joints"]:
-        print(f"  {j['id']:<16} ({j['x']:>3}, {j['y']:>3})  {j['side']:<6}  {j['axis']}")
+        print(f"  {j['id']:<16} ({j['x']:>3}, {j['y']:>3}, {j['z']:>3})  {j['side']:<6}  "
+              f"{j['axis']}")
+    print("modules (grid x East, y North, z up):")
+    for m in summary["grid"]:
+        print(f"  {m['id']:<16} ({m['x']:>3}, {m['y']:>3}, {m['z']:>3})  {m['type']}")
 
 
 def import_revolve(args: argparse.Namespace) -> None:

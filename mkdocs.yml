@@ -1,0 +1,56 @@
+site_name: tol, the Triangle of Life
+site_description: Modular robots that evolve in body and brain and learn to walk towards a target
+docs_dir: docs
+strict: true
+theme:
+  name: material
+  font: false  # built offline: no web fonts
+  features:
+    - navigation.sections
+    - content.code.copy
+nav:
+  - Home: index.md
+  - Tutorials:
+      - Your first experiment: tutorials/first-experiment.md
+      - A robot of your own: tutorials/your-own-robot.md
+      - A lineage in a notebook: tutorials/lineage-notebook.md
+  - How-to guides:
+      - Run a study: how-to/study.md
+      - Run a comparison: how-to/comparison.md
+      - Use PostgreSQL: how-to/postgresql.md
+      - Run on a Ray cluster: how-to/ray.md
+      - Extend tol: how-to/extending.md
+  - Reference:
+      - Commands: reference/cli.md
+      - Settings: reference/settings.md
+      - Database schema: reference/schema.md
+      - Python API: reference/api.md
+  - Explanation:
+      - The Triangle of Life in tol: explanation/triangle.md
+      - The BEA and its ES: explanation/bea.md
+      - Where tol differs from the paper: explanation/differences.md
+      - When things go wrong: explanation/failures.md
+  - Results:
+      - The paper's comparison: results/comparison.md
+      - Studies: results/studies.md
+      - Speed: results/speed.md
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+plugins:
+  - search
+  - mkdocstrings:
+      handlers:
+        python:
+          paths: ["."]
+          options:
+            show_source: false
+            members_order: source
+hooks:
+  - docs/hooks.py
