@@ -50,3 +50,20 @@ def check_versions(stored: dict[str, str] | None, what: str, exact: bool) -> Non
         raise InputError(f"{line}; install the versions it was made with "
                          "(requirements.lock), or resume without --exact")
     sys.stderr.write(f"note: {line}\n")
+
+
+def provenance(command: str, where: str = ".") -> str:
+    """One Markdown line saying what made a result: the command, the commit of the code
+    (with ``+changes`` when the working tree differed from it) and the versions."""
+    import subprocess
+
+    try:
+        commit = subprocess.run(["git", "-C", where, "rev-parse", "--short", "HEAD"],
+                                capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", where, "status", "--porcelain", "--", "tol"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit, dirty = "", ""
+    made = f"commit {commit}{'+changes' if dirty else ''}" if commit else "no git checkout"
+    packages = ", ".join(f"{k} {v}" for k, v in versions().items())
+    return f"Made by `{command}` ({made}; {packages}).\n"

@@ -13,6 +13,7 @@ from tol.comparison.stats import robot_tests, statistics, table_rows
 from tol.comparison.table import csv_text, markdown_text
 from tol.db.session import open_database
 from tol.files import atomic_path, file_stem, write_atomic
+from tol.versions import provenance
 
 
 def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
@@ -27,6 +28,7 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
     write_atomic(out / "table.csv", csv_text(rows))
     write_atomic(out / "table.md", markdown_text(cmp, rows, machine(), tests))
     write_atomic(out / "tests.json", json.dumps(tests, indent=1) + "\n")
+    write_atomic(out / "made.md", provenance(f"tol compare {c.name}"))
     for robot, per_algo in stats.items():
         with atomic_path(out / f"{file_stem(robot)}.png") as tmp:
             curves_figure(robot, per_algo, len(c.seeds)).savefig(tmp, dpi=120)

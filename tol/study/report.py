@@ -25,6 +25,7 @@ from tol.db.session import Database, open_database
 from tol.files import atomic_path, write_atomic
 from tol.study.config import Arm, StudyConfig
 from tol.study.run import RepKey
+from tol.versions import provenance
 
 MEASURES = ("best", "mean", "delta", *TRAITS)
 
@@ -75,6 +76,7 @@ def write_report(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int]
     tests = pairwise(finals, paired=len({len(v) for v in finals.values()}) == 1)
     champions = champions_across_worlds(db, cfg, arms, reps)
     write_atomic(out / "table.md", _markdown(cfg, rows, tests, champions))
+    write_atomic(out / "made.md", provenance(f"tol study {cfg.study.name}"))
     for name, measures, label in (("fitness", ("best", "mean"), "fitness"),
                                   ("delta", ("delta",), "learned - inherited fitness"),
                                   ("traits", TRAITS, "mean per body")):
