@@ -1,5 +1,6 @@
 """MkDocs hooks: the reference pages are generated from the code at build time, so they
-cannot drift from it. A page asks for a part with a marker line, ``<!-- generated: NAME
+cannot drift from it, and the committed results (figures under ``experiments/results/``)
+are served as they are, never copied into the docs. A page asks for a part with a marker line, ``<!-- generated: NAME
 -->``: ``cli`` (every command's help, from the argparse parsers), ``settings`` (the
 configuration tree, as ``tol config --defaults`` prints it), ``schema`` (the database
 tables, from the SQLAlchemy models)."""
@@ -56,6 +57,23 @@ def _schema() -> str:
 
 
 PARTS = {"cli": _cli, "settings": _settings, "schema": _schema}
+RESULTS = "experiments/results"
+SERVED = (".png", ".svg", ".webm")
+
+
+def on_files(files, config, **_):
+    """The results' figures as files of the site, at ``experiments/results/...``: a page
+    links them as ``../experiments/results/NAME/FIGURE.png`` from a page one folder deep."""
+    from pathlib import Path
+
+    from mkdocs.structure.files import File
+
+    root = Path(config["config_file_path"]).parent
+    for path in sorted((root / RESULTS).rglob("*")):
+        if path.suffix in SERVED:
+            files.append(File(str(path.relative_to(root)), str(root), config["site_dir"],
+                              config["use_directory_urls"]))
+    return files
 
 
 def on_page_markdown(markdown: str, **_) -> str:
