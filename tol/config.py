@@ -344,7 +344,7 @@ def in_file(path: str | Path, cls: type[N], data: dict[str, Any]) -> N:
         raise InputError(f"{path}: {e}") from None
 
 
-def to_toml(node: Node, comments: bool = False) -> str:
+def to_toml(node: Node, comments: bool = False, skip: tuple[str, ...] = ()) -> str:
     """The node as a TOML document: keys first, then each sub-table as ``[a.b]``.
 
     With ``comments`` every key carries its help, and every table its docstring's first
@@ -355,10 +355,13 @@ def to_toml(node: Node, comments: bool = False) -> str:
     return "\n".join(lines).strip("\n") + "\n"
 
 
-def _toml_table(node: Node, where: str, comments: bool, lines: list[str]) -> None:
+def _toml_table(node: Node, where: str, comments: bool, lines: list[str],
+                skip: tuple[str, ...] = ()) -> None:
     subs = []
     body = []
     for f in fields(node):  # type: ignore[arg-type]
+        if f.name in skip:
+            continue
         value = getattr(node, f.name)
         if isinstance(value, Node | dict):
             subs.append((f, value))

@@ -15,14 +15,17 @@ from __future__ import annotations
 import html
 from collections.abc import Callable
 from pathlib import Path
+from string import Template
 from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 from sqlalchemy import select
 
 from tol.analysis.best import export_best
 from tol.analysis.lineage import draw_lineage
+from tol.analysis.tables import generation_table
 from tol.analysis.worlds import stored_replays
 from tol.body.layout import build_body
 from tol.comparison.config import load_learning
@@ -31,7 +34,7 @@ from tol.db.models import Experiment, LearningRun, TrialRecord
 from tol.db.queries import BEST_N, best, experiment_id, lineage, summary
 from tol.db.session import Database
 from tol.errors import InputError
-from tol.evolution.experiment import ExperimentConfig, upgrade_stored
+from tol.evolution.experiment import WHERE, ExperimentConfig, upgrade_stored
 from tol.files import atomic_folder, atomic_path, file_stem
 from tol.genome.io import load_genome
 from tol.learn.config import RunConfig
@@ -39,6 +42,9 @@ from tol.learn.config import upgrade_stored as upgrade_run
 from tol.trial.film import film_trial, picture_body
 
 PICTURE = (320, 240)
+# the page, with $name fields for what this module fills in (CSS and the page's script as
+# they are; $$ is a plain dollar)
+PAGE = Template((Path(__file__).parent / "report.html").read_text(encoding="utf-8"))
 VIDEO = (480, 360)
 
 
@@ -47,6 +53,8 @@ def _figure(path: Path, draw: Callable[[Any], None], xlabel: str, ylabel: str) -
     ax = fig.subplots()
     draw(ax)
     ax.set_xlabel(xlabel)
+    if xlabel == "generation":  # generations are whole numbers
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
     ax.set_ylabel(ylabel)
     fig.tight_layout()
     with atomic_path(path) as tmp:
@@ -65,7 +73,7 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
     gens = info["generations"]
     with db.session() as s:
         stored = s.get(Experiment, exp_id).config
-    settings = to_toml(from_dict(ExperimentConfig, upgrade_stored(stored)))
+    settings = to_toml(from_dict(ExperimentConfig, upgrade_stored(stored)), skip=WHERE)
     steps = 5 + n_best
     with atomic_folder(out) as tmp:
         log(f"report 1/{steps}: fitness and diversity per generation")
@@ -121,13 +129,10 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
 def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
           champion: dict[str, Any], replays: dict[str, dict[str, float]]) -> str:
     e = html.escape
-    gens = info["generations"]
-    summary_rows = "".join(
-        f"<tr><td>{g['generation']}</td><td>{g['size']}</td><td>{g['born']}</td>"
-        f"<td>{g['best']:.3f}</td><td>{g['mean']:.3f}</td><td>{g['median']:.3f}</td>"
-        f"<td>{g['distinct_bodies']}</td><td>{g['diversity']:.2f}</td>"
-        f"<td>{e(g['world'].get('terrain', ''))} ({e(g['world'].get('task', ''))})</td></tr>"
-        for g in gens)
+    head, cells = generation_table(info)
+    summary_head = "".join(f"<th>{e(h)}</th>" for h in head)
+    summary_rows = "".join("<tr>" + "".join(f"<td>{e(c)}</td>" for c in row) + "</tr>"
+                           for row in cells)
     terrains = list(dict.fromkeys(t for per in replays.values() for t in per))
     replay_table = "" if not replays else (
         "<h2>The best on other worlds</h2><p>Each learned controller replayed on each terrain "
@@ -146,50 +151,9 @@ def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
         f"<td><code>{e(r['simulate'])}</code><br><code>{e(r['render'])}</code></td></tr>"
         for r in rows)
     title = f"{info['name']}: experiment {info['experiment']}"
-    return f"""<!DOCTYPE html>
-<html lang="en"><head><meta charset="utf-8"><title>{e(title)}</title>
-<style>
-body {{ font-family: sans-serif; max-width: 72rem; margin: 1rem auto; padding: 0 1rem; }}
-table {{ border-collapse: collapse; }} td, th {{ border: 1px solid #ccc; padding: .2rem .5rem; }}
-.grid {{ display: flex; flex-wrap: wrap; gap: .5rem; }} figure {{ margin: 0; }}
-code {{ font-size: .8rem; }} pre {{ background: #f6f6f6; padding: .5rem; overflow: auto; }}
-</style></head><body>
-<h1>{e(title)}</h1>
-<p>Seed {info['seed']}, {e(info['status'])}, {info['generations_completed']} generations
-recorded, {info['failed_individuals']} newborns that could not learn.</p>
-<h2>Fitness per generation</h2><img src="fitness.png" alt="fitness per generation">
-<h2>Diversity per generation</h2><img src="diversity.png" alt="diversity per generation">
-<table><tr><th>generation</th><th>size</th><th>born</th><th>best</th><th>mean</th>
-<th>median</th><th>bodies</th><th>diversity</th><th>world (task)</th></tr>{summary_rows}
-</table>
-<h2>The best bodies</h2><div class="grid">{bodies}</div>
-<h2>The champion, {e(champion['key'])}</h2>
-<div class="grid"><img src="ancestry.png" alt="ancestry">
-<img src="learning.png" alt="learning curve"></div>
-<video src="gait.webm" controls loop muted preload="auto" width="{VIDEO[0]}"
-height="{VIDEO[1]}"></video>
-<h2>The best individuals</h2>
-<p>Run the commands from this folder; the files are in <code>best/</code>.</p>
-<table><tr><th>key</th><th>fitness</th><th>born</th><th>modules</th><th>hinges</th>
-<th>origin</th><th>replay</th></tr>{best_rows}</table>
-{replay_table}
-<h2>Settings</h2><pre>{e(settings)}</pre>
-<p id="media-check">checking the pictures and the video ...</p>
-<script>
-window.addEventListener("load", () => {{
-  const images = [...document.images];
-  const broken = images.filter(i => !i.complete || i.naturalWidth === 0).map(i => i.alt);
-  const video = document.querySelector("video");
-  const report = ok => {{
-    document.getElementById("media-check").textContent = broken.length || !ok
-      ? `failed to load: ${{broken.concat(ok ? [] : ["video"]).join(", ")}}`
-      : `all ${{images.length}} pictures and the video loaded`;
-  }};
-  if (video.readyState >= 2) report(true);
-  else if (video.error) report(false);
-  else {{ video.addEventListener("loadeddata", () => report(true));
-         video.addEventListener("error", () => report(false)); }}
-}});
-</script>
-</body></html>
-"""
+    return PAGE.substitute(
+        title=e(title), seed=info["seed"], status=e(info["status"]),
+        generations=info["generations_completed"], failed=info["failed_individuals"],
+        summary_head=summary_head, summary_rows=summary_rows, bodies=bodies,
+        champion=e(champion["key"]), video_width=VIDEO[0], video_height=VIDEO[1],
+        best_rows=best_rows, replay_table=replay_table, settings=e(settings))

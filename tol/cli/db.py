@@ -91,7 +91,7 @@ def _open(arg: str):
 
 
 def summary_command(args: argparse.Namespace) -> None:
-    from tol.cli.evolve import format_summary
+    from tol.analysis.tables import format_summary
     from tol.db.queries import summary
 
     result = summary(_open(args.db), args.experiment)

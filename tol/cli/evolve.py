@@ -46,6 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def evolve_command(args: argparse.Namespace) -> int | None:
+    from tol.analysis.tables import format_summary
     from tol.db.queries import summary
     from tol.db.session import open_database
     from tol.evolution.experiment import load_experiment
@@ -77,24 +78,3 @@ def evolve_command(args: argparse.Namespace) -> int | None:
     else:
         print(format_summary(result))
     return None
-
-
-def format_summary(result: dict) -> str:
-    blocks = result["mode"] == "asynchronous"  # populations after blocks of births
-    lines = [f"experiment {result['experiment']} ({result['name']}, seed {result['seed']}): "
-             f"{result['status']}, {result['generations_completed']} "
-             f"{'blocks of births' if blocks else 'generations'}"]
-    # the world of each generation, where it is not the paper's flat ground throughout
-    worlds = any(g["world"].get("terrain", "flat") != "flat" or g["world"].get("task",
-                 "directed") != "directed" for g in result["generations"])
-    lines.append(f"{'block' if blocks else 'generation':>10}  size  born    best    mean  median"
-                 "  bodies  diversity" + ("  world" if worlds else ""))
-    for g in result["generations"]:
-        lines.append(f"{g['generation']:>10}  {g['size']:>4}  {g['born']:>4}  {g['best']:>6.3f}"
-                     f"  {g['mean']:>6.3f}  {g['median']:>6.3f}  {g['distinct_bodies']:>6}"
-                     f"  {g['diversity']:>9.2f}"
-                     + (f"  {g['world'].get('terrain')} ({g['world'].get('task')})"
-                        if worlds else ""))
-    if result.get("failed_individuals"):
-        lines.append(f"{result['failed_individuals']} newborns could not learn")
-    return "\n".join(lines)

@@ -1,0 +1,49 @@
+"""An experiment's table per generation, as ``tol evolve`` and ``tol db summary`` print
+it and ``tol report`` shows it: one definition of its columns for text and page alike."""
+
+from __future__ import annotations
+
+from typing import Any
+
+# (heading, the summary row's key, its text form, its width in the printed table)
+COLUMNS = (("size", "size", "{}", 4), ("born", "born", "{}", 4), ("best", "best", "{:.3f}", 6),
+           ("mean", "mean", "{:.3f}", 6), ("median", "median", "{:.3f}", 6),
+           ("bodies", "distinct_bodies", "{}", 6), ("diversity", "diversity", "{:.2f}", 9))
+
+
+def _world(g: dict[str, Any]) -> str:
+    return f"{g['world'].get('terrain', '')} ({g['world'].get('task', '')})"
+
+
+def generation_table(result: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
+    """Headings and cells of the per-generation table of a :func:`tol.db.summary`; the
+    world column only where some generation is not the paper's flat ground and task."""
+    blocks = result["mode"] == "asynchronous"  # populations after blocks of births
+    worlds = any(g["world"].get("terrain", "flat") != "flat"
+                 or g["world"].get("task", "directed") != "directed"
+                 for g in result["generations"])
+    head = ["block" if blocks else "generation", *(c[0] for c in COLUMNS)]
+    rows = [[str(g["generation"]), *(fmt.format(g[key]) for _, key, fmt, _ in COLUMNS)]
+            for g in result["generations"]]
+    if worlds:
+        head.append("world")
+        for row, g in zip(rows, result["generations"], strict=True):
+            row.append(_world(g))
+    return head, rows
+
+
+def format_summary(result: dict[str, Any]) -> str:
+    """The summary as text: a line on the experiment, then the table."""
+    blocks = result["mode"] == "asynchronous"
+    last = result["generations_completed"] - 1
+    span = f"blocks 0-{last}" if blocks else f"generations 0-{last}"
+    lines = [f"experiment {result['experiment']} ({result['name']}, seed {result['seed']}): "
+             f"{result['status']}, {span if last >= 0 else 'nothing recorded yet'}"]
+    head, rows = generation_table(result)
+    widths = [10, *(c[3] for c in COLUMNS), 0]
+    lines.append("  ".join(h.rjust(w) for h, w in zip(head, widths, strict=False)))
+    lines.extend("  ".join(c.rjust(w) for c, w in zip(row, widths, strict=False))
+                 for row in rows)
+    if result.get("failed_individuals"):
+        lines.append(f"{result['failed_individuals']} newborns could not learn")
+    return "\n".join(lines)
