@@ -1,6 +1,8 @@
 site_name: tol, the Triangle of Life
 site_description: Modular robots that evolve in body and brain and learn to walk towards a target
 docs_dir: docs
+exclude_docs: |
+  hooks.py
 strict: true
 theme:
   name: material
