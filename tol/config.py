@@ -27,8 +27,10 @@ from pathlib import Path
 from typing import Any, Literal, TypeVar
 
 from tol.errors import InputError
+from tol.text import check_text, parse_problem
 
-MAX_SEED = 2**63 - 1  # numpy's SeedSequence takes any non-negative integer; SQL a BIGINT
+MAX_INTEGER = 2**63 - 1  # SQL's BIGINT and SQLite's INTEGER: the largest stored number or id
+MAX_SEED = MAX_INTEGER  # numpy's SeedSequence takes any non-negative integer; SQL stores it
 
 N = TypeVar("N", bound="Node")
 
@@ -140,7 +142,10 @@ def _convert(value: Any, hint: Any, key: str) -> Any:
             return number
     elif hint is str:
         if isinstance(value, str):
-            return value
+            try:
+                return check_text(value, "the value", empty=True)
+            except InputError as e:
+                raise ConfigError(key, str(e)) from None
     else:  # pragma: no cover - a node declared with a type this module does not know
         raise TypeError(f"{key}: unsupported setting type {hint!r}")
     raise ConfigError(key, f"expected {describe(hint)}, got {value!r}")
@@ -332,6 +337,8 @@ def load_toml(path: str | Path, what: str = "experiment") -> dict[str, Any]:
         return tomllib.loads(path.read_text(encoding="utf-8"))
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as e:
         raise InputError(f"{path}: not valid TOML ({e})") from None
+    except ValueError as e:  # an integer longer than Python reads
+        raise InputError(f"{path}: not valid TOML ({parse_problem(e)})") from None
     except RecursionError:
         raise InputError(f"{path}: TOML nested too deeply") from None
 
@@ -437,6 +444,8 @@ def parse_value(text: str) -> Any:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except ValueError as e:  # an integer longer than Python reads
+        raise InputError(f"{text[:20]}...: {parse_problem(e)}") from None
 
 
 def check_seed(name: str, value: int) -> None:

@@ -17,6 +17,7 @@ import numpy as np
 from tol.errors import InputError
 from tol.files import write_atomic
 from tol.shipped import LEARNED, find, names
+from tol.text import parse_problem
 
 
 def load_weights(path: str | Path, n: int | None = None) -> np.ndarray:
@@ -31,6 +32,8 @@ def load_weights(path: str | Path, n: int | None = None) -> np.ndarray:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (json.JSONDecodeError, UnicodeDecodeError, RecursionError):
         raise InputError(f"{path}: not a JSON weights file") from None
+    except ValueError as e:  # an integer longer than Python reads
+        raise InputError(f"{path}: not a weights file ({parse_problem(e)})") from None
     values = data.get("weights") if isinstance(data, dict) else data
     if not isinstance(values, list) or not all(
             isinstance(v, float) or (isinstance(v, int) and not isinstance(v, bool)

@@ -12,6 +12,7 @@ from typing import Any
 import networkx as nx
 
 from tol.config import (
+    MAX_INTEGER,
     ConfigError,
     N,
     choices,
@@ -22,15 +23,41 @@ from tol.config import (
     parse_value,
     toml_value,
 )
+from tol.errors import InputError
 from tol.genome.io import load_genome
+from tol.text import parse_problem
 
 
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line on stderr and exit status 2."""
+    """An argument parser whose errors are one line on stderr and exit status 2, and whose
+    integers (``type=int``: ids, counts, seeds) are ones a database can hold."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.register("type", int, integer)
 
     def error(self, message: str) -> None:  # type: ignore[override]
         sys.stderr.write(f"{self.prog}: error: {message}\n")
         raise SystemExit(2)
+
+
+def integer(text: str) -> int:
+    """A command-line integer: decimal, within SQL's 64-bit range (an id beyond it names
+    no row, and SQLite cannot even compare with it), so that no later stage overflows."""
+    try:
+        value = int(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(f"not an integer: {_shown(text)} "
+                                          f"({parse_problem(e)})") from None
+    if not -MAX_INTEGER <= value <= MAX_INTEGER:
+        raise argparse.ArgumentTypeError(f"{_shown(text)} is beyond the integers a database "
+                                          "holds (at most 2**63 - 1)")
+    return value
+
+
+def _shown(text: str) -> str:
+    """A value for a message, shortened when long."""
+    return repr(text) if len(text) <= 40 else f"{text[:20]!r}... ({len(text)} characters)"
 
 
 def add_setting(p: argparse.ArgumentParser, flag: str, root: type, key: str,
@@ -106,8 +133,15 @@ def configured(node: N, args: argparse.Namespace, flags: dict[str, str],
 
 
 def read_genome(arg: str | Path) -> nx.DiGraph:
-    """Load a genome given as a path or a seed name."""
-    return load_genome(arg)
+    """Load a genome given as a path or a seed name, refusing ids the model builder
+    takes (see :mod:`tol.sim.names`)."""
+    from tol.sim.names import check_builder_names
+
+    genome = load_genome(arg)
+    try:
+        return check_builder_names(genome)
+    except InputError as e:
+        raise InputError(f"{arg}: {e}") from None
 
 
 def print_json(obj: Any) -> None:

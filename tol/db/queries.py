@@ -4,13 +4,14 @@ notebooks): per-generation summaries, an individual's ancestry, the best individ
 
 from __future__ import annotations
 
+import re
 from typing import Any
 
 import numpy as np
 from sqlalchemy import func, select
 
 from tol.body.morphology import diversity, size
-from tol.config import ConfigError, from_dict, to_dict
+from tol.config import MAX_INTEGER, ConfigError, from_dict, to_dict
 from tol.db.models import (
     Experiment,
     GenomeRecord,
@@ -23,14 +24,22 @@ from tol.db.models import (
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.sim.world import TERRAIN_SETTINGS
+from tol.text import can_show
 from tol.trial.config import WorldConfig
+
+
+def stored_id(value: int) -> bool:
+    """Whether ``value`` can be the id of a stored row: SQL integers are 64-bit, and SQLite
+    cannot even look for a larger one."""
+    return isinstance(value, int) and not isinstance(value, bool) and (
+        -MAX_INTEGER <= value <= MAX_INTEGER)
 
 
 def experiment_id(db: Database, experiment: int | None = None) -> int:
     """The given experiment, or the latest one."""
     with db.session() as s:
         if experiment is not None:
-            if s.get(Experiment, experiment) is None:
+            if not stored_id(experiment) or s.get(Experiment, experiment) is None:
                 raise InputError(f"there is no experiment {experiment} in {db.url}")
             return experiment
         latest = s.scalar(select(func.max(Experiment.id)))
@@ -104,8 +113,9 @@ def world_of_generation(world: WorldConfig | None, generation: int) -> dict[str,
 def find_individual(db: Database, ref: str, experiment: int | None = None) -> Individual:
     """An individual by database id or by key ("g3-i2", in the latest experiment)."""
     with db.session() as s:
-        if ref.isdigit():
-            ind = s.get(Individual, int(ref))
+        if re.fullmatch(r"[0-9]+", ref):  # ASCII digits: "²" is a digit to str.isdigit
+            number = int(ref) if len(ref) <= len(str(MAX_INTEGER)) else None
+            ind = s.get(Individual, number) if number is not None and stored_id(number) else None
         else:
             ind = s.scalars(select(Individual).where(
                 Individual.key == ref,
@@ -150,8 +160,16 @@ def lineage(db: Database, ref: str, experiment: int | None = None) -> dict[str, 
         return tree
 
 
-def render_tree(tree: dict[str, Any]) -> str:
-    """A lineage as a terminal tree (iterative, like :func:`lineage`)."""
+BRANCHES = {True: ("├── ", "└── ", "│   "), False: ("|-- ", "`-- ", "|   ")}  # Unicode, ASCII
+
+
+def render_tree(tree: dict[str, Any], unicode: bool | None = None) -> str:
+    """A lineage as a terminal tree (iterative, like :func:`lineage`), drawn with box
+    characters where stdout can show them (``unicode`` None), else in ASCII."""
+    if unicode is None:
+        unicode = can_show("".join(BRANCHES[True]))
+    middle, end, through = BRANCHES[unicode]
+
     def label(n: dict[str, Any]) -> str:
         if n.get("missing"):
             return f"individual id {n['id']} (not in the database)"
@@ -165,8 +183,8 @@ def render_tree(tree: dict[str, Any]) -> str:
              reversed(list(enumerate(tree["parents"])))]
     while stack:
         n, prefix, last = stack.pop()
-        lines.append(f"{prefix}{'└── ' if last else '├── '}{label(n)}")
-        inner = prefix + ("    " if last else "│   ")
+        lines.append(f"{prefix}{end if last else middle}{label(n)}")
+        inner = prefix + ("    " if last else through)
         kids = n["parents"]
         stack += [(k, inner, i == len(kids) - 1) for i, k in reversed(list(enumerate(kids)))]
     return "\n".join(lines)
@@ -178,6 +196,8 @@ BEST_N = 5  # how many of the best a query returns unless asked
 def best(db: Database, n: int = BEST_N,
          experiment: int | None = None) -> list[dict[str, Any]]:
     """The best individuals of an experiment, with what is needed to replay them."""
+    if not stored_id(n) or n < 1:
+        raise InputError(f"the number of individuals must be from 1 to 2**63 - 1, got {n!r}")
     exp_id = experiment_id(db, experiment)
     with db.session() as s:
         rows = s.scalars(select(Individual).where(

@@ -36,10 +36,11 @@ from tol.config import (
 from tol.errors import InputError
 from tol.evolution.reproduction import ReproductionConfig
 from tol.execution.base import ExecutionConfig
-from tol.genome.io import SEED_ROBOTS, load_genome
+from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
 from tol.learn.config import IMPLIED, LearningConfig, RunConfig
 from tol.places import database_of
-from tol.shipped import find_experiment
+from tol.shipped import GENOMES, find_experiment
+from tol.sim.names import check_builder_names
 from tol.trial.config import WorldConfig
 
 # Keys that say where and how an experiment runs, not what it computes: a run may be
@@ -109,6 +110,9 @@ class ExperimentConfig(Node):
             raise ConfigError("population.random_modules", f"max {pop.random_modules[1]} is "
                               "above reproduction.max_modules "
                               f"({self.reproduction.max_modules})")
+        if sel.tournament > pop.size:
+            raise ConfigError("selection.tournament", f"must be at most population.size "
+                              f"({pop.size}), got {sel.tournament}")
         if sel.elitism > pop.size:
             raise ConfigError("selection.elitism", f"must be at most population.size "
                               f"({pop.size}), got {sel.elitism}")
@@ -149,9 +153,14 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
 
 @cache
 def check_genome(name: str, key: str) -> None:
-    """A genome named in a file must load and build (each is read once per process)."""
+    """A genome named in a file must load, leave the model builder its names and build
+    (each is read once per process)."""
     try:
-        build_body(load_genome(name))
+        path = find_genome(name)
+        genome = load_genome(path)
+        if path.parent != GENOMES:  # the shipped ones are tested: --help needs no MuJoCo
+            check_builder_names(genome)
+        build_body(genome)
     except InputError as e:
         raise ConfigError(key, f"genome {name!r}: {e}") from None
 

@@ -16,6 +16,7 @@ import networkx as nx
 from tol.files import write_atomic
 from tol.genome.validate import GenomeError, validate
 from tol.shipped import GENOMES, find, names
+from tol.text import parse_problem
 
 FORMAT = "tol-genome"
 VERSION = 1
@@ -46,13 +47,15 @@ def genome_from_dict(data: Any, max_modules: int | None = None) -> nx.DiGraph:
     if data.get("format") != FORMAT:
         raise GenomeError(f"not a tol genome: 'format' is {data.get('format')!r}, "
                           f"expected {FORMAT!r}")
-    if data.get("version") != VERSION:
+    if type(data.get("version")) is not int or data["version"] != VERSION:  # not true, 1.0
         raise GenomeError(f"genome format version {data.get('version')!r} is not supported "
                           f"(this tol reads version {VERSION})")
+    if not isinstance(data.get("name", "robot"), str):
+        raise GenomeError(f"the genome's 'name' must be a string, got {data['name']!r}")
     modules, connections = data.get("modules"), data.get("connections")
     if not isinstance(modules, list) or not isinstance(connections, list):
         raise GenomeError("genome needs a 'modules' list and a 'connections' list")
-    g = nx.DiGraph(name=str(data.get("name", "robot")))
+    g = nx.DiGraph(name=data.get("name", "robot"))
     for i, m in enumerate(modules):
         if not isinstance(m, dict) or not isinstance(m.get("id"), str):
             raise GenomeError(f"modules[{i}] needs a string 'id'")
@@ -71,6 +74,18 @@ def genome_from_dict(data: Any, max_modules: int | None = None) -> nx.DiGraph:
             raise GenomeError(f"connections[{i}]: {c['parent']!r} -> {c['child']!r} appears twice")
         g.add_edge(c["parent"], c["child"], slot=c["slot"])
     return validate(g) if max_modules is None else validate(g, max_modules)
+
+
+def revolve_genome(text: str, path: str | Path) -> nx.DiGraph:
+    """A genome from the text of a Revolve YAML file; errors name the file."""
+    from tol.genome.revolve import genome_from_revolve_text
+
+    try:
+        return genome_from_revolve_text(text, name=Path(path).stem)
+    except GenomeError as e:
+        raise GenomeError(f"{path}: {e}") from None
+    except ValueError as e:  # YAML's integers: one longer than Python reads
+        raise GenomeError(f"{path}: not a Revolve body ({parse_problem(e)})") from None
 
 
 def save_genome(g: nx.DiGraph, path: str | Path) -> Path:
@@ -98,13 +113,13 @@ def load_genome(name_or_path: str | Path) -> nx.DiGraph:
     path = find_genome(name_or_path)
     text = path.read_text(encoding="utf-8", errors="replace")
     if path.suffix.lower() in (".yaml", ".yml"):
-        from tol.genome.revolve import genome_from_revolve_text
-
-        return genome_from_revolve_text(text, name=path.stem)
+        return revolve_genome(text, path)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise GenomeError(f"{path}: not valid JSON ({e.msg} at line {e.lineno})") from None
+    except ValueError as e:  # an integer longer than Python reads
+        raise GenomeError(f"{path}: not a genome ({parse_problem(e)})") from None
     except RecursionError:  # the parser's depth limit: no genome nests like that
         raise GenomeError(f"{path}: JSON nested too deeply to be a genome") from None
     try:

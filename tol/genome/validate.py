@@ -12,6 +12,7 @@ from tol.errors import InputError
 from tol.genome.graph import kind_of
 from tol.genome.lattice import lattice
 from tol.genome.modules import CORE, DEFAULT_CAMERA_SLOT, DEFAULT_MAX_MODULES, KINDS, ORIENTATIONS
+from tol.text import check_text
 
 
 class GenomeError(InputError):
@@ -28,12 +29,24 @@ def validate(g: nx.DiGraph, max_modules: int = DEFAULT_MAX_MODULES) -> nx.DiGrap
         raise GenomeError(
             f"genome has {g.number_of_nodes()} modules, more than the maximum of {max_modules}"
         )
+    _check_ids(g)
     _check_modules(g)
     root = _check_core(g)
     _check_tree(g, root)
     _check_slots(g)
     _check_cells(g)
     return g
+
+
+def _check_ids(g: nx.DiGraph) -> None:
+    """Ids and the genome's name are text every later stage can hold (MuJoCo's names,
+    the database, file names, messages)."""
+    try:
+        check_text(g.graph.get("name", "robot"), "the genome's name")
+        for n in g.nodes:
+            check_text(n, "a module id")
+    except InputError as e:
+        raise GenomeError(str(e)) from None
 
 
 def _check_modules(g: nx.DiGraph) -> None:
@@ -59,7 +72,7 @@ def _check_modules(g: nx.DiGraph) -> None:
             raise GenomeError(f"module {n!r}: color {color!r} is not three numbers from 0 to 1 "
                               "(red, green, blue)")
         camera = data.get("camera_slot", DEFAULT_CAMERA_SLOT)
-        if kind.camera and (camera not in kind.child_slots or isinstance(camera, bool)):
+        if kind.camera and (type(camera) is not int or camera not in kind.child_slots):
             raise GenomeError(f"module {n!r}: camera_slot {camera!r} is not a slot "
                               f"{kind.child_slots[0]}-{kind.child_slots[-1]}")
 

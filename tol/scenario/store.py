@@ -8,6 +8,7 @@ import numpy as np
 from tol.body.layout import Body
 from tol.brain.cpg import CPGNetwork
 from tol.db.models import ScenarioRun
+from tol.db.queries import stored_id
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.learn.store import load_run
@@ -17,6 +18,8 @@ from tol.scenario.run import Controller, Repetition
 
 def stored_controller(db: Database, body: Body, learning_run: int) -> Controller:
     """``body`` with the best weights that a stored learning run found."""
+    if not stored_id(learning_run):
+        raise InputError(f"there is no learning run {learning_run} in {db.url}")
     stored, _, _, _ = load_run(db, learning_run)
     if stored.best_weights is None:
         raise InputError(f"learning run {learning_run} has no weights yet")
