@@ -8,8 +8,7 @@ from tol.body import build_body, frame_of_reference
 from tol.cli.common import add_set_option, configured, print_json, read_genome
 from tol.errors import InputError
 from tol.files import PICTURE_SUFFIXES, output_file, write_atomic
-from tol.genome.io import save_genome
-from tol.genome.revolve import genome_from_revolve_text
+from tol.genome.io import revolve_genome, save_genome
 from tol.sim.render import PICTURE_SIZE, check_size
 
 
@@ -29,13 +28,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = cmds.add_parser("import-revolve", help="convert a Revolve robot YAML file",
                         description="Convert a Revolve robot YAML file into a tol genome.")
     p.add_argument("yaml", metavar="FILE.yaml")
-    p.add_argument("-o", "--output", required=True, metavar="FILE.json")
+    p.add_argument("-o", "--output", required=True, metavar="FILE.json",
+                   type=output_file(".json"))
     p.set_defaults(func=import_revolve)
 
     p = cmds.add_parser("export", help="write the MuJoCo model of a genome",
                         description="Write a genome's MuJoCo model (world and robot) as MJCF.")
     p.add_argument("genome", metavar="GENOME")
-    p.add_argument("--mjcf", required=True, metavar="OUT.xml")
+    p.add_argument("--mjcf", required=True, metavar="OUT.xml", type=output_file())
     add_world_options(p)
     p.set_defaults(func=export)
 
@@ -90,12 +90,15 @@ def import_revolve(args: argparse.Namespace) -> None:
     src = Path(args.yaml)
     if not src.is_file():
         raise InputError(f"{src}: no such file")
+    from tol.sim.names import check_builder_names
+
     try:
-        g = genome_from_revolve_text(src.read_text(encoding="utf-8"), name=src.stem)
+        g = revolve_genome(src.read_text(encoding="utf-8"), src)
+        check_builder_names(g)
     except UnicodeDecodeError:
         raise InputError(f"{src}: not a text file") from None
     except InputError as e:
-        raise InputError(f"{src}: {e}") from None
+        raise InputError(e if str(src) in str(e) else f"{src}: {e}") from None
     build_body(g)  # refuse bodies that cannot be built, before writing anything
     save_genome(g, args.output)
     print(f"wrote {args.output} ({g.number_of_nodes()} modules)")

@@ -7,6 +7,7 @@ import argparse
 from tol.cli.common import print_json
 from tol.config import check_seed
 from tol.errors import InputError
+from tol.files import writable_output
 from tol.vision.detect import KINDS
 
 MAX_SCENES = 100_000
@@ -72,6 +73,7 @@ def train(args: argparse.Namespace) -> None:
     path = MODEL_PATH if args.install else Path(args.output)
     if path.suffix != ".npz":
         raise InputError(f"{path}: the model file must end in .npz")
+    writable_output(path)
     from tol.progress import Progress
 
     model = fit(args.seed, args.n, kinds,
