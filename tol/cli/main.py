@@ -24,6 +24,7 @@ from tol.cli import (
 )
 from tol.cli.common import Parser
 from tol.errors import InputError
+from tol.text import printable_output
 
 COMMANDS = [body, trial, learn, compare, evolve, study, config, db, report, scenario, vision,
             bench]
@@ -40,14 +41,21 @@ def build_parser() -> Parser:
     return parser
 
 
-def _terminate(signum: int, frame: object) -> None:
-    """SIGTERM stops a command the way Ctrl-C does (runs marked interrupted, the resume
-    command printed). Only in the process that ran main: a worker process forked from it
-    dies of the signal as usual."""
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def _stop(signum: int, frame: object) -> None:
+    """Ctrl-C and SIGTERM stop a command alike (runs marked interrupted, the resume command
+    printed), once: from the first on, both are ignored, so that a second one (a second
+    Ctrl-C, a signal to the whole process group) cannot break off the clean-up, or
+    Python's own at exit, with a traceback. Only in the process that ran main: a worker
+    process forked from it dies of the signal, quietly."""
     if os.getpid() != _MAIN_PID:
         signal.signal(signum, signal.SIG_DFL)
         os.kill(os.getpid(), signum)
         return
+    for s in STOP_SIGNALS:
+        signal.signal(s, signal.SIG_IGN)
     raise KeyboardInterrupt
 
 
@@ -55,17 +63,27 @@ _MAIN_PID = os.getpid()
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The ``tol`` command; ``argv`` None: this process is the command (the console
+    script, ``python -m tol.cli.main``), else a caller's (a test's) own arguments."""
     global _MAIN_PID
     _MAIN_PID = os.getpid()
-    signal.signal(signal.SIGTERM, _terminate)
+    previous = {s: signal.signal(s, _stop) for s in STOP_SIGNALS}
     try:
         return _run(argv)
     except KeyboardInterrupt:  # before a command could handle it (e.g. during imports)
         sys.stderr.write("tol: interrupted\n")
         return 130
+    finally:
+        if argv is None:  # the process ends with its status decided: nothing may stop that
+            for s in STOP_SIGNALS:
+                signal.signal(s, signal.SIG_IGN)
+        elif signal.getsignal(signal.SIGINT) is _stop:  # no stop came: the caller's again
+            for s, handler in previous.items():
+                signal.signal(s, handler)
 
 
 def _run(argv: list[str] | None) -> int:
+    printable_output()
     args = build_parser().parse_args(argv)
     try:
         code = args.func(args)
@@ -84,8 +102,9 @@ def _run(argv: list[str] | None) -> int:
         fault = database_fault(e)
         if fault is None:
             raise
-        sys.stderr.write(f"tol: error: {fault}\n")
-        return 1
+        message, status = fault
+        sys.stderr.write(f"tol: error: {message}\n")
+        return status
     return code or 0
 
 

@@ -9,23 +9,38 @@ models.
 from __future__ import annotations
 
 import contextlib
+import errno
 import functools
 import hashlib
 import json
+import math
 import os
+import re
 import shlex
+import stat
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 import networkx as nx
-from sqlalchemy import Engine, create_engine, event, inspect, make_url, select
-from sqlalchemy.exc import SQLAlchemyError
+from sqlalchemy import Engine, create_engine, event, insert, inspect, make_url, select
+from sqlalchemy.exc import ArgumentError, OperationalError, SQLAlchemyError
 from sqlalchemy.orm import Session, sessionmaker
 
 from tol.db.migrations import SCHEMA_VERSION, migrate
-from tol.db.models import Base, GenomeRecord, Meta
+from tol.db.models import (
+    Base,
+    Experiment,
+    GenomeRecord,
+    Individual,
+    LearningRun,
+    Meta,
+    PopulationMember,
+    ScenarioRun,
+    TrialRecord,
+)
 from tol.errors import InputError
+from tol.files import check_name, writable_output
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_to_dict
 from tol.places import database_of
@@ -33,6 +48,7 @@ from tol.places import database_of
 DEFAULT_FILE = database_of("tol")  # relative to the working directory
 DEFAULT_URL = f"sqlite:///{DEFAULT_FILE}"
 BUSY_SECONDS = 30.0  # how long SQLite waits for another writer; URL: ?timeout=SECONDS
+MAX_BUSY_SECONDS = 86_400.0  # a day: the longest wait a URL may ask for
 
 
 def genome_hash(g: nx.DiGraph) -> str:
@@ -66,9 +82,26 @@ def sqlite_path(url: str) -> Path | None:
 def busy_seconds(url: str) -> float:
     """How long to wait for a lock another process holds: the URL's ``timeout``."""
     try:
-        return float(make_url(url).query.get("timeout", BUSY_SECONDS))
-    except (ValueError, TypeError):
-        raise InputError(f"{url}: timeout must be a number of seconds") from None
+        seconds = float(make_url(url).query.get("timeout", BUSY_SECONDS))
+    except (ValueError, TypeError, ArgumentError):
+        seconds = math.nan
+    if not 0.0 <= seconds <= MAX_BUSY_SECONDS:  # NaN too
+        raise InputError(f"{url}: timeout must be a number of seconds from 0 to "
+                         f"{MAX_BUSY_SECONDS:.0f}")
+    return seconds
+
+
+def _check_url(url: str) -> None:
+    """Refuse a URL that cannot hold a tol database: not a URL, or SQLite in memory (it
+    would end with the command and keep nothing)."""
+    try:
+        parsed = make_url(url)
+    except (ArgumentError, ValueError) as e:
+        raise InputError(f"{url} is not a database URL ({e})") from None
+    if parsed.get_backend_name() == "sqlite" and (
+            parsed.database in (None, "", ":memory:") or parsed.query.get("mode") == "memory"):
+        raise InputError(f"{url} is a database in memory, which keeps nothing after the "
+                         "command: give a file (sqlite:///FILE.db or FILE.db)")
 
 
 @dataclass
@@ -105,28 +138,36 @@ def open_database(url: str | None = None, create: bool = True,
                   upgrade: bool = False) -> Database:
     """Connect (creating the schema when ``create``); bad URLs raise InputError.
 
-    With ``create=False`` a missing SQLite file is an error and nothing is written. A file
-    that holds another program's tables, or tol's of a newer schema, is refused untouched;
-    one of an older schema is migrated with ``upgrade``, else refused naming the command
-    that upgrades it.
+    A database is tol's only if its ``meta`` table says so (a numeric ``schema_version``)
+    and it holds tol's tables; anything else (another program's file, one with only a
+    ``meta`` table or only views, a damaged file, one of a newer tol) is refused left
+    byte for byte as it was: an SQLite file is read for that without writing or making
+    a byte, before the switch to WAL. Only an empty file or none is made a tol database
+    (with ``create``; otherwise a missing one is an error and nothing is written). One of
+    an older schema is migrated with ``upgrade``, else refused naming the command that
+    upgrades it.
     """
     url = normalise_url(url)
+    _check_url(url)
+    busy = busy_seconds(url)
     path = sqlite_path(url)
     if path is not None:
-        if not create and not path.is_file():
-            raise InputError(f"database {path} does not exist")
+        _check_file(path, create)
         if create:
             try:
                 path.parent.mkdir(parents=True, exist_ok=True)
             except OSError as e:
+                if e.errno == errno.ENOSPC:
+                    raise
                 raise InputError(f"cannot create the database folder {path.parent}: "
                                  f"{e.strerror}") from None
     read_only = path is not None and not (create or upgrade) and not _writable(path)
     with _file_lock(path, create or upgrade):
-        if path is not None and path.is_file():
-            _check_foreign(str(path), _sqlite_tables(path))
+        existed = path is not None and path.exists()
+        version = _file_version(path) if existed else None
+        if path is not None:
+            _check_version(version, url, create, upgrade)
         try:
-            busy = busy_seconds(url)
             engine = create_engine(_read_only_url(path) if read_only else url,
                                    connect_args={"timeout": busy} if path is not None else {})
         except (SQLAlchemyError, ImportError, ValueError) as e:
@@ -135,27 +176,63 @@ def open_database(url: str | None = None, create: bool = True,
             event.listen(engine, "connect", functools.partial(
                 _sqlite_read_pragmas if read_only else _sqlite_pragmas, busy_ms=int(busy * 1000)))
         try:
-            tables = set(inspect(engine).get_table_names())  # (SQLite: the switch to WAL)
-            if path is None:
-                _check_foreign(url, tables)
-            if Meta.__tablename__ in tables:
-                _check_version(engine, url, upgrade)
-            if create:
-                Base.metadata.create_all(engine)
-                with Session(engine) as s:
-                    if s.get(Meta, "schema_version") is None:
-                        s.add(Meta(key="schema_version", value=str(SCHEMA_VERSION)))
-                        s.commit()
-            elif "learning_runs" not in tables:
-                raise InputError(f"{url} is not a tol database")
+            if path is None:  # a server's database: the same rule, read through the engine
+                version = _server_version(engine, url)
+                _check_version(version, url, create, upgrade)
+            if version is None:
+                _create_schema(engine)
+            elif version < SCHEMA_VERSION:
+                with engine.begin() as con:
+                    migrate(con, version)
+            else:
+                with engine.connect():  # SQLite: the switch to WAL, now that it is tol's
+                    pass
         except InputError:
             engine.dispose()
             raise
         except SQLAlchemyError as e:
             engine.dispose()
+            if path is not None and not existed:  # what this call made, not a 0-byte file
+                for made in (path, *(Path(f"{path}{end}") for end in SIDE_FILES)):
+                    made.unlink(missing_ok=True)
             reason = str(getattr(e, "orig", None) or e).strip().splitlines()[0]
+            if isinstance(e, OperationalError) and _machine_fault(reason):
+                raise  # the machine's fault (a full disk, a lock held too long): exit 1
             raise InputError(f"cannot use database {url}: {reason}") from None
     return Database(url, engine, sessionmaker(engine, expire_on_commit=False))
+
+
+SIDE_FILES = ("-wal", "-shm", "-journal")  # what SQLite makes beside a database file
+
+
+def _check_file(path: Path, create: bool) -> None:
+    """A database file is written in place: it must be a regular file (or, to create one,
+    nothing yet), never a device, a FIFO or a folder."""
+    check_name(path)
+    try:
+        info = path.stat()
+    except FileNotFoundError:
+        if not create:
+            raise InputError(f"database {path} does not exist") from None
+        writable_output(path)  # a name the file system can hold, in a writable folder
+        return
+    except (OSError, ValueError) as e:
+        reason = e.strerror if isinstance(e, OSError) and e.strerror else str(e)
+        raise InputError(f"cannot open the database {path}: {reason}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise InputError(f"{path} is not a database file: it is "
+                         f"{'a folder' if stat.S_ISDIR(info.st_mode) else 'a special file'}")
+
+
+def _create_schema(engine: Engine) -> None:
+    """tol's tables and its ``meta`` row in one transaction, so that no process that
+    stops half-way leaves a file with tables that are not yet tol's."""
+    with engine.connect() as con:
+        if engine.dialect.name == "sqlite":  # pysqlite would commit each CREATE by itself
+            con.exec_driver_sql("BEGIN IMMEDIATE")
+        Base.metadata.create_all(con)
+        con.execute(insert(Meta).values(key="schema_version", value=str(SCHEMA_VERSION)))
+        con.commit()
 
 
 @contextlib.contextmanager
@@ -188,30 +265,86 @@ def _file_lock(path: Path | None, create: bool) -> Iterator[None]:
         os.close(fd)  # releases the lock
 
 
-def _sqlite_tables(path: Path) -> set[str]:
-    """The tables of an SQLite file, read without changing a byte of it (read-only, and
-    before the switch to WAL, which rewrites the header)."""
+def _file_version(path: Path) -> int | None:
+    """The schema version of the tol database in an SQLite file, or None if the file is
+    empty; read without changing a byte of it or making one beside it (read-only, before
+    the switch to WAL, which rewrites the header), after SQLite's own check that the file
+    is whole. A file that is damaged, not SQLite or not tol's is refused."""
     import sqlite3
 
     if path.stat().st_size == 0:
-        return set()
+        return None
     try:
-        con = sqlite3.connect(_read_only_uri(path), uri=True)
+        con = sqlite3.connect(_inspection_uri(path), uri=True)
         try:
-            rows = con.execute("SELECT name FROM sqlite_master WHERE type = 'table'").fetchall()
+            schema = con.execute("SELECT type, name FROM sqlite_master").fetchall()
+            problem = con.execute("PRAGMA quick_check(1)").fetchone()[0]
+            rows = (con.execute("SELECT value FROM meta WHERE key = 'schema_version'").fetchall()
+                    if ("table", Meta.__tablename__) in schema else None)
         finally:
             con.close()
     except sqlite3.DatabaseError as e:
-        raise InputError(f"{path} is not an SQLite database ({e})") from None
-    return {name for (name,) in rows}
+        if getattr(e, "sqlite_errorname", "") == "SQLITE_NOTADB":
+            raise InputError(f"{path} is not an SQLite database ({e})") from None
+        if getattr(e, "sqlite_errorname", "") == "SQLITE_CORRUPT":
+            raise InputError(f"{path} is damaged ({e}): restore it from a copy") from None
+        if "no such column" in str(e):  # a meta table of another shape
+            rows = []
+        else:
+            raise InputError(f"cannot read the database {path} ({e})") from None
+    if problem != "ok":  # "*** in database main ***", then what is wrong
+        raise InputError(f"{path} is damaged (SQLite's check: {problem.splitlines()[-1]}): "
+                         "restore it from a copy")
+    return _owned(str(path), {name for kind, name in schema if kind == "table"},
+                  {name for _, name in schema}, rows)
 
 
-def _check_foreign(where: str, tables: set[str]) -> None:
-    """Never add tol's tables to another program's database."""
-    if tables and Meta.__tablename__ not in tables:
-        shown = ", ".join(sorted(tables)[:5]) + (", ..." if len(tables) > 5 else "")
+def _server_version(engine: Engine, url: str) -> int | None:
+    """:func:`_file_version` for a server's database, read through its engine."""
+    found = inspect(engine)
+    tables = set(found.get_table_names())
+    rows = None
+    if Meta.__tablename__ in tables:
+        with engine.connect() as con:
+            try:
+                rows = con.execute(select(Meta.value).where(Meta.key == "schema_version")).all()
+            except SQLAlchemyError:  # a meta table of another shape
+                rows = []
+    return _owned(url, tables, tables | set(found.get_view_names()), rows)
+
+
+# The tables every tol database has had, since schema version 1 (later ones come with
+# their migrations): what an older database must hold to be tol's.
+FIRST_TABLES = frozenset(m.__tablename__ for m in (
+    Meta, GenomeRecord, Experiment, Individual, PopulationMember, LearningRun, TrialRecord,
+    ScenarioRun))
+
+
+def _owned(where: str, tables: set[str], names: set[str], rows: list | None) -> int | None:
+    """The rule of ownership: a database is tol's if its ``meta`` table holds a numeric
+    ``schema_version`` and it has tol's tables (all of this version's, or for an older
+    version those every version had); None for one that holds nothing at all. Everything
+    else belongs to another program (or is damaged), and tol neither reads nor changes
+    it."""
+    if not names:
+        return None
+    if rows is None or len(rows) != 1:
+        shown = ", ".join(sorted(names)[:5]) + (", ..." if len(names) > 5 else "")
         raise InputError(f"{where} holds another program's tables ({shown}), not tol's: "
                          "left untouched; give tol a database of its own")
+    value = str(rows[0][0])
+    if not re.fullmatch(r"[0-9]{1,9}", value):
+        raise InputError(f"{where} has the schema_version {value[:20]!r} in its meta table, "
+                         "not a number: not a tol database, or a damaged one; left untouched")
+    version = int(value)
+    expected = set(Base.metadata.tables) if version == SCHEMA_VERSION else \
+        FIRST_TABLES if version < SCHEMA_VERSION else set()  # a newer tol's: its own
+    missing = expected - tables
+    if missing:
+        raise InputError(f"{where} has a meta table but not tol's tables (no "
+                         f"{', '.join(sorted(missing))}): another program's database, left "
+                         "untouched")
+    return version
 
 
 class OlderSchema(InputError):
@@ -233,27 +366,24 @@ def upgrade_database(url: str) -> tuple[int, int]:
     return before, SCHEMA_VERSION
 
 
-def schema_version(engine: Engine) -> int:
-    with Session(engine) as s:
-        row = s.get(Meta, "schema_version")
-    return int(row.value) if row is not None else SCHEMA_VERSION
-
-
-def _check_version(engine: Engine, url: str, upgrade: bool) -> None:
-    """A database written by a newer tol is refused: this one would misread it. An older
-    one is migrated when asked to, else refused with the command that does it."""
-    version = schema_version(engine)
+def _check_version(version: int | None, url: str, create: bool, upgrade: bool) -> None:
+    """Refuse what this call may not use: an empty database unless it creates one; one
+    written by a newer tol (this one would misread it); an older one unless it
+    upgrades, naming the command that does."""
+    if version is None:
+        if not create:
+            path = sqlite_path(url)
+            raise InputError(f"{path or url} is empty, not a tol database" if path
+                             else f"{url} holds no tol database")
+        return
     if version > SCHEMA_VERSION:
         raise InputError(f"{url} has schema version {version}, newer than this tol's "
                          f"{SCHEMA_VERSION}: upgrade tol to read it")
-    if version < SCHEMA_VERSION:
-        if not upgrade:
-            path = sqlite_path(url)
-            raise OlderSchema(f"{url} has schema version {version}, older than this tol's "
-                              f"{SCHEMA_VERSION}: upgrade it with: tol db upgrade "
-                              f"{shlex.quote(str(path) if path else url)}", version)
-        with engine.begin() as con:
-            migrate(con, version)
+    if version < SCHEMA_VERSION and not upgrade:
+        path = sqlite_path(url)
+        raise OlderSchema(f"{url} has schema version {version}, older than this tol's "
+                          f"{SCHEMA_VERSION}: upgrade it with: tol db upgrade "
+                          f"{shlex.quote(str(path) if path else url)}", version)
 
 
 def _writable(path: Path) -> bool:
@@ -263,15 +393,28 @@ def _writable(path: Path) -> bool:
 
 
 def _read_only(path: Path) -> str:
-    """Read without writing a byte: SQLite's read-only mode, and on a folder where not
-    even its shared-memory file can be made (a read-only medium), as an immutable file,
-    which is only right when no write-ahead log is left beside it."""
-    if os.access(path.parent, os.W_OK):
+    """Read without writing or making a byte: as an immutable file where no write-ahead
+    log is beside it (in plain read-only mode SQLite would make a shared-memory file to
+    read a database in WAL mode); through a live writer's log and its index where both
+    are there. A log without its index cannot be read without making one, so that is
+    refused."""
+    if not Path(f"{path}-wal").exists():
+        return "mode=ro&immutable=1"
+    if Path(f"{path}-shm").exists() and os.access(path.parent, os.W_OK):
         return "mode=ro"
-    if Path(f"{path}-wal").exists():
-        raise InputError(f"{path} has an unfinished write-ahead log beside it on a read-only "
-                         f"folder ({path.name}-wal): copy both files somewhere writable")
-    return "mode=ro&immutable=1"
+    raise InputError(f"{path} has an unfinished write-ahead log beside it ({path.name}-wal), "
+                     "which this process cannot read without writing: copy the files "
+                     "somewhere writable")
+
+
+def _inspection_uri(path: Path) -> str:
+    """How :func:`_file_version` reads a file: as a read-only one is read (nothing made),
+    except that a write-ahead log left without its index by an unclean end (a killed
+    process) gets its index back where the file may be written, as any SQLite
+    connection would make it: a log must be read through its index."""
+    if _writable(path) and Path(f"{path}-wal").exists():
+        return f"{path.resolve().as_uri()}?mode=ro"
+    return _read_only_uri(path)
 
 
 def _read_only_uri(path: Path) -> str:
@@ -282,17 +425,29 @@ def _read_only_url(path: Path) -> str:
     return f"sqlite:///file:{path.resolve()}?{_read_only(path)}&uri=true"
 
 
-def database_fault(e: BaseException) -> str | None:
-    """One line for a database that failed under a command (a full disk, a lock held too
-    long, a read-only file), or None for any other error."""
-    from sqlalchemy.exc import IntegrityError, OperationalError
+def database_fault(e: BaseException) -> tuple[str, int] | None:
+    """One line and an exit status for a database that failed under a command, or None
+    for any other error: status 1 for the machine's faults (a full disk, a lock held too
+    long, a read-only file), 2 for a database found damaged only now (damaged while the
+    command ran, or a server's)."""
+    from sqlalchemy.exc import DatabaseError, IntegrityError
 
-    if not isinstance(e, OperationalError | IntegrityError):
+    if not isinstance(e, DatabaseError):
         return None
     reason = str(getattr(e, "orig", None) or e).splitlines()[0]
+    if getattr(e.orig, "sqlite_errorname", "") in ("SQLITE_CORRUPT", "SQLITE_NOTADB"):
+        return f"the database is damaged ({reason}): restore it from a copy", 2
     if isinstance(e, IntegrityError):  # e.g. a run taken over while this process slept
         return (f"the database refused a write that would duplicate a row ({reason}): is "
-                "another process running the same experiment?")
+                "another process running the same experiment?", 1)
+    if not isinstance(e, OperationalError):
+        return None
+    return _machine_fault(reason) or f"the database failed: {reason}", 1
+
+
+def _machine_fault(reason: str) -> str | None:
+    """The line for a fault of the machine, not of the input, in SQLite's or a server's
+    words: a full disk, a lock held too long, a read-only file."""
     if "full" in reason:
         return f"the disk is full ({reason}): free some space, then resume"
     if "locked" in reason or "busy" in reason:
@@ -301,7 +456,7 @@ def database_fault(e: BaseException) -> str | None:
                 f"{BUSY_SECONDS:.0f})")
     if "readonly" in reason or "read-only" in reason:
         return f"the database is read-only ({reason})"
-    return f"the database failed: {reason}"
+    return None
 
 
 def _sqlite_read_pragmas(dbapi_connection, _record, busy_ms: int) -> None:
