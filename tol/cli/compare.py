@@ -13,6 +13,7 @@ from tol.cli.common import (
     print_json,
 )
 from tol.comparison.config import ComparisonConfig
+from tol.files import writable_output
 
 FLAGS = EXECUTION_FLAGS
 
@@ -31,13 +32,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=compare)
 
 
-def compare(args: argparse.Namespace) -> None:
+def compare(args: argparse.Namespace) -> int | None:
     from tol.comparison.config import load_comparison
     from tol.comparison.report import report
     from tol.comparison.run import completed_runs, run_comparison
     from tol.db.session import open_database
 
     cmp = configured(load_comparison(args.experiment), args, FLAGS)
+    writable_output(cmp.output, folder=True)  # the report's folder, before hours of work
 
     def log(message: str) -> None:
         sys.stderr.write(message + "\n")
@@ -52,3 +54,9 @@ def compare(args: argparse.Namespace) -> None:
     else:
         sys.stdout.write((cmp.output / "table.md").read_text())
         print(f"figures: {', '.join(str(p) for p in sorted(cmp.output.glob('*.png')))}")
+    c = cmp.compare
+    missing = len(c.robots) * len(c.algorithms) * len(c.seeds) - len(runs)
+    if missing and not args.report_only:  # their failures are logged above
+        sys.stderr.write(f"tol: {missing} runs did not finish; the next start resumes them\n")
+        return 1
+    return None

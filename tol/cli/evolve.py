@@ -56,8 +56,12 @@ def evolve_command(args: argparse.Namespace) -> int | None:
     offspring = {} if args.population is None else {"population.offspring": args.population}
     exp = configured(load_experiment(args.experiment), args,
                      {"--population": "population.size", **FLAGS}, offspring)
-    db = open_database(exp.database, create=not args.resume)
-    executor = make_executor(exp.execution)
+    executor = make_executor(exp.execution)  # first: a refused engine leaves no database
+    try:
+        db = open_database(exp.database, create=not args.resume)
+    except BaseException:
+        executor.close()
+        raise
 
     def log(message: str) -> None:
         if not args.quiet:

@@ -60,7 +60,8 @@ def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
         claim(db, Experiment, row.id, what)
         with db.session() as s:
             row = s.get(Experiment, row.id)
-            row.status = Status.RUNNING
+            if row.status != Status.DONE or extended:  # else finished: nothing is left to do
+                row.status = Status.RUNNING
             if extended:
                 row.config = config  # the new length, as if it had been planned so
             s.commit()
@@ -188,8 +189,9 @@ def population_of(db: Database, exp_id: int, generation: int) -> list[Individual
 def finish_experiment(db: Database, exp_id: int, status: str, error: str | None = None) -> None:
     with db.session() as s:
         row = s.get(Experiment, exp_id)
+        if not row.status == status == Status.DONE:  # a resume of a finished one keeps its end
+            row.finished_at = now()
         row.status, row.error = status, error
-        row.finished_at = now()
         s.commit()
 
 

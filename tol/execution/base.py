@@ -19,6 +19,7 @@ from typing import Any, Literal, Protocol
 from tol.config import ConfigError, Node, setting
 
 JOB_THREADS = 1  # BLAS threads (and so CPUs) a job uses
+MAX_WORKERS = 100_000  # jobs in flight on the largest Ray cluster tol is meant for
 
 
 class WorkerLost(Exception):
@@ -33,7 +34,7 @@ class ExecutionConfig(Node):
         "local", "'local' (processes on this machine) or 'ray' (a Ray cluster; pip install "
         "'tol[ray]')")
     workers: int = setting(0, "parallel workers (0: one per core, here or of the Ray cluster)",
-                           low=0)
+                           low=0, high=MAX_WORKERS)
     address: str = setting("", "Ray cluster: 'auto', 'host:port', 'ray://host:port'; empty "
                                "starts one here")
     ship_package: bool = setting(False, "upload this tol package to the Ray workers "
@@ -43,11 +44,22 @@ class ExecutionConfig(Node):
         if self.engine == "local" and (self.address or self.ship_package):
             key = "address" if self.address else "ship_package"
             raise ConfigError(key, "is only used with engine = 'ray' (--executor ray)")
+        if not self.address and self.workers > cpus():  # every worker a process here
+            raise ConfigError("workers", f"must be at most {cpus()}, the CPUs of this machine "
+                              f"(0: one per CPU), got {self.workers}")
 
     @property
     def processes(self) -> int:
         """How many local workers run at once."""
-        return self.workers or os.cpu_count() or 1
+        return self.workers or cpus()
+
+
+def cpus() -> int:
+    """The CPUs this process may run on (its affinity, which a container may narrow)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
 
 
 class Executor(Protocol):

@@ -57,7 +57,12 @@ class RayExecutor:
         self._running: dict[Any, int] = {}
         self._remote: Any = None
         self.ray = self._connect()
-        self.workers = workers or max(1, int(self.ray.cluster_resources().get("CPU", 1)))
+        cluster = max(1, int(self.ray.cluster_resources().get("CPU", 1)))
+        if workers > cluster:  # more jobs in flight would only queue, each one's data sent
+            self.close()
+            raise InputError(f"execution.workers: {workers} is more than the {cluster} CPUs of "
+                             "the Ray cluster (0: one per CPU)")
+        self.workers = workers or cluster
 
     def _connect(self) -> Any:
         ray = _ray()

@@ -41,14 +41,15 @@ class BEAConfig(Node):
         "evaluations", "switch rule: after switch_after evaluations, or when BO's gain per "
         "second falls below the EA's expected gain")
     switch_after: int = setting(300, "BO evaluations before the switch (the most, with "
-                                "'gain')", low=1)
+                                "'gain')", low=1, high=100_000)
     top_fraction: float = setting(0.5, "share of BO's best samples that K-means clusters",
                                   positive=True, high=1.0)
     window: int = setting(30, "gain switch: evaluations over which BO's recent gain is "
-                          "measured", low=1)
+                          "measured", low=1, high=1000)
     ea_efficiency: float = setting(0.5, "gain switch: the EA's expected gain per evaluation "
-                                   "as a share of BO's", positive=True)
-    min_bo: int = setting(50, "gain switch: BO evaluations before it may fire", low=1)
+                                   "as a share of BO's", positive=True, high=100.0)
+    min_bo: int = setting(50, "gain switch: BO evaluations before it may fire", low=1,
+                          high=100_000)
 
 
 def transfer(x: np.ndarray, y: np.ndarray, k: int, top_fraction: float = 0.5,

@@ -36,21 +36,26 @@ class BOConfig(Node):
     """Bayesian optimisation: the GP surrogate and GP-UCB's acquisition."""
 
     length_scale: float = setting(0.2, "Matern 5/2 length scale, in units of the unit cube",
-                                  positive=True)
+                                  positive=True, low=1e-3, high=1e3)
     variance: float = setting(1.0, "kernel signal variance (of the standardised data)",
-                              positive=True)
-    noise: float = setting(0.01, "observation noise variance", positive=True)
+                              positive=True, low=1e-3, high=1e3)
+    noise: float = setting(0.01, "observation noise variance", positive=True, low=1e-6,
+                           high=1e2)
     normalize: bool = setting(True, "standardise the observations before the kernel applies")
-    initial_samples: int = setting(10, "Latin-hypercube samples before the GP chooses", low=1)
+    initial_samples: int = setting(10, "Latin-hypercube samples before the GP chooses", low=1,
+                                  high=10_000)
     delta: float = setting(0.1, "confidence parameter of Limbo's kappa schedule",
                            positive=True, high=1.0)
     kappa: float | Literal["limbo"] = setting(
         "limbo", "GP-UCB exploration weight: a number, or 'limbo' for Limbo's schedule "
-        "sqrt(2 log(n^(d/2+2) pi^2 / (3 delta)))", low=0.0)
-    candidates: int = setting(1000, "random candidates scored per ask", low=1)
-    refine: int = setting(5, "gradient-ascent starts, from the best candidates", low=1)
-    refine_iterations: int = setting(40, "gradient-ascent steps per start", low=0)
-    batch: int = setting(1, "points per ask (kriging believer beyond the first)", low=1)
+        "sqrt(2 log(n^(d/2+2) pi^2 / (3 delta)))", low=0.0, high=1e3)
+    candidates: int = setting(1000, "random candidates scored per ask", low=1, high=10_000)
+    refine: int = setting(5, "gradient-ascent starts, from the best candidates", low=1,
+                         high=1000)
+    refine_iterations: int = setting(40, "gradient-ascent steps per start", low=0,
+                                    high=10_000)
+    batch: int = setting(1, "points per ask (kriging believer beyond the first)", low=1,
+                        high=1000)
 
 
 class BayesianOptimizer:

@@ -47,7 +47,7 @@ if TYPE_CHECKING:
 class EAConfig(Node):
     """The evolution strategy and its gain control."""
 
-    population: int = setting(10, "individuals per generation", low=2)
+    population: int = setting(10, "individuals per generation", low=2, high=10_000)
     tournament: int = setting(2, "entrants per tournament", low=1)
     mutation_rate: float = setting(0.8, "probability that a child is mutated", low=0.0,
                                    high=1.0)
@@ -57,20 +57,28 @@ class EAConfig(Node):
         "plus", "'plus': the best of parents and children (mu + lambda), so the BEA's "
         "K-means seeds stay until a child beats them; 'comma': the elitism best parents and "
         "the children (the authors' ES)")
-    sigma0: float = setting(0.1, "initial step size, in units of the unit cube", positive=True)
-    sigma_min: float = setting(1e-3, "smallest self-adapted step size", positive=True)
-    sigma_max: float = setting(0.5, "largest self-adapted step size", positive=True)
+    sigma0: float = setting(0.1, "initial step size, in units of the unit cube", positive=True,
+                            high=1.0)
+    sigma_min: float = setting(1e-3, "smallest self-adapted step size", positive=True,
+                               high=1.0)
+    sigma_max: float = setting(0.5, "largest self-adapted step size", positive=True,
+                               high=1.0)
     window: int = setting(3, "gain control: generations over which the recent gain is "
-                          "measured", low=1)
+                          "measured", low=1, high=1000)
     patience: int = setting(10, "gain control: generations without a new best that make "
-                            "a stall", low=1)
+                            "a stall", low=1, high=10_000)
     shrink: float = setting(0.8, "gain control: factor on g when progress is fast",
                             positive=True, high=1.0)
-    grow: float = setting(1.5, "gain control: factor on g after a stall", low=1.0)
-    g_min: float = setting(0.25, "gain control: smallest step-size factor g", positive=True)
-    g_max: float = setting(2.0, "gain control: largest step-size factor g", positive=True)
+    grow: float = setting(1.5, "gain control: factor on g after a stall", low=1.0, high=100.0)
+    g_min: float = setting(0.25, "gain control: smallest step-size factor g", positive=True,
+                           high=1.0)
+    g_max: float = setting(2.0, "gain control: largest step-size factor g", positive=True,
+                           high=100.0)
 
     def check(self) -> None:
+        if self.tournament > self.population:
+            raise ConfigError("tournament", f"must be at most population ({self.population}), "
+                              f"got {self.tournament}")
         if self.elitism >= self.population:
             raise ConfigError("elitism", f"must be below population ({self.population}), "
                               f"got {self.elitism}")

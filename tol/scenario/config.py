@@ -7,6 +7,7 @@ from typing import Any, Literal
 
 from tol.body.camera import BETA_DEG, IMAGE_SIZE
 from tol.config import MAX_SEED, ConfigError, Node, setting, to_dict
+from tol.sim.render import MAX_SIZE
 from tol.trial.config import MAX_DURATION
 
 Scenario = Literal["fixed", "moving", "double"]
@@ -25,10 +26,11 @@ class Settings(Node):
     camera_hz: float | None = setting(
         None, "camera frames per second when slower than the controller; each frame is "
         "acted on one camera period after it was taken (unset: every controller step, at "
-        "once)", positive=True)
+        "once)", positive=True, high=100.0)
     duration: float = setting(90.0, "simulated seconds per repetition", positive=True,
                               high=MAX_DURATION)
-    reps: int = setting(5, "repetitions, each from a slightly different start", low=1)
+    reps: int = setting(5, "repetitions, each from a slightly different start", low=1,
+                       high=1000)
     seed: int = setting(0, "seed of the starting poses", low=0, high=MAX_SEED)
     target: Literal["left", "ahead", "right"] = setting("ahead", "fixed: the target's side")
     target_angle: float | None = setting(None, "fixed: the target's bearing in degrees, "
@@ -36,15 +38,15 @@ class Settings(Node):
     distance: float = setting(1.0, "fixed: metres from the robot's start to the target",
                               high=100.0)
     reach: float = setting(0.2, "metres between the core and the target's centre that count "
-                           "as reached", positive=True)
+                           "as reached", positive=True, high=100.0)
     speed: float = setting(0.03, "m/s of the wheeled robot and of the hand-held target",
-                           positive=True)
+                           positive=True, high=10.0)
     lead: float = setting(0.35, "metres between a follower's core and what it follows, at "
-                          "the start", positive=True)
+                          "the start", positive=True, high=10.0)
     start_noise: tuple[float, float] = setting((0.01, 2.0), "start pose noise: metres and "
-                                               "degrees", low=0.0)
+                                               "degrees", low=0.0, high=180.0)
     camera_size: tuple[int, int] = setting(IMAGE_SIZE, "camera image width and height in "
-                                           "pixels", low=8)
+                                           "pixels", low=8, high=min(MAX_SIZE))
 
     def check(self) -> None:
         if self.scenario == "fixed":

@@ -20,17 +20,19 @@ if TYPE_CHECKING:
 class Physics(Node):
     """How MuJoCo advances the world."""
 
-    timestep: float = setting(0.0025, "seconds per physics step", positive=True, high=0.1)
+    timestep: float = setting(0.0025, "seconds per physics step", positive=True,
+                              low=1e-5, high=0.1)
     # Semi-implicit Euler already treats joint damping implicitly, and the model has no
     # other velocity-dependent forces, so "implicitfast" gives the same trajectories here
     # (checked to 4 digits of fitness) at about 2 % more instructions per step.
     integrator: Literal["Euler", "RK4", "implicit", "implicitfast"] = setting(
         "Euler", "numerical integrator")
     solver: Literal["PGS", "CG", "Newton"] = setting("Newton", "constraint solver")
-    iterations: int = setting(20, "solver iterations per step", low=1)
-    ls_iterations: int = setting(10, "line-search iterations per solver iteration", low=1)
+    iterations: int = setting(20, "solver iterations per step", low=1, high=1000)
+    ls_iterations: int = setting(10, "line-search iterations per solver iteration", low=1,
+                                high=1000)
     tolerance: float = setting(1e-8, "solver tolerance (0: always run every iteration)",
-                               low=0.0)
+                               low=0.0, high=1.0)
     cone: Literal["pyramidal", "elliptic"] = setting("pyramidal", "friction cone")
     # dense is faster below ~60 degrees of freedom
     jacobian: Literal["dense", "sparse", "auto"] = setting("dense", "constraint Jacobian")

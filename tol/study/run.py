@@ -17,6 +17,7 @@ from tol.db.queries import best
 from tol.db.session import Database, open_database
 from tol.evolution.loop import evolve
 from tol.execution.engines import make_executor
+from tol.files import writable_output
 from tol.study.config import Arm, StudyConfig
 
 RepKey = tuple[str, int]  # (arm, seed)
@@ -25,9 +26,10 @@ RepKey = tuple[str, int]  # (arm, seed)
 def run_study(cfg: StudyConfig, arms: list[Arm], log: Callable[[str], None] = print
               ) -> dict[RepKey, int]:
     """Run what is missing; returns the experiment id of every (arm, seed)."""
-    db = open_database(cfg.database)
-    executor = make_executor(cfg.execution)
+    writable_output(cfg.output, folder=True)  # the report's folder, before hours of work
+    executor = make_executor(cfg.execution)  # a refused engine leaves no database
     try:
+        db = open_database(cfg.database)
         for arm in arms:
             for seed in cfg.study.seeds:
                 exp = arm.repetition(cfg, seed)

@@ -26,13 +26,14 @@ class TrialConfig(Node):
     duration: float = setting(60.0, "simulated seconds per trial", positive=True,
                               high=MAX_DURATION)
     control_hz: float = setting(20.0, "controller updates per second (also the trajectory "
-                                "rate)", positive=True)
+                                "rate)", positive=True, high=100.0)
     cpg_update: CPGUpdate = setting("exact", "CPG step: 'exact' (matrix exponential) or "
                                     "'literal' (the paper's Euler step)")
     hz_per_weight: float = setting(1.0, "oscillation frequency of a weight of 1, in Hz",
-                                   positive=True)
+                                   positive=True, high=100.0)
     weight_range: tuple[float, float] = setting((-1.0, 1.0), "CPG weights that the unit "
-                                                "cube [0, 1] maps onto")
+                                                "cube [0, 1] maps onto", low=-100.0,
+                                                high=100.0)
     physics: Physics = setting(Physics, "how MuJoCo advances the world")
 
     def check(self) -> None:
