@@ -7,7 +7,6 @@ with vision, scenario and db beside it.
 
 __version__ = "0.1.0"
 
-import os as _os
+from tol import gl as _gl
 
-# Rendering is always offscreen; MuJoCo reads this when it is first imported.
-_os.environ.setdefault("MUJOCO_GL", "egl")
+_gl.install()  # MUJOCO_GL, before MuJoCo is first imported

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import warnings
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -61,6 +62,31 @@ def check_size(width: int, height: int, what: str) -> None:
                          f"{MAX_SIZE[0]}x{MAX_SIZE[1]}, got {width}x{height}")
 
 
+class RenderingUnavailable(InputError):
+    """This machine cannot render: MUJOCO_GL names no back end MuJoCo has, or its library
+    or device is missing."""
+
+
+def renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
+    """MuJoCo's offscreen renderer, or one line on why there is none. Only commands that
+    render call it, so that a broken or unknown MUJOCO_GL stops nothing else."""
+    import mujoco
+
+    from tol import gl
+
+    hint = "offscreen: MUJOCO_GL=egl with libegl1, or MUJOCO_GL=osmesa with libosmesa6"
+    if gl.problem:
+        raise RenderingUnavailable(f"cannot render: {gl.problem} ({hint})")
+    try:
+        with warnings.catch_warnings():  # GLFW warns as well as failing: one line is enough
+            warnings.simplefilter("ignore")
+            return mujoco.Renderer(model, height, width)
+    except Exception as e:  # each back end fails its own way: a missing library, no device
+        reason = str(e).strip().splitlines()[0] if str(e).strip() else type(e).__name__
+        raise RenderingUnavailable(f"cannot render with MUJOCO_GL={os.environ['MUJOCO_GL']}: "
+                                   f"{reason} ({hint})") from None
+
+
 def render_picture(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: str | Path,
                    width: int = PICTURE_SIZE[0], height: int = PICTURE_SIZE[1]) -> Path:
     """Write a PNG of the robot rooted at body ``root``, framed to fit."""
@@ -70,9 +96,9 @@ def render_picture(model: mujoco.MjModel, data: mujoco.MjData, root: int, path: 
     mujoco.mj_forward(model, data)
     center, radius = robot_extent(model, data, root)
     cam = overview_camera(center, distance=max(0.3, 2.6 * radius))
-    with mujoco.Renderer(model, height, width) as renderer:
-        renderer.update_scene(data, cam)
-        image = renderer.render()
+    with renderer(model, height, width) as r:
+        r.update_scene(data, cam)
+        image = r.render()
     with atomic_path(path) as tmp:
         if not cv2.imwrite(str(tmp), cv2.cvtColor(image, cv2.COLOR_RGB2BGR)):
             raise OSError(f"could not write {path}")
@@ -111,10 +137,9 @@ class TrialFilm:
 
     def __enter__(self) -> TrialFilm:
         import cv2
-        import mujoco
 
         w, h = self.size
-        self._renderer = mujoco.Renderer(self.model, h, w)  # first: it is what fails
+        self._renderer = renderer(self.model, h, w)  # first: it is what fails
         self._tmp = self._atomic.__enter__()
         codec = VIDEO_CODECS.get(self.path.suffix.lower(), VIDEO_CODECS[".mp4"])
         with _quiet_stderr():  # FFmpeg's note that WebM has no codec tags; failure is below

@@ -20,6 +20,7 @@ import numpy as np
 
 from tol.body.camera import HFOV_DEG, IMAGE_SIZE, vertical_fov
 from tol.brain.steering import BETA_DEG
+from tol.sim.render import renderer
 
 if TYPE_CHECKING:
     import mujoco
@@ -79,13 +80,12 @@ class RobotCamera:
     _renderer: mujoco.Renderer | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        import mujoco
         q = self.model.vis.quality
         saved = q.offsamples, q.shadowsize
         # the renderer reads these once, when it builds its GL context
         q.offsamples, q.shadowsize = 0, SHADOW_MAP
         try:
-            self._renderer = mujoco.Renderer(self.model, self.height, self.width)
+            self._renderer = renderer(self.model, self.height, self.width)
         finally:
             q.offsamples, q.shadowsize = saved
 
