@@ -40,19 +40,22 @@ def run_killed(*args: object, after_newborn: str | None = None,
 
 def run_signalled(*args: object, sig: int = signal.SIGKILL, after_newborn: str | None = None,
                   after_trials: int | None = None, after_conceived: str | None = None,
-                  fill: Path | None = None) -> subprocess.CompletedProcess:
+                  fill: Path | None = None, again: bool = False) -> subprocess.CompletedProcess:
     """As :func:`run_killed`, with any signal; the output is kept. ``after_conceived``
     (asynchronous evolution): right after that newborn's conception is stored. With
     ``fill``, the moment fills the disk instead (a file at ``fill`` takes every free byte)
-    and the run goes on into the full disk."""
+    and the run goes on into the full disk. With ``again``, the signal goes to the
+    command's whole process group (its workers too, as Ctrl-C sends it), and twice more:
+    while the run is being marked interrupted, and while Python ends its threads at exit
+    (where a second Ctrl-C used to print a traceback)."""
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"),
                TOL_TEST_KILL_NEWBORN=after_newborn or "",
                TOL_TEST_KILL_CONCEIVED=after_conceived or "",
                TOL_TEST_KILL_TRIALS=str(after_trials or 0), TOL_TEST_SIGNAL=str(int(sig)),
-               TOL_TEST_FILL=str(fill or ""))
+               TOL_TEST_FILL=str(fill or ""), TOL_TEST_AGAIN="1" if again else "")
     code = "import sys; from tests.faults import _main_killed; _main_killed(sys.argv[1:])"
     return subprocess.run([sys.executable, "-c", code, *map(str, args)], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=300)
+                          capture_output=True, text=True, timeout=300, start_new_session=again)
 
 
 def _main_killed(argv: list[str]) -> None:
@@ -70,8 +73,15 @@ def _main_killed(argv: list[str]) -> None:
     sig = int(os.environ.get("TOL_TEST_SIGNAL", signal.SIGKILL))
 
     fill = os.environ["TOL_TEST_FILL"]
+    again = bool(os.environ.get("TOL_TEST_AGAIN"))
+
+    def signal_group() -> None:
+        os.killpg(os.getpgrp(), sig)
 
     def strike() -> None:
+        if again:
+            signal_group()
+            return
         if not fill:
             os.kill(os.getpid(), sig)
             return
@@ -111,6 +121,21 @@ def _main_killed(argv: list[str]) -> None:
         return sink_and_die
 
     store.run_sink = sink_for
+    if again:
+        import threading
+
+        import tol.evolution.store as evolution_store
+
+        def marked(finish):
+            def finishing(db, row_id, *rest, **kw):
+                if "interrupted" in rest:  # a second Ctrl-C while the run is marked so
+                    signal_group()
+                return finish(db, row_id, *rest, **kw)
+            return finishing
+
+        store.finish_run = marked(store.finish_run)
+        loop.finish_experiment = marked(evolution_store.finish_experiment)
+        threading._register_atexit(signal_group)  # and a third as Python ends its threads
     sys.exit(main(argv))
 
 

@@ -36,6 +36,8 @@ generations = 0
 size = 1
 offspring = 1
 initial = ["gecko7"]
+[selection]
+tournament = 1
 [learning]
 budget = 17
 [learning.trial]
@@ -259,7 +261,7 @@ def test_edge_values_are_one_line_refusals(tmp_path):
     path.write_text(NESTED.replace("kappa = 2.0", "kappa = 1" + "0" * 400))
     assert_refused(tol("evolve", path, "--db", tmp_path / "e.db"),
                    "learning.bo.kappa: expected a number or 'limbo'")
-    path.write_text(NESTED.replace("duration = 1.0", "duration = 1.0\ncontrol_hz = 1e7"))
+    path.write_text(NESTED.replace("duration = 1.0", "duration = 1.0\ncontrol_hz = 30.0"))
     assert_refused(tol("evolve", path, "--db", tmp_path / "e.db"),
                    "learning.trial.control_hz: the control period")
     assert not (tmp_path / "e.db").exists()

@@ -1,6 +1,9 @@
 """Fuzzing every command that reads a file, and argument values: random bytes, random
-JSON, YAML and TOML, and mutations of valid files. Each run must end with exit status 0
-or 2 and no traceback, and write nothing outside its temporary folder.
+JSON, YAML and TOML, and mutations of valid files; and the classes of issue 19: special
+files as outputs, SQLite files of other programs, settings out of any usable range, odd
+module ids and names, ids beyond 64 bits, output encodings that cannot show everything.
+Each run must end with exit status 0 or 2 and no traceback, and write nothing outside
+its temporary folder.
 
 The commands run in this process (``tol.cli.main.main``), from a fresh temporary working
 directory, so that hundreds of examples take seconds; anything but a clean exit (an
@@ -11,10 +14,10 @@ valid file read it the way they do without doing the work (``tol config``,
 
 from __future__ import annotations
 
-import contextlib
-import io
 import json
 import os
+import sqlite3
+import stat
 import subprocess
 from pathlib import Path
 
@@ -23,8 +26,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from tests.cli import ROOT
-from tol.cli.main import main
+from tests.cli import ROOT, tol
 from tol.config import toml_value
 from tol.shipped import GENOMES
 
@@ -74,20 +76,10 @@ def toml_text(d: dict) -> str:
 
 def run(tmp: Path, *args: object) -> int:
     """``tol ARGS`` in this process, from ``tmp``; the exit status."""
-    out, err = io.StringIO(), io.StringIO()
-    cwd = os.getcwd()
-    os.chdir(tmp)
-    try:
-        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            try:
-                code = main([str(a) for a in args])
-            except SystemExit as e:
-                code = e.code if isinstance(e.code, int) else 2
-    finally:
-        os.chdir(cwd)
-    assert code in (0, 2), (args, code, err.getvalue()[-2000:])
-    assert "Traceback" not in err.getvalue(), err.getvalue()[-2000:]
-    return code
+    result = tol(*args, cwd=tmp)
+    assert result.code in (0, 2), (args, result.code, result.err[-2000:])
+    assert "Traceback" not in result.err, result.err[-2000:]
+    return result.code
 
 
 @pytest.fixture(scope="module")
@@ -201,3 +193,213 @@ def test_random_argument_values(tmp_path_factory, repo_state, flag_value):
     tmp = fresh(tmp_path_factory)
     duration = [] if flag == "--duration" else ["--duration", "0.2"]
     run(tmp, "simulate", GENOMES / "gecko7.json", *duration, f"{flag}={value}")
+
+
+# -- the classes of issue 19 ------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def tol_db(tmp_path_factory) -> Path:
+    """An empty tol database (every table, no rows) for the commands that read one."""
+    from tol.db.session import open_database
+
+    path = tmp_path_factory.mktemp("fuzzdb") / "tol.db"
+    open_database(str(path)).close()
+    return path
+
+
+def make_special(path: Path, kind: str) -> None:
+    """A file tol must never replace: a device node (as /dev/null), a FIFO, a socket, a
+    symbolic link, made here."""
+    import socket
+
+    if kind == "device":
+        os.mknod(path, stat.S_IFCHR | 0o666, os.makedev(1, 3))
+    elif kind == "fifo":
+        os.mkfifo(path)
+    elif kind == "socket":
+        with socket.socket(socket.AF_UNIX) as sock:
+            sock.bind(str(path))
+    else:
+        path.symlink_to(path.with_name("target"))
+
+
+WRITERS = {  # a command that writes, and the suffix of what it writes
+    ".json": lambda out, db: ["learn", "gecko7", "--db", db, "-o", out],
+    ".xml": lambda out, db: ["body", "export", "gecko7", "--mjcf", out],
+    ".png": lambda out, db: ["body", "picture", "gecko7", "-o", out],
+    ".webm": lambda out, db: ["render", "gecko7", "-o", out],
+    ".npz": lambda out, db: ["vision", "train", "--n", "1", "-o", out],
+    "": lambda out, db: ["db", "export", db, "-o", out],
+}
+KINDS = ["fifo", "socket", "link", *(["device"] if os.geteuid() == 0 else [])]
+
+
+@FUZZ
+@given(suffix=st.sampled_from(sorted(WRITERS)), kind=st.sampled_from(KINDS),
+       name=st.text(alphabet="abcxyz019 ._-", min_size=1, max_size=40))
+def test_special_files_as_outputs_are_never_replaced(tmp_path_factory, repo_state, tol_db,
+                                                     suffix, kind, name):
+    tmp = fresh(tmp_path_factory)
+    out = tmp / f"{name.strip('.') or 'out'}{suffix}"
+    make_special(out, kind)
+    before = os.lstat(out)
+    assert run(tmp, *WRITERS[suffix](out, tmp / "new.db")) == 2
+    after = os.lstat(out)
+    assert (stat.S_IFMT(after.st_mode), after.st_rdev) == (stat.S_IFMT(before.st_mode),
+                                                           before.st_rdev)
+    assert {p.name for p in tmp.iterdir()} <= {out.name, "target"}
+
+
+names = st.one_of(st.sampled_from(["meta", "learning_runs", "trials", "genomes", "x", "v"]),
+                  st.text(alphabet="abcdefgh_", min_size=1, max_size=8))
+versions = st.one_of(st.sampled_from(["3", "99", "0", "-1", "3.0", " 3", "three", ""]),
+                     st.integers(-10**20, 10**20).map(str), st.text(max_size=6))
+statements = st.one_of(
+    st.tuples(st.just("table"), names, st.lists(names, min_size=1, max_size=3, unique=True)),
+    st.tuples(st.just("view"), names, st.just([])),
+    st.tuples(st.just("version"), versions, st.just([])))
+
+
+@FUZZ
+@given(schema=st.lists(statements, min_size=1, max_size=5))
+def test_databases_of_other_programs_are_left_byte_for_byte(tmp_path_factory, repo_state,
+                                                            schema):
+    tmp = fresh(tmp_path_factory)
+    path = tmp / "other.db"
+    con = sqlite3.connect(path)
+    try:
+        for kind, name, columns in schema:
+            try:
+                if kind == "table":
+                    con.execute(f'CREATE TABLE "{name}" ({", ".join(map(repr, columns))})')
+                elif kind == "view":
+                    con.execute(f'CREATE VIEW "{name}" AS SELECT 1')
+                else:
+                    con.execute("CREATE TABLE IF NOT EXISTS meta (key TEXT, value TEXT)")
+                    con.execute("INSERT INTO meta VALUES ('schema_version', ?)", (name,))
+            except sqlite3.OperationalError:  # a name taken twice, say
+                pass
+        con.commit()
+    finally:
+        con.close()
+    before = path.read_bytes()
+    for args in (["db", "summary", path],
+                 ["learn", "gecko7", "--budget", "1", "--duration", "0.1", "--db", path]):
+        assert run(tmp, *args) == 2
+    assert path.read_bytes() == before
+    assert [p.name for p in tmp.iterdir()] == ["other.db"]
+
+
+def numeric_settings() -> list[tuple[str, object]]:
+    """Every numeric key of an experiment file, with its field (its bounds)."""
+    from tests.test_robustness import numeric_keys
+    from tol.config import field_of
+    from tol.evolution.experiment import ExperimentConfig
+
+    return [(key, field_of(ExperimentConfig, key)[1])
+            for key, _ in numeric_keys(ExperimentConfig)]
+
+
+extremes = st.one_of(st.integers(-10**30, 10**30), st.sampled_from([2**63, 2**63 - 1, -2**63]),
+                     st.floats(allow_nan=False, allow_infinity=False),
+                     st.sampled_from([1e-300, -1e-300, 1e308, 0.0, -0.0]))
+
+
+@FUZZ
+@given(setting=st.sampled_from(numeric_settings()), value=extremes)
+def test_accepted_settings_lie_in_their_declared_range(tmp_path_factory, repo_state, setting,
+                                                       value):
+    from tol.config import default_of, from_dict, override, to_dict
+    from tol.evolution.experiment import ExperimentConfig
+
+    key, field = setting
+    tmp = fresh(tmp_path_factory)
+    default = default_of(ExperimentConfig, key)
+    value = [value] * len(default) if isinstance(default, list) else value
+    *tables, last = key.split(".")
+    (tmp / "e.toml").write_text(toml_text({"name": "e", **_nested(tables, {last: value})}))
+    if run(tmp, "config", tmp / "e.toml") == 0:
+        accepted = override(ExperimentConfig(), {key: value})
+        low, high, positive = (field.metadata.get(k) for k in ("low", "high", "positive"))
+        for v in value if isinstance(value, list) else [value]:
+            assert (low is None or v >= low) and (high is None or v <= high), (key, v)
+            assert not positive or v > 0, (key, v)
+        assert from_dict(ExperimentConfig, to_dict(accepted)) == accepted
+
+
+def _nested(tables: list[str], leaf: dict) -> dict:
+    for table in reversed(tables):
+        leaf = {table: leaf}
+    return leaf
+
+
+odd_names = st.one_of(
+    st.sampled_from(["core", "root", "world", "", "\0", "a\0b", "\ud800", "a\nb", "\t", "²",
+                     "x" * 300, "../x", "Core"]),
+    st.text(max_size=12))
+
+
+@FUZZ
+@given(module=odd_names, genome_name=st.one_of(odd_names, st.integers(), st.none()))
+def test_odd_ids_and_names_are_refused_or_work_everywhere(tmp_path_factory, repo_state,
+                                                         module, genome_name):
+    tmp = fresh(tmp_path_factory)
+    doc = json.loads((GENOMES / "gecko7.json").read_text())
+    old = next(m["id"] for m in doc["modules"] if m["type"] == "hinge")
+    for m in doc["modules"]:
+        m["id"] = module if m["id"] == old else m["id"]
+    for c in doc["connections"]:
+        for end in ("parent", "child"):
+            c[end] = module if c[end] == old else c[end]
+    if genome_name is not None:
+        doc["name"] = genome_name
+    (tmp / "g.json").write_text(json.dumps(doc))
+    if run(tmp, "body", "info", tmp / "g.json") == 0:
+        assert run(tmp, "simulate", tmp / "g.json", "--duration", "0.1", "--json") == 0
+        assert run(tmp, "body", "export", tmp / "g.json", "--mjcf", tmp / "m.xml") == 0
+        assert run(tmp, "learn", tmp / "g.json", "--budget", "1", "--duration", "0.1",
+                   "--db", tmp / "l.db", "--quiet") == 0
+
+
+ids = st.one_of(st.integers(-2**70, 2**70).map(str), st.sampled_from(["²", "٣", "1e3", "0x10",
+                                                                       " 1", "1_000", "-0"]),
+                st.text(alphabet="0123456789", min_size=19, max_size=30))
+
+
+@FUZZ
+@given(value=ids, command=st.sampled_from([
+    ["db", "lineage", "DB", "ID"], ["db", "summary", "DB", "--experiment", "ID"],
+    ["db", "best", "DB", "-n", "ID"], ["learn", "--resume", "ID", "--db", "DB"],
+    ["scenario", "fixed", "--robot", "gecko7", "--run", "ID", "--db", "DB"],
+    ["report", "DB", "-o", "out", "--experiment", "ID"]]))
+def test_odd_ids_name_nothing_or_something(tmp_path_factory, repo_state, tol_db, value, command):
+    tmp = fresh(tmp_path_factory)
+    run(tmp, *[tol_db if a == "DB" else value if a == "ID" else a for a in command])
+    assert list(tmp.iterdir()) == []
+
+
+@FUZZ
+@given(name=st.text(min_size=1, max_size=16).filter(lambda t: t.isprintable()),
+       encoding=st.sampled_from(["ascii", "latin-1", "cp1252", "utf-8"]))
+def test_output_encodings_that_cannot_show_a_name_escape_it(tmp_path_factory, repo_state,
+                                                            name, encoding):
+    import contextlib
+    import io
+    import sys
+
+    from tol.cli.main import main
+
+    tmp = fresh(tmp_path_factory)
+    doc = json.loads((GENOMES / "gecko7.json").read_text())
+    doc["name"] = name
+    (tmp / "g.json").write_text(json.dumps(doc))
+    out = io.TextIOWrapper(io.BytesIO(), encoding=encoding)  # a terminal of that encoding
+    saved = sys.stdout
+    sys.stdout = out
+    try:
+        with contextlib.redirect_stderr(io.StringIO()):
+            code = main(["body", "info", str(tmp / "g.json")])
+        out.flush()
+    finally:
+        sys.stdout = saved
+    assert code in (0, 2)
