@@ -36,6 +36,7 @@ nav:
       - The paper's comparison: results/comparison.md
       - Studies: results/studies.md
       - Speed: results/speed.md
+      - Measurements and their readings: results/measured.md
 markdown_extensions:
   - admonition
   - tables

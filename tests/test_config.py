@@ -24,7 +24,7 @@ from tol.config import (
     toml_value,
 )
 from tol.errors import InputError
-from tol.evolution.experiment import ExperimentConfig, experiment_template, load_experiment
+from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.learn.bo import BayesianOptimizer, BOConfig
 from tol.learn.config import RunConfig
 from tol.scenario.config import Settings
@@ -230,14 +230,6 @@ def _flat_keys(node) -> list[str]:
     from tol.config import flatten
 
     return list(flatten(to_dict(node)))
-
-
-def test_the_readme_shows_the_template():
-    readme = (ROOT / "README.md").read_text()
-    block = re.search(r"<!-- tol config --defaults -->\n```toml\n(.*?)```", readme, re.S)
-    assert block, "the README's experiment-file section is missing"
-    assert block.group(1) == experiment_template(), \
-        "the README's template is out of date: paste in the output of tol config --defaults"
 
 
 def test_the_shipped_experiment_files_load(tmp_path):

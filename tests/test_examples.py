@@ -1,4 +1,4 @@
-"""The README's "From Python" snippets are the scripts in examples/: each runs, from a
+"""The API reference's "From Python" snippets are the scripts in examples/: each runs, from a
 folder outside the repository, and prints what it promises."""
 
 from __future__ import annotations

@@ -1,0 +1,29 @@
+"""What the front page and the committed results say cannot drift from what tol does."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from tests.cli import ROOT, one_generation, tol
+
+SHORT = ROOT / "tests" / "data" / "short_summary.txt"
+
+
+def test_the_readme_shows_the_main_jobs_committed_summary():
+    readme = (ROOT / "README.md").read_text()
+    block = re.search(r"<!-- summary: (\S+) -->\n```text\n(.*?)```", readme, re.S)
+    assert block, "the README's main-job summary is missing"
+    assert block.group(2) == (ROOT / block.group(1)).read_text(), \
+        f"the README's summary is not {block.group(1)}: paste it in"
+
+
+@pytest.mark.slow
+def test_a_short_run_reproduces_its_committed_summary(tmp_path):
+    """A change that moves results shows here: the summary of a small experiment, run now,
+    against the one committed (update it on purpose, saying why, when results move)."""
+    (tmp_path / "short.toml").write_text(one_generation("short", 11))
+    run = tol("evolve", "short.toml", "--db", "short.db", "--quiet", cwd=tmp_path)
+    assert run.code == 0, run.err
+    assert run.out == SHORT.read_text()
