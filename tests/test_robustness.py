@@ -515,6 +515,7 @@ def tol_env(*args: object, **env: str) -> subprocess.CompletedProcess:
                           timeout=300)
 
 
+@pytest.mark.slow  # processes of their own
 def test_an_ascii_locale_gets_ascii_and_names_it_cannot_show_escaped(tmp_path, evolved):
     tree = tol_env("db", "lineage", evolved, "g1-i0", LC_ALL="C")
     assert tree.returncode == 0 and tree.stdout.isascii(), tree.stdout + tree.stderr
@@ -527,6 +528,7 @@ def test_an_ascii_locale_gets_ascii_and_names_it_cannot_show_escaped(tmp_path, e
         assert info.stdout.startswith("r\\xf4bot \\xfcn\\xef:"), info.stdout
 
 
+@pytest.mark.slow  # processes of their own
 def test_a_mujoco_gl_that_cannot_render_stops_only_what_renders(tmp_path):
     assert tol_env("--version", MUJOCO_GL="bogus").stdout.startswith("tol ")
     run = tol_env("simulate", "gecko7", "--duration", "0.2", "--json", MUJOCO_GL="bogus")
@@ -542,6 +544,7 @@ def test_a_mujoco_gl_that_cannot_render_stops_only_what_renders(tmp_path):
 
 # -- 7. signals twice: one interrupted line, no traceback ----------------------------------
 
+@pytest.mark.slow  # processes of their own
 def test_a_stop_signal_again_during_the_clean_up_changes_nothing(tmp_path):
     """Ctrl-C for a learning run, SIGTERM for an evolution with worker processes: each
     sent to the whole process group three times (see ``faults.run_signalled``)."""
