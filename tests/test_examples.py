@@ -41,7 +41,7 @@ EXTENDING = ROOT / "examples" / "extending"
 EXTENSIONS = {
     "random_search.py": (["tol", "learn", "gecko7", "--config", "random_search.toml",
                           "--db", "rs.db", "--quiet"], ["best fitness", "told 20"]),
-    "eastward.py": (["tol", "evolve", "eastward.toml", "--quiet"], ["2 generations"]),
+    "eastward.py": (["tol", "evolve", "eastward.toml", "--quiet"], ["generations 0-1"]),
     "ramps.py": (["python", "ramps.py"], ["best fitness", "on ramps:ramps after 12 trials"]),
     "long_brick.py": (["python", "long_brick.py"], ["longlegs: 10 boxes, 3 hinges",
                                                     "individuals stored", "generations: 2"]),

@@ -73,7 +73,11 @@ def test_evolution_on_ray_into_postgres(cluster, local_run, tmp_path):
     local = tol_process("db", "summary", local_db, "--json").json()["generations"]
     # the same individuals; a mean may differ in its last bit (rows come back in another
     # order from PostgreSQL)
-    assert run.json()["generations"] == [pytest.approx(g, rel=1e-12) for g in local]
+    numbers = [{k: v for k, v in g.items() if k != "world"} for g in local]
+    got = run.json()["generations"]
+    assert [{k: v for k, v in g.items() if k != "world"} for g in got] == \
+        [pytest.approx(g, rel=1e-12) for g in numbers]
+    assert [g["world"] for g in got] == [g["world"] for g in local]
 
 
 def test_a_killed_worker_and_a_lost_node_are_survived(cluster, local_run, tmp_path):

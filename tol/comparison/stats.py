@@ -76,7 +76,7 @@ def _ratio(a: float, b: float) -> float | None:
 def robot_tests(stats: dict[str, dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
     """Per robot, rank tests and effect sizes between every pair of learners' best
     fitness (runs paired by seed for the Wilcoxon test)."""
-    from tol.analysis.statistics import pairwise
+    from tol.statistics import pairwise
 
     return {robot: pairwise({a: st["best"] for a, st in per.items()},
                             paired=len({st["runs"] for st in per.values()}) == 1)

@@ -6,9 +6,9 @@ import csv
 import io
 from typing import Any
 
-from tol.analysis.statistics import markdown
 from tol.comparison.config import ComparisonConfig
 from tol.comparison.stats import LATE
+from tol.statistics import markdown
 
 
 def csv_text(rows: list[dict[str, Any]]) -> str:

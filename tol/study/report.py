@@ -18,11 +18,11 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from tol.analysis.statistics import markdown, pairwise
 from tol.analysis.worlds import stored_replays
 from tol.db.queries import SIZES, TRAITS, best, body_traits, learning_delta, summary
 from tol.db.session import Database, open_database
 from tol.files import atomic_path, write_atomic
+from tol.statistics import markdown, pairwise
 from tol.study.config import Arm, StudyConfig
 from tol.study.run import RepKey
 from tol.versions import provenance
