@@ -1,9 +1,9 @@
 """MkDocs hooks: the reference pages are generated from the code at build time, so they
 cannot drift from it, and the committed results (figures under ``experiments/results/``)
 are served as they are, never copied into the docs. A page asks for a part with a
-marker line, ``<!-- generated: NAME -->``: ``cli`` (every command's help, from the argparse parsers), ``settings`` (the
-configuration tree, as ``tol config --defaults`` prints it), ``schema`` (the database
-tables, from the SQLAlchemy models)."""
+marker line, ``<!-- generated: NAME -->``: ``cli`` (every command's help, from the
+argparse parsers), ``settings`` (the configuration tree, as ``tol config --defaults``
+prints it), ``schema`` (the database tables, from the SQLAlchemy models)."""
 
 from __future__ import annotations
 
