@@ -11,7 +11,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED_YAML = ROOT / "tests" / "data" / "revolve"  # the paper's robots, as Revolve wrote them
-GENOMES = ROOT / "tol" / "data" / "genomes"
+GENOMES = ROOT / "genomes"
 SEEDS = ("spider9", "gecko7", "babyA")
 
 

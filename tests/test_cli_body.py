@@ -30,7 +30,7 @@ def test_version_is_the_packages():
 
 @pytest.mark.parametrize(("name", "weights"), [("spider9", 18), ("gecko7", 13), ("babyA", 16)])
 def test_info_json(name, weights):
-    run = tol("body", "info", f"tol/data/genomes/{name}.json", "--json")
+    run = tol("body", "info", f"genomes/{name}.json", "--json")
     assert run.code == 0, run.err
     info = run.json()
     assert info["cpg_weights"] == weights
@@ -60,7 +60,7 @@ def test_import_revolve(tmp_path):
 
 def test_export_writes_a_model_mujoco_loads_alone(tmp_path):
     out = tmp_path / "gecko.xml"
-    assert tol("body", "export", "tol/data/genomes/gecko7.json", "--mjcf", out).code == 0
+    assert tol("body", "export", "genomes/gecko7.json", "--mjcf", out).code == 0
     m = mujoco.MjModel.from_xml_path(str(out))
     assert m.nu == 6
     np.testing.assert_allclose(m.jnt_range[1], [-0.7853981634, 0.7853981634], rtol=1e-5)
@@ -68,7 +68,7 @@ def test_export_writes_a_model_mujoco_loads_alone(tmp_path):
 
 def test_picture_renders_the_robot(tmp_path):
     out = tmp_path / "baby.png"
-    run = tol("body", "picture", "tol/data/genomes/babyA.json", "-o", out, "--width", "320",
+    run = tol("body", "picture", "genomes/babyA.json", "-o", out, "--width", "320",
               "--height", "240")
     assert run.code == 0, run.err
     img = cv2.imread(str(out))

@@ -9,7 +9,7 @@ import pytest
 
 from tests.cli import assert_refused, tol
 
-GECKO = "tol/data/genomes/gecko7.json"  # a genome given as a file
+GECKO = "genomes/gecko7.json"  # a genome given as a file
 
 
 def test_simulate_json_has_the_fitness_and_its_parts():

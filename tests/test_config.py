@@ -93,13 +93,13 @@ def test_a_bad_nested_key_is_refused_by_its_path_before_anything_is_written(tmp_
 
 
 def test_tol_config_round_trips_and_the_template_loads(tmp_path):
-    first = tol("config", ROOT / "tol/data/experiments/quick.toml")
+    first = tol("config", ROOT / "experiments/quick.toml")
     assert first.code == 0, first.err
     resolved = tmp_path / "r.toml"
     resolved.write_text(first.out)
     again = tol("config", resolved)
     assert again.out == first.out
-    assert load_experiment(resolved) == load_experiment(ROOT / "tol/data/experiments/quick.toml")
+    assert load_experiment(resolved) == load_experiment(ROOT / "experiments/quick.toml")
     template = tol("config", "--defaults")
     assert template.code == 0 and "# the experiment's random seed" in template.out
     (tmp_path / "experiment.toml").write_text(template.out)
@@ -150,9 +150,9 @@ def test_differences_name_the_changed_leaves():
 
 
 def test_learn_and_compare_read_the_same_learning_table(tmp_path):
-    run = load_learning(ROOT / "tol/data/experiments/quick.toml")
-    assert run.learning == load_experiment(ROOT / "tol/data/experiments/quick.toml").learning
-    cmp = load_comparison(ROOT / "tol/data/experiments/bea_vs_bo_vs_ea.toml")
+    run = load_learning(ROOT / "experiments/quick.toml")
+    assert run.learning == load_experiment(ROOT / "experiments/quick.toml").learning
+    cmp = load_comparison(ROOT / "experiments/bea_vs_bo_vs_ea.toml")
     assert cmp.learning.budget == 1500 and cmp.learning.bea.switch_after == 300
     assert cmp.run_config("ea", 2).learning.algorithm == "ea"
     (tmp_path / "typo.toml").write_text("[lerning.bo]\nkappa = 2.0\n")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+import tomllib
 import zipfile
 
 from tests.cli import ROOT
@@ -15,10 +16,14 @@ def test_the_wheel_ships_every_data_file_and_the_licence(tmp_path):
                     "-q", "-w", tmp_path, ROOT], check=True, capture_output=True, cwd=tmp_path)
     (wheel,) = tmp_path.glob("tol-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
-    shipped = {f"tol/data/{p.relative_to(DATA).as_posix()}" for p in DATA.rglob("*")
-               if p.is_file()}
+    patterns = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"][
+        "package-data"]["tol"]
+    package = DATA.parent  # the data links (genomes/, experiments/) followed, as pip does
+    shipped = {f"tol/{p.relative_to(package).as_posix()}" for pattern in patterns
+               for p in package.glob(pattern) if p.is_file()}
     assert {"tol/data/genomes/spider9.json", "tol/data/experiments/quick.toml",
-            "tol/data/learned/gecko7.json", "tol/data/vision_model.npz"} <= shipped
+            "tol/data/experiments/study/terrain_hills.toml", "tol/data/learned/gecko7.json",
+            "tol/data/vision_model.npz", "tol/analysis/report.html"} <= shipped
     assert shipped <= names, shipped - names
     assert any(n.endswith(".dist-info/licenses/LICENSE") or n.endswith("/LICENSE")
                for n in names)

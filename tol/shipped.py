@@ -2,10 +2,13 @@
 
 ``tol/data/`` holds the paper's seed genomes (``genomes/``), the example experiment,
 comparison and study files (``experiments/``), the learned controllers of the seed
-robots (``learned/``) and the vision model. A name the user gives (``spider9``,
-``quick``) is a file in the working directory first: the path as typed, then the path
-with the kind's suffix; only a bare name (no folder, no suffix) falls back to the
-shipped file of that name.
+robots (``learned/``) and the vision model. In the repository ``tol/data/genomes``
+and ``tol/data/experiments`` are links to the top-level ``genomes/`` and
+``experiments/``, where people look for them (one copy; a wheel carries the files).
+
+A name the user gives (``spider9``, ``quick``) is a file in the working directory
+first: the path as typed, then the path with the kind's suffix; only a bare name (no
+folder, no suffix) falls back to the shipped file of that name.
 """
 
 from __future__ import annotations

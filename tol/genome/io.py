@@ -94,7 +94,7 @@ def save_genome(g: nx.DiGraph, path: str | Path) -> Path:
     return write_atomic(path, json.dumps(genome_to_dict(g), indent=2) + "\n")
 
 
-SEED_ROBOTS = ("spider9", "gecko7", "babyA")  # the paper's robots, shipped in tol/data/genomes
+SEED_ROBOTS = ("spider9", "gecko7", "babyA")  # the paper's robots (genomes/, shipped)
 
 
 def find_genome(name_or_path: str | Path) -> Path:
