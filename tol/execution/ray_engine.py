@@ -75,6 +75,7 @@ class RayExecutor:
             if self.ship_package else None
         kw: dict[str, Any] = {"runtime_env": env, "logging_level": logging.WARNING,
                               "log_to_driver": False}
+        _reachable(self.address)
         try:
             if self.address:
                 ray.init(address=self.address, **kw)
@@ -133,3 +134,22 @@ class RayExecutor:
         if self._started:
             self.ray.shutdown()
             self._started = False
+
+
+REACH_SECONDS = 5.0  # how long a cluster's address may take to accept a connection
+
+
+def _reachable(address: str) -> None:
+    """A ``host:port`` (or ``ray://host:port``) that accepts no connection is one line at
+    once: Ray itself would wait for it for minutes."""
+    import socket
+
+    hostport = address.removeprefix("ray://")
+    host, _, port = hostport.rpartition(":")
+    if not host or not port.isdigit():  # "auto", or no port: Ray resolves it
+        return
+    try:
+        socket.create_connection((host, int(port)), timeout=REACH_SECONDS).close()
+    except OSError as e:
+        raise InputError(f"cannot start or reach the Ray cluster at {address}: "
+                         f"{e.strerror or e}") from None
