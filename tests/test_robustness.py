@@ -599,7 +599,8 @@ def test_a_full_disk_at_creation_is_the_machines_fault_and_leaves_no_file(tmpfs)
 def test_a_refused_engine_or_robot_leaves_no_database(tmp_path):
     pytest.importorskip("ray")
     db = tmp_path / "never.db"
-    unreachable = ["--executor", "ray", "--address", "127.0.0.1:1"]
+    # an address Ray refuses at once (one that answers not would keep it retrying)
+    unreachable = ["--executor", "ray", "--address", "nonsense"]
     assert_refused(tol("evolve", "quick", "--db", db, *unreachable), "cannot start or reach")
     study = tmp_path / "s.toml"
     (tmp_path / "arm.toml").write_text(one_generation("arm", seed=1))
