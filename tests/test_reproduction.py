@@ -156,3 +156,31 @@ def test_children_do_not_depend_on_string_hashing():
                            text=True, env=dict(os.environ, PYTHONHASHSEED=str(h))).stdout
             for h in (1, 2, 3)}
     assert len(outs) == 1 and outs.pop().startswith("[")
+
+
+def test_growth_settings_decide_what_new_modules_are(tmp_path):
+    """reproduction.growth: the kinds' shares in random genomes and added modules, and the
+    add mutation's chance of a limb, are settings of the tree."""
+    from tests.cli import assert_refused, one_generation, tol
+    from tol.evolution.reproduction import GrowthConfig, MutationConfig, mutate
+    from tol.genome.graph import module_stats, new_genome
+
+    text = one_generation("g", 3).replace('initial = ["gecko7"]', "initial = []") \
+        .replace("[learning]", "[reproduction.growth.kinds]\nhinge = 0\n[learning]")
+    (tmp_path / "g.toml").write_text(text)
+    assert tol("evolve", "g.toml", "--db", "g.db", "--generations", "0", "--quiet",
+               cwd=tmp_path).code == 0
+    import sqlite3
+
+    with sqlite3.connect(tmp_path / "g.db") as con:
+        assert {h for (h,) in con.execute("SELECT hinges FROM individuals")} == {0}
+    rng = np.random.default_rng(0)
+    g = new_genome()
+    only_add = MutationConfig(add=1.0, remove=0.0, orientation=0.0, swap=0.0)
+    grown = [mutate(g, rng, only_add, GrowthConfig(limb=0.0))[0] for _ in range(20)]
+    assert all(module_stats(x)["modules"] == 2 for x in grown)  # one module, never a limb
+    limbs = [mutate(g, rng, only_add, GrowthConfig(limb=1.0))[0] for _ in range(5)]
+    assert all(module_stats(x)["modules"] == 3 for x in limbs)
+    (tmp_path / "bad.toml").write_text(text.replace("hinge = 0", "core = 1"))
+    assert_refused(tol("evolve", "bad.toml", "--db", "b.db", cwd=tmp_path),
+                   "reproduction.growth.kinds.core", "not a kind that can be grown")

@@ -58,7 +58,8 @@ def initial_newborns(exp: ExperimentConfig) -> list[Newborn]:
             g = load_genome(exp.population.initial[k])
             origin = f"seed:{g.graph.get('name', exp.population.initial[k])}"
         else:
-            g = random_genome(rng_for(exp.seed, 0, k, 0), exp.population.random_modules, name=key)
+            g = random_genome(rng_for(exp.seed, 0, k, 0), exp.population.random_modules,
+                              exp.reproduction.growth.kinds or None, name=key)
             origin = "random"
         out.append(Newborn(key, 0, k, canonical(g, key), (None, None), origin, None, 0,
                            learn_seed(exp.seed, 0, k)))

@@ -14,13 +14,13 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field, fields
-from typing import Literal
+from typing import Any, Literal
 
 import networkx as nx
 import numpy as np
 
 from tol.body.layout import build_body
-from tol.config import Node, setting
+from tol.config import ConfigError, Node, setting
 from tol.genome.graph import children_by_slot, kind_of, root_of
 from tol.genome.modules import (
     DEFAULT_MAX_MODULES,
@@ -48,6 +48,28 @@ OPERATORS = tuple(f.name for f in fields(MutationConfig))
 
 
 @dataclass(frozen=True)
+class GrowthConfig(Node):
+    """What new modules are: in random genomes and in the add mutation."""
+
+    limb: float = setting(0.5, "chance that the add mutation grows a limb (a joint with a "
+                          "passive end) rather than one module", low=0.0, high=1.0)
+    kinds: dict[str, Any] = setting(dict, "each kind's share of new modules, by name (kinds "
+                                    "not named keep their own grow_weight: brick 0.5, hinge "
+                                    "0.5)")
+
+    def check(self) -> None:
+        for name, weight in self.kinds.items():
+            if name not in KINDS or not KINDS[name].attach_slots:
+                raise ConfigError(f"kinds.{name}", f"not a kind that can be grown (kinds: "
+                                  f"{', '.join(k for k in KINDS if KINDS[k].attach_slots)})")
+            if isinstance(weight, bool) or not isinstance(weight, int | float) or weight < 0:
+                raise ConfigError(f"kinds.{name}", f"must be a share of 0 or more, got "
+                                  f"{weight!r}")
+        if not grown_kinds(self.kinds):
+            raise ConfigError("kinds", "leaves no kind to grow")
+
+
+@dataclass(frozen=True)
 class ReproductionConfig(Node):
     """Morphogenesis: how parents' genomes become a child's, and what it inherits."""
 
@@ -64,6 +86,7 @@ class ReproductionConfig(Node):
     samples: int = setting(5, "inherit 'samples' or 'both': each parent's best trials that "
                            "open the child's learning", low=1, high=1000)
     mutation: MutationConfig = setting(MutationConfig, "mutation operators")
+    growth: GrowthConfig = setting(GrowthConfig, "what new modules are")
 
     @property
     def weights(self) -> bool:
@@ -145,13 +168,14 @@ def crossover(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator) -> nx.DiGr
     return child
 
 
-def mutate(g: nx.DiGraph, rng: np.random.Generator,
-           config: MutationConfig) -> tuple[nx.DiGraph, list[str]]:
+def mutate(g: nx.DiGraph, rng: np.random.Generator, config: MutationConfig,
+           growth: GrowthConfig | None = None) -> tuple[nx.DiGraph, list[str]]:
     """Apply each operator with its probability; returns the genome and what was done."""
     g = g.copy()
+    growth = growth or GrowthConfig()
     done = []
     for op in OPERATORS:
-        if rng.random() < getattr(config, op) and _OPS[op](g, rng):
+        if rng.random() < getattr(config, op) and _OPS[op](g, rng, growth):
             done.append(op)
     return g, done
 
@@ -173,31 +197,31 @@ def _swapped(g: nx.DiGraph, node: str) -> ModuleKind:
     return KINDS[kind_of(g, node).swap]
 
 
-def _add(g: nx.DiGraph, rng: np.random.Generator) -> bool:
+def _add(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
     slots = free_slots(g)
     if not slots:
         return False
     parent, slot = slots[int(rng.integers(len(slots)))]
-    kinds = grown_kinds()
+    kinds = grown_kinds(growth.kinds)
     jointed = [k for k in kinds if k.joint is not None and FRONT_SLOT in k.child_slots]
     ends = [k for k in kinds if k.passive]
-    if jointed and ends and rng.random() < 0.5:  # a limb: a joint with a passive end
-        joint = pick_kind(rng, jointed)
+    if jointed and ends and rng.random() < growth.limb:  # a limb: a joint, a passive end
+        joint = pick_kind(rng, jointed, growth.kinds)
         h = _fresh(g, "h")
         g.add_node(h, type=joint.name, orientation=int(rng.choice(joint.grown_orientations)))
         g.add_edge(parent, h, slot=slot)
         b = _fresh(g, "b")
-        g.add_node(b, type=pick_kind(rng, ends).name, orientation=0)
+        g.add_node(b, type=pick_kind(rng, ends, growth.kinds).name, orientation=0)
         g.add_edge(h, b, slot=FRONT_SLOT)
     else:
-        kind, orientation = random_module(rng)
+        kind, orientation = random_module(rng, growth.kinds)
         n = _fresh(g)
         g.add_node(n, type=kind, orientation=orientation)
         g.add_edge(parent, n, slot=slot)
     return True
 
 
-def _remove(g: nx.DiGraph, rng: np.random.Generator) -> bool:
+def _remove(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
     nodes = _hanging(g)
     if not nodes:
         return False
@@ -206,7 +230,7 @@ def _remove(g: nx.DiGraph, rng: np.random.Generator) -> bool:
     return True
 
 
-def _orientation(g: nx.DiGraph, rng: np.random.Generator) -> bool:
+def _orientation(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
     hinges = [n for n in g if kind_of(g, n).joint is not None]  # turning one turns its axis
     if not hinges:
         return False
@@ -217,7 +241,7 @@ def _orientation(g: nx.DiGraph, rng: np.random.Generator) -> bool:
     return True
 
 
-def _swap(g: nx.DiGraph, rng: np.random.Generator) -> bool:
+def _swap(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
     """A brick becomes a hinge (only if its children hang from its front) or back."""
     options = [n for n in g if kind_of(g, n).swap is not None
                and set(children_by_slot(g, n)) <= set(_swapped(g, n).child_slots)]
@@ -247,7 +271,7 @@ def make_child(a: nx.DiGraph, b: nx.DiGraph | None, rng: np.random.Generator,
     for _ in range(config.attempts):
         crossed = b is not None and rng.random() < config.crossover
         child = crossover(a, b, rng) if crossed else a.copy()
-        child, ops = mutate(child, rng, config.mutation)
+        child, ops = mutate(child, rng, config.mutation, config.growth)
         reason = _unbuildable(child, config.max_modules)
         if reason is None:
             return Birth(canonical(child, name), crossed, ops, failures)
