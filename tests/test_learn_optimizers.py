@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 
@@ -111,12 +109,26 @@ def test_bo_inherited_points_open_the_design():
     assert len(bo._design) == 5
 
 
-def test_bo_kappa_is_limbos_gp_ucb():
-    bo = BayesianOptimizer(18, 0)
-    n = 300
-    expect = math.sqrt(2 * math.log(n ** (18 / 2 + 2) * math.pi**2 / (3 * 0.1)))
-    assert bo.kappa(n) == pytest.approx(expect)
-    assert BayesianOptimizer(18, 0, BOConfig(kappa=2.0)).kappa(n) == 2.0
+def test_bo_kappa_grows_with_the_data_and_steers_exploration():
+    """Limbo's GP-UCB schedule: more exploration weight with more observations and more
+    dimensions (so BO keeps probing), a number given is used as it is; and the weight is
+    what it says: kappa 0 asks where the mean is highest, a large one where the GP is
+    least sure."""
+    small, large = BayesianOptimizer(4, 0), BayesianOptimizer(18, 0)
+    assert small.kappa(10) < small.kappa(300) < small.kappa(1000)
+    assert small.kappa(300) < large.kappa(300)
+    assert BayesianOptimizer(18, 0, BOConfig(kappa=2.0)).kappa(300) == 2.0
+    rng = np.random.default_rng(5)
+    x = rng.random((12, 2)) * 0.5  # every sample in the lower-left quarter
+    y = -np.sum((x - 0.25) ** 2, axis=1)
+    asked = {}
+    for kappa in (0.0, 50.0):
+        bo = BayesianOptimizer(2, 0, BOConfig(kappa=kappa, initial_samples=1))
+        bo.tell(x, y)
+        asked[kappa] = bo.ask()[0]
+    mu, sd = bo.gp.predict(np.vstack([asked[0.0], asked[50.0]]))
+    assert mu[0] > mu[1] and sd[1] > sd[0]
+    assert np.linalg.norm(asked[0.0] - 0.25) < 0.2 < np.linalg.norm(asked[50.0] - 0.25)
 
 
 def test_bo_beats_random_search():

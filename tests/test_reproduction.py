@@ -20,7 +20,7 @@ from tol.evolution.reproduction import (
     make_child,
     mutate,
 )
-from tol.genome import validate
+from tol.genome import GenomeError, validate
 
 
 def test_crossover_takes_subtrees_from_both_parents(seed_genomes):
@@ -66,7 +66,7 @@ def test_failed_attempts_are_counted_by_reason(seed_genomes):
     rates = ReproductionConfig(crossover=0.0, max_modules=17, attempts=5,
                                mutation=MutationConfig(add=1.0, remove=0.0, orientation=0.0,
                                                        swap=0.0))
-    with pytest.raises(Exception, match="too many modules: 5"):
+    with pytest.raises(GenomeError, match="too many modules: 5"):
         make_child(seed_genomes["spider9"], None, np.random.default_rng(0), rates)
 
 

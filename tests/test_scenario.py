@@ -44,10 +44,10 @@ def test_camera_double_scenario_runs():
     rep = run_repetition(Settings("double", sensing="camera", duration=4.0),
                          [controller("gecko7"), controller("spider9")], 0)
     assert len(rep.robots) == 2
-    for key in ("mean_distance", "max_distance", "follower_mean_distance",
-                "follower_max_distance", "follower_seen_fraction"):
-        assert key in rep.metrics
-    assert rep.metrics["follower_seen_fraction"] > 0.5  # B sees A, a modular robot
+    m = rep.metrics
+    for lead in ("", "follower_"):  # A to the target, B to A: distances that make sense
+        assert 0 < m[f"{lead}mean_distance"] <= m[f"{lead}max_distance"] < 5.0
+    assert 0.5 < m["follower_seen_fraction"] <= 1.0  # B sees A, a modular robot
 
 
 def test_moving_target_drives_right_then_left():
