@@ -32,6 +32,7 @@ def async_run(tmp_path_factory):
     return db, run
 
 
+@pytest.mark.slow
 def test_births_join_one_by_one_and_are_summarised_per_block(async_run):
     db, run = async_run
     summary = run.json()
@@ -57,6 +58,7 @@ def test_one_worker_is_deterministic_and_unlike_generational(async_run, tmp_path
 
 
 @pytest.mark.parametrize("moment", ["after_newborn", "after_conceived"])
+@pytest.mark.slow
 def test_kill_9_and_resume_lose_and_repeat_nothing(async_run, tmp_path, moment):
     """Killed right after a result is stored, or right after a conception is stored and
     before it learns: the resumed run ends exactly as the uninterrupted one."""
@@ -88,6 +90,7 @@ def test_two_workers_store_every_birth_once(tmp_path):
     assert [g["size"] for g in run.json()["generations"]] == [4, 4, 4]
 
 
+@pytest.mark.slow
 def test_a_generational_run_does_not_resume_asynchronously(async_run, tmp_path):
     db = tmp_path / "g.db"
     path = experiment_file(tmp_path, workers=1)

@@ -75,6 +75,7 @@ def test_render_refuses_bad_input_and_leaves_nothing(tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_bench_json():
     run = tol("bench", "gecko7", "--duration", "2", "--reps", "1", "--no-fidelity", "--json")
     assert run.code == 0, run.err

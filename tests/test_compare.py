@@ -36,6 +36,7 @@ workers = 2
 """
 
 
+@pytest.mark.slow
 def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
     path = write(tmp_path, TINY)
     run = tol("compare", path)
@@ -100,6 +101,7 @@ def test_compare_reports_where_the_gain_rule_switched(tmp_path):
     assert f"Switched after (mean, min-max evaluations): BEA on gecko7 {switched:.0f}" in md
 
 
+@pytest.mark.slow
 def test_kill_9_of_compare_leaves_no_worker_behind(tmp_path):
     """The workers watch their parent: killed with SIGKILL mid-run (once trials are being
     stored), the comparison leaves no process behind within 10 s."""

@@ -46,6 +46,7 @@ def wait_for_lease(db: Path, table: str, proc: subprocess.Popen) -> int:
     raise AssertionError("the first process never took its lease")
 
 
+@pytest.mark.slow
 def test_a_second_resume_of_a_live_run_is_refused_and_a_dead_holder_is_not(tmp_path):
     path = experiment_file(tmp_path, workers=1)
     db = tmp_path / "lease.db"
@@ -107,6 +108,7 @@ def test_reading_commands_work_on_a_read_only_medium(tmp_path, tmpfs):
 
 
 @ROOT_ONLY
+@pytest.mark.slow
 def test_a_full_disk_stops_a_run_in_one_line_and_it_resumes_exactly(tmp_path, tmpfs):
     path = experiment_file(tmp_path, workers=1)
     ref = tmp_path / "ref.db"

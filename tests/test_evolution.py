@@ -102,6 +102,7 @@ def test_same_seed_same_results_with_one_or_two_workers(serial_run, tmp_path):
     assert individuals(db1) == individuals(db2)
 
 
+@pytest.mark.slow
 def test_resume_after_kill_9_ends_like_an_uninterrupted_run(serial_run, tmp_path):
     db_ref, _ = serial_run
     db = tmp_path / "k.db"
@@ -120,6 +121,7 @@ def test_resume_after_kill_9_ends_like_an_uninterrupted_run(serial_run, tmp_path
     assert final_population(db) == final_population(db_ref)
 
 
+@pytest.mark.slow
 def test_sigterm_stops_evolve_as_interrupted_with_its_resume_command(serial_run, tmp_path):
     db = tmp_path / "t.db"
     path = experiment_file(tmp_path, workers=2)
@@ -135,6 +137,7 @@ def test_sigterm_stops_evolve_as_interrupted_with_its_resume_command(serial_run,
     assert individuals(db) == individuals(serial_run[0])
 
 
+@pytest.mark.slow
 def test_kill_9_of_evolve_leaves_no_worker_behind(tmp_path):
     db = tmp_path / "orphans.db"
     path = experiment_file(tmp_path, workers=2)
@@ -150,6 +153,7 @@ def test_kill_9_of_evolve_leaves_no_worker_behind(tmp_path):
     assert alive() == []
 
 
+@pytest.mark.slow
 def test_a_crashed_worker_is_retried_and_a_failing_newborn_marked(tmp_path, monkeypatch):
     monkeypatch.setenv("TOL_TEST_MARKER", str(tmp_path / "marker"))
     exp = override(load_experiment(experiment_file(tmp_path)),
@@ -189,6 +193,7 @@ def test_survivor_selection(tmp_path):
     assert [p.id for p in steady] == [2, 5, 1]  # the best of parents and children
 
 
+@pytest.mark.slow
 def test_db_summary_lineage_and_best(serial_run, tmp_path):
     db, _ = serial_run
     s = tol("db", "summary", db, "--json").json()

@@ -21,6 +21,7 @@ EXPECT = {
 
 
 @pytest.mark.parametrize("script", sorted(EXPECT))
+@pytest.mark.slow
 def test_example_runs_anywhere(script, tmp_path):
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
     run = subprocess.run([sys.executable, ROOT / "examples" / script], cwd=tmp_path,
@@ -49,6 +50,7 @@ EXTENSIONS = {
 
 
 @pytest.mark.parametrize("extension", sorted(EXTENSIONS))
+@pytest.mark.slow
 def test_an_extension_lives_in_the_users_folder(extension, tmp_path):
     import shutil
 

@@ -123,6 +123,7 @@ def test_random_bytes(tmp_path_factory, repo_state, name, data):
 @FUZZ
 @given(name=st.sampled_from(["genome.json", "genome.yaml", "weights.json"]),
        value=json_values)
+@pytest.mark.slow
 def test_random_json_and_yaml(tmp_path_factory, repo_state, name, value):
     tmp = fresh(tmp_path_factory)
     text = yaml.safe_dump(value) if name.endswith(".yaml") else json.dumps(value)

@@ -11,6 +11,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tests import faults
 from tests.cli import ROOT, assert_refused, tol
 from tol.db.migrations import SCHEMA_VERSION
@@ -25,6 +27,7 @@ def trials(db: Path, run_id: int = 1) -> list[tuple]:
                            " WHERE run_id = ? ORDER BY \"index\"", (run_id,)).fetchall()
 
 
+@pytest.mark.slow
 def test_every_trial_is_stored_with_its_parts(tmp_path):
     db = tmp_path / "l.db"
     run = tol("learn", "gecko7", "--db", db, "--seed", "3", "--json", *SMALL)
@@ -55,6 +58,7 @@ def test_every_trial_is_stored_with_its_parts(tmp_path):
     assert json.loads(versions)["mujoco"] == __import__("mujoco").__version__
 
 
+@pytest.mark.slow
 def test_kill_mid_run_then_resume_loses_and_repeats_nothing(tmp_path):
     db = tmp_path / "k.db"
     args = ["learn", "babyA", "--db", str(db), "--seed", "7", "--budget", "60",
@@ -73,6 +77,7 @@ def test_kill_mid_run_then_resume_loses_and_repeats_nothing(tmp_path):
     assert resumed.json()["best_fitness"] == max(r[3] for r in rows)
 
 
+@pytest.mark.slow
 def test_sigterm_interrupts_like_ctrl_c_and_prints_the_whole_resume_command(tmp_path):
     db = tmp_path / "my db.db"  # a space: the printed command must quote it
     run = faults.run_signalled("learn", "gecko7", "--db", db, "--seed", "2", "--budget", "40",
@@ -90,6 +95,7 @@ def test_sigterm_interrupts_like_ctrl_c_and_prints_the_whole_resume_command(tmp_
     assert len(trials(db)) == 40
 
 
+@pytest.mark.slow
 def test_other_programs_databases_and_newer_schemas_are_refused_untouched(tmp_path):
     other = tmp_path / "other.db"
     with sqlite3.connect(other) as con:
@@ -113,6 +119,7 @@ def test_other_programs_databases_and_newer_schemas_are_refused_untouched(tmp_pa
     assert_refused(tol("learn", "gecko7", "--db", newer, *SMALL), "schema version 99")
 
 
+@pytest.mark.slow
 def test_processes_opening_one_new_database_at_once_all_succeed(tmp_path):
     db = tmp_path / "new.db"
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
@@ -127,6 +134,7 @@ def test_processes_opening_one_new_database_at_once_all_succeed(tmp_path):
         assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
 
 
+@pytest.mark.slow
 def test_a_run_stored_by_an_older_tol_resumes_as_it_ran(tmp_path):
     db = tmp_path / "old.db"
     args = ["learn", "gecko7", "--db", str(db), "--seed", "4", "--budget", "50",
@@ -150,6 +158,7 @@ def test_a_run_stored_by_an_older_tol_resumes_as_it_ran(tmp_path):
     assert [r[2] for r in trials(db)] == [r[2] for r in trials(clean)]
 
 
+@pytest.mark.slow
 def test_bad_input_leaves_the_database_untouched(tmp_path):
     (tmp_path / "file").write_text("")
     db = tmp_path / "u.db"
@@ -171,6 +180,7 @@ def test_bad_input_leaves_the_database_untouched(tmp_path):
     assert_refused(tol("learn", "gecko7", "--db", blocked / "x.db", *SMALL), "database")
 
 
+@pytest.mark.slow
 def test_resuming_a_finished_run_changes_nothing(tmp_path):
     db = tmp_path / "f.db"
     first = tol("learn", "gecko7", "--db", db, "--json", *SMALL).json()
@@ -178,6 +188,7 @@ def test_resuming_a_finished_run_changes_nothing(tmp_path):
     assert again["best_fitness"] == first["best_fitness"] and len(trials(db)) == 40
 
 
+@pytest.mark.slow
 def test_weights_file_from_learn_replays_with_simulate(tmp_path):
     db, w = tmp_path / "w.db", tmp_path / "best.json"
     out = tol("learn", "gecko7", "--db", db, "--json", "-o", w, *SMALL).json()

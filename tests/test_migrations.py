@@ -29,6 +29,7 @@ def columns(url: str) -> dict[str, set[str]]:
         engine.dispose()
 
 
+@pytest.mark.slow
 def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
     db = tmp_path / "old.db"
     shutil.copy(SCHEMA1, db)

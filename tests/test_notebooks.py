@@ -40,6 +40,7 @@ def test_every_notebook_is_tested():
                                                            "compare_experiments.ipynb"}
 
 
+@pytest.mark.slow
 def test_lineage_notebook_runs_in_a_kernel(tmp_path, monkeypatch):
     exp = tmp_path / "nb.toml"
     exp.write_text(one_generation("nb", seed=2))
@@ -64,6 +65,7 @@ def test_compare_notebook_runs_on_a_study(tmp_path, monkeypatch):
     assert "{'one': 2, 'two': 2}" in text and images_of(nb) == 3
 
 
+@pytest.mark.slow
 def test_without_a_database_the_notebook_names_the_command(tmp_path, monkeypatch):
     monkeypatch.delenv("TOL_DB", raising=False)
     folder = tmp_path / "notebooks"

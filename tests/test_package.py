@@ -7,10 +7,13 @@ import sys
 import tomllib
 import zipfile
 
+import pytest
+
 from tests.cli import ROOT
 from tol.shipped import DATA
 
 
+@pytest.mark.slow
 def test_the_wheel_ships_every_data_file_and_the_licence(tmp_path):
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps",
                     "-q", "-w", tmp_path, ROOT], check=True, capture_output=True, cwd=tmp_path)

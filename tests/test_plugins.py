@@ -242,6 +242,7 @@ def test_unknown_task_and_terrain_names_list_the_known_ones(tmp_path):
 
 
 @pytest.mark.parametrize("terrain", [t for t in TERRAINS if t != "flat"])
+@pytest.mark.slow
 def test_terrains_change_trials_and_robots_start_resting_on_them(seed_bodies, terrain):
     import mujoco
 
@@ -285,6 +286,7 @@ def test_thrown_off_the_ground_is_judged_against_the_ground(seed_bodies):
     assert divergence(t, xy, z, ground=np.full(3, 1.0)) is None  # on a hill 1 m up
 
 
+@pytest.mark.slow
 def test_a_terrain_of_ones_own_shows_in_pictures_and_trials(tmp_path):
     name = module(tmp_path, """
         import mujoco

@@ -20,6 +20,7 @@ def pg():
     return empty_postgres(URL)
 
 
+@pytest.mark.slow
 def test_learn_and_evolve_on_postgres_match_sqlite(pg, tmp_path):
     args = ["gecko7", "--budget", "8", "--switch-after", "5", "--duration", "2", "--quiet",
             "--json", "--seed", "9"]

@@ -54,6 +54,7 @@ def local_run(tmp_path_factory):
     return path, tmp / "local.db"
 
 
+@pytest.mark.slow
 def test_evolution_on_ray_gives_what_the_local_engine_gives(cluster, local_run, tmp_path):
     path, local_db = local_run
     db = tmp_path / "ray.db"
@@ -65,6 +66,7 @@ def test_evolution_on_ray_gives_what_the_local_engine_gives(cluster, local_run, 
 
 
 @pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
+@pytest.mark.slow
 def test_evolution_on_ray_into_postgres(cluster, local_run, tmp_path):
     path, local_db = local_run
     run = tol_process("evolve", path, "--generations", "1", "--db", empty_postgres(PG),
@@ -80,6 +82,7 @@ def test_evolution_on_ray_into_postgres(cluster, local_run, tmp_path):
     assert [g["world"] for g in got] == [g["world"] for g in local]
 
 
+@pytest.mark.slow
 def test_a_killed_worker_and_a_lost_node_are_survived(cluster, local_run, tmp_path):
     """The first two jobs run one on each node; the test SIGKILLs the head's worker and
     stops the second node while both are mid-job. Both come back as WorkerLost, are run

@@ -26,6 +26,7 @@ def report(tmp_path_factory):
     return tmp / "out", run
 
 
+@pytest.mark.slow
 def test_the_report_has_every_part(report):
     out, run = report
     assert run.out.strip() == f"wrote {out / 'index.html'}"
@@ -57,6 +58,7 @@ def media_check(page, tmp_path) -> str:
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no chromium (.ci/run installs it)")
+@pytest.mark.slow
 def test_a_browser_loads_every_picture_and_the_video(report, tmp_path):
     out, _ = report
     # 2 figures per generation, 3 bodies, the ancestry and the learning curve
@@ -85,6 +87,7 @@ def test_report_refuses_a_missing_database_and_leaves_nothing(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_a_second_report_into_the_same_folder_replaces_the_first(report, tmp_path):
     out, _ = report
     copy = tmp_path / "again"

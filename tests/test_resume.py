@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import sqlite3
 
+import pytest
+
 from tests.cli import assert_refused, one_generation, tol
 
 SAME = "SELECT key, fitness, weights FROM individuals ORDER BY key"
@@ -15,6 +17,7 @@ def rows(db, sql):
         return con.execute(sql).fetchall()
 
 
+@pytest.mark.slow
 def test_a_finished_experiment_is_extended_exactly(tmp_path):
     (tmp_path / "e.toml").write_text(one_generation("e", 5))
     two = tol("evolve", "e.toml", "--db", "whole.db", "--generations", "2", "--quiet",

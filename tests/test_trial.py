@@ -138,6 +138,7 @@ def test_config_refuses_bad_durations_and_step_ratios():
 
 
 @pytest.mark.parametrize("name", SEEDS)
+@pytest.mark.slow
 def test_best_of_50_random_controllers_walks_forward(name, seed_bodies):
     """Actuation and friction allow walking: the best random gait gains 0.3 m in 60 s."""
     ev = Evaluator(seed_bodies[name], TrialConfig(), threads=2)

@@ -39,6 +39,7 @@ def test_a_world_changes_on_its_schedule_and_the_keys_not_named_stay():
     assert w.at(2).terrain_seed == 4 and w.at(2).changes == ()
 
 
+@pytest.mark.slow
 def test_each_generation_learns_in_its_world_and_the_database_says_so(tmp_path):
     (tmp_path / "c.toml").write_text(CHANGING)
     run = tol("evolve", "c.toml", "--db", "c.db", "--quiet", cwd=tmp_path)
@@ -57,6 +58,7 @@ def test_each_generation_learns_in_its_world_and_the_database_says_so(tmp_path):
     assert seeds == {None, 4}  # flat trials have no terrain; the rough ones its seed
 
 
+@pytest.mark.slow
 def test_a_resume_across_a_change_is_exact(tmp_path):
     from tol.db.session import open_database
     from tol.evolution import evolve, load_experiment
@@ -100,6 +102,7 @@ def test_a_bad_schedule_is_refused_before_anything_is_written(tmp_path, change, 
     assert not (tmp_path / "b.db").exists()
 
 
+@pytest.mark.slow
 def test_terrain_seeds_are_drawn_per_newborn_and_per_trial_reproducibly(tmp_path):
     for mode in ("newborn", "trial"):
         text = one_generation(mode, 2) + f'\n[world]\nterrain = "rough"\nresample = "{mode}"\n'
@@ -122,6 +125,7 @@ def test_terrain_seeds_are_drawn_per_newborn_and_per_trial_reproducibly(tmp_path
             assert len({seed for _, seed, _ in a}) == len(a)
 
 
+@pytest.mark.slow
 def test_champions_are_replayed_on_every_named_world_and_stored(tmp_path):
     (tmp_path / "e.toml").write_text(one_generation("e", 1))
     assert tol("evolve", "e.toml", "--db", "e.db", "--quiet", cwd=tmp_path).code == 0
