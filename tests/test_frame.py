@@ -1,4 +1,5 @@
-"""The frame of reference and the CPG counts of REFERENCE.md, for seeds and other bodies."""
+"""The frame of reference and the CPG counts of the paper's robots (one weight per oscillator
+plus one per coupled pair, as Revolve's code counts them), for seeds and other bodies."""
 
 from __future__ import annotations
 
