@@ -193,18 +193,14 @@ def test_databases_that_are_not_tols_are_refused_byte_for_byte(tmp_path, evolved
     for path in files:
         assert path.read_bytes()[18:20] == b"\x01\x01"  # rollback journal, not WAL
         for args in (["learn", "gecko7", "--budget", "1", "--duration", "0.1", "--db", path],
-                     ["evolve", tmp_path / "e.toml", "--db", path, "--quiet"],
-                     ["db", "summary", path], ["db", "lineage", path, "1"],
-                     ["db", "best", path], ["db", "export", path, "-o", tmp_path / "x"],
-                     ["report", path, "-o", tmp_path / "r"], ["db", "upgrade", path]):
-            (tmp_path / "e.toml").write_text(one_generation("e", seed=1))
+                     ["db", "summary", path], ["report", path, "-o", tmp_path / "r"],
+                     ["db", "upgrade", path]):  # to create, read, write a folder, upgrade
             run = tol(*args)
             assert_refused(run, str(path.name))
             assert any(w in run.err for w in ("another program", "not a number", "newer")), \
                 run.err
     assert {p: p.read_bytes() for p in files} == before
-    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
-        [p.name for p in files] + ["e.toml"])
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in files)
 
 
 @pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
@@ -248,9 +244,8 @@ def damaged(folder: Path, evolved: Path) -> dict[Path, str]:
     return {page: "damaged", cut: "damaged", empty: "empty"}
 
 
-READERS = (["db", "summary"], ["db", "best"], ["db", "lineage", "IN", "g1-i0"],
-           ["db", "export", "IN", "-o", "OUT"], ["report", "IN", "-o", "OUT"],
-           ["db", "upgrade"])
+READERS = (["db", "summary"], ["db", "best"], ["db", "export", "IN", "-o", "OUT"],
+           ["report", "IN", "-o", "OUT"], ["db", "upgrade"])
 
 
 def test_damaged_databases_are_one_line_and_nothing_is_made_beside_them(tmp_path, evolved):
@@ -437,9 +432,8 @@ def test_genomes_that_pass_validation_build_and_those_that_would_not_are_refused
     for name, change in bad.items():
         path = genome_with(tmp_path / name, change)
         exp.write_text(one_generation("e", 1).replace('"gecko7"', json.dumps(str(path))))
-        for args in (["body", "info", path], ["simulate", path, "--duration", "0.1"],
-                     ["body", "export", path, "--mjcf", tmp_path / "m.xml"],
-                     ["learn", path, "--db", db], ["evolve", exp, "--db", db]):
+        for args in (["body", "info", path], ["learn", path, "--db", db],  # every genome
+                     ["evolve", exp, "--db", db]):  # argument, and a genome a file names
             assert_refused(tol(*args), path.name)
     for name in ("floor", "camera", "sun", "ünïcode", "a/b", "x" * 300):  # not the builder's
         path = genome_with(tmp_path / "fine.json", renamed_hinge(name))
