@@ -342,7 +342,7 @@ def trees() -> list[type]:
 
 
 # Its bound belongs to tol/evolution/reproduction.py, which another change owns right now.
-UNBOUNDED = {"reproduction.attempts"}
+UNBOUNDED: set[str] = set()
 
 
 def test_every_numeric_setting_refuses_values_no_run_can_use():

@@ -23,7 +23,7 @@ from tol.comparison.prefix import bea_from_bo
 from tol.db.models import LearningRun, Status
 from tol.db.session import Database, absolute_url, open_database
 from tol.errors import InputError
-from tol.execution.base import JOB_THREADS
+from tol.execution.base import JOB_THREADS, Executor
 from tol.execution.engines import make_executor
 from tol.genome.io import load_genome
 from tol.learn.config import RunConfig
@@ -45,7 +45,17 @@ def run_job(job: tuple[str, int]) -> int:
 
 def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
                    ) -> dict[RunKey, int]:
-    """Run what is missing; returns the run id of every (robot, algorithm, seed)."""
+    """Run what is missing; returns the run id of every (robot, algorithm, seed). The
+    engine is made first, so an engine that cannot start leaves no database behind."""
+    executor = make_executor(cmp.execution)
+    try:
+        return _run(cmp, executor, log)
+    finally:
+        executor.close()
+
+
+def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None]
+         ) -> dict[RunKey, int]:
     db = open_database(cmp.compare.db)
     done = completed_runs(db, cmp)
     unfinished = completed_runs(db, cmp, status=(Status.RUNNING, Status.INTERRUPTED,
@@ -68,22 +78,18 @@ def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
                               else None) or create_run(db, genome, cfg)
                 todo.append((absolute_url(db.url), run_id))
                 labels.append(f"{robot} {algorithm} seed {seed}")
-    executor = make_executor(cmp.execution)
     log(f"{len(done)} runs stored, {len(todo)} to run ({resumed} resumed) with "
         f"{executor.workers} workers")
     start = time.perf_counter()
-    try:
-        for k, (i, result) in enumerate(executor.map_unordered(run_job, todo), 1):
-            elapsed = time.perf_counter() - start
-            pace = (f"{k}/{len(todo)}, {clock(elapsed)} so far, about "
-                    f"{clock(time_left(k, len(todo) - k, elapsed))} left")
-            if isinstance(result, BaseException):
-                log(f"  run {todo[i][1]}: {labels[i]} failed ({type(result).__name__}: "
-                    f"{result}); it resumes on the next start ({pace})")
-            else:
-                log(f"  run {result}: {labels[i]} done ({pace})")
-    finally:
-        executor.close()
+    for k, (i, result) in enumerate(executor.map_unordered(run_job, todo), 1):
+        elapsed = time.perf_counter() - start
+        pace = (f"{k}/{len(todo)}, {clock(elapsed)} so far, about "
+                f"{clock(time_left(k, len(todo) - k, elapsed))} left")
+        if isinstance(result, BaseException):
+            log(f"  run {todo[i][1]}: {labels[i]} failed ({type(result).__name__}: "
+                f"{result}); it resumes on the next start ({pace})")
+        else:
+            log(f"  run {result}: {labels[i]} done ({pace})")
     return completed_runs(db, cmp)
 
 

@@ -69,6 +69,9 @@ class GrowthConfig(Node):
             raise ConfigError("kinds", "leaves no kind to grow")
 
 
+MAX_ATTEMPTS = 10_000  # each try builds a body: more would take minutes per child
+
+
 @dataclass(frozen=True)
 class ReproductionConfig(Node):
     """Morphogenesis: how parents' genomes become a child's, and what it inherits."""
@@ -78,6 +81,7 @@ class ReproductionConfig(Node):
     max_modules: int = setting(25, "largest body a child may have", low=1,
                                high=DEFAULT_MAX_MODULES)
     attempts: int = setting(50, "tries at a buildable child before cloning the first parent",
+                            high=MAX_ATTEMPTS,
                             low=1)
     inherit: Literal["weights", "samples", "both", "none"] | bool = setting(
         True, "what a newborn's learning starts from: 'weights', the parents' learned weights "

@@ -16,6 +16,8 @@ import numpy as np
 
 from tol.errors import InputError
 
+MAX_BUDGET = 100_000  # evaluations of one run; BO's exact GP would need tens of GB beyond
+
 
 class Optimizer(Protocol):
     """Anything with ask/tell over the unit cube."""

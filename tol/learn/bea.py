@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from tol.config import Node, setting
+from tol.learn.base import MAX_BUDGET
 from tol.learn.bo import BayesianOptimizer, BOConfig
 from tol.learn.ea import EAConfig, EvolutionStrategy
 
@@ -41,7 +42,7 @@ class BEAConfig(Node):
         "evaluations", "switch rule: after switch_after evaluations, or when BO's gain per "
         "second falls below the EA's expected gain")
     switch_after: int = setting(300, "BO evaluations before the switch (the most, with "
-                                "'gain')", low=1, high=100_000)
+                                "'gain')", low=1, high=MAX_BUDGET)
     top_fraction: float = setting(0.5, "share of BO's best samples that K-means clusters",
                                   positive=True, high=1.0)
     window: int = setting(30, "gain switch: evaluations over which BO's recent gain is "
@@ -49,7 +50,7 @@ class BEAConfig(Node):
     ea_efficiency: float = setting(0.5, "gain switch: the EA's expected gain per evaluation "
                                    "as a share of BO's", positive=True, high=100.0)
     min_bo: int = setting(50, "gain switch: BO evaluations before it may fire", low=1,
-                          high=100_000)
+                          high=MAX_BUDGET)
 
 
 def transfer(x: np.ndarray, y: np.ndarray, k: int, top_fraction: float = 0.5,

@@ -13,6 +13,7 @@ from typing import Any
 
 from tol.config import MAX_SEED, ConfigError, Node, fill_absent, setting
 from tol.errors import InputError
+from tol.learn.base import MAX_BUDGET
 from tol.learn.bea import BEAConfig
 from tol.learn.bo import BOConfig
 from tol.learn.cmaes import CMAESConfig
@@ -22,8 +23,6 @@ from tol.plugins import Source, check_same, is_user_name
 from tol.sim.world import resolve_terrain
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.task import resolve_task
-
-MAX_BUDGET = 100_000  # BO's exact GP would need tens of GB beyond this
 
 
 @dataclass(frozen=True)

@@ -13,6 +13,7 @@ from tol.body.layout import build_body
 from tol.config import ConfigError, from_dict, to_dict
 from tol.db.lease import leased
 from tol.db.models import LearningRun, Status, TrialRecord, now
+from tol.db.queries import stored_id
 from tol.db.session import Database, open_database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
@@ -113,6 +114,8 @@ def apply_outcome(run: LearningRun, outcome: Outcome) -> None:
 def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, RunConfig,
                                                  list[tuple[np.ndarray, float]]]:
     """A stored run, its genome, configuration and trials (in index order)."""
+    if not stored_id(run_id):
+        raise InputError(f"there is no learning run {run_id} in {db.url}")
     with db.session() as s:
         run = s.get(LearningRun, run_id)
         if run is None:
