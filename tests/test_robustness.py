@@ -341,17 +341,11 @@ def trees() -> list[type]:
     return [ExperimentConfig, ComparisonConfig, StudyConfig, RunConfig, Settings]
 
 
-# Its bound belongs to tol/evolution/reproduction.py, which another change owns right now.
-UNBOUNDED: set[str] = set()
-
-
 def test_every_numeric_setting_refuses_values_no_run_can_use():
     from tol.config import ConfigError, default_of, override
 
     for root in trees():
         for key, kind in numeric_keys(root):
-            if key in UNBOUNDED:
-                continue
             default = default_of(root, key)
             big = 2**63 if key.endswith(("seed", "seeds")) else 10**12  # seeds go to 2**63-1
             for huge in (big, -big) if kind is int else (1e300, -1e300):
