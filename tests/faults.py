@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 from tests.cli import ROOT
@@ -161,3 +163,15 @@ def hold_then_learn(folder: str, job: InfancyJob) -> InfancyResult:
         while not (Path(folder) / "go").exists() and time.monotonic() < deadline:
             time.sleep(0.05)
     return learn_newborn(job)
+
+
+@contextlib.contextmanager
+def tmpfs(folder: Path, size: str) -> Iterator[Path]:
+    """A small file system of the test's own under ``folder``, unmounted afterwards."""
+    mnt = folder / "mnt"
+    mnt.mkdir()
+    subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", mnt], check=True)
+    try:
+        yield mnt
+    finally:
+        subprocess.run(["umount", "-l", mnt], check=False)

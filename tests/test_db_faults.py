@@ -79,13 +79,8 @@ def test_a_second_resume_of_a_live_run_is_refused_and_a_dead_holder_is_not(tmp_p
 @pytest.fixture()
 def tmpfs(tmp_path):
     """A small file system of the test's own, unmounted afterwards."""
-    mnt = tmp_path / "mnt"
-    mnt.mkdir()
-    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=8m", "tmpfs", mnt], check=True)
-    try:
+    with faults.tmpfs(tmp_path, "8m") as mnt:
         yield mnt
-    finally:
-        subprocess.run(["umount", "-l", mnt], check=False)
 
 
 @ROOT_ONLY

@@ -560,13 +560,8 @@ def test_a_stop_signal_again_during_the_clean_up_changes_nothing(tmp_path):
 @pytest.fixture()
 def tmpfs(tmp_path):
     """A small file system of the test's own, unmounted afterwards."""
-    mnt = tmp_path / "mnt"
-    mnt.mkdir()
-    subprocess.run(["mount", "-t", "tmpfs", "-o", "size=1m", "tmpfs", mnt], check=True)
-    try:
+    with faults.tmpfs(tmp_path, "1m") as mnt:
         yield mnt
-    finally:
-        subprocess.run(["umount", "-l", mnt], check=False)
 
 
 @AS_ROOT

@@ -74,7 +74,6 @@ class BEA:
     """BO, then the ES seeded by a K-means transfer; ask/tell."""
 
     name = "bea"
-    summary = "the Bayesian-Evolutionary Algorithm: BO, then the ES"
     colour = "tab:red"
     cost = 2
 

@@ -62,7 +62,6 @@ class BayesianOptimizer:
     """GP-UCB over the unit cube; ask/tell."""
 
     name = "bo"
-    summary = "Bayesian optimisation (GP-UCB) alone"
     colour = "tab:blue"
     cost = 3  # the GP's ask grows with the data: the longest runs
     phase = "BO"

@@ -43,7 +43,6 @@ class CMAES:
     """pycma's CMA-ES maximising over [0, 1]^dim; ask/tell."""
 
     name = "cmaes"
-    summary = "CMA-ES (pycma) alone"
     colour = "tab:purple"
     cost = 1  # its own arithmetic is negligible next to a trial
 

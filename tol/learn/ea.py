@@ -93,7 +93,6 @@ class EvolutionStrategy:
     """The ES over the unit cube; ask/tell, one generation per ask."""
 
     name = "ea"
-    summary = "the gain-controlled evolution strategy alone"
     colour = "tab:green"
     cost = 1
     phase = "EA"

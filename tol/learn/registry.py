@@ -2,11 +2,10 @@
 
 A built-in learner is one class (the ask/tell contract of :mod:`tol.learn.base`) with
 its settings node under ``[learning.NAME]`` and a line in :data:`BUILTIN`; its class
-attributes give what every list of learners shows (``name``, a one-line ``summary``, the
-figures' ``colour``, a relative ``cost`` per evaluation that orders comparison runs, the
-costliest first) and ``from_settings`` builds it from the ``[learning]`` table. Every
-choice list (the configuration's, the CLI's, a comparison's columns) is derived from
-here.
+attributes give what every list of learners shows (``name``, the figures' ``colour``,
+a relative ``cost`` per evaluation that orders comparison runs, the costliest first) and
+``from_settings`` builds it from the ``[learning]`` table. Every choice list (the
+configuration's, the CLI's, a comparison's columns) is derived from here.
 
 A learner of the user's own is ``learning.algorithm = "module:Class"``, built as
 ``Class(dim, seed, **options)`` with ``options`` the ``[learning.options]`` table (and

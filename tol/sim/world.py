@@ -166,16 +166,15 @@ class Terrain:
     name: str
     build: Callable[[mujoco.MjSpec, TerrainSettings, np.random.Generator], None] | None
     source: Source
-    summary: str = ""
     flat: bool = False  # the paper's world: what scenarios and vision are made for
 
 
 TERRAINS: dict[str, Terrain] = {t.name: t for t in (
-    Terrain("flat", None, builtin("flat"), "the floor alone", flat=True),
-    Terrain("hills", _hills, builtin("hills"), "a smooth heightfield"),
-    Terrain("rough", _rough, builtin("rough"), "a random heightfield"),
-    Terrain("steps", _steps, builtin("steps"), "tiles at random heights"),
-    Terrain("slope", _slope, builtin("slope"), "the floor tilted, rising towards North"),
+    Terrain("flat", None, builtin("flat"), flat=True),
+    Terrain("hills", _hills, builtin("hills")),
+    Terrain("rough", _rough, builtin("rough")),
+    Terrain("steps", _steps, builtin("steps")),
+    Terrain("slope", _slope, builtin("slope")),
 )}
 
 

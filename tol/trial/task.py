@@ -54,7 +54,6 @@ class Task:
     name: str
     score: Callable[[np.ndarray, float], Score]  # (trajectory, target angle) -> parts
     source: Source
-    summary: str = ""
 
     def __call__(self, trajectory: np.ndarray, target_angle: float) -> Score:
         """The fitness and parts, checked; raises :class:`TaskError` naming the task."""
@@ -66,10 +65,8 @@ class Task:
 
 
 TASKS: dict[str, Task] = {t.name: t for t in (
-    Task("directed", _directed, builtin("directed"),
-         "directed locomotion towards world.target_angle (the paper's fitness)"),
-    Task("distance", _distance, builtin("distance"),
-         "straight-line distance travelled, in any direction"),
+    Task("directed", _directed, builtin("directed")),
+    Task("distance", _distance, builtin("distance")),
 )}
 
 
