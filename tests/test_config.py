@@ -11,7 +11,7 @@ import pytest
 
 from tests.cli import ROOT, assert_refused, tol
 from tol.cli.main import build_parser
-from tol.comparison.config import ComparisonConfig, load_comparison, load_learning
+from tol.comparison.config import ComparisonConfig, load_comparison
 from tol.config import (
     ConfigError,
     default_of,
@@ -23,6 +23,7 @@ from tol.config import (
     to_toml,
     toml_value,
 )
+from tol.configfiles import load_learning
 from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.learn.bo import BayesianOptimizer, BOConfig

@@ -28,8 +28,8 @@ from tol.analysis.lineage import draw_lineage
 from tol.analysis.tables import generation_table
 from tol.analysis.worlds import stored_replays
 from tol.body.layout import build_body
-from tol.comparison.config import load_learning
 from tol.config import from_dict, to_toml
+from tol.configfiles import load_learning
 from tol.db.models import Experiment, LearningRun, TrialRecord
 from tol.db.queries import BEST_N, best, experiment_id, lineage, summary
 from tol.db.session import Database

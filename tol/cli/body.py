@@ -60,7 +60,7 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
 
 def world_of(args: argparse.Namespace):
     """The world the arguments name (the flat floor by default)."""
-    from tol.comparison.config import load_learning
+    from tol.configfiles import load_learning
 
     return configured(load_learning(args.config), args, {}).world
 

@@ -15,8 +15,8 @@ from tol.cli.common import (
     read_genome,
     settings_given,
 )
-from tol.comparison.config import load_learning
-from tol.db.session import DEFAULT_FILE, genome_hash
+from tol.configfiles import load_learning
+from tol.db.session import DEFAULT_FILE
 from tol.errors import InputError
 from tol.execution.base import ExecutionConfig
 from tol.files import writable_output
@@ -71,8 +71,7 @@ _METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N",
 
 
 def learn_command(args: argparse.Namespace) -> int | None:
-    from tol.db.session import open_database
-    from tol.learn.store import load_run, new_run, run_to_budget
+    from tol.learn.store import new_run, run_to_budget, stored_run
     from tol.progress import Progress
 
     workers = configured(ExecutionConfig(), args, {"--workers": "workers"},
@@ -90,11 +89,9 @@ def learn_command(args: argparse.Namespace) -> int | None:
         if given or args.config:
             raise InputError(f"--resume runs with the stored settings: drop "
                              f"{', '.join(sorted(given)) or '--config'}")
-        db = open_database(args.db, create=False)
-        run, genome, cfg, _ = load_run(db, args.resume)
-        if args.genome is not None and genome_hash(read_genome(args.genome)) != run.genome.hash:
-            raise InputError(f"run {args.resume} learned another genome")
-        run_id = run.id
+        db, genome, cfg = stored_run(args.db, args.resume,
+                                     read_genome(args.genome) if args.genome else None)
+        run_id = args.resume
     name = str(genome.graph.get("name", "robot"))
     algorithm, budget = cfg.learning.algorithm, cfg.learning.budget
     progress = Progress(budget, f"{algorithm} {name} run {run_id}", enabled=not args.quiet)

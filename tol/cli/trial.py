@@ -11,8 +11,8 @@ from tol.body import build_body
 from tol.brain.cpg import CPGNetwork
 from tol.brain.weights import load_weights
 from tol.cli.common import add_set_option, add_setting, configured, print_json, read_genome
-from tol.comparison.config import load_learning
 from tol.config import check_seed
+from tol.configfiles import load_learning
 from tol.files import VIDEO_SUFFIXES, output_file
 from tol.learn.config import RunConfig
 from tol.sim.render import VIDEO_SIZE, check_size

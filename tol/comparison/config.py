@@ -14,13 +14,13 @@ from pathlib import Path
 
 from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, setting
 from tol.errors import InputError
-from tol.evolution.experiment import check_genome
 from tol.execution.base import ExecutionConfig
 from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.learn.config import LearningConfig, RunConfig
 from tol.learn.registry import check_learner_name
 from tol.places import REPETITION_SEEDS, RESULTS, database_of, results_of
 from tol.shipped import find_experiment
+from tol.sim.names import check_genome
 from tol.trial.config import WorldConfig
 
 
@@ -87,17 +87,3 @@ def load_comparison(path: str | Path) -> ComparisonConfig:
     if isinstance(data["compare"], dict) and not data["compare"].get("name"):
         data["compare"]["name"] = Path(path).stem
     return in_file(path, ComparisonConfig, data)
-
-
-def load_learning(path: str | Path | None) -> RunConfig:
-    """The learning settings of a comparison or experiment file, checked as the whole file
-    is (a misspelt table anywhere is refused); the defaults without a file. The seed stays
-    the default, for the caller to set."""
-    if path is None:
-        return RunConfig()
-    from tol.evolution.experiment import load_experiment
-
-    path = find_experiment(path)
-    data = load_toml(path, "configuration")
-    whole = load_comparison(path) if "compare" in data else load_experiment(path)
-    return RunConfig(whole.learning, whole.world)

@@ -12,7 +12,6 @@ a time and makes the others wait).
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 
 from sqlalchemy import select
@@ -25,11 +24,11 @@ from tol.db.session import Database, absolute_url, open_database
 from tol.errors import InputError
 from tol.execution.base import JOB_THREADS, Executor
 from tol.execution.engines import make_executor
+from tol.execution.grid import Job, run_grid
 from tol.genome.io import load_genome
 from tol.learn.config import RunConfig
 from tol.learn.registry import cost
 from tol.learn.store import continue_run, create_run, stored_config
-from tol.progress import clock, time_left
 
 RunKey = tuple[str, str, int]  # (robot, algorithm, seed)
 
@@ -60,7 +59,7 @@ def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None]
     done = completed_runs(db, cmp)
     unfinished = completed_runs(db, cmp, status=(Status.RUNNING, Status.INTERRUPTED,
                                                            Status.FAILED))
-    todo, labels, resumed = [], [], 0
+    jobs = []
     c = cmp.compare
     for algorithm in sorted(c.algorithms, key=cost, reverse=True):  # the longest runs first
         for robot in c.robots:
@@ -69,27 +68,14 @@ def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None]
                 key = (genome.graph.get("name", robot), algorithm, seed)
                 if key in done:
                     continue
-                if key in unfinished:  # killed before: go on from its stored trials
-                    run_id = unfinished[key]
-                    resumed += 1
-                else:  # created here, so only the main process adds genomes and runs
+                run_id = unfinished.get(key)  # killed before: go on from its stored trials
+                if run_id is None:  # created here, so only the main process adds runs
                     cfg = cmp.run_config(algorithm, seed)
                     run_id = (bea_from_bo(db, genome, key[0], cfg) if algorithm == "bea"
                               else None) or create_run(db, genome, cfg)
-                todo.append((absolute_url(db.url), run_id))
-                labels.append(f"{robot} {algorithm} seed {seed}")
-    log(f"{len(done)} runs stored, {len(todo)} to run ({resumed} resumed) with "
-        f"{executor.workers} workers")
-    start = time.perf_counter()
-    for k, (i, result) in enumerate(executor.map_unordered(run_job, todo), 1):
-        elapsed = time.perf_counter() - start
-        pace = (f"{k}/{len(todo)}, {clock(elapsed)} so far, about "
-                f"{clock(time_left(k, len(todo) - k, elapsed))} left")
-        if isinstance(result, BaseException):
-            log(f"  run {todo[i][1]}: {labels[i]} failed ({type(result).__name__}: "
-                f"{result}); it resumes on the next start ({pace})")
-        else:
-            log(f"  run {result}: {labels[i]} done ({pace})")
+                jobs.append(Job(f"run {run_id}: {robot} {algorithm} seed {seed}",
+                                (absolute_url(db.url), run_id), key in unfinished))
+    run_grid(jobs, run_job, log, "runs", stored=len(done), executor=executor)
     return completed_runs(db, cmp)
 
 

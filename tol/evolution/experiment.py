@@ -16,11 +16,9 @@ newborns is born, one at a time as workers free up, in blocks of ``offspring``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
 from pathlib import Path
 from typing import Any, Literal
 
-from tol.body.layout import build_body
 from tol.config import (
     MAX_SEED,
     ConfigError,
@@ -33,14 +31,13 @@ from tol.config import (
     to_dict,
     to_toml,
 )
-from tol.errors import InputError
 from tol.evolution.reproduction import ReproductionConfig
 from tol.execution.base import ExecutionConfig
-from tol.genome.io import SEED_ROBOTS, find_genome, load_genome
+from tol.genome.io import SEED_ROBOTS
 from tol.learn.config import IMPLIED, LearningConfig, RunConfig
 from tol.places import database_of
-from tol.shipped import GENOMES, find_experiment
-from tol.sim.names import check_builder_names
+from tol.shipped import find_experiment
+from tol.sim.names import check_genome
 from tol.trial.config import WorldConfig
 
 # Keys that say where and how an experiment runs, not what it computes: a run may be
@@ -149,20 +146,6 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
         return from_dict(ExperimentConfig, data).stored()
     except ConfigError:
         return data  # a tree this tol does not read: compared as stored, so it differs
-
-
-@cache
-def check_genome(name: str, key: str) -> None:
-    """A genome named in a file must load, leave the model builder its names and build
-    (each is read once per process)."""
-    try:
-        path = find_genome(name)
-        genome = load_genome(path)
-        if path.parent != GENOMES:  # the shipped ones are tested: --help needs no MuJoCo
-            check_builder_names(genome)
-        build_body(genome)
-    except InputError as e:
-        raise ConfigError(key, f"genome {name!r}: {e}") from None
 
 
 def load_experiment(path: str | Path) -> ExperimentConfig:

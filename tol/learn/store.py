@@ -14,7 +14,7 @@ from tol.config import ConfigError, from_dict, to_dict
 from tol.db.lease import leased
 from tol.db.models import LearningRun, Status, TrialRecord, now
 from tol.db.queries import stored_id
-from tol.db.session import Database, open_database
+from tol.db.session import Database, genome_hash, open_database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
 from tol.learn.base import Optimizer
@@ -31,6 +31,18 @@ def new_run(url: str | None, genome: nx.DiGraph, cfg: RunConfig) -> tuple[Databa
     check_buildable(build_body(genome), cfg)
     db = open_database(url)
     return db, create_run(db, genome, cfg, checked=True)
+
+
+def stored_run(url: str | None, run_id: int, genome: nx.DiGraph | None = None
+               ) -> tuple[Database, nx.DiGraph, RunConfig]:
+    """A stored run to continue, in the database at ``url`` (which must exist): the database,
+    the run's genome and its settings. ``genome``, when given, must be the body it learned
+    (by its modules, whatever its name)."""
+    db = open_database(url, create=False)
+    run, stored, cfg, _ = load_run(db, run_id)
+    if genome is not None and genome_hash(genome) != run.genome.hash:
+        raise InputError(f"run {run_id} learned another genome")
+    return db, stored, cfg
 
 
 def create_run(db: Database, genome: nx.DiGraph, cfg: RunConfig,

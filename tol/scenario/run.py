@@ -161,6 +161,8 @@ def measure(settings: Settings, times: np.ndarray, robots: list[np.ndarray],
 
 def summarise(reps: list[Repetition]) -> dict[str, Any]:
     """Means over repetitions (and the success rate for a fixed target)."""
+    if not reps:  # every one failed (each said why)
+        return {"repetitions": 0}
     keys = reps[0].metrics.keys()
     out: dict[str, Any] = {"repetitions": len(reps)}
     for k in keys:

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from tol.db.session import Database
+from tol.execution.grid import Job, run_grid
 from tol.scenario.config import Settings
 from tol.scenario.plot import draw, title
 from tol.scenario.run import Controller, Repetition, run_repetition, summarise
@@ -40,7 +41,8 @@ def run_study(db: Database, settings: list[Settings], robots: list[Controller],
     """Run ``settings`` (one scenario and sensing; a fixed target: one per side) with
     ``robots`` ([the robot] or, for "double", [robot A, robot B]).
 
-    Each repetition is stored as it ends, so an interrupted study keeps what it ran.
+    Each repetition is stored as it ends, so an interrupted study keeps what it ran; one
+    that fails is logged and the others go on (:mod:`tol.execution.grid`).
     ``plot`` draws the paper's figure, ``video`` films the first repetition. Returns,
     per group (the target's side, or the scenario's name), the settings, each
     repetition's metrics and their summary.
@@ -49,16 +51,25 @@ def run_study(db: Database, settings: list[Settings], robots: list[Controller],
     names = [r.body.name for r in robots]
     result: dict[str, Any] = {"scenario": scenario, "robot": names[0], "sensing": sensing,
                               "robots": names, "groups": {}}
+
+    def side(s: Settings) -> str:
+        return s.target if scenario == "fixed" else ""
+
+    jobs = [Job(" ".join(w for w in (scenario, side(s), f"repetition {i}") if w), (s, i))
+            for s in settings for i in range(s.reps)]
+
+    def work(task: tuple[Settings, int]) -> Repetition:
+        s, i = task
+        first = s is settings[0] and i == 0
+        rep = run_repetition(s, robots, i, video=str(video) if video and first else None)
+        store_repetition(db, s, robots[0], rep, learning_run)
+        return rep
+
+    ended = run_grid(jobs, work, log, "repetitions", describe=lambda rep: brief(rep.metrics))
     groups: dict[str, list[Repetition]] = {}
     for s in settings:
-        label = s.target if scenario == "fixed" else ""
-        reps = []
-        for i in range(s.reps):
-            first = s is settings[0] and i == 0
-            rep = run_repetition(s, robots, i, video=str(video) if video and first else None)
-            store_repetition(db, s, robots[0], rep, learning_run)
-            reps.append(rep)
-            log(f"{scenario} {label} repetition {i}: {brief(rep.metrics)}")
+        label = side(s)
+        reps = sorted((rep for job, rep in ended if job.task[0] is s), key=lambda r: r.index)
         groups[label] = reps
         result["groups"][label or scenario] = {
             "settings": s.to_dict(), "repetitions": [r.metrics for r in reps],

@@ -6,7 +6,8 @@ after its robot's prefix), so a module called like one of the builder's own elem
 elements of one name, and the model would not compile. The names come from the builder
 itself, so the rule stays right when it changes. It is checked where genomes enter
 (a command's genome argument, the genomes an experiment or comparison file names): the
-genome package, below this one, cannot ask the builder.
+genome package, below this one, cannot ask the builder. :func:`check_genome` is that
+check for a genome a file names: it loads, keeps clear of the builder's names and builds.
 """
 
 from __future__ import annotations
@@ -15,15 +16,19 @@ from functools import cache
 
 import networkx as nx
 
+from tol.body.layout import build_body
+from tol.config import ConfigError
+from tol.errors import InputError
 from tol.genome.graph import root_of
+from tol.genome.io import find_genome, load_genome
 from tol.genome.validate import GenomeError
+from tol.shipped import GENOMES
 
 
 @cache
 def builder_names() -> frozenset[str]:
     """The names of the bodies, joints and actuators in the model of a lone core: the
     kinds of element a module's id names, less those named after a module."""
-    from tol.body.layout import build_body
     from tol.genome.graph import new_genome
     from tol.sim.model import build_model
 
@@ -42,3 +47,17 @@ def check_builder_names(g: nx.DiGraph) -> nx.DiGraph:
             raise GenomeError(f"module {n!r}: the model builder gives this name to an element "
                               f"of its own (taken: {', '.join(sorted(builder_names()))})")
     return g
+
+
+@cache
+def check_genome(name: str, key: str) -> None:
+    """A genome named in a file must load, leave the model builder its names and build
+    (each is read once per process)."""
+    try:
+        path = find_genome(name)
+        genome = load_genome(path)
+        if path.parent != GENOMES:  # the shipped ones are tested: --help needs no MuJoCo
+            check_builder_names(genome)
+        build_body(genome)
+    except InputError as e:
+        raise ConfigError(key, f"genome {name!r}: {e}") from None

@@ -2,7 +2,9 @@
 
 Each repetition is an experiment named ``<arm>-seed<seed>`` in the study's database: one
 already done is skipped, one that was stopped resumes from its last generation (see
-:func:`tol.evolution.loop.evolve`), so a study can be run in parts.
+:func:`tol.evolution.loop.evolve`), so a study can be run in parts; one that fails is
+logged and runs again on the next start, the others going on
+(:mod:`tol.execution.grid`).
 """
 
 from __future__ import annotations
@@ -15,8 +17,10 @@ from tol.analysis.worlds import replay_on_worlds, stored_replays
 from tol.db.models import Experiment, Status
 from tol.db.queries import best
 from tol.db.session import Database, open_database
+from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.loop import evolve
 from tol.execution.engines import make_executor
+from tol.execution.grid import Job, run_grid
 from tol.files import writable_output
 from tol.study.config import Arm, StudyConfig
 
@@ -30,15 +34,22 @@ def run_study(cfg: StudyConfig, arms: list[Arm], log: Callable[[str], None] = pr
     executor = make_executor(cfg.execution)  # a refused engine leaves no database
     try:
         db = open_database(cfg.database)
+        jobs, stored = [], 0
         for arm in arms:
             for seed in cfg.study.seeds:
                 exp = arm.repetition(cfg, seed)
                 status = _status(db, exp.name)
                 if status == Status.DONE:
-                    continue
-                log(f"{exp.name}: {'resuming' if status else 'starting'}")
-                evolve(exp, db, executor, resume=status is not None,
-                       log=lambda m: log("  " + m))
+                    stored += 1
+                else:
+                    resume = status is not None
+                    jobs.append(Job(exp.name, (exp, resume), resume))
+
+        def work(task: tuple[ExperimentConfig, bool]) -> None:
+            exp, resume = task
+            evolve(exp, db, executor, resume=resume, log=lambda m: log("  " + m))
+
+        run_grid(jobs, work, log, "experiments", stored=stored, announce=True)
     finally:
         executor.close()
     reps = repetitions(db, cfg, arms)
