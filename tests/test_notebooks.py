@@ -13,6 +13,7 @@ nbformat = pytest.importorskip("nbformat", reason="pip install '.[notebooks]'")
 nbclient = pytest.importorskip("nbclient", reason="pip install '.[notebooks]'")
 
 NOTEBOOKS = ROOT / "notebooks"
+CHANGE = '[[world.changes]]\ngeneration = 1\nterrain = "hills"\n'  # the world from generation 1
 
 
 def execute(name: str, folder=NOTEBOOKS):
@@ -49,12 +50,13 @@ def test_lineage_notebook_runs_in_a_kernel(tmp_path, monkeypatch):
     monkeypatch.setenv("TOL_DB", str(db))
     nb = execute("lineage_analysis.ipynb")
     assert "experiment 1 (nb): done, 2 generations" in text_of(nb)
+    assert "flat (directed) in generations 0-1" in text_of(nb)
     assert images_of(nb) == 2
 
 
 def test_compare_notebook_runs_on_a_study(tmp_path, monkeypatch):
-    for arm, seed in (("one", 1), ("two", 5)):
-        (tmp_path / f"{arm}.toml").write_text(one_generation(arm, seed=seed))
+    (tmp_path / "one.toml").write_text(one_generation("one", seed=1))
+    (tmp_path / "two.toml").write_text(one_generation("two", seed=5) + CHANGE)
     study = tmp_path / "mini.toml"
     study.write_text(f'[study]\nexperiments = ["one.toml", "two.toml"]\nseeds = [1, 2]\n'
                      f'db = "{tmp_path / "mini.db"}"\noutput = "{tmp_path / "out"}"\n')
@@ -63,6 +65,8 @@ def test_compare_notebook_runs_on_a_study(tmp_path, monkeypatch):
     nb = execute("compare_experiments.ipynb")
     text = text_of(nb)
     assert "{'one': 2, 'two': 2}" in text and images_of(nb) == 3
+    assert "one: flat (directed) in generations 0-1" in text
+    assert "two: flat (directed) in generations 0, hills (directed) in 1" in text
 
 
 @pytest.mark.slow

@@ -15,6 +15,23 @@ def _world(g: dict[str, Any]) -> str:
     return f"{g['world'].get('terrain', '')} ({g['world'].get('task', '')})"
 
 
+def world_spans(result: dict[str, Any]) -> str:
+    """The worlds of a :func:`tol.db.summary`'s generations as runs of generations, as in
+    "flat (directed) in generations 0-4, hills (directed) in 5-10"."""
+    spans: list[list[Any]] = []  # [world, first, last]
+    for g in result["generations"]:
+        if spans and spans[-1][0] == _world(g):
+            spans[-1][2] = g["generation"]
+        else:
+            spans.append([_world(g), g["generation"], g["generation"]])
+    word = "blocks" if result["mode"] == "asynchronous" else "generations"
+    parts = []
+    for i, (world, first, last) in enumerate(spans):
+        which = f"{first}-{last}" if last != first else str(first)
+        parts.append(f"{world} in {word + ' ' if i == 0 else ''}{which}")
+    return ", ".join(parts)
+
+
 def generation_table(result: dict[str, Any]) -> tuple[list[str], list[list[str]]]:
     """Headings and cells of the per-generation table of a :func:`tol.db.summary`; the
     world column only where some generation is not the paper's flat ground and task."""
