@@ -75,25 +75,34 @@ def assert_refused(run: Run, *needles: str) -> None:
         assert needle in lines[0], lines[0]
 
 
+def tiny_experiment(name: str, seed: int | None = 1, generations: int = 1, size: int = 3,
+                    initial: tuple[str, ...] = ("gecko7",),
+                    random_modules: tuple[int, int] = (5, 8), budget: int = 6,
+                    duration: float = 2.0, switch_after: int = 4, workers: int | None = 1,
+                    extra: str = "") -> str:
+    """The one way the tests write a tiny experiment file: a few newborns, a few short
+    trials each (``seed``/``workers`` None: the line left out, for a study's arms);
+    ``extra`` TOML goes at the end."""
+    starts = ", ".join(f'"{g}"' for g in initial)
+    return (f'name = "{name}"\n' + (f"seed = {seed}\n" if seed is not None else "")
+            + f"""generations = {generations}
+[population]
+size = {size}
+offspring = {size}
+initial = [{starts}]
+random_modules = [{random_modules[0]}, {random_modules[1]}]
+[learning]
+budget = {budget}
+[learning.trial]
+duration = {duration}
+[learning.bea]
+switch_after = {switch_after}
+""" + (f"[execution]\nworkers = {workers}\n" if workers is not None else "") + extra)
+
+
 def one_generation(name: str, seed: int) -> str:
     """A tiny experiment file: three newborns of gecko7 stock, one more generation."""
-    return f"""name = "{name}"
-seed = {seed}
-generations = 1
-[population]
-size = 3
-offspring = 3
-initial = ["gecko7"]
-random_modules = [5, 8]
-[learning]
-budget = 6
-[learning.trial]
-duration = 2.0
-[learning.bea]
-switch_after = 4
-[execution]
-workers = 1
-"""
+    return tiny_experiment(name, seed)
 
 
 def empty_postgres(url: str) -> str:

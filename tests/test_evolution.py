@@ -13,36 +13,20 @@ import time
 import pytest
 
 from tests import faults
-from tests.cli import assert_refused, tol
+from tests.cli import assert_refused, tiny_experiment, tol
 from tol.config import override
 from tol.db.session import open_database
 from tol.evolution.experiment import load_experiment
 from tol.evolution.loop import evolve, survivors
 from tol.execution.local import ProcessExecutor, SerialExecutor
 
-TINY = """
-name = "tiny"
-seed = 5
-generations = 2
-[population]
-size = 4
-offspring = 4
-initial = ["spider9", "gecko7"]
-random_modules = [5, 9]
-[learning]
-budget = 10
-[learning.trial]
-duration = 2.0
-[learning.bea]
-switch_after = 6
-[execution]
-workers = WORKERS
-"""
+TINY = tiny_experiment("tiny", seed=5, generations=2, size=4, initial=("spider9", "gecko7"),
+                       random_modules=(5, 9), budget=10, switch_after=6)
 
 
 def experiment_file(tmp_path, workers=1, extra="", name="tiny.toml"):
     path = tmp_path / name
-    path.write_text(TINY.replace("WORKERS", str(workers)) + extra)
+    path.write_text(TINY.replace("workers = 1", f"workers = {workers}") + extra)
     return path
 
 
@@ -322,7 +306,7 @@ def test_malformed_experiments_are_refused_before_anything_is_written(tmp_path, 
 ])
 def test_bad_values_name_their_key(tmp_path, old, new, needle):
     path = tmp_path / "bad.toml"
-    path.write_text(TINY.replace("WORKERS", "1").replace(old, new))
+    path.write_text(TINY.replace(old, new))
     db = tmp_path / "m.db"
     assert_refused(tol("evolve", path, "--db", db), needle)
     assert not db.exists()

@@ -6,31 +6,20 @@ import csv
 
 import cv2
 
-from tests.cli import assert_refused, tol
+from tests.cli import assert_refused, tiny_experiment, tol
 
-ARM = """name = "NAME"
-generations = 1
-[population]
-size = 2
-offspring = 2
-initial = ["gecko7"]
-random_modules = [4, 6]
-[reproduction]
-inherit = INHERIT
-[learning]
-budget = BUDGET
-[learning.trial]
-duration = 1.0
-[learning.bea]
-switch_after = 2
-"""
+
+def arm(name: str, inherit: str, budget: int) -> str:
+    """A study's arm: a tiny experiment without a seed (the study gives it one)."""
+    return tiny_experiment(name, seed=None, size=2, random_modules=(4, 6), budget=budget,
+                           duration=1.0, switch_after=2, workers=None,
+                           extra=f"[reproduction]\ninherit = {inherit}\n")
 
 
 def study(tmp_path):
     (tmp_path / "arms").mkdir()
     for name, inherit, budget in (("learns", "true", 3), ("frozen", "true", 1)):
-        (tmp_path / "arms" / f"{name}.toml").write_text(
-            ARM.replace("NAME", name).replace("INHERIT", inherit).replace("BUDGET", str(budget)))
+        (tmp_path / "arms" / f"{name}.toml").write_text(arm(name, inherit, budget))
     path = tmp_path / "s.toml"
     path.write_text(f"""[study]
 experiments = ["arms/learns.toml", "arms/frozen.toml"]
