@@ -169,3 +169,32 @@ def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
     assert at is not None and json.loads(record) == {"switch_at": at}
     assert bea_trials[:at] == bo_trials[:at] and len(bea_trials) == 40
     assert {p for _, _, p in bea_trials[at:]} == {"EA"}
+
+
+def test_a_comparison_sets_its_learner_against_the_same_learner_in_other_files(tmp_path):
+    """``compare.against``: the BEA of one file (a fixed switch) beside the BEA of another
+    (the gain rule), paired by seed, in the table and against.json."""
+    fixed = TINY.replace("seeds = [1, 2]", 'seeds = [1, 2]\nalgorithms = ["bea"]') \
+        .replace("TMP/out", "TMP/fixed").replace("budget = 14", "budget = 8") \
+        .replace("switch_after = 10", "switch_after = 4")
+    (tmp_path / "fixed.toml").write_text(fixed.replace("TMP", str(tmp_path)))
+    gain = fixed.replace("TMP/fixed", "TMP/gain").replace(
+        "switch_after = 4", 'switch = "gain"\nswitch_after = 6\nwindow = 2\nmin_bo = 3') \
+        .replace("[compare]", '[compare]\nagainst = ["fixed.toml"]')
+    path = write(tmp_path, gain)
+    assert tol("compare", tmp_path / "fixed.toml").code == 0
+    run = tol("compare", path, cwd=tmp_path)
+    assert run.code == 0, run.err
+    found = json.loads((tmp_path / "gain" / "against.json").read_text())
+    per = found["bea"]["gecko7"]
+    assert set(per["settings"]) == {"cmp", "fixed"}
+    assert per["settings"]["fixed"]["switch_at"] == [4, 4] and per["settings"]["fixed"]["rule"] \
+        == "after 4 evaluations"
+    assert all(3 <= s <= 6 for s in per["settings"]["cmp"]["switch_at"])
+    (test,) = per["tests"]
+    assert test["a"] == "cmp" and test["b"] == "fixed" and "p_wilcoxon" in test
+    md = (tmp_path / "gain" / "table.md").read_text()
+    assert "## BEA under other settings" in md and "| gecko7 | fixed | after 4 evaluations |" \
+        in md and "### gecko7: BEA under each setting" in md
+    assert_refused(tol("compare", write(tmp_path, gain.replace("fixed.toml", "nowhere.toml"))),
+                   "against")

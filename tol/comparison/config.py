@@ -19,7 +19,7 @@ from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.learn.config import LearningConfig, RunConfig
 from tol.learn.registry import check_learner_name
 from tol.places import REPETITION_SEEDS, RESULTS, database_of, results_of
-from tol.shipped import find_experiment
+from tol.shipped import EXPERIMENTS, find, find_experiment
 from tol.sim.names import check_genome
 from tol.trial.config import WorldConfig
 
@@ -38,6 +38,9 @@ class CompareConfig(Node):
     db: str = setting(database_of("compare"), "database URL or SQLite file of the runs")
     output: str = setting("", "folder of the table and figures (empty: "
                           f"{RESULTS}/<name>)")
+    against: tuple[str, ...] = setting((), "other comparison files whose stored runs of "
+                                       "these learners the table sets against these (the "
+                                       "same learner with other settings)")
 
     def check(self) -> None:
         for key in ("robots", "algorithms", "seeds"):
@@ -52,6 +55,9 @@ class CompareConfig(Node):
                 raise ConfigError("algorithms", str(e)) from None
         if len(set(self.algorithms)) < len(self.algorithms):
             raise ConfigError("algorithms", "each learner at most once")
+        for other in self.against:
+            if find(other, EXPERIMENTS, ".toml") is None:
+                raise ConfigError("against", f"no comparison file {other!r}")
 
 
 @dataclass(frozen=True)

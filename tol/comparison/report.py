@@ -6,6 +6,7 @@ import json
 from typing import Any
 
 from tol.bench import machine
+from tol.comparison.against import against, against_markdown
 from tol.comparison.config import ComparisonConfig
 from tol.comparison.figures import curves_figure
 from tol.comparison.run import RunKey
@@ -23,13 +24,17 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
                        cmp.learning.budget)
     rows = table_rows(stats, c.algorithms[0])
     tests = robot_tests(stats)
+    others = against(cmp, runs) if c.against else {}
     out = cmp.output
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(out / "table.csv", csv_text(rows))
-    write_atomic(out / "table.md", markdown_text(cmp, rows, machine(), tests))
+    write_atomic(out / "table.md", markdown_text(cmp, rows, machine(), tests)
+                 + "".join(f"{line}\n" for line in against_markdown(others)))
     write_atomic(out / "tests.json", json.dumps(tests, indent=1) + "\n")
+    if others:
+        write_atomic(out / "against.json", json.dumps(others, indent=1) + "\n")
     write_atomic(out / "made.md", provenance(f"tol compare {c.name}"))
     for robot, per_algo in stats.items():
         with atomic_path(out / f"{file_stem(robot)}.png") as tmp:
             curves_figure(robot, per_algo, len(c.seeds)).savefig(tmp, dpi=120)
-    return {"rows": rows, "tests": tests, "output": str(out)}
+    return {"rows": rows, "tests": tests, "against": others, "output": str(out)}

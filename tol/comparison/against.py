@@ -1,0 +1,86 @@
+"""The same learners under other settings: a comparison's runs set against the stored runs
+of other comparison files (``compare.against``), such as the BEA with another switch.
+
+Each file is read as a comparison of its own and its finished runs are found in its own
+database, by its own settings; only the learners both compare, on the robots and seeds
+both ran, are set side by side, paired by seed.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from tol.comparison.config import ComparisonConfig, load_comparison
+from tol.comparison.run import RunKey, completed_runs
+from tol.comparison.stats import statistics
+from tol.db.session import open_database
+from tol.statistics import markdown, pairwise
+
+
+def against(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
+    """Per robot and learner: each setting's (this file's first) best fitness and switch
+    points, and the pairwise tests between the settings."""
+    c = cmp.compare
+    settings = {c.name: (cmp, runs)}
+    for name in c.against:
+        other = load_comparison(name)
+        db = open_database(other.compare.db, create=False)
+        settings[other.compare.name] = (other, completed_runs(db, other))
+    out: dict[str, Any] = {}
+    for algo in c.algorithms:
+        for robot in cmp.robot_names:
+            per: dict[str, Any] = {}
+            for label, (each, found) in settings.items():
+                if algo not in each.compare.algorithms:
+                    continue
+                keys = {s: found[(robot, algo, s)] for s in c.seeds
+                        if (robot, algo, s) in found}
+                stats = statistics(open_database(each.compare.db, create=False),
+                                   {(robot, algo, s): i for s, i in keys.items()}, [robot],
+                                   (algo,), tuple(keys), each.learning.budget)
+                if robot in stats:
+                    per[label] = stats[robot][algo] | {"seeds": list(keys),
+                                                       "rule": _rule(each)}
+            if len(per) > 1:
+                seeds = set.intersection(*(set(st["seeds"]) for st in per.values()))
+                paired = {label: [b for s, b in zip(st["seeds"], st["best"], strict=True)
+                                  if s in seeds] for label, st in per.items()}
+                out.setdefault(algo, {})[robot] = {
+                    "settings": {label: {k: st[k] for k in ("best", "best_mean", "best_std",
+                                                            "switch_at", "seeds", "rule",
+                                                            "seconds_mean")}
+                                 for label, st in per.items()},
+                    "tests": pairwise(paired, paired=True)}
+    return out
+
+
+def _rule(cmp: ComparisonConfig) -> str:
+    """The BEA's switch in words (the setting the files usually differ in)."""
+    b = cmp.learning.bea
+    if b.switch == "evaluations":
+        return f"after {b.switch_after} evaluations"
+    return (f"gain over {b.window} evaluations (at {b.min_bo} at the earliest, "
+            f"{b.switch_after} at the latest)")
+
+
+def against_markdown(found: dict[str, Any]) -> list[str]:
+    """The settings side by side per learner and robot, with their tests, as Markdown."""
+    lines: list[str] = []
+    for algo, robots in found.items():
+        lines += ["", f"## {algo.upper()} under other settings", "",
+                  "The same learner's runs in other comparison files (fitness: mean (sd) of "
+                  "each run's best; switched: mean and range of the evaluation where BO "
+                  "handed over; time: simulation + optimiser seconds per run):", "",
+                  "| robot | comparison | switch | seeds | fitness | switched | time (s) |",
+                  "|---|---|---|---|---|---|---|"]
+        for robot, per in robots.items():
+            for label, st in per["settings"].items():
+                sw = st["switch_at"]
+                switched = f"{sum(sw) / len(sw):.0f} ({min(sw)}-{max(sw)})" if sw else "n/a"
+                lines.append(f"| {robot} | {label} | {st['rule']} | "
+                             f"{', '.join(map(str, st['seeds']))} | {st['best_mean']:.3f} "
+                             f"({st['best_std']:.3f}) | {switched} | {st['seconds_mean']:.1f} |")
+        for robot, per in robots.items():
+            lines += ["", f"### {robot}: {algo.upper()} under each setting", "",
+                      *markdown(per["tests"], "the runs' best fitness, paired by seed")]
+    return lines
