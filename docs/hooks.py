@@ -1,14 +1,21 @@
 """MkDocs hooks: the reference pages are generated from the code at build time, so they
-cannot drift from it, and the committed results (figures under ``experiments/results/``)
-are served as they are, never copied into the docs. A page asks for a part with a
-marker line, ``<!-- generated: NAME -->``: ``cli`` (every command's help, from the
+cannot drift from it, and the committed results (under ``experiments/results/``) are
+served or tabulated as they are, never copied into the docs. A page asks for a part with
+a marker line, ``<!-- generated: NAME -->``: ``cli`` (every command's help, from the
 argparse parsers), ``settings`` (the configuration tree, as ``tol config --defaults``
-prints it), ``schema`` (the database tables, from the SQLAlchemy models)."""
+prints it), ``schema`` (the database tables, from the SQLAlchemy models), and tables made
+from committed results files: ``learned`` (the shipped controllers' files),
+``scenarios`` and ``scenario_details`` (the scenario JSON files), ``compare_seeds`` and
+``gain_seeds`` (each run of the committed comparison database), ``bench`` (``tol bench
+--json``'s committed output)."""
 
 from __future__ import annotations
 
 import argparse
+import functools
+import json
 import re
+from pathlib import Path
 
 MARKER = re.compile(r"^<!-- generated: (\w+) -->$", re.M)
 
@@ -56,16 +63,167 @@ def _schema() -> str:
     return "\n".join(out)
 
 
-PARTS = {"cli": _cli, "settings": _settings, "schema": _schema}
 RESULTS = "experiments/results"
+ROOT = Path(__file__).resolve().parent.parent
+ROBOTS = ("spider9", "gecko7", "babyA")  # the paper's robots, in its order
+LEARNERS = ("bea", "bo", "ea", "cmaes")
+
+
+def _table(head: list[str], rows: list[list[str]]) -> str:
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in rows])
+
+
+def _learned() -> str:
+    rows = []
+    for robot in ROBOTS:
+        d = json.loads((ROOT / "tol" / "data" / "learned" / f"{robot}.json").read_text())
+        replay = json.loads((ROOT / RESULTS / "learned_replay" / f"{robot}.json").read_text())
+        same = "identical" if replay["fitness"] == d["fitness"] else \
+            f"differs by {replay['fitness'] - d['fitness']:.1e}"
+        rows.append([robot, f"{d['fitness']:.3f}", f"{replay['fitness']:.3f} ({same})",
+                     f"{replay['displacement']:.2f}", d["algorithm"].upper(), str(d["budget"]),
+                     str(d["seed"]), f"`{d['command']}`"])
+    return _table(["robot", "best fitness", "replayed", "moved (m)", "learner", "evaluations",
+                   "seed", "command"], rows)
+
+
+def _scenarios() -> str:
+    """The table ``python experiments/scenario_table.py`` prints (run here, not copied)."""
+    import contextlib
+    import io
+    import runpy
+
+    out = io.StringIO()
+    with contextlib.redirect_stdout(out):
+        runpy.run_path(str(ROOT / "experiments" / "scenario_table.py"), run_name="__main__")
+    return out.getvalue().rstrip()
+
+
+def _scenario(robot: str, scenario: str, suffix: str) -> dict:
+    folder = ROOT / RESULTS / "scenarios" / ("baselines" if suffix else "")
+    return json.loads((folder / f"{robot}_{scenario}{suffix}.json").read_text())["groups"]
+
+
+def _span(values: list[float]) -> str:
+    return f"{min(values):.3f}-{max(values):.3f}"
+
+
+def _scenario_details() -> str:
+    """Per repetition, from the same files: the spread of the times to a fixed target, the
+    closest approach (core to core) and the follower's final distance."""
+    import statistics
+
+    rows = []
+    for robot in ROBOTS:
+        for mode, suffix in (("camera, 20 Hz", ""), ("camera, 5 Hz", "_camera5"),
+                             ("open loop", "_open")):
+            fixed = _scenario(robot, "fixed", suffix)
+            times = []
+            for side in ("left", "ahead", "right"):
+                t = [r["time_to_reach"] for r in fixed[side]["repetitions"] if r["reached"]]
+                times.append(f"{statistics.stdev(t):.1f}" if len(t) > 1 else "n/a")
+            moving = _scenario(robot, "moving", suffix)["moving"]["repetitions"]
+            double = _scenario(robot, "double", suffix)["double"]["repetitions"]
+            rows.append([robot, mode, " / ".join(times),
+                         _span([r["min_distance"] for r in moving]),
+                         _span([r["min_distance"] for r in double]),
+                         _span([r["follower_min_distance"] for r in double]),
+                         f"{statistics.mean(r['follower_final_distance'] for r in double):.2f}"])
+    return _table(["robot", "sensing", "fixed: sd of the time, left / ahead / right (s)",
+                   "moving: closest (m)", "double: A closest (m)", "double: B closest (m)",
+                   "double: B final, mean (m)"], rows)
+
+
+@functools.cache
+def _compare_db():
+    """The committed comparison database (``compare.db.gz``), unpacked to a temporary file
+    for this build (a WAL database cannot be opened from memory)."""
+    import atexit
+    import gzip
+    import shutil
+    import sqlite3
+    import tempfile
+
+    folder = tempfile.mkdtemp(prefix="tol-docs-")
+    atexit.register(shutil.rmtree, folder, True)
+    path = Path(folder) / "compare.db"
+    with gzip.open(ROOT / RESULTS / "bea_vs_bo_vs_ea" / "compare.db.gz") as src, \
+            path.open("wb") as dst:
+        shutil.copyfileobj(src, dst)
+    return sqlite3.connect(path)
+
+
+def _runs(switch: str) -> dict[tuple[str, str], list[dict]]:
+    """The finished runs by (robot, learner), in seed order; BEA runs of ``switch`` only."""
+    db = _compare_db()
+    runs: dict[tuple[str, str], list[dict]] = {}
+    for rid, robot, learner, seed, rule, record, best, seconds in db.execute(
+            "select id, robot, algorithm, seed, json_extract(config, '$.learning.bea.switch'),"
+            " record, best_fitness, simulation_seconds + optimizer_seconds"
+            " from learning_runs where status = 'done' order by seed"):
+        if learner == "bea" and rule != switch:
+            continue
+
+        def at(n: int, rid: int = rid) -> float:
+            return db.execute('select max(fitness) from trials where run_id = ? and "index" < ?',
+                              (rid, n)).fetchone()[0]
+
+        runs.setdefault((robot, learner), []).append(
+            {"seed": seed, "best": best, "seconds": seconds, "at": at,
+             "switch_at": json.loads(record or "{}").get("switch_at")})
+    return runs
+
+
+def _per_seed(values) -> str:
+    return " / ".join(values)
+
+
+def _pairs(values) -> str:
+    return ", ".join(values)
+
+
+def _compare_seeds() -> str:
+    runs = _runs("evaluations")
+    rows = []
+    for robot in ROBOTS:
+        row = [robot]
+        row += [_per_seed(f"{r['best']:.3f}" for r in runs[robot, x]) for x in LEARNERS]
+        bea, bo = runs[robot, "bea"], runs[robot, "bo"]
+        shared = [f"{a['at'](300):.2f}" if a["at"](300) == b["at"](300) else "differ"
+                  for a, b in zip(bea, bo, strict=True)]
+        row += [_per_seed(shared), _per_seed(f"{r['at'](600):.2f}" for r in bea),
+                _per_seed(f"{r['at'](600):.2f}" for r in bo),
+                _pairs(f"{a['seconds']:.0f} / {b['seconds']:.0f}"
+                       for a, b in zip(bea, bo, strict=True))]
+        rows.append(row)
+    return _table(["robot", "BEA", "BO", "EA", "CMA-ES", "BEA and BO at 300",
+                   "BEA at 600", "BO at 600", "time (s), BEA / BO"], rows)
+
+
+def _gain_seeds() -> str:
+    gain, fixed = _runs("gain"), _runs("evaluations")
+    rows = []
+    for robot in ROBOTS:
+        g, f = gain[robot, "bea"], fixed[robot, "bea"]
+        rows.append([robot, _per_seed(str(r["switch_at"]) for r in g),
+                     _pairs(f"{a['best']:.3f} / {b['best']:.3f}"
+                            for a, b in zip(g, f, strict=True)),
+                     _pairs(f"{a['seconds']:.0f} / {b['seconds']:.0f}"
+                            for a, b in zip(g, f, strict=True))])
+    return _table(["robot", "switched after", "best, gain / at 300", "time (s), gain / at 300"],
+                  rows)
+
+
+PARTS = {"cli": _cli, "settings": _settings, "schema": _schema, "learned": _learned,
+         "scenarios": _scenarios, "scenario_details": _scenario_details,
+         "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds}
 SERVED = (".png", ".svg", ".webm")
 
 
 def on_files(files, config, **_):
     """The results' figures as files of the site, at ``experiments/results/...``: a page
     links them as ``../experiments/results/NAME/FIGURE.png`` from a page one folder deep."""
-    from pathlib import Path
-
     from mkdocs.structure.files import File
 
     root = Path(config["config_file_path"]).parent

@@ -3,6 +3,7 @@ results file that is not there fails the build."""
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import sys
@@ -27,3 +28,25 @@ def test_the_site_builds_strictly(tmp_path):
     assert "switch_after" in settings
     assert (tmp_path / "site" / "experiments" / "results" / "bea_vs_bo_vs_ea" /
             "spider9.png").is_file()
+    measured = (tmp_path / "site" / "results" / "measured" / "index.html").read_text()
+    assert "generated:" not in measured and "--8&lt;--" not in measured
+    assert "identical" in measured  # the shipped controllers replay to the stored fitness
+
+
+RESULT = re.compile(r"experiments/results/([\w-]+)/")
+
+
+def test_every_results_folder_a_page_shows_says_what_made_it():
+    """A page that shows a results folder's files includes the folder's made.md (the
+    command, the commit and the versions), and every included file exists."""
+    for page in sorted((ROOT / "docs").rglob("*.md")):
+        text = page.read_text()
+        for name in sorted(set(RESULT.findall(text)) - {"my_study"}):
+            shown = re.search(rf"(--8<-- \"|\.\./)experiments/results/{name}/", text)
+            if not shown:
+                continue
+            assert (ROOT / "experiments" / "results" / name / "made.md").is_file(), name
+            assert f'--8<-- "experiments/results/{name}/made.md"' in text, \
+                f"{page.relative_to(ROOT)} shows experiments/results/{name} without its made.md"
+        for path in re.findall(r'--8<-- "([^"]+)"', text):
+            assert (ROOT / path).is_file(), f"{page.relative_to(ROOT)}: {path} is missing"

@@ -19,6 +19,17 @@ def test_the_readme_shows_the_main_jobs_committed_summary():
         f"the README's summary is not {block.group(1)}: paste it in"
 
 
+def test_the_front_pages_pictures_are_committed_with_what_made_them():
+    readme = (ROOT / "README.md").read_text()
+    pictures = re.findall(r'(?:src="|\]\()(experiments/results/[^")]+\.png)', readme)
+    assert any("gait" in p for p in pictures), "the README shows no gait"
+    for picture in pictures:
+        assert (ROOT / picture).is_file(), picture
+        made = (ROOT / picture).parent / "made.md"
+        assert made.is_file() and (ROOT / picture).name in made.read_text(), \
+            f"{made.relative_to(ROOT)} does not say how {picture} was made"
+
+
 @pytest.mark.slow
 def test_a_short_run_reproduces_its_committed_summary(tmp_path):
     """A change that moves results shows here: the summary of a small experiment, run now,
