@@ -12,6 +12,7 @@ import pytest
 from tests.cli import assert_refused, tol
 from tol.body import build_body
 from tol.brain.weights import load_weights
+from tol.errors import InputError
 from tol.genome.io import load_genome
 from tol.scenario.config import Settings
 from tol.scenario.run import Controller, measure, run_repetition
@@ -78,7 +79,12 @@ def test_scenario_command_prints_stores_and_plots(tmp_path):
     out = run.json()
     group = out["groups"]["moving"]
     assert len(group["repetitions"]) == 2
-    assert {"mean_distance_mean", "max_distance"} <= group["summary"].keys()
+    reps, summary = group["repetitions"], group["summary"]
+    assert summary["repetitions"] == 2
+    assert summary["mean_distance_mean"] == pytest.approx(
+        np.mean([r["mean_distance"] for r in reps]))
+    assert summary["max_distance"] == max(r["max_distance"] for r in reps)
+    assert "2 repetitions to run" in run.err and "moving repetition 1 done: " in run.err
     img = cv2.imread(str(plot))
     assert img is not None and img.shape[0] > 300
     with sqlite3.connect(db) as con:
@@ -154,6 +160,6 @@ def test_the_open_loop_baseline_never_steers():
     rep = run_repetition(Settings("moving", sensing="none", duration=3.0),
                          [controller("gecko7")], 0)
     assert rep.metrics["seen_fraction"] == 0.0
-    with pytest.raises(Exception, match="does not divide"):
+    with pytest.raises(InputError, match="does not divide"):
         run_repetition(Settings("moving", sensing="oracle", camera_hz=7.0, duration=1.0),
                        [controller("gecko7")], 0)
