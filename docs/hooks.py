@@ -6,8 +6,8 @@ argparse parsers), ``settings`` (the configuration tree, as ``tol config --defau
 prints it), ``schema`` (the database tables, from the SQLAlchemy models), and tables made
 from committed results files: ``learned`` (the shipped controllers' files),
 ``scenarios`` and ``scenario_details`` (the scenario JSON files), ``compare_seeds`` and
-``gain_seeds`` (each run of the committed comparison database), ``bench`` (``tol bench
---json``'s committed output)."""
+``gain_seeds`` (each run of the committed comparison database), ``es_seeds`` (each run of
+the ES study)."""
 
 from __future__ import annotations
 
@@ -215,9 +215,26 @@ def _gain_seeds() -> str:
                   rows)
 
 
+def _es_seeds() -> str:
+    """Each run of the ES study (``es_study/runs.json``): the best at the switch (the BO
+    phase the variants share) and each variant's best at the end."""
+    variants = (("comma", 0.1), ("plus", 0.1), ("plus", 0.05), ("plus", 0.02))
+    runs, switch = {}, {}
+    for r in json.loads((ROOT / RESULTS / "es_study" / "runs.json").read_text()):
+        ea, at = r["config"]["learning"]["ea"], r["config"]["learning"]["bea"]["switch_after"]
+        key = (r["robot"], r["config"]["seed"])
+        runs[(*key, ea["survivors"], ea["sigma0"])] = r["best"]
+        switch[key] = r["curve"][at // 100 - 1]  # the curve holds the best every 100
+    rows = [[robot, str(seed), f"{switch[robot, seed]:.3f}",
+             *(f"{runs[robot, seed, *v]:.3f}" for v in variants)]
+            for robot in ROBOTS for seed in sorted({k[1] for k in switch if k[0] == robot})]
+    return _table(["robot", "seed", "best at the switch",
+                   *(f"{s}, sigma0 {g}" for s, g in variants)], rows)
+
+
 PARTS = {"cli": _cli, "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
-         "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds}
+         "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds}
 SERVED = (".png", ".svg", ".webm")
 
 
