@@ -7,7 +7,7 @@ prints it), ``schema`` (the database tables, from the SQLAlchemy models), and ta
 from committed results files: ``learned`` (the shipped controllers' files),
 ``scenarios`` and ``scenario_details`` (the scenario JSON files), ``compare_seeds`` and
 ``gain_seeds`` (each run of the committed comparison database), ``es_seeds`` (each run of
-the ES study)."""
+the ES study), ``bench`` (``tol bench --json``'s committed output)."""
 
 from __future__ import annotations
 
@@ -232,9 +232,27 @@ def _es_seeds() -> str:
                    *(f"{s}, sigma0 {g}" for s, g in variants)], rows)
 
 
+def _bench() -> str:
+    """``tol bench --json``'s committed output as a table, and the machine it ran on."""
+    d = json.loads((ROOT / RESULTS / "bench" / "bench.json").read_text())
+    rows = []
+    for robot, r in d["robots"].items():
+        rows.append([robot, f"{r['trial_seconds']:.3f}", f"{r['bare_physics_seconds']:.3f}",
+                     f"{100 * r['overhead']:.1f} %", f"{r['microseconds_per_step']:.1f}",
+                     f"{r['trials_per_second_1_worker']:.2f}",
+                     f"{r['trials_per_second_2_workers']:.2f}", f"{r['speedup_2_workers']:.2f}x",
+                     f"{r['fidelity']['spearman']:.3f}" if "fidelity" in r else "n/a"])
+    m = d["machine"]
+    return (f"On {m['cpu']} ({m['cores']} cores), Python {m['python']}, MuJoCo {m['mujoco']}; "
+            f"{d['duration']:g}-s trials:\n\n" + _table(
+                ["robot", "trial (s)", "bare physics (s)", "overhead", "physics per step (us)",
+                 "trials/s, 1 worker", "2 workers", "speedup", "Spearman"], rows))
+
+
 PARTS = {"cli": _cli, "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
-         "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds}
+         "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
+         "bench": _bench}
 SERVED = (".png", ".svg", ".webm")
 
 
