@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import cv2
+import numpy as np
 import pytest
 
 from tests.cli import assert_refused, tol
@@ -66,6 +67,27 @@ def test_render_writes_a_video(tmp_path, suffix):
         frames += 1
         assert frame.shape == (120, 160, 3)
     assert frames == 40
+
+
+def test_render_draws_a_gait_strip_of_the_video_frames(tmp_path):
+    """A .png output is the gait in one picture: frames of the same trial, first and last
+    among them, side by side, each as the video shows it."""
+    video, strip = tmp_path / "run.mp4", tmp_path / "gait.png"
+    args = ("spider9", "--seed", "2", "--duration", "2", "--width", "160", "--height", "120")
+    assert tol("render", *args, "-o", video).code == 0
+    run = tol("render", *args, "-o", strip, "--frames", "3")
+    assert run.code == 0 and "3 frames 1 s apart" in run.out
+    picture = cv2.imread(str(strip))
+    assert picture.shape == (120, 3 * 160, 3)
+    capture = cv2.VideoCapture(str(video))
+    frames = [capture.read()[1] for _ in range(40)]
+    first, last = picture[:, :160].astype(float), picture[:, 320:].astype(float)
+    # the strip is lossless and the video lossy: each third is nearest its own frame
+    assert np.abs(first - frames[0]).mean() < np.abs(first - frames[39]).mean()
+    assert np.abs(last - frames[39]).mean() < np.abs(last - frames[0]).mean()
+    assert_refused(tol("render", *args, "-o", tmp_path / "none.png", "--frames", "13"),
+                   "--frames")
+    assert not (tmp_path / "none.png").exists()
 
 
 def test_render_refuses_bad_input_and_leaves_nothing(tmp_path):

@@ -15,7 +15,7 @@ from tol.config import check_seed
 from tol.configfiles import load_learning
 from tol.files import VIDEO_SUFFIXES, output_file
 from tol.learn.config import RunConfig
-from tol.sim.render import VIDEO_SIZE, check_size
+from tol.sim.render import MAX_STRIP, STRIP_FRAMES, VIDEO_SIZE, check_size, check_strip
 
 
 def add_controller_args(p: argparse.ArgumentParser) -> None:
@@ -43,16 +43,20 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=simulate)
 
-    p = sub.add_parser("render", help="write a video of one trial",
+    p = sub.add_parser("render", help="write a video of one trial, or its gait in a picture",
                        description="Run one trial and write a video from a camera that "
-                                   "follows the robot.")
+                                   "follows the robot, or (RUN.png) a strip of frames at "
+                                   "even moments of the trial: the gait in one picture.")
     add_controller_args(p)
     p.add_argument("-o", "--output", required=True, metavar="RUN.webm",
-                   type=output_file(*VIDEO_SUFFIXES),
-                   help="RUN.webm (VP9: plays in browsers) or RUN.mp4 (MPEG-4 Part 2: "
-                        "players such as VLC)")
-    p.add_argument("--width", type=int, default=VIDEO_SIZE[0])
-    p.add_argument("--height", type=int, default=VIDEO_SIZE[1])
+                   type=output_file(*VIDEO_SUFFIXES, ".png"),
+                   help="RUN.webm (VP9: plays in browsers), RUN.mp4 (MPEG-4 Part 2: "
+                        "players such as VLC) or RUN.png (a gait strip)")
+    p.add_argument("--frames", type=int, default=STRIP_FRAMES,
+                   help=f"frames in a gait strip (RUN.png; default {STRIP_FRAMES}, at most "
+                        f"{MAX_STRIP})")
+    p.add_argument("--width", type=int, default=VIDEO_SIZE[0], help="of a frame")
+    p.add_argument("--height", type=int, default=VIDEO_SIZE[1], help="of a frame")
     p.set_defaults(func=render)
 
 
@@ -117,8 +121,16 @@ def render(args: argparse.Namespace) -> None:
     from tol.trial.film import film_trial
 
     check_size(args.width, args.height, "video")
+    strip = str(args.output).lower().endswith(".png")
+    if strip:
+        check_strip(args.frames)
     run = trial_settings(args)
     config = run.learning.trial
     body, params = controller(args)
-    frames = film_trial(body, params, config, args.output, args.width, args.height, run.world)
-    print(f"wrote {args.output} ({frames} frames at {config.control_hz:g} fps)")
+    frames = film_trial(body, params, config, args.output, args.width, args.height, run.world,
+                        strip=args.frames if strip else None)
+    if strip:
+        print(f"wrote {args.output} ({frames} frames {config.duration / max(frames - 1, 1):g} s "
+              "apart)")
+    else:
+        print(f"wrote {args.output} ({frames} frames at {config.control_hz:g} fps)")

@@ -53,6 +53,14 @@ def _in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
 PICTURE_SIZE = (800, 600)  # pixels, width and height
 VIDEO_SIZE = (640, 480)
 MIN_SIZE, MAX_SIZE = (16, 16), (1920, 1080)
+STRIP_FRAMES, MAX_STRIP = 6, 12  # frames in a gait strip (the gait in one picture)
+
+
+def check_strip(frames: int) -> None:
+    """A gait strip holds at least one frame and at most MAX_STRIP (each of them bounded
+    like any picture)."""
+    if not 1 <= frames <= MAX_STRIP:
+        raise InputError(f"--frames: {frames} is not between 1 and {MAX_STRIP}")
 
 
 def check_size(width: int, height: int, what: str) -> None:
@@ -124,15 +132,20 @@ class TrialFilm:
     """Films a run from a camera that follows one robot; a context manager.
 
     ``capture(data, step)`` renders one frame; the video (VP9 for ``.webm``, MPEG-4 Part
-    2 for ``.mp4``) appears only if the run ends without an error.
+    2 for ``.mp4``) appears only if the run ends without an error. With ``keep`` (the
+    steps to keep) the film is a gait strip instead: those frames side by side in one
+    PNG, the picture of a gait.
     """
 
     def __init__(self, model: mujoco.MjModel, root: int, path: str | Path, fps: float,
                  width: int = VIDEO_SIZE[0], height: int = VIDEO_SIZE[1], distance: float = 1.2,
-                 azimuth: float = 225.0, elevation: float = -30.0) -> None:
+                 azimuth: float = 225.0, elevation: float = -30.0,
+                 keep: frozenset[int] | None = None) -> None:
         self.model, self.root, self.path, self.fps = model, root, Path(path), fps
         self.size = (width, height)
         self.camera = overview_camera(np.zeros(3), distance, azimuth, elevation)
+        self.keep = keep
+        self.frames: list[np.ndarray] = []
         self._atomic = atomic_path(self.path)
 
     def __enter__(self) -> TrialFilm:
@@ -141,6 +154,9 @@ class TrialFilm:
         w, h = self.size
         self._renderer = renderer(self.model, h, w)  # first: it is what fails
         self._tmp = self._atomic.__enter__()
+        self._writer = None
+        if self.keep is not None:
+            return self
         codec = VIDEO_CODECS.get(self.path.suffix.lower(), VIDEO_CODECS[".mp4"])
         with _quiet_stderr():  # FFmpeg's note that WebM has no codec tags; failure is below
             self._writer = cv2.VideoWriter(str(self._tmp), cv2.VideoWriter_fourcc(*codec),
@@ -154,13 +170,25 @@ class TrialFilm:
     def capture(self, data: mujoco.MjData, step: int | None = None) -> None:
         import cv2
 
+        if self.keep is not None and step not in self.keep:
+            return
         # follow the robot smoothly: the camera's target moves with the core
         self.camera.lookat[:] = data.xpos[self.root]
         self._renderer.update_scene(data, self.camera)
         frame = self._renderer.render()
-        self._writer.write(cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
+        if self._writer is None:
+            self.frames.append(frame)
+        else:
+            self._writer.write(cv2.cvtColor(frame, cv2.COLOR_RGB2BGR))
 
     def __exit__(self, *exc) -> None:
+        import cv2
+
         self._renderer.close()
-        self._writer.release()
+        if self._writer is not None:
+            self._writer.release()
+        elif exc[0] is None and not cv2.imwrite(
+                str(self._tmp), cv2.cvtColor(np.hstack(self.frames), cv2.COLOR_RGB2BGR)):
+            self._atomic.__exit__(OSError, None, None)
+            raise OSError(f"could not write {self.path}")
         self._atomic.__exit__(*exc)

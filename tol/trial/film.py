@@ -10,23 +10,29 @@ import numpy as np
 
 from tol.body.layout import Body
 from tol.sim.model import build_model
-from tol.sim.render import VIDEO_SIZE, TrialFilm, render_picture
+from tol.sim.render import VIDEO_SIZE, TrialFilm, check_strip, render_picture
 from tol.trial.closed_loop import make_agent, run_closed_loop
 from tol.trial.config import TrialConfig, WorldConfig
 
 
 def film_trial(body: Body, params: np.ndarray, config: TrialConfig, path: str | Path,
                width: int = VIDEO_SIZE[0], height: int = VIDEO_SIZE[1],
-               world: WorldConfig | None = None) -> int:
-    """Write the video of one trial in its world (one frame per controller step); returns
-    the frames."""
+               world: WorldConfig | None = None, strip: int | None = None) -> int:
+    """Write the video of one trial in its world (one frame per controller step), or with
+    ``strip`` a PNG of that many frames at even moments from the first step to the last
+    (the gait in one picture); returns the frames written."""
+    if strip is not None:
+        check_strip(strip)
     sim = build_model(body, config.physics, world)
     agent = make_agent(sim.robot, body, params, config)
+    n = config.n_controls
+    keep = None if strip is None else \
+        frozenset(np.linspace(0, n - 1, min(strip, n)).round().astype(int).tolist())
     with TrialFilm(sim.model, sim.robot.root, path, config.control_hz, width,
-                   height) as film:
+                   height, keep=keep) as film:
         run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz,
                         on_step=film.capture)
-    return config.n_controls
+    return n if keep is None else len(keep)
 
 
 def picture_body(body: Body, path: str | Path, width: int, height: int,
