@@ -32,6 +32,9 @@ from tol.shipped import GENOMES
 
 # A fixed count keeps the suite inside its time budget; TOL_FUZZ_EXAMPLES=2000 (say) runs
 # the long profile on demand.
+# Sweeps over many generated inputs: the full suite (CI) runs them, the quick profile not.
+pytestmark = pytest.mark.slow
+
 FUZZ = settings(max_examples=int(os.environ.get("TOL_FUZZ_EXAMPLES", "25")), deadline=None,
                 derandomize=True,
                 suppress_health_check=[HealthCheck.function_scoped_fixture,
@@ -123,7 +126,6 @@ def test_random_bytes(tmp_path_factory, repo_state, name, data):
 @FUZZ
 @given(name=st.sampled_from(["genome.json", "genome.yaml", "weights.json"]),
        value=json_values)
-@pytest.mark.slow
 def test_random_json_and_yaml(tmp_path_factory, repo_state, name, value):
     tmp = fresh(tmp_path_factory)
     text = yaml.safe_dump(value) if name.endswith(".yaml") else json.dumps(value)

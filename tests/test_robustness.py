@@ -110,6 +110,7 @@ def writers(out: Path, evolved: Path, db: Path) -> list[list[object]]:
 
 
 @AS_ROOT
+@pytest.mark.slow
 def test_special_files_named_as_outputs_are_refused_before_any_work(tmp_path, evolved):
     db = tmp_path / "never.db"
     for out in (tmp_path / "out",):
@@ -187,6 +188,7 @@ def other_programs(folder: Path, evolved: Path) -> list[Path]:
     return paths
 
 
+@pytest.mark.slow
 def test_databases_that_are_not_tols_are_refused_byte_for_byte(tmp_path, evolved):
     files = other_programs(tmp_path, evolved)
     before = {p: p.read_bytes() for p in files}
@@ -409,6 +411,7 @@ def renamed_hinge(new: str):
     return change
 
 
+@pytest.mark.slow
 def test_genomes_that_pass_validation_build_and_those_that_would_not_are_refused(tmp_path):
     from tol.sim.names import builder_names
 
