@@ -14,6 +14,7 @@ from tol.comparison.config import ComparisonConfig, load_comparison
 from tol.comparison.run import RunKey, completed_runs
 from tol.comparison.stats import statistics
 from tol.db.session import open_database
+from tol.learn.bea import switch_rule
 from tol.statistics import markdown, pairwise
 
 
@@ -40,7 +41,7 @@ def against(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
                                    (algo,), tuple(keys), each.learning.budget)
                 if robot in stats:
                     per[label] = stats[robot][algo] | {"seeds": list(keys),
-                                                       "rule": _rule(each)}
+                                                       "rule": switch_rule(each.learning)}
             if len(per) > 1:
                 seeds = set.intersection(*(set(st["seeds"]) for st in per.values()))
                 paired = {label: [b for s, b in zip(st["seeds"], st["best"], strict=True)
@@ -52,15 +53,6 @@ def against(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
                                  for label, st in per.items()},
                     "tests": pairwise(paired, paired=True)}
     return out
-
-
-def _rule(cmp: ComparisonConfig) -> str:
-    """The BEA's switch in words (the setting the files usually differ in)."""
-    b = cmp.learning.bea
-    if b.switch == "evaluations":
-        return f"after {b.switch_after} evaluations"
-    return (f"gain over {b.window} evaluations (at {b.min_bo} at the earliest, "
-            f"{b.switch_after} at the latest)")
 
 
 def against_markdown(found: dict[str, Any]) -> list[str]:

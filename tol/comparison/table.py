@@ -8,6 +8,7 @@ from typing import Any
 
 from tol.comparison.config import ComparisonConfig
 from tol.comparison.stats import LATE
+from tol.learn.bea import switch_rule
 from tol.statistics import markdown
 
 
@@ -26,21 +27,21 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
     lrn, algos = cmp.learning, cmp.compare.algorithms
     focus, others = algos[0], algos[1:]
     names = {a: a.upper() for a in algos}
+    head = ["robot", *(f"{names[a]} fitness" for a in algos),
+            *(f"{names[focus]}/{names[o]} fitness" for o in others),
+            *(f"{names[a]} time (s)" for a in algos),
+            *(f"{names[focus]}/{names[o]} time" for o in others)]
     lines = [f"# {cmp.compare.name}: {' vs '.join(names.values())}",
              "",
              f"Seed{'s' if len(cmp.compare.seeds) > 1 else ''} "
              f"{', '.join(map(str, cmp.compare.seeds))}; {lrn.budget} evaluations of "
-             f"{lrn.trial.duration:g} s; BEA switches after {lrn.bea.switch_after} "
-             f"({lrn.bea.switch}); {cmp.execution.processes} runs side by side on "
+             f"{lrn.trial.duration:g} s; "
+             + (f"the BEA switches {switch_rule(lrn)}; " if "bea" in algos else "") +
+             f"{cmp.execution.processes} runs side by side on "
              f"{machine['cpu']} ({machine['cores']} cores), MuJoCo {machine['mujoco']}. "
              "Fitness: mean (sd) of each run's best; time: mean simulation + optimiser "
              "seconds per run." + _switches(rows, algos, lrn.bea.switch),
-             "",
-             "| robot | " + " | ".join(f"{names[a]} fitness" for a in algos) + " | "
-             + " | ".join(f"{names[focus]}/{names[o]} fitness" for o in others) + " | "
-             + " | ".join(f"{names[a]} time (s)" for a in algos) + " | "
-             + " | ".join(f"{names[focus]}/{names[o]} time" for o in others) + " |",
-             "|---" * (1 + 2 * len(algos) + 2 * len(others)) + "|"]
+             "", "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for r in rows:
         lines.append("| " + " | ".join([
             r["robot"], *(_fitness_cell(r, a) for a in algos),

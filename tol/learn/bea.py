@@ -177,6 +177,17 @@ class BEA:
         self.switch_at = self.bo.n
 
 
+def switch_rule(learning: LearningConfig) -> str:
+    """The BEA's switch in words, as tables and reports name it."""
+    b = learning.bea
+    if b.switch == "evaluations":
+        return f"after {b.switch_after} evaluations"
+    earliest = max(b.min_bo, learning.bo.initial_samples + b.window)
+    return (f"when BO's gain over its last {b.window} evaluations falls below the ES's "
+            f"expected gain ({earliest} evaluations at the earliest, {b.switch_after} at the "
+            "latest)")
+
+
 def should_switch(c: BEAConfig, initial_samples: int, n: int, best: list[float],
                   seconds: list[float], sim_seconds: list[float]) -> bool:
     """The switch rule after ``n`` BO evaluations: ``best`` so far, and each evaluation's
