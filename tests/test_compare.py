@@ -196,5 +196,10 @@ def test_a_comparison_sets_its_learner_against_the_same_learner_in_other_files(t
     md = (tmp_path / "gain" / "table.md").read_text()
     assert "## BEA under other settings" in md and "| gecko7 | fixed | after 4 evaluations |" \
         in md and "### gecko7: BEA under each setting" in md
+    made = (tmp_path / "gain" / "made.md").read_text()
+    assert made.startswith("Made by `tol compare cmp` (") and "Its 2 runs recorded: tol " in made
+    assert tol("compare", path, "--report-only", cwd=tmp_path).code == 0
+    assert (tmp_path / "gain" / "made.md").read_text().startswith(
+        "Made by `tol compare --report-only cmp` (")
     assert_refused(tol("compare", write(tmp_path, gain.replace("fixed.toml", "nowhere.toml"))),
                    "against")

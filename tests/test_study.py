@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+from importlib.metadata import version
 
 import cv2
 
@@ -44,6 +45,9 @@ def test_a_study_runs_every_arm_and_seed_resumes_and_reports(tmp_path):
     frozen = [r for r in rows if r["arm"] == "frozen"]
     assert all(float(r["delta"]) == 0.0 for r in frozen)  # one trial: nothing learned
     assert all(r["seeds"] == "2" and float(r["modules"]) > 0 for r in rows)
+    made = (tmp_path / "out" / "made.md").read_text()
+    assert made.startswith("Made by `tol study s` (") and "Its 4 experiments recorded: " \
+        f"tol {version('tol')}, mujoco {version('mujoco')}" in made
     for name in ("fitness", "delta", "traits"):
         img = cv2.imread(str(tmp_path / "out" / f"{name}.png"))
         assert img is not None and img.shape[1] > 300

@@ -52,9 +52,12 @@ def check_versions(stored: dict[str, str] | None, what: str, exact: bool) -> Non
     sys.stderr.write(f"note: {line}\n")
 
 
-def provenance(command: str, where: str = ".") -> str:
+def provenance(command: str, where: str = ".",
+               stored: list[dict[str, str] | None] | None = None, what: str = "runs") -> str:
     """One Markdown line saying what made a result: the command, the commit of the code
-    (with ``+changes`` when the working tree differed from it) and the versions."""
+    (with ``+changes`` when the working tree differed from it) and the versions; with
+    ``stored`` (the versions each of the ``what`` behind the result recorded), what those
+    were, since a report may be written later than its runs."""
     import subprocess
 
     try:
@@ -66,4 +69,9 @@ def provenance(command: str, where: str = ".") -> str:
         commit, dirty = "", ""
     made = f"commit {commit}{'+changes' if dirty else ''}" if commit else "no git checkout"
     packages = ", ".join(f"{k} {v}" for k, v in versions().items())
-    return f"Made by `{command}` ({made}; {packages}).\n"
+    line = f"Made by `{command}` ({made}; {packages})."
+    if stored is not None:
+        sets = sorted({", ".join(f"{k} {v}" for k, v in (s or {}).items()) or "not recorded"
+                       for s in stored})
+        line += f" Its {len(stored)} {what} recorded: {'; '.join(sets)}."
+    return line + "\n"

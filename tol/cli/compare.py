@@ -48,7 +48,7 @@ def compare(args: argparse.Namespace) -> int | None:
         runs = completed_runs(open_database(cmp.compare.db, create=False), cmp)
     else:
         runs = run_comparison(cmp, log)
-    out = report(cmp, runs)
+    out = report(cmp, runs, "tol compare --report-only" if args.report_only else "tol compare")
     if args.json:
         print_json(out)
     else:

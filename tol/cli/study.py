@@ -46,7 +46,8 @@ def study_command(args: argparse.Namespace) -> None:
         reps = repetitions(open_database(cfg.database, create=False), cfg, arms)
     else:
         reps = run_study(cfg, arms, log)
-    out = write_report(cfg, arms, reps)
+    out = write_report(cfg, arms, reps,
+                       "tol study --report-only" if args.report_only else "tol study")
     if args.json:
         print_json(out)
     else:

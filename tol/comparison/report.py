@@ -12,16 +12,20 @@ from tol.comparison.figures import curves_figure
 from tol.comparison.run import RunKey
 from tol.comparison.stats import robot_tests, statistics, table_rows
 from tol.comparison.table import csv_text, markdown_text
+from tol.db.models import LearningRun
+from tol.db.queries import stored_versions
 from tol.db.session import open_database
 from tol.files import atomic_path, file_stem, write_atomic
 from tol.versions import provenance
 
 
-def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
-    """Write the table (Markdown, CSV) and the figures; returns the rows and the folder."""
+def report(cmp: ComparisonConfig, runs: dict[RunKey, int], command: str = "tol compare"
+           ) -> dict[str, Any]:
+    """Write the table (Markdown, CSV) and the figures; returns the rows and the folder.
+    ``command`` (without the file's name) goes into made.md."""
     c = cmp.compare
-    stats = statistics(open_database(c.db), runs, cmp.robot_names, c.algorithms, c.seeds,
-                       cmp.learning.budget)
+    db = open_database(c.db)
+    stats = statistics(db, runs, cmp.robot_names, c.algorithms, c.seeds, cmp.learning.budget)
     rows = table_rows(stats, c.algorithms[0])
     tests = robot_tests(stats)
     others = against(cmp, runs) if c.against else {}
@@ -33,7 +37,8 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
     write_atomic(out / "tests.json", json.dumps(tests, indent=1) + "\n")
     if others:
         write_atomic(out / "against.json", json.dumps(others, indent=1) + "\n")
-    write_atomic(out / "made.md", provenance(f"tol compare {c.name}"))
+    stored = stored_versions(db, LearningRun, list(runs.values()))
+    write_atomic(out / "made.md", provenance(f"{command} {c.name}", stored=stored))
     for robot, per_algo in stats.items():
         with atomic_path(out / f"{file_stem(robot)}.png") as tmp:
             curves_figure(robot, per_algo, len(c.seeds)).savefig(tmp, dpi=120)

@@ -254,3 +254,11 @@ def body_traits(db: Database, experiment: int) -> dict[int, dict[str, float]]:
         per.setdefault(gen, []).append([*counts, *(sizes[digest][k] for k in SIZES)])
     return {g: dict(zip(TRAITS, np.mean(v, axis=0).tolist(), strict=True))
             for g, v in sorted(per.items())}
+
+
+def stored_versions(db: Database, kind: type[Experiment] | type[LearningRun],
+                    ids: list[int]) -> list[dict[str, Any] | None]:
+    """The package versions each of these experiments or learning runs recorded (None
+    where it predates the record)."""
+    with db.session() as s:
+        return list(s.scalars(select(kind.versions).where(kind.id.in_(ids))))

@@ -19,7 +19,16 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from tol.analysis.worlds import stored_replays
-from tol.db.queries import SIZES, TRAITS, best, body_traits, learning_delta, summary
+from tol.db.models import Experiment
+from tol.db.queries import (
+    SIZES,
+    TRAITS,
+    best,
+    body_traits,
+    learning_delta,
+    stored_versions,
+    summary,
+)
 from tol.db.session import Database, open_database
 from tol.files import atomic_path, write_atomic
 from tol.statistics import markdown, pairwise
@@ -61,8 +70,10 @@ def study_rows(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int]
     return rows
 
 
-def write_report(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int]
-                 ) -> dict[str, Any]:
+def write_report(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int],
+                 command: str = "tol study") -> dict[str, Any]:
+    """Write the table (CSV, Markdown), the figures and made.md (``command`` without the
+    file's name); returns the rows and the tests."""
     rows = study_rows(cfg, arms, reps)
     out = cfg.output
     buf = io.StringIO()
@@ -76,7 +87,9 @@ def write_report(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int]
     tests = pairwise(finals, paired=len({len(v) for v in finals.values()}) == 1)
     champions = champions_across_worlds(db, cfg, arms, reps)
     write_atomic(out / "table.md", _markdown(cfg, rows, tests, champions))
-    write_atomic(out / "made.md", provenance(f"tol study {cfg.study.name}"))
+    stored = stored_versions(db, Experiment, list(reps.values()))
+    write_atomic(out / "made.md", provenance(f"{command} {cfg.study.name}", stored=stored,
+                                             what="experiments"))
     for name, measures, label in (("fitness", ("best", "mean"), "fitness"),
                                   ("delta", ("delta",), "learned - inherited fitness"),
                                   ("traits", TRAITS, "mean per body")):
