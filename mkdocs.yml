@@ -34,6 +34,7 @@ nav:
       - When things go wrong: explanation/failures.md
   - Results:
       - The paper's comparison: results/comparison.md
+      - "The BEA's switch": results/switch.md
       - Studies: results/studies.md
       - Speed: results/speed.md
       - Measurements and their readings: results/measured.md
