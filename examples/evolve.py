@@ -9,9 +9,8 @@ import tempfile
 from pathlib import Path
 
 from tol.config import override
-from tol.db import best, lineage, open_database, summary
-from tol.evolution import evolve, load_experiment
-from tol.execution import make_executor
+from tol.db import best, lineage, summary
+from tol.evolution import load_experiment, run_experiment
 
 folder = tempfile.TemporaryDirectory()
 db_file = sys.argv[1] if len(sys.argv) > 1 else str(Path(folder.name) / "example.db")
@@ -19,12 +18,7 @@ exp = override(load_experiment("quick"), {  # the shipped example experiment, ma
     "generations": 1, "population.size": 3, "population.offspring": 3,
     "population.initial": ["gecko7"], "learning.budget": 6, "learning.bea.switch_after": 4,
     "learning.trial.duration": 2.0, "execution.workers": 1, "db": db_file})
-db = open_database(exp.database)
-executor = make_executor(exp.execution)
-try:
-    exp_id = evolve(exp, db, executor, log=lambda message: None)
-finally:
-    executor.close()
+db, exp_id = run_experiment(exp)  # on the engine of its [execution], ended with it
 
 for g in summary(db, exp_id)["generations"]:
     print(f"generation {g['generation']}: best {g['best']:.3f}, mean {g['mean']:.3f}, "

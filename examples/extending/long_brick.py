@@ -13,9 +13,8 @@ from pathlib import Path
 
 from tol.body import build_body
 from tol.config import override
-from tol.db import open_database, summary
-from tol.evolution import evolve, load_experiment
-from tol.execution import make_executor
+from tol.db import summary
+from tol.evolution import load_experiment, run_experiment
 from tol.genome import add_module, new_genome
 from tol.genome.modules import (
     FRONT_SLOT,
@@ -45,12 +44,7 @@ exp = override(load_experiment("quick"), {
     "population.initial": [], "learning.budget": 6, "learning.bea.switch_after": 4,
     "learning.trial.duration": 2.0, "execution.workers": 1,
     "db": str(Path(folder.name) / "long.db")})
-db = open_database(exp.database)
-executor = make_executor(exp.execution)
-try:
-    exp_id = evolve(exp, db, executor, log=lambda message: None)
-finally:
-    executor.close()
+db, exp_id = run_experiment(exp)  # on the engine of its [execution], ended with it
 with db.session() as s:
     from sqlalchemy import select
 

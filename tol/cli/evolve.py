@@ -48,20 +48,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 def evolve_command(args: argparse.Namespace) -> int | None:
     from tol.analysis.tables import format_summary
     from tol.db.queries import summary
-    from tol.db.session import open_database
     from tol.evolution.experiment import load_experiment
-    from tol.evolution.loop import evolve
-    from tol.execution.engines import make_executor
+    from tol.evolution.loop import run_experiment
 
     offspring = {} if args.population is None else {"population.offspring": args.population}
     exp = configured(load_experiment(args.experiment), args,
                      {"--population": "population.size", **FLAGS}, offspring)
-    executor = make_executor(exp.execution)  # first: a refused engine leaves no database
-    try:
-        db = open_database(exp.database, create=not args.resume)
-    except BaseException:
-        executor.close()
-        raise
 
     def log(message: str) -> None:
         if not args.quiet:
@@ -69,13 +61,11 @@ def evolve_command(args: argparse.Namespace) -> int | None:
             sys.stderr.flush()
 
     try:
-        exp_id = evolve(exp, db, executor, resume=args.resume, log=log, exact=args.exact)
+        db, exp_id = run_experiment(exp, resume=args.resume, log=log, exact=args.exact)
     except KeyboardInterrupt:
         again = ["tol", *sys.argv[1:], *([] if args.resume else ["--resume"])]
         sys.stderr.write(f"interrupted: continue with {shlex.join(again)}\n")
         return 130
-    finally:
-        executor.close()
     result = summary(db, exp_id)
     if args.json:
         print_json(result)

@@ -12,6 +12,7 @@ _EXPORTS = {
     "ExperimentConfig": "tol.evolution.experiment",
     "load_experiment": "tol.evolution.experiment",
     "evolve": "tol.evolution.loop",
+    "run_experiment": "tol.evolution.loop",
 }
 __all__ = sorted(_EXPORTS)
 __getattr__ = exports('tol.evolution', _EXPORTS)

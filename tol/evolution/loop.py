@@ -23,7 +23,7 @@ from sqlalchemy.exc import SQLAlchemyError
 
 from tol.db.lease import kept
 from tol.db.models import Experiment, Individual, Status
-from tol.db.session import Database, genome_hash
+from tol.db.session import Database, genome_hash, open_database
 from tol.errors import InputError
 from tol.evolution.asynchronous import evolve_asynchronously
 from tol.evolution.births import Newborn, initial_newborns, job_of, offspring, rank_key
@@ -40,6 +40,7 @@ from tol.evolution.store import (
     stored_individuals,
 )
 from tol.execution.base import Executor
+from tol.execution.engines import make_executor
 
 
 def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[Newborn],
@@ -103,6 +104,21 @@ def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: i
         record_generation(db, exp_id, gen, [p.id for p in new], died)
         pop = new
         log(f"{describe(gen, pop, time.perf_counter() - t)}; {pace.text()}")
+
+
+def run_experiment(exp: ExperimentConfig, resume: bool = False,
+                   log: Callable[[str], None] | None = None,
+                   exact: bool = False) -> tuple[Database, int]:
+    """Run (or resume, or extend) an experiment in its own database on the engine its
+    ``[execution]`` names, which ends with it; returns the database and the experiment's
+    id. The engine starts first, so one that cannot start leaves no database behind; a
+    resume needs the database to exist."""
+    executor = make_executor(exp.execution)
+    try:
+        db = open_database(exp.database, create=not resume)
+        return db, evolve(exp, db, executor, resume=resume, log=log, exact=exact)
+    finally:
+        executor.close()
 
 
 def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool = False,
