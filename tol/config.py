@@ -343,6 +343,17 @@ def load_toml(path: str | Path, what: str = "experiment") -> dict[str, Any]:
         raise InputError(f"{path}: TOML nested too deeply") from None
 
 
+def load_with_table(path: str | Path, table: str, what: str) -> dict[str, Any]:
+    """A file that must hold ``[table]`` (a comparison's, a study's); the table's ``name``
+    defaults to the file's stem."""
+    data = load_toml(path, what)
+    if table not in data:
+        raise InputError(f"{path}: needs a [{table}] table")
+    if isinstance(data[table], dict) and not data[table].get("name"):
+        data[table]["name"] = Path(path).stem
+    return data
+
+
 def in_file(path: str | Path, cls: type[N], data: dict[str, Any]) -> N:
     """``from_dict`` for data read from a file: errors name the file, then the key."""
     try:

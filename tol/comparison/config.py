@@ -12,7 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from tol.config import MAX_SEED, ConfigError, Node, in_file, load_toml, setting
+from tol.config import MAX_SEED, ConfigError, Node, in_file, load_with_table, setting
 from tol.errors import InputError
 from tol.execution.base import ExecutionConfig
 from tol.genome.io import SEED_ROBOTS, load_genome
@@ -87,9 +87,4 @@ class ComparisonConfig(Node):
 def load_comparison(path: str | Path) -> ComparisonConfig:
     """Read and check a comparison file; errors name the file and the key path."""
     path = find_experiment(path)
-    data = load_toml(path, "comparison")
-    if "compare" not in data:
-        raise InputError(f"{path}: needs a [compare] table")
-    if isinstance(data["compare"], dict) and not data["compare"].get("name"):
-        data["compare"]["name"] = Path(path).stem
-    return in_file(path, ComparisonConfig, data)
+    return in_file(path, ComparisonConfig, load_with_table(path, "compare", "comparison"))

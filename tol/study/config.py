@@ -15,7 +15,7 @@ from tol.config import (
     Node,
     flatten,
     in_file,
-    load_toml,
+    load_with_table,
     override,
     setting,
     to_dict,
@@ -86,12 +86,7 @@ class Arm:
 def load_study(path: str | Path) -> tuple[StudyConfig, list[Arm]]:
     """Read a study file and every experiment file it names (relative to it)."""
     path = find_experiment(path)
-    data = load_toml(path, "study")
-    if "study" not in data:
-        raise InputError(f"{path}: needs a [study] table")
-    if isinstance(data["study"], dict) and not data["study"].get("name"):
-        data["study"]["name"] = Path(path).stem
-    cfg = in_file(path, StudyConfig, data)
+    cfg = in_file(path, StudyConfig, load_with_table(path, "study", "study"))
     if not cfg.study.experiments:
         raise InputError(f"{path}: study.experiments must name at least one experiment file")
     arms = []
