@@ -38,3 +38,10 @@ def test_learn_and_evolve_on_postgres_match_sqlite(pg, tmp_path):
     assert "g1-i0" in tol("db", "lineage", pg, "g1-i0").out
     with sqlite3.connect(tmp_path / "e.db") as con:
         assert con.execute("SELECT COUNT(*) FROM individuals").fetchone()[0] == 6
+
+
+def test_a_genome_two_processes_add_at_once_is_one_row_on_postgres(pg):
+    from tests.test_learn_storage import genome_added_twice
+
+    a, b, rows = genome_added_twice(pg)
+    assert a == b and rows == 1

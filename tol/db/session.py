@@ -24,6 +24,8 @@ from pathlib import Path
 
 import networkx as nx
 from sqlalchemy import Engine, create_engine, event, insert, inspect, make_url, select
+from sqlalchemy.dialects.postgresql import insert as postgresql_insert
+from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.exc import ArgumentError, OperationalError, SQLAlchemyError
 from sqlalchemy.orm import Session, sessionmaker
 
@@ -58,10 +60,11 @@ def genome_hash(g: nx.DiGraph) -> str:
     return hashlib.sha256(json.dumps(graph, sort_keys=True).encode()).hexdigest()
 
 
-def normalise_url(url: str | None) -> str:
+def normalise_url(url: str | Path | None) -> str:
     """A SQLAlchemy URL from a URL or a file path."""
     if not url:
         return DEFAULT_URL
+    url = str(url)
     return url if "://" in url else f"sqlite:///{url}"
 
 
@@ -117,24 +120,37 @@ class Database:
 
     def genome_id(self, session: Session, g: nx.DiGraph) -> int:
         """The id of a genome's row, adding it on first sight (the first name is kept)."""
+        found = session.scalar(select(GenomeRecord.id).where(
+            GenomeRecord.hash == genome_hash(g)))
+        return found if found is not None else self.add_genome(session, g)
+
+    def add_genome(self, session: Session, g: nx.DiGraph) -> int:
+        """Insert a genome's row unless it is there; its id either way.
+
+        Processes that meet a new genome at once (several runs starting on one new
+        database) both find no row; the insert does nothing where another one came
+        first (``ON CONFLICT DO NOTHING`` on SQLite and PostgreSQL), so neither fails,
+        and both read the one row.
+        """
         digest = genome_hash(g)
-        found = session.scalar(select(GenomeRecord.id).where(GenomeRecord.hash == digest))
-        if found is not None:
-            return found
         stats = module_stats(g)
-        rec = GenomeRecord(hash=digest, name=str(g.graph.get("name", "robot")),
-                           graph=genome_to_dict(g), modules=stats["modules"],
-                           hinges=stats["hinges"], bricks=stats["bricks"],
-                           counts=stats["counts"])
-        session.add(rec)
-        session.flush()
-        return rec.id
+        values = dict(hash=digest, name=str(g.graph.get("name", "robot")),
+                      graph=genome_to_dict(g), modules=stats["modules"],
+                      hinges=stats["hinges"], bricks=stats["bricks"], counts=stats["counts"])
+        upsert = {"sqlite": sqlite_insert, "postgresql": postgresql_insert}.get(
+            session.get_bind().dialect.name)
+        if upsert is None:  # another server: a plain insert (its race stays)
+            session.execute(insert(GenomeRecord).values(**values))
+        else:
+            session.execute(upsert(GenomeRecord).values(**values)
+                            .on_conflict_do_nothing(index_elements=["hash"]))
+        return session.scalar(select(GenomeRecord.id).where(GenomeRecord.hash == digest))
 
     def close(self) -> None:
         self.engine.dispose()
 
 
-def open_database(url: str | None = None, create: bool = True,
+def open_database(url: str | Path | None = None, create: bool = True,
                   upgrade: bool = False) -> Database:
     """Connect (creating the schema when ``create``); bad URLs raise InputError.
 
