@@ -171,6 +171,7 @@ def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
     assert {p for _, _, p in bea_trials[at:]} == {"EA"}
 
 
+@pytest.mark.slow
 def test_a_comparison_sets_its_learner_against_the_same_learner_in_other_files(tmp_path):
     """``compare.against``: the BEA of one file (a fixed switch) beside the BEA of another
     (the gain rule), paired by seed, in the table and against.json."""

@@ -54,6 +54,7 @@ def test_lineage_notebook_runs_in_a_kernel(tmp_path, monkeypatch):
     assert images_of(nb) == 2
 
 
+@pytest.mark.slow
 def test_compare_notebook_runs_on_a_study(tmp_path, monkeypatch):
     (tmp_path / "one.toml").write_text(one_generation("one", seed=1))
     (tmp_path / "two.toml").write_text(one_generation("two", seed=5) + CHANGE)

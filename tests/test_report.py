@@ -74,6 +74,7 @@ def test_a_browser_loads_every_picture_and_the_video(report, tmp_path):
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no chromium (.ci/run installs it)")
+@pytest.mark.slow
 def test_the_check_sees_a_picture_or_video_that_does_not_load(report, tmp_path):
     copy = tmp_path / "copy"
     shutil.copytree(report[0], copy)

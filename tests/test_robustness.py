@@ -250,6 +250,7 @@ READERS = (["db", "summary"], ["db", "best"], ["db", "export", "IN", "-o", "OUT"
            ["report", "IN", "-o", "OUT"], ["db", "upgrade"])
 
 
+@pytest.mark.slow
 def test_damaged_databases_are_one_line_and_nothing_is_made_beside_them(tmp_path, evolved):
     files = damaged(tmp_path / "dbs", evolved)
     before = listing(tmp_path)
@@ -356,6 +357,7 @@ def test_every_numeric_setting_refuses_values_no_run_can_use():
                     override(root(), {key: value})
 
 
+@pytest.mark.slow
 def test_the_settings_that_exhausted_the_machine_are_refused_before_a_row_is_written(tmp_path):
     from tol.execution.base import cpus
 
@@ -487,6 +489,7 @@ def test_ids_beyond_64_bits_name_nothing_in_every_command(tmp_path, evolved):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_urls_and_stored_values_that_cannot_be_used_are_one_line(tmp_path, evolved):
     for url in ("sqlite:///", "sqlite:///:memory:", "sqlite://",
                 f"sqlite:///{tmp_path}/t.db?timeout=nan", f"sqlite:///{tmp_path}/t.db?timeout=inf",

@@ -95,6 +95,7 @@ def test_scenario_command_prints_stores_and_plots(tmp_path):
     assert len(traj["robots"][0]) == len(traj["times"]) == len(traj["target"])
 
 
+@pytest.mark.slow
 def test_scenario_fixed_all_sides_and_video(tmp_path):
     video = tmp_path / "v.mp4"
     run = tol("scenario", "fixed", "--robot", "spider9", "--weights", LEARNED / "spider9.json",

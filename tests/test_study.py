@@ -6,6 +6,7 @@ import csv
 from importlib.metadata import version
 
 import cv2
+import pytest
 
 from tests.cli import assert_refused, tiny_experiment, tol
 
@@ -33,6 +34,7 @@ workers = 1
     return path
 
 
+@pytest.mark.slow
 def test_a_study_runs_every_arm_and_seed_resumes_and_reports(tmp_path):
     path = study(tmp_path)
     run = tol("study", path)
