@@ -19,6 +19,16 @@ def test_the_readme_shows_the_main_jobs_committed_summary():
         f"the README's summary is not {block.group(1)}: paste it in"
 
 
+def test_results_copied_into_plain_pages_are_the_committed_files():
+    """CONTRIBUTING.md is not part of the site, so its figures are a copy: of the file."""
+    for page in ("CONTRIBUTING.md",):
+        text = (ROOT / page).read_text()
+        blocks = re.findall(r"<!-- included: (\S+) -->\n(.*?)<!-- end -->", text, re.S)
+        assert blocks, f"{page} includes no results file"
+        for path, copy in blocks:
+            assert copy == (ROOT / path).read_text(), f"{page}'s copy of {path} differs"
+
+
 def test_the_front_pages_pictures_are_committed_with_what_made_them():
     readme = (ROOT / "README.md").read_text()
     pictures = re.findall(r'(?:src="|\]\()(experiments/results/[^")]+\.png)', readme)
