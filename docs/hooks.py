@@ -7,7 +7,8 @@ prints it), ``schema`` (the database tables, from the SQLAlchemy models), and ta
 from committed results files: ``learned`` (the shipped controllers' files),
 ``scenarios`` and ``scenario_details`` (the scenario JSON files), ``compare_seeds`` and
 ``gain_seeds`` (each run of the committed comparison database), ``es_seeds`` (each run of
-the ES study), ``bench`` (``tol bench --json``'s committed output)."""
+the ES study), ``bench`` (``tol bench --json``'s committed output), ``vision_timing``
+(``tol vision eval --json``'s detection times)."""
 
 from __future__ import annotations
 
@@ -249,10 +250,16 @@ def _bench() -> str:
                  "trials/s, 1 worker", "2 workers", "speedup", "Spearman"], rows))
 
 
+def _vision_timing() -> str:
+    d = json.loads((ROOT / RESULTS / "vision" / "eval.json").read_text())
+    return _table(["kind", "detection, median (ms per image)"],
+                  [[k, f"{d[k]['detect_ms']:.2f}"] for k in ("target", "robot") if k in d])
+
+
 PARTS = {"cli": _cli, "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
-         "bench": _bench}
+         "bench": _bench, "vision_timing": _vision_timing}
 SERVED = (".png", ".svg", ".webm")
 
 
