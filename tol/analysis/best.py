@@ -18,9 +18,7 @@ from tol.db.session import Database
 from tol.files import atomic_folder, file_stem, write_atomic
 from tol.genome.io import genome_from_dict, save_genome
 from tol.learn.config import RunConfig, upgrade_stored
-from tol.places import DATABASES
-
-EXPORT_FOLDER = str(DATABASES / "best" / "experiment-{id}")  # relative to the working directory
+from tol.places import EXPORT_FOLDER
 
 
 def replay_config(db: Database, run_id: int, run: RunConfig) -> RunConfig:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 
 from tol.bench import REPS
-from tol.body import build_body
 from tol.cli.common import add_setting, configured, print_json, read_genome
 from tol.errors import InputError
 from tol.genome.io import SEED_ROBOTS
@@ -32,6 +31,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def bench(args: argparse.Namespace) -> None:
     from tol.bench import run_bench
+    from tol.body import build_body
 
     if args.reps < 1:
         raise InputError("--reps must be positive")

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import argparse
 
-from tol.analysis.best import EXPORT_FOLDER
 from tol.cli.common import print_json
 from tol.db.queries import BEST_N
 from tol.db.tables import FORMATS
 from tol.errors import InputError
 from tol.files import FIGURE_SUFFIXES, output_file
+from tol.places import EXPORT_FOLDER
 
 
 def register(sub: argparse._SubParsersAction) -> None:
