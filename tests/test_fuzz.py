@@ -27,6 +27,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tests.cli import ROOT, tol
+from tests.test_robustness import renamed_hinge
 from tol.config import toml_value
 from tol.shipped import GENOMES
 
@@ -348,12 +349,7 @@ def test_odd_ids_and_names_are_refused_or_work_everywhere(tmp_path_factory, repo
                                                          module, genome_name):
     tmp = fresh(tmp_path_factory)
     doc = json.loads((GENOMES / "gecko7.json").read_text())
-    old = next(m["id"] for m in doc["modules"] if m["type"] == "hinge")
-    for m in doc["modules"]:
-        m["id"] = module if m["id"] == old else m["id"]
-    for c in doc["connections"]:
-        for end in ("parent", "child"):
-            c[end] = module if c[end] == old else c[end]
+    renamed_hinge(module)(doc)
     if genome_name is not None:
         doc["name"] = genome_name
     (tmp / "g.json").write_text(json.dumps(doc))

@@ -68,10 +68,12 @@ def provenance(command: str, where: str = ".",
     except (OSError, subprocess.SubprocessError):
         commit, dirty = "", ""
     made = f"commit {commit}{'+changes' if dirty else ''}" if commit else "no git checkout"
-    packages = ", ".join(f"{k} {v}" for k, v in versions().items())
-    line = f"Made by `{command}` ({made}; {packages})."
+    line = f"Made by `{command}` ({made}; {_listed(versions())})."
     if stored is not None:
-        sets = sorted({", ".join(f"{k} {v}" for k, v in (s or {}).items()) or "not recorded"
-                       for s in stored})
+        sets = sorted({_listed(s) if s else "not recorded" for s in stored})
         line += f" Its {len(stored)} {what} recorded: {'; '.join(sets)}."
     return line + "\n"
+
+
+def _listed(packages: dict[str, str]) -> str:
+    return ", ".join(f"{k} {v}" for k, v in packages.items())

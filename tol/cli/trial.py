@@ -15,7 +15,7 @@ from tol.config import check_seed
 from tol.configfiles import load_learning
 from tol.files import VIDEO_SUFFIXES, output_file
 from tol.learn.config import RunConfig
-from tol.sim.render import MAX_STRIP, STRIP_FRAMES, VIDEO_SIZE, check_size, check_strip
+from tol.sim.render import MAX_STRIP, STRIP_FRAMES, VIDEO_SIZE, check_size
 
 
 def add_controller_args(p: argparse.ArgumentParser) -> None:
@@ -122,8 +122,6 @@ def render(args: argparse.Namespace) -> None:
 
     check_size(args.width, args.height, "video")
     strip = str(args.output).lower().endswith(".png")
-    if strip:
-        check_strip(args.frames)
     run = trial_settings(args)
     config = run.learning.trial
     body, params = controller(args)

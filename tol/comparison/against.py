@@ -22,22 +22,21 @@ def against(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
     """Per robot and learner: each setting's (this file's first) best fitness and switch
     points, and the pairwise tests between the settings."""
     c = cmp.compare
-    settings = {c.name: (cmp, runs)}
+    settings = {c.name: (cmp, open_database(c.db, create=False), runs)}
     for name in c.against:
         other = load_comparison(name)
         db = open_database(other.compare.db, create=False)
-        settings[other.compare.name] = (other, completed_runs(db, other))
+        settings[other.compare.name] = (other, db, completed_runs(db, other))
     out: dict[str, Any] = {}
     for algo in c.algorithms:
         for robot in cmp.robot_names:
             per: dict[str, Any] = {}
-            for label, (each, found) in settings.items():
+            for label, (each, db, found) in settings.items():
                 if algo not in each.compare.algorithms:
                     continue
                 keys = {s: found[(robot, algo, s)] for s in c.seeds
                         if (robot, algo, s) in found}
-                stats = statistics(open_database(each.compare.db, create=False),
-                                   {(robot, algo, s): i for s, i in keys.items()}, [robot],
+                stats = statistics(db, {(robot, algo, s): i for s, i in keys.items()}, [robot],
                                    (algo,), tuple(keys), each.learning.budget)
                 if robot in stats:
                     per[label] = stats[robot][algo] | {"seeds": list(keys),
