@@ -202,11 +202,11 @@ def test_db_summary_lineage_and_best(serial_run, tmp_path):
     out = tmp_path / "best"
     best = tol("db", "best", db, "-n", "2", "--export", out, "--json").json()
     assert len(best) == 2 and best[0]["fitness"] >= best[1]["fitness"]
-    # the printed command replays the learned fitness: its trial file carries the settings
+    # the printed command replays the learned fitness: its replay file carries the settings
     command = shlex.split(best[0]["simulate"])
-    assert command[:2] == ["tol", "simulate"] and "--config" in command
+    assert command == ["tol", "simulate", best[0]["weights_file"]]
     replay = tol(*command[1:], "--json").json()
-    assert replay["fitness"] == pytest.approx(best[0]["fitness"], abs=1e-12)
+    assert replay["fitness"] == replay["stored_fitness"] == best[0]["fitness"]
     assert_refused(tol("db", "lineage", db, "g9-i9"), "no individual")
     assert_refused(tol("db", "summary", tmp_path / "none.db"), "does not exist")
 
@@ -223,7 +223,7 @@ def test_best_export_stays_in_its_folder_and_is_whole_or_absent(serial_run, tmp_
     assert run.code == 0, run.err
     written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file()
                      and ".db" not in p.name)
-    assert all(p.parts[:2] == ("a", "out") for p in written) and len(written) == 6, written
+    assert all(p.parts[:2] == ("a", "out") for p in written) and len(written) == 4, written
     assert shlex.split(run.json()[0]["render"])[-1] == "_.._escaped.webm"
     with sqlite3.connect(db) as con:  # the second best's genome is broken: nothing appears
         con.execute("UPDATE genomes SET graph = '{\"nodes\": 3}' WHERE id = (SELECT genome_id "

@@ -64,11 +64,18 @@ def test_an_extension_lives_in_the_users_folder(extension, tmp_path):
     for needle in expected:
         assert needle in run.stdout, run.stdout
     if extension == "eastward.py":  # the champion replays to its stored fitness
-        best = subprocess.run([*program, "db", "best", "eastward.db", "-n", "1", "--json"],
-                              cwd=folder, capture_output=True, text=True, env=env, timeout=300)
+        best = subprocess.run([*program, "db", "best", "eastward.db", "-n", "1", "--json",
+                               "--export", tmp_path / "best"], cwd=folder, capture_output=True,
+                              text=True, env=env, timeout=300)
         (row,) = json.loads(best.stdout)
-        replay = subprocess.run([*program, *shlex.split(row["simulate"])[1:], "--json"],
-                                cwd=folder, capture_output=True, text=True, env=env, timeout=300)
+        # from another folder: the printed command names where the user code is found
+        words = shlex.split(row["simulate"])
+        given = dict(w.split("=", 1) for w in words[:words.index("tol")])
+        assert given == {"PYTHONPATH": str(folder.resolve())}
+        replay = subprocess.run([*program, *words[words.index("tol") + 1:], "--json"],
+                                cwd=tmp_path, capture_output=True, text=True,
+                                env={**env, **given}, timeout=300)
         out = json.loads(replay.stdout)
         assert out["task"] == "eastward:east" and "drift" in out
+        assert out["stored_fitness"] == row["fitness"]
         assert out["fitness"] == pytest.approx(row["fitness"], abs=1e-12)

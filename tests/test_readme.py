@@ -6,7 +6,7 @@ import re
 
 import pytest
 
-from tests.cli import ROOT, one_generation, tol
+from tests.cli import ROOT, tiny_experiment, tol
 
 SHORT = ROOT / "tests" / "data" / "short_summary.txt"
 
@@ -43,8 +43,16 @@ def test_the_front_pages_pictures_are_committed_with_what_made_them():
 @pytest.mark.slow
 def test_a_short_run_reproduces_its_committed_summary(tmp_path):
     """A change that moves results shows here: the summary of a small experiment, run now,
-    against the one committed (update it on purpose, saying why, when results move)."""
-    (tmp_path / "short.toml").write_text(one_generation("short", 11))
+    against the one committed (update it on purpose, saying why, when results move). Its
+    BO phase runs 6 acquisitions after 3 samples of the hypercube, so a change to BO's
+    choosing moves it too: with ``kappa = 0.5`` the committed summary's best 0.012 becomes
+    0.005, and the test shows that it notices."""
+    short = tiny_experiment("short", 11, budget=12, switch_after=9,
+                            extra="[learning.bo]\ninitial_samples = 3\n")
+    (tmp_path / "short.toml").write_text(short)
     run = tol("evolve", "short.toml", "--db", "short.db", "--quiet", cwd=tmp_path)
     assert run.code == 0, run.err
     assert run.out == SHORT.read_text()
+    (tmp_path / "kappa.toml").write_text(short + "kappa = 0.5\n")
+    other = tol("evolve", "kappa.toml", "--db", "kappa.db", "--quiet", cwd=tmp_path)
+    assert other.code == 0 and other.out != SHORT.read_text(), other.err

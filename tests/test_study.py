@@ -9,6 +9,7 @@ import cv2
 import pytest
 
 from tests.cli import assert_refused, tiny_experiment, tol
+from tol.versions import versions
 
 
 def arm(name: str, inherit: str, budget: int) -> str:
@@ -48,8 +49,9 @@ def test_a_study_runs_every_arm_and_seed_resumes_and_reports(tmp_path):
     assert all(float(r["delta"]) == 0.0 for r in frozen)  # one trial: nothing learned
     assert all(r["seeds"] == "2" and float(r["modules"]) > 0 for r in rows)
     made = (tmp_path / "out" / "made.md").read_text()
-    assert made.startswith("Made by `tol study s` (") and "Its 4 experiments recorded: " \
-        f"tol {version('tol')}, mujoco {version('mujoco')}" in made
+    recorded = ", ".join(f"{k} {v}" for k, v in versions().items())  # tol's commit too
+    assert made.startswith("Made by `tol study s` (") and \
+        f"Its 4 experiments recorded: {recorded}." in made and f"mujoco {version('mujoco')}" in made
     for name in ("fitness", "delta", "traits"):
         img = cv2.imread(str(tmp_path / "out" / f"{name}.png"))
         assert img is not None and img.shape[1] > 300

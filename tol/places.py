@@ -9,7 +9,8 @@ from tol.files import file_stem
 
 DATABASES = Path("database")  # SQLite files, and the files of the best individuals
 RESULTS = Path("experiments") / "results"  # tables and figures of comparisons and studies
-EXPORT_FOLDER = str(DATABASES / "best" / "experiment-{id}")  # tol db best --export's
+# tol db best --export's: {db} is the database's stem and a hash of its address
+EXPORT_FOLDER = str(DATABASES / "best" / "{db}" / "experiment-{id}")
 REPETITION_SEEDS = (1, 2, 3)  # the seeds a comparison or a study repeats over by default
 
 

@@ -4,8 +4,10 @@ A learner, a task or a terrain is either a built-in name (``"bea"``, ``"directed
 ``"hills"``) or ``"module:name"``: ``name`` in the Python module ``module``, which is
 imported from ``sys.path`` with the folder the command runs in first, as ``python -m``
 would. What ran is recorded as a :class:`Source`: the name and, for user code, the
-module's file and the SHA-256 of its contents, so a stored run says which code made it,
-and a resume or replay with code that changed or vanished since is refused in one line.
+module's file and the SHA-256 of its contents, and the same of every module of the user's
+it brings with it (a helper it imports, at import time or referenced from its names), so
+a stored run says which code made it, and a resume or replay with code that changed or
+vanished since is refused in one line.
 """
 
 from __future__ import annotations
@@ -14,9 +16,14 @@ import hashlib
 import importlib
 import os
 import re
+import site
 import sys
+import sysconfig
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass
+from functools import cache
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 from tol.errors import InputError
@@ -38,20 +45,38 @@ def check_name(name: str, kind: str, builtin: tuple[str, ...]) -> None:
 
 
 @dataclass(frozen=True)
+class Helper:
+    """A module of the user's that a part brought with it, by its file's hash."""
+
+    module: str
+    file: str
+    sha256: str
+
+
+@dataclass(frozen=True)
 class Source:
-    """Which code a part came from: a built-in's name, or user code with its hash."""
+    """Which code a part came from: a built-in's name, or user code with its hash and the
+    user modules it brought with it (its helpers)."""
 
     name: str
     module: str | None = None
     file: str | None = None
     sha256: str | None = None
+    helpers: tuple[Helper, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        return {k: v for k, v in asdict(self).items() if v is not None}
+        d = {k: v for k, v in asdict(self).items() if v is not None and k != "helpers"}
+        if self.helpers:
+            d["helpers"] = [asdict(h) for h in self.helpers]
+        return d
 
 
 def builtin(name: str) -> Source:
     return Source(name)
+
+
+# module name -> the user modules its first import brought (a later import brings none)
+_IMPORTED: dict[str, frozenset[str]] = {}
 
 
 def load_user(name: str, kind: str) -> tuple[Any, Source]:
@@ -61,27 +86,103 @@ def load_user(name: str, kind: str) -> tuple[Any, Source]:
     cwd = os.getcwd()
     if cwd not in sys.path:
         sys.path.insert(0, cwd)
+    before = set(sys.modules)
     try:
         module = importlib.import_module(module_name)
     except Exception as e:  # the user's module: any error while importing it is theirs
         raise InputError(f"{kind} {name}: module {module_name!r} does not import "
                          f"({type(e).__name__}: {e})") from None
+    _IMPORTED.setdefault(module_name, frozenset(set(sys.modules) - before - {module_name}))
     if not hasattr(module, attr):
         raise InputError(f"{kind} {name}: module {module_name!r} has no {attr!r}")
     file = getattr(module, "__file__", None)
     digest = _sha256(file) if file else None
     return getattr(module, attr), Source(name, module_name, str(Path(file).resolve())
-                                         if file else None, digest)
+                                         if file else None, digest, helpers_of(module))
+
+
+@cache
+def _installation() -> tuple[Path, ...]:
+    """Where Python, its packages and tol itself live: code there is recorded by the
+    package versions, not by hash."""
+    roots = {sys.prefix, sys.base_prefix, sys.exec_prefix, site.getusersitepackages(),
+             *sysconfig.get_paths().values(), str(Path(__file__).resolve().parent)}
+    return tuple(Path(r).resolve() for r in roots if r)
+
+
+def _user_file(module: ModuleType) -> str | None:
+    """The file of a module of the user's (a ``.py`` file outside the installation)."""
+    file = getattr(module, "__file__", None)
+    if not isinstance(file, str) or not file.endswith(".py"):
+        return None
+    path = Path(file).resolve()
+    if any(path.is_relative_to(root) for root in _installation()):
+        return None
+    return str(path)
+
+
+def _referenced(module: ModuleType) -> Iterable[ModuleType]:
+    """The modules a module's names point at: imported modules, and the modules that
+    defined the functions and classes it imported."""
+    for value in list(vars(module).values()):
+        if isinstance(value, ModuleType):
+            yield value
+            continue
+        try:
+            owner = getattr(value, "__module__", None)
+        except Exception:  # an object of the user's may raise anything when asked
+            continue
+        if isinstance(owner, str) and owner in sys.modules:
+            yield sys.modules[owner]
+
+
+def helpers_of(module: ModuleType) -> tuple[Helper, ...]:
+    """Every module of the user's that ``module`` brings with it: those its first import
+    imported and those its names point at, followed through each helper's own names.
+    Their hashes are read now, so an edit since shows."""
+    todo = [sys.modules[m] for m in _IMPORTED.get(module.__name__, ()) if m in sys.modules]
+    todo += _referenced(module)
+    seen, found = {module.__name__}, {}
+    while todo:
+        m = todo.pop()
+        if m.__name__ in seen:
+            continue
+        seen.add(m.__name__)
+        file = _user_file(m)
+        if file is not None:
+            found[m.__name__] = file
+            todo += _referenced(m)
+    return tuple(Helper(n, f, _sha256(f)) for n, f in sorted(found.items()))
 
 
 def _sha256(path: str) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
+def source_from(stored: dict[str, Any]) -> Source:
+    """A :class:`Source` from its stored form."""
+    helpers = tuple(Helper(**h) for h in stored.get("helpers", ()))
+    return Source(**{k: v for k, v in stored.items() if k != "helpers"}, helpers=helpers)
+
+
 def check_same(stored: dict[str, Any] | None, now: Source, what: str) -> None:
-    """A resume or replay runs the code that made the run, or is refused in one line."""
-    if not stored or stored.get("sha256") in (None, now.sha256):
+    """A resume or replay runs the code that made the run, or is refused in one line. A
+    run stored before helpers were recorded is checked by its named file only."""
+    if not stored:
         return
-    raise InputError(f"{what}: {now.name} is not the code that made it (module "
-                     f"{now.module} at {now.file} has changed since: sha256 "
-                     f"{str(stored['sha256'])[:12]} then, {str(now.sha256)[:12]} now)")
+    if stored.get("sha256") not in (None, now.sha256):
+        raise InputError(f"{what}: {now.name} is not the code that made it (module "
+                         f"{now.module} at {now.file} has changed since: sha256 "
+                         f"{str(stored['sha256'])[:12]} then, {str(now.sha256)[:12]} now)")
+    if "helpers" not in stored:
+        return
+    then = {h["module"]: h for h in stored["helpers"]}
+    current = {h.module: h for h in now.helpers}
+    for name in sorted(set(then) | set(current)):
+        a, b = then.get(name, {}).get("sha256"), getattr(current.get(name), "sha256", None)
+        if a != b:
+            file = current[name].file if name in current else then[name]["file"]
+            raise InputError(f"{what}: {now.name} is not the code that made it (its helper "
+                             f"module {name} at {file} has changed since: sha256 "
+                             f"{str(a)[:12] if a else 'absent'} then, "
+                             f"{str(b)[:12] if b else 'absent'} now)")

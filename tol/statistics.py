@@ -18,6 +18,16 @@ from typing import Any
 import numpy as np
 
 EFFECTS = ((0.71, "large"), (0.64, "medium"), (0.56, "small"))  # |A12 - 0.5| + 0.5 thresholds
+SD = "sd (n-1)"  # how the tables name the spread they show: the sample standard deviation
+
+
+def sample_sd(values: Any) -> float:
+    """The sample standard deviation (n - 1 in the denominator) of the finite values, NaN
+    with fewer than two: the tables' ``sd (n-1)``. The population sd (ddof 0) is 18 %
+    smaller at three seeds, and no reader of a table of runs expects it."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    return float(np.std(v, ddof=1)) if len(v) > 1 else float("nan")
 
 
 def a12(x: list[float], y: list[float]) -> float:

@@ -11,23 +11,50 @@ from __future__ import annotations
 import sys
 from functools import cache
 from importlib.metadata import PackageNotFoundError, version
+from pathlib import Path
 
 from tol.errors import InputError
 
 PACKAGES = ("tol", "mujoco", "numpy", "scipy", "scikit-learn", "cma")
 
 
+COMMIT = "tol commit"  # the key of tol's own git commit among the versions
+
+
 @cache
 def versions() -> dict[str, str]:
     """The versions of :data:`PACKAGES` in this process (read from their metadata, so
-    nothing heavy is imported)."""
+    nothing heavy is imported) and, when tol runs from a git checkout, its commit: the
+    version number alone does not say which code of a checkout ran."""
     out = {}
     for name in PACKAGES:
         try:
             out[name] = version(name)
         except PackageNotFoundError:
             out[name] = "absent"
+        if name == "tol" and tol_commit() is not None:
+            out[COMMIT] = tol_commit()
     return out
+
+
+@cache
+def tol_commit() -> str | None:
+    """The git commit of the checkout tol itself is imported from (``+changes`` when its
+    ``tol/`` differs from that commit), or None when tol is an installed package. Asked
+    of tol's own folder, never of the folder a command runs in."""
+    import subprocess
+
+    top = Path(__file__).resolve().parent.parent
+    if not (top / ".git").exists():
+        return None
+    try:
+        commit = subprocess.run(["git", "-C", str(top), "rev-parse", "--short=12", "HEAD"],
+                                capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(top), "status", "--porcelain", "--", "tol"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return f"{commit}{'+changes' if dirty else ''}" if commit else None
 
 
 def changed(stored: dict[str, str] | None) -> list[str]:
@@ -52,23 +79,13 @@ def check_versions(stored: dict[str, str] | None, what: str, exact: bool) -> Non
     sys.stderr.write(f"note: {line}\n")
 
 
-def provenance(command: str, where: str = ".",
-               stored: list[dict[str, str] | None] | None = None, what: str = "runs") -> str:
-    """One Markdown line saying what made a result: the command, the commit of the code
-    (with ``+changes`` when the working tree differed from it) and the versions; with
-    ``stored`` (the versions each of the ``what`` behind the result recorded), what those
-    were, since a report may be written later than its runs."""
-    import subprocess
-
-    try:
-        commit = subprocess.run(["git", "-C", where, "rev-parse", "--short", "HEAD"],
-                                capture_output=True, text=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "-C", where, "status", "--porcelain", "--", "tol"],
-                               capture_output=True, text=True, timeout=10).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        commit, dirty = "", ""
-    made = f"commit {commit}{'+changes' if dirty else ''}" if commit else "no git checkout"
-    line = f"Made by `{command}` ({made}; {_listed(versions())})."
+def provenance(command: str, stored: list[dict[str, str] | None] | None = None,
+               what: str = "runs") -> str:
+    """One Markdown line saying what made a result: the command, tol's commit (with
+    ``+changes`` when its code differed from it; an installed tol has its version only)
+    and the versions; with ``stored`` (the versions each of the ``what`` behind the result
+    recorded), what those were, since a report may be written later than its runs."""
+    line = f"Made by `{command}` ({_listed(versions())})."
     if stored is not None:
         sets = sorted({_listed(s) if s else "not recorded" for s in stored})
         line += f" Its {len(stored)} {what} recorded: {'; '.join(sets)}."

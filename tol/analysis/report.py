@@ -29,7 +29,6 @@ from tol.analysis.tables import generation_table
 from tol.analysis.worlds import stored_replays
 from tol.body.layout import build_body
 from tol.config import from_dict, to_toml
-from tol.configfiles import load_learning
 from tol.db.models import Experiment, LearningRun, TrialRecord
 from tol.db.queries import BEST_N, best, experiment_id, lineage, summary
 from tol.db.session import Database
@@ -39,6 +38,7 @@ from tol.files import atomic_folder, atomic_path, file_stem
 from tol.genome.io import load_genome
 from tol.learn.config import RunConfig
 from tol.learn.config import upgrade_stored as upgrade_run
+from tol.learn.replay import read_replay
 from tol.trial.film import film_trial, picture_body
 
 PICTURE = (320, 240)
@@ -97,7 +97,8 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
         for k, r in enumerate(rows, 1):
             log(f"report {2 + k}/{steps}: picture of {r['key']}")
             body = build_body(load_genome(r["genome_file"]))
-            world = load_learning(r["config_file"]).world if "config_file" in r else None
+            run = read_replay(r["weights_file"]).run
+            world = None if run is None else run.world
             picture_body(body, tmp / "bodies" / f"{file_stem(r['key'])}.png", *PICTURE,
                          world=world)
         champion = rows[0]
@@ -116,7 +117,8 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
 
         _figure(tmp / "learning.png", learning_curve, "evaluation", "fitness")
         log(f"report {4 + n_best}/{steps}: filming {champion['key']}'s gait")
-        run = from_dict(RunConfig, upgrade_run(learned_with))
+        run = read_replay(champion["weights_file"]).run or from_dict(
+            RunConfig, upgrade_run(learned_with))  # the trial that scored, its terrain seed
         film_trial(build_body(load_genome(champion["genome_file"])),
                    np.array(champion["weights"], dtype=float), run.learning.trial,
                    tmp / "gait.webm", *VIDEO, world=run.world)

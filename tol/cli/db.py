@@ -39,8 +39,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("-n", type=int, default=BEST_N, help=f"how many (default {BEST_N})")
     q.add_argument("--experiment", type=int, default=None)
     q.add_argument("--export", metavar="DIR", default=None,
-                   help="write each one's genome and weights files here (default: "
-                        f"{EXPORT_FOLDER.format(id='<id>')}, in the working directory)")
+                   help="write each one's replay and genome files here (default: "
+                        f"{EXPORT_FOLDER.format(db='<database>-<hash>', id='<id>')}, in the "
+                        "working directory)")
     q.add_argument("--worlds", metavar="TERRAINS", default=None,
                    help="also replay each on these terrains (flat,hills,rough), print and "
                         "store the fitness on each")

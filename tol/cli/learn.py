@@ -60,7 +60,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --resume: refuse if this machine's package versions differ "
                         "from the run's")
     p.add_argument("-o", "--output", metavar="FILE.json", default=None,
-                   help="also write the best controller as a weights file")
+                   help="also write the best controller as a replay file (genome, weights, the "
+                        "trial's settings: tol simulate FILE scores it again)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print one JSON object at the end")
     p.set_defaults(func=learn_command)
@@ -107,12 +108,10 @@ def learn_command(args: argparse.Namespace) -> int | None:
     if not ran:
         sys.stderr.write(f"run {run_id} is complete; nothing to do\n")
     if args.output:
-        from tol.brain.weights import save_weights
+        from tol.learn.replay import export_run
 
-        save_weights(args.output, summary["best_weights"], genome=name,
-                     fitness=summary["best_fitness"], algorithm=algorithm, seed=cfg.seed,
-                     budget=budget, run_id=run_id,
-                     command="tol " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
+        export_run(db, run_id, args.output,
+                   command="tol " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
     if args.json:
         print_json(summary)
     else:

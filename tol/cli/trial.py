@@ -9,22 +9,26 @@ import numpy as np
 
 from tol.body import build_body
 from tol.brain.cpg import CPGNetwork
-from tol.brain.weights import load_weights
 from tol.cli.common import add_set_option, add_setting, configured, print_json, read_genome
 from tol.config import check_seed
 from tol.configfiles import load_learning
+from tol.errors import InputError
 from tol.files import VIDEO_SUFFIXES, output_file
 from tol.learn.config import RunConfig
+from tol.learn.replay import Replay, check_replay_code, replay_of
 from tol.sim.render import MAX_STRIP, STRIP_FRAMES, VIDEO_SIZE, check_size
 
 
 def add_controller_args(p: argparse.ArgumentParser) -> None:
     """GENOME plus where its controller comes from, shared by simulate and render."""
     p.add_argument("genome", metavar="GENOME",
-                   help="genome file or a shipped genome's name (spider9)")
+                   help="genome file, a shipped genome's name (spider9), or a replay file "
+                        "(written by tol learn -o or tol db best: genome, weights and the "
+                        "trial's settings in one)")
     src = p.add_mutually_exclusive_group()
     src.add_argument("--weights", metavar="FILE.json",
-                     help="controller file (weights in [0, 1]); default: --seed 0")
+                     help="controller file (weights in [0, 1]; a replay file brings its "
+                          "trial's settings too); default: --seed 0")
     src.add_argument("--seed", type=int, default=None,
                      help="a random controller from this seed")
     p.add_argument("--config", metavar="FILE.toml", default=None,
@@ -63,32 +67,42 @@ def register(sub: argparse._SubParsersAction) -> None:
 TRIAL_FLAGS = {"--duration": "learning.trial.duration", "--target-angle": "world.target_angle"}
 
 
-def trial_settings(args: argparse.Namespace) -> RunConfig:
-    """The trial's settings and world: the --config file's, then the flags and --set."""
+def trial_settings(args: argparse.Namespace, replay: Replay | None = None) -> RunConfig:
+    """The trial's settings and world: the --config file's (else a replay file's), then
+    the flags and --set."""
     flags = {f: k for f, k in TRIAL_FLAGS.items() if hasattr(args, f[2:].replace("-", "_"))}
-    return configured(load_learning(args.config), args, flags)
+    base = replay.run if replay is not None and args.config is None else None
+    return configured(base or load_learning(args.config), args, flags)
 
 
 def controller(args: argparse.Namespace):
-    """The body and the parameter vector the arguments name."""
+    """The body, the parameter vector, the replay file (None without one) and the trial's
+    settings the arguments name; a replay whose user code changed since is refused."""
     if args.seed is not None:
         check_seed("--seed", args.seed)
-    body = build_body(read_genome(args.genome))
+    held, replay = replay_of(args.genome, args.weights)
+    body = build_body(read_genome(args.genome) if held is None else held)
     n = CPGNetwork.from_body(body).n_params
-    if args.weights is not None:
-        params = load_weights(args.weights, n)
+    if replay is not None:
+        params = replay.weights
+        if len(params) != n:
+            raise InputError(f"{replay.path}: {len(params)} weights, but this body's brain "
+                             f"takes {n}")
     else:
         params = np.random.default_rng(0 if args.seed is None else args.seed).random(n)
-    return body, params
+    run = trial_settings(args, replay)
+    if replay is not None:
+        check_replay_code(replay, run)
+    return body, params, replay, run
 
 
 def simulate(args: argparse.Namespace) -> None:
     from tol.trial.evaluate import Evaluator
 
-    run = trial_settings(args)
+    body, params, replay, run = controller(args)
     config, world = run.learning.trial, run.world
-    body, params = controller(args)
     result = Evaluator(body, config, world=world).evaluate(params)[0]
+    stored = replay.fitness if replay is not None and replay.run == run else None
     out = {
         "genome": body.name,
         "fitness": result.value,
@@ -102,6 +116,7 @@ def simulate(args: argparse.Namespace) -> None:
         "sim_seconds": result.sim_seconds,
         "wall_seconds": result.wall_seconds,
         "weights": params.tolist(),
+        "stored_fitness": stored,
     }
     if args.json:
         print_json(out)
@@ -115,6 +130,10 @@ def simulate(args: argparse.Namespace) -> None:
     print(f"fitness {result.value:.4f} ({world.task}): moved {result.displacement:.3f} m{off}, "
           f"path {result.path_length:.3f} m, {result.sim_seconds:.0f} s simulated in "
           f"{result.wall_seconds:.3f} s")
+    if stored is not None:
+        print(f"stored fitness {stored:.4f}: "
+              + ("replayed to every digit" if stored == result.value else
+                 f"the replay differs by {result.value - stored:+.3g}"))
 
 
 def render(args: argparse.Namespace) -> None:
@@ -122,9 +141,8 @@ def render(args: argparse.Namespace) -> None:
 
     check_size(args.width, args.height, "video")
     strip = str(args.output).lower().endswith(".png")
-    run = trial_settings(args)
+    body, params, _, run = controller(args)
     config = run.learning.trial
-    body, params = controller(args)
     frames = film_trial(body, params, config, args.output, args.width, args.height, run.world,
                         strip=args.frames if strip else None)
     if strip:

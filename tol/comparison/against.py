@@ -15,7 +15,7 @@ from tol.comparison.run import RunKey, completed_runs
 from tol.comparison.stats import statistics
 from tol.db.session import open_database
 from tol.learn.bea import switch_rule
-from tol.statistics import markdown, pairwise
+from tol.statistics import SD, markdown, pairwise
 
 
 def against(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
@@ -59,7 +59,7 @@ def against_markdown(found: dict[str, Any]) -> list[str]:
     lines: list[str] = []
     for algo, robots in found.items():
         lines += ["", f"## {algo.upper()} under other settings", "",
-                  "The same learner's runs in other comparison files (fitness: mean (sd) of "
+                  f"The same learner's runs in other comparison files (fitness: mean ({SD}) of "
                   "each run's best; switched: mean and range of the evaluation where BO "
                   "handed over; time: simulation + optimiser seconds per run):", "",
                   "| robot | comparison | switch | seeds | fitness | switched | time (s) |",

@@ -26,7 +26,7 @@ from tol.execution.base import JOB_THREADS, Executor
 from tol.execution.engines import make_executor
 from tol.execution.grid import Job, run_grid
 from tol.genome.io import load_genome
-from tol.learn.config import RunConfig
+from tol.learn.config import RunConfig, check_sources
 from tol.learn.registry import cost
 from tol.learn.store import continue_run, create_run, stored_config
 
@@ -57,6 +57,7 @@ def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None]
          ) -> dict[RunKey, int]:
     db = open_database(cmp.compare.db)
     done = completed_runs(db, cmp)
+    check_code(db, done, cmp)
     unfinished = completed_runs(db, cmp, status=(Status.RUNNING, Status.INTERRUPTED,
                                                            Status.FAILED))
     jobs = []
@@ -95,6 +96,16 @@ def completed_runs(db: Database, cmp: ComparisonConfig, status: tuple[str, ...] 
             if _stored_config(run) == cmp.run_config(run.algorithm, run.seed):
                 out.setdefault((run.robot, run.algorithm, run.seed), run.id)
     return out
+
+
+def check_code(db: Database, runs: dict[RunKey, int], cmp: ComparisonConfig) -> None:
+    """Stored runs are reused only if the code that made them is the code now: a learner,
+    task or terrain of the user's edited since is refused in one line, never mixed in."""
+    with db.session() as s:
+        for (_, algorithm, seed), run_id in runs.items():
+            check_sources(s.get(LearningRun, run_id).sources,
+                          cmp.run_config(algorithm, seed).sources(),
+                          f"stored learning run {run_id} in {db.url}")
 
 
 def _stored_config(run: LearningRun) -> RunConfig | None:

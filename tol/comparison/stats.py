@@ -10,6 +10,7 @@ from sqlalchemy import select
 from tol.comparison.run import RunKey
 from tol.db.models import LearningRun, TrialRecord
 from tol.db.session import Database
+from tol.statistics import sample_sd
 
 
 def curves(db: Database, run_ids: list[int], budget: int) -> np.ndarray:
@@ -38,7 +39,7 @@ def late_optimizer_seconds(db: Database, run_ids: list[int], budget: int) -> flo
 def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
                algorithms: tuple[str, ...], seeds: tuple[int, ...], budget: int
                ) -> dict[str, dict[str, Any]]:
-    """robot -> algorithm -> mean and sd of the best fitness, mean seconds, curves."""
+    """robot -> algorithm -> mean and sample sd of the best fitness, mean seconds, curves."""
     with db.session() as s:
         meta = {r.id: r for r in s.scalars(select(LearningRun).where(
             LearningRun.id.in_(list(runs.values()))))}
@@ -56,7 +57,7 @@ def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
             stats[robot][algo] = {
                 "runs": len(ids), "best": [float(b) for b in best],
                 "best_mean": float(np.mean(best)),
-                "best_std": float(np.std(best)),
+                "best_std": sample_sd(best),
                 "seconds_mean": float(np.mean(sim) + np.mean(opt)),
                 "simulation_seconds_mean": float(np.mean(sim)),
                 "optimizer_seconds_mean": float(np.mean(opt)),

@@ -9,7 +9,7 @@ from typing import Any
 from tol.comparison.config import ComparisonConfig
 from tol.comparison.stats import LATE
 from tol.learn.bea import switch_rule
-from tol.statistics import markdown
+from tol.statistics import SD, markdown
 
 
 def csv_text(rows: list[dict[str, Any]]) -> str:
@@ -39,7 +39,7 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
              + (f"the BEA switches {switch_rule(lrn)}; " if "bea" in algos else "") +
              f"{cmp.execution.processes} runs side by side on "
              f"{machine['cpu']} ({machine['cores']} cores), MuJoCo {machine['mujoco']}. "
-             "Fitness: mean (sd) of each run's best; time: mean simulation + optimiser "
+             f"Fitness: mean ({SD}) of each run's best; time: mean simulation + optimiser "
              "seconds per run." + _switches(rows, algos, lrn.bea.switch),
              "", "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for r in rows:

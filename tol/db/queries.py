@@ -210,7 +210,9 @@ def best(db: Database, n: int = BEST_N,
                         "fitness": ind.fitness, "modules": ind.modules, "hinges": ind.hinges,
                         "origin": ind.origin, "weights": ind.weights,
                         "genome": ind.genome.graph, "learning_run": run.id if run else None,
-                        "run_config": run.config if run else None})
+                        "run_config": run.config if run else None,
+                        "sources": run.sources if run else None,
+                        "versions": run.versions if run else None})
     return out
 
 

@@ -10,7 +10,7 @@ import networkx as nx
 import numpy as np
 from sqlalchemy import select
 
-from tol.config import differences
+from tol.config import differences, from_dict
 from tol.db.lease import claim, holder
 from tol.db.models import (
     Experiment,
@@ -26,9 +26,19 @@ from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, upgrade_stored
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_from_dict
-from tol.learn.config import check_sources, sources_of
+from tol.learn.config import RunConfig, check_sources, sources_of
 from tol.learn.store import apply_outcome
 from tol.versions import check_versions, versions
+
+
+def check_code(db: Database, exp: ExperimentConfig) -> None:
+    """A finished experiment is reused (by a study) only if the code that made it is the
+    code now, else one line naming the part."""
+    with db.session() as s:
+        row = s.scalars(select(Experiment).where(Experiment.name == exp.name)
+                        .order_by(Experiment.id.desc())).first()
+        check_sources(row.sources, sources_of(exp.learning, exp.world),
+                      f"stored experiment {exp.name!r} in {db.url}")
 
 
 def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
@@ -144,8 +154,8 @@ def _add_learning(s, ind: Individual, born: int, result, learn_config: dict,
         genome_id=ind.genome_id, individual_id=ind.id, robot=ind.key,
         algorithm=learn_config["learning"]["algorithm"], config=learn_config,
         seed=learn_config["seed"], budget=learn_config["learning"]["budget"], status=Status.DONE,
-        finished_at=now(), sources=s.get(Experiment, ind.experiment_id).sources,
-        versions=versions())
+        finished_at=now(), sources=from_dict(RunConfig, learn_config).sources(),
+        versions=versions())  # the code of its own generation's world
     apply_outcome(run, outcome)
     s.add(run)
     s.flush()

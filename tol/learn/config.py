@@ -19,7 +19,7 @@ from tol.learn.bo import BOConfig
 from tol.learn.cmaes import CMAESConfig
 from tol.learn.ea import EAConfig
 from tol.learn.registry import check_learner_name, learner_names, resolve
-from tol.plugins import Source, check_same, is_user_name
+from tol.plugins import check_same, is_user_name, source_from
 from tol.sim.world import resolve_terrain
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.task import resolve_task
@@ -65,17 +65,32 @@ class RunConfig(Node):
 
 
 def sources_of(learning: LearningConfig, world: WorldConfig) -> dict[str, dict[str, Any]]:
-    """The code of a learner, task and terrain, as stored (one line if any is missing)."""
-    return {"learner": resolve(learning.algorithm).source.to_dict(),
-            "task": resolve_task(world.task).source.to_dict(),
-            "terrain": resolve_terrain(world.terrain).source.to_dict()}
+    """The code of a learner and of its world (:func:`world_sources`), as stored."""
+    return {"learner": resolve(learning.algorithm).source.to_dict(), **world_sources(world)}
+
+
+def world_sources(world: WorldConfig) -> dict[str, dict[str, Any]]:
+    """The code of a world's task and terrain (one line if either is missing), and that of
+    every later world of a schedule (``terrain, generation 3``) whose task or terrain
+    differs from the first world's, so the scheduled code is recorded and checked too. A
+    replay needs only these: it runs no learner."""
+    out = {"task": resolve_task(world.task).source.to_dict(),
+           "terrain": resolve_terrain(world.terrain).source.to_dict()}
+    for change in sorted(world.changes, key=lambda c: c["generation"]):
+        g = change["generation"]
+        later = world.at(g)
+        for part, name, find in (("task", later.task, resolve_task),
+                                 ("terrain", later.terrain, resolve_terrain)):
+            if name != getattr(world, part):
+                out[f"{part}, generation {g}"] = find(name).source.to_dict()
+    return out
 
 
 def check_sources(stored: dict[str, Any] | None, now: dict[str, dict[str, Any]],
                   what: str) -> None:
     """A resume or replay runs the code that made the run (user code by its hash)."""
     for part, source in now.items():
-        check_same((stored or {}).get(part), Source(**source), what)
+        check_same((stored or {}).get(part), source_from(source), what)
 
 
 

@@ -31,7 +31,7 @@ from tol.db.queries import (
 )
 from tol.db.session import Database, open_database
 from tol.files import atomic_path, write_atomic
-from tol.statistics import markdown, pairwise
+from tol.statistics import SD, markdown, pairwise, sample_sd
 from tol.study.config import Arm, StudyConfig
 from tol.study.run import RepKey
 from tol.versions import provenance
@@ -63,7 +63,7 @@ def study_rows(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int]
                 v = np.array([p[g].get(m, np.nan) for p in per_seed], dtype=float)
                 known = np.isfinite(v).any()
                 row[m] = float(np.nanmean(v)) if known else None
-                row[f"{m}_sd"] = float(np.nanstd(v)) if known else None
+                row[f"{m}_sd"] = sample_sd(v) if known else None
                 for name, q in (("q1", 25), ("median", 50), ("q3", 75)):
                     row[f"{m}_{name}"] = float(np.nanpercentile(v, q)) if known else None
             rows.append(row)
@@ -131,7 +131,7 @@ def _markdown(cfg: StudyConfig, rows: list[dict[str, Any]], tests: list[dict[str
               champions: dict[str, dict[str, list[float]]]) -> str:
     lines = [f"# {cfg.study.name}", "",
              f"Seeds {', '.join(map(str, cfg.study.seeds))}; the last generation of each arm "
-             "(mean (sd) over seeds; delta: learned minus inherited fitness, of that "
+             f"(mean ({SD}) over seeds; delta: learned minus inherited fitness, of that "
              "generation's newborns; extent and height of the bodies in metres).", "",
              "| arm | generation | best | mean | delta | modules | hinges | limbs | extent "
              "| height |", "|---|---|---|---|---|---|---|---|---|---|"]
@@ -148,11 +148,11 @@ def _markdown(cfg: StudyConfig, rows: list[dict[str, Any]], tests: list[dict[str
         lines += ["", *markdown(tests, "the last generation's best fitness")]
     worlds = list(cfg.study.worlds)
     if worlds and any(any(v) for per in champions.values() for v in per.values()):
-        lines += ["", "Each seed's champion replayed on every world (mean (sd) over seeds):", "",
+        lines += ["", f"Each seed's champion replayed on every world (mean ({SD}) over seeds):", "",
                   "| arm | " + " | ".join(worlds) + " |", "|---" * (1 + len(worlds)) + "|"]
         for arm, per in champions.items():
             lines.append(f"| {arm} | " + " | ".join(
-                f"{np.mean(per[w]):.3f} ({np.std(per[w]):.3f})" if per[w] else "n/a"
+                f"{np.mean(per[w]):.3f} ({sample_sd(per[w]):.3f})" if per[w] else "n/a"
                 for w in worlds) + " |")
     return "\n".join(lines) + "\n"
 

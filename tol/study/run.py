@@ -19,6 +19,7 @@ from tol.db.queries import best
 from tol.db.session import Database, open_database
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.loop import evolve
+from tol.evolution.store import check_code
 from tol.execution.engines import make_executor
 from tol.execution.grid import Job, run_grid
 from tol.files import writable_output
@@ -40,6 +41,7 @@ def run_study(cfg: StudyConfig, arms: list[Arm], log: Callable[[str], None] = pr
                 exp = arm.repetition(cfg, seed)
                 status = _status(db, exp.name)
                 if status == Status.DONE:
+                    check_code(db, exp)
                     stored += 1
                 else:
                     resume = status is not None

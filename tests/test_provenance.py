@@ -1,0 +1,286 @@
+"""The record's promise: every run records the code that made it, every stored result is
+checked against the code now, and every replay file scores again with no other flag.
+
+User code is written by the tests into folders of their own, as a researcher's would be.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import sqlite3
+import textwrap
+import uuid
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from tests.cli import assert_refused, one_generation, tol
+
+SMALL = ["--budget", "12", "--duration", "3", "--quiet"]
+
+
+def module(folder: Path, source: str, prefix: str = "user") -> str:
+    """Write a module of the user's into ``folder`` under a fresh name; returns the name."""
+    name = f"{prefix}_{uuid.uuid4().hex[:8]}"
+    (folder / f"{name}.py").write_text(textwrap.dedent(source))
+    return name
+
+
+def edit(folder: Path, name: str) -> None:
+    path = folder / f"{name}.py"
+    path.write_text(path.read_text() + "\n# changed\n")
+
+
+def task_with_helper(folder: Path) -> tuple[str, str]:
+    """A task module that takes its scale from a helper module: (task name, helper)."""
+    helper = module(folder, "SCALE = 2.0\n", "helper")
+    task = module(folder, f"""
+        import numpy as np
+        from {helper} import SCALE
+
+        def far(trajectory):
+            return SCALE * float(np.linalg.norm(trajectory[-1, :2] - trajectory[0, :2]))
+        """, "task")
+    return f"{task}:far", helper
+
+
+def test_a_helper_module_of_a_task_is_recorded_and_its_edit_refused_on_resume(tmp_path):
+    task, helper = task_with_helper(tmp_path)
+    args = ["learn", "gecko7", "--set", f"world.task={task}", "--db", "h.db", *SMALL]
+    assert tol(*args, cwd=tmp_path).code == 0
+    with sqlite3.connect(tmp_path / "h.db") as con:
+        (sources,) = con.execute("SELECT sources FROM learning_runs").fetchone()
+        con.execute("UPDATE learning_runs SET status = 'interrupted'")
+        con.execute('DELETE FROM trials WHERE "index" >= 6')
+    (recorded,) = json.loads(sources)["task"]["helpers"]
+    assert recorded["module"] == helper and len(recorded["sha256"]) == 64
+    assert recorded["file"] == str((tmp_path / f"{helper}.py").resolve())
+    edit(tmp_path, helper)
+    assert_refused(tol("learn", "--resume", "1", "--db", "h.db", "--quiet", cwd=tmp_path),
+                   f"helper module {helper}", "has changed since")
+
+
+def test_a_scheduled_worlds_terrain_is_recorded_and_checked_on_resume(tmp_path):
+    terrain = module(tmp_path, """
+        def bumps(spec, seed):
+            spec.worldbody.add_geom(name="bump", type=6, size=[0.05, 0.05, 0.01],
+                                    pos=[2, 2, 0.01])
+        """, "terrain")
+    file = tmp_path / "sched.toml"
+    file.write_text(one_generation("sched", 1) + f"""
+[[world.changes]]
+generation = 1
+terrain = "{terrain}:bumps"
+""")
+    run = tol("evolve", file, "--db", "s.db", "--quiet", cwd=tmp_path)
+    assert run.code == 0, run.err
+    with sqlite3.connect(tmp_path / "s.db") as con:
+        (exp_sources,) = con.execute("SELECT sources FROM experiments").fetchone()
+        per_run = con.execute("SELECT i.born, r.sources FROM learning_runs r JOIN individuals "
+                              "i ON i.id = r.individual_id").fetchall()
+    scheduled = json.loads(exp_sources)["terrain, generation 1"]
+    assert scheduled["name"] == f"{terrain}:bumps" and len(scheduled["sha256"]) == 64
+    terrains = {born: json.loads(s)["terrain"]["name"] for born, s in per_run}
+    assert terrains == {0: "flat", 1: f"{terrain}:bumps"}  # each run its own world's code
+    edit(tmp_path, terrain)
+    more = tol("evolve", file, "--db", "s.db", "--resume", "--generations", "2", cwd=tmp_path)
+    assert_refused(more, f"{terrain}:bumps is not the code", "has changed since")
+
+
+TINY_COMPARISON = """
+[compare]
+robots = ["gecko7"]
+algorithms = ["LEARNER"]
+seeds = [1]
+db = "cmp.db"
+output = "out"
+[learning]
+budget = 6
+[learning.trial]
+duration = 1.0
+[execution]
+workers = 1
+"""
+
+SEARCH = """
+    import numpy as np
+
+    class Search:
+        phase = "RS"
+
+        def __init__(self, dim, seed):
+            self.rng, self.dim = np.random.default_rng(seed), dim
+            self.best_x, self.best_y = np.full(dim, 0.5), -np.inf
+
+        def ask(self):
+            return self.rng.random((3, self.dim))
+
+        def tell(self, x, y, sim_seconds=None):
+            i = int(np.argmax(y))
+            if y[i] > self.best_y:
+                self.best_x, self.best_y = x[i], float(y[i])
+
+        def best(self):
+            return self.best_x, self.best_y
+
+        def record(self):
+            return {}
+    """
+
+
+def test_a_comparison_never_reuses_runs_of_code_edited_since(tmp_path):
+    learner = module(tmp_path, SEARCH, "learner")
+    file = tmp_path / "cmp.toml"
+    file.write_text(TINY_COMPARISON.replace("LEARNER", f"{learner}:Search"))
+    first = tol("compare", file, cwd=tmp_path)
+    assert first.code == 0, first.err
+    again = tol("compare", file, cwd=tmp_path)
+    assert again.code == 0 and "1 runs stored, 0 to run" in again.err, again.err
+    edit(tmp_path, learner)
+    assert_refused(tol("compare", file, cwd=tmp_path), "stored learning run 1",
+                   f"{learner}:Search is not the code")
+
+
+def test_a_learned_file_replays_its_own_trial_with_no_other_flag(tmp_path):
+    learned = tol("learn", "gecko7", "--db", "r.db", "-o", "w.json", "--json", *SMALL,
+                  cwd=tmp_path)
+    assert learned.code == 0, learned.err
+    stored = learned.json()["best_fitness"]
+    for args in (["w.json"], ["gecko7", "--weights", "w.json"]):  # 3-s trials, not 60-s
+        replay = tol("simulate", *args, "--json", cwd=tmp_path).json()
+        assert replay["sim_seconds"] == pytest.approx(3.0)
+        assert replay["fitness"] == replay["stored_fitness"] == stored
+    said = tol("simulate", "w.json", cwd=tmp_path).out
+    assert f"stored fitness {stored:.4f}: replayed to every digit" in said
+    other = tol("simulate", "w.json", "--duration", "4", "--json", cwd=tmp_path).json()
+    assert other["sim_seconds"] == pytest.approx(4.0) and other["stored_fitness"] is None
+
+
+def test_a_learned_file_replays_the_terrain_of_the_trial_that_scored(tmp_path):
+    learned = tol("learn", "gecko7", "--db", "r.db", "-o", "w.json", "--json",
+                  "--set", "world.terrain=rough", "--set", "world.resample=trial", *SMALL,
+                  cwd=tmp_path)
+    assert learned.code == 0, learned.err
+    replay = tol("simulate", "w.json", "--json", cwd=tmp_path).json()
+    assert replay["fitness"] == learned.json()["best_fitness"]
+
+
+def test_a_replay_whose_task_changed_since_is_refused(tmp_path):
+    task, helper = task_with_helper(tmp_path)
+    learned = tol("learn", "gecko7", "--set", f"world.task={task}", "--db", "t.db",
+                  "-o", "w.json", *SMALL, cwd=tmp_path)
+    assert learned.code == 0, learned.err
+    assert tol("simulate", "w.json", cwd=tmp_path).code == 0
+    edit(tmp_path, helper)
+    assert_refused(tol("simulate", "w.json", cwd=tmp_path), "replay file w.json",
+                   f"helper module {helper}")
+    assert_refused(tol("render", "w.json", "-o", "w.png", cwd=tmp_path), "replay file w.json")
+    assert not (tmp_path / "w.png").exists()
+
+
+@pytest.mark.parametrize("change, needle", [
+    (lambda d: d["replay"].pop("run"), "replay.run is missing"),
+    (lambda d: d["replay"]["run"].update(seed="x"), "replay.run: seed"),
+    (lambda d: d["replay"].update(genome={"nodes": 3}), "replay.genome"),
+    (lambda d: d.pop("fitness"), "'fitness' is missing"),
+    (lambda d: d.update(replay=[1]), "'replay' must be an object"),
+])
+def test_a_malformed_replay_file_is_one_line(tmp_path, change, needle):
+    assert tol("learn", "gecko7", "--db", "r.db", "-o", "w.json", *SMALL,
+               cwd=tmp_path).code == 0
+    data = json.loads((tmp_path / "w.json").read_text())
+    change(data)
+    (tmp_path / "w.json").write_text(json.dumps(data))
+    assert_refused(tol("simulate", "w.json", cwd=tmp_path), "w.json", needle)
+
+
+def test_the_exports_of_two_databases_never_share_a_folder(tmp_path):
+    from tol.analysis.best import export_folder
+    from tol.db.session import open_database
+
+    for folder in ("a", "b"):
+        (tmp_path / folder).mkdir()
+    a = export_folder(open_database(str(tmp_path / "a" / "same.db")), 1)
+    b = export_folder(open_database(str(tmp_path / "b" / "same.db")), 1)
+    assert a != b and a.parts[:2] == b.parts[:2] == ("database", "best")
+    assert a.name == "experiment-1" and a.parent.name.startswith("same-")
+
+
+def test_made_md_names_tols_own_commit_wherever_it_runs(tmp_path):
+    from tol.versions import COMMIT, provenance, versions
+
+    here = Path.cwd()
+    try:
+        os.chdir(tmp_path)  # a folder outside any git checkout
+        line = provenance("tol compare x")
+    finally:
+        os.chdir(here)
+    assert "no git checkout" not in line
+    if COMMIT in versions():  # tol runs from its checkout here, as in CI
+        assert f"tol commit {versions()[COMMIT]}" in line
+
+
+def test_tables_show_the_sample_sd_and_say_so(tmp_path):
+    from tol.statistics import SD, sample_sd
+
+    assert sample_sd([1.0, 2.0, 3.0]) == pytest.approx(1.0)  # ddof 0 would give 0.816
+    assert np.isnan(sample_sd([1.0])) and np.isnan(sample_sd([]))
+    assert SD == "sd (n-1)"
+    file = tmp_path / "cmp.toml"
+    file.write_text(TINY_COMPARISON.replace('"LEARNER"', '"bo", "ea"')
+                    .replace("seeds = [1]", "seeds = [1, 2]"))
+    assert tol("compare", file, cwd=tmp_path).code == 0
+    table = (tmp_path / "out" / "table.md").read_text()
+    assert "mean (sd (n-1)) of each run's best" in table
+    with open(tmp_path / "out" / "table.csv") as f:
+        (row,) = list(csv.DictReader(f))
+    with sqlite3.connect(tmp_path / "cmp.db") as con:
+        bests = [b for (b,) in con.execute(
+            "SELECT best_fitness FROM learning_runs WHERE algorithm = 'bo' ORDER BY seed")]
+    assert float(row["bo_best_std"]) == pytest.approx(float(np.std(bests, ddof=1)))
+
+
+GUIDE_LEARNER = """
+    import numpy as np
+
+    class FromParents:
+        def __init__(self, dim, seed, initial=None):
+            self.rng, self.dim, self.first = np.random.default_rng(seed), dim, initial
+            self.best_x, self.best_y = np.full(dim, 0.5), -np.inf
+
+        def ask(self):
+            if self.first is not None:  # the guide: return it from the first ask, as rows
+                first, self.first = self.first, None
+                return first
+            return self.rng.random((2, self.dim))
+
+        def tell(self, x, y, sim_seconds=None):
+            i = int(np.argmax(y))
+            if y[i] > self.best_y:
+                self.best_x, self.best_y = x[i], float(y[i])
+
+        def best(self):
+            return self.best_x, self.best_y
+    """
+
+
+def test_a_learner_written_from_the_guide_learns_from_what_newborns_inherit(tmp_path):
+    learner = module(tmp_path, GUIDE_LEARNER, "learner")
+    file = tmp_path / "guide.toml"
+    file.write_text(one_generation("guide", 2).replace(
+        "[learning]\n", f'[learning]\nalgorithm = "{learner}:FromParents"\n')
+        + "[reproduction]\ninherit = true\n")
+    run = tol("evolve", file, "--db", "g.db", "--quiet", cwd=tmp_path)
+    assert run.code == 0, run.err
+    with sqlite3.connect(tmp_path / "g.db") as con:
+        rows = con.execute("SELECT i.born, i.status, i.initial, t.params FROM individuals i "
+                           "JOIN learning_runs r ON r.individual_id = i.id JOIN trials t ON "
+                           't.run_id = r.id AND t."index" = 0').fetchall()
+    inherited = [(json.loads(init), json.loads(first)) for born, status, init, first in rows
+                 if born == 1 and init is not None]
+    assert inherited and all(status == "learned" for _, status, _, _ in rows)
+    for init, first in inherited:  # each inheriting newborn's first trial is what it got
+        assert first == init[0]
