@@ -9,6 +9,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shlex
 import sqlite3
 import textwrap
 import uuid
@@ -284,3 +285,111 @@ def test_a_learner_written_from_the_guide_learns_from_what_newborns_inherit(tmp_
     assert inherited and all(status == "learned" for _, status, _, _ in rows)
     for init, first in inherited:  # each inheriting newborn's first trial is what it got
         assert first == init[0]
+
+
+HEAVY = """
+    from tol.genome.modules import FRONT_SLOT, LEFT_SLOT, ORIENTATIONS, RIGHT_SLOT, SLOTS
+    from tol.genome.modules import ModuleKind
+
+    HEAVY = ModuleKind(
+        "NAME", parts=("NAME_part",), child_slots=(FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT),
+        attach_slots=SLOTS, orientations=ORIENTATIONS, grown_orientations=(0,),
+        new_parts=(("NAME_part", (0.041, 0.041, 0.0355), 0.05),))
+    """
+
+
+def test_a_module_kind_named_in_a_file_is_recorded_read_by_every_command_and_checked(
+        tmp_path):
+    from tests.cli import tol_process
+    from tol.genome import add_module, new_genome
+    from tol.genome.io import genome_to_dict
+    from tol.genome.modules import FRONT_SLOT, KINDS, NEW_PARTS
+
+    kind = f"heavy_{uuid.uuid4().hex[:6]}"
+    name = module(tmp_path, HEAVY.replace("NAME", kind), "kinds")
+    g = new_genome("heavylegs")
+    for slot in (1, 2, 3):
+        add_module(g, "core", slot, f"h{slot}", "hinge")
+        add_module(g, f"h{slot}", FRONT_SLOT, f"b{slot}", kind)
+    # written before the kind exists in this process, as a researcher's file would be
+    (tmp_path / "heavylegs.json").write_text(json.dumps(genome_to_dict(g)))
+    file = tmp_path / "heavy.toml"
+    file.write_text(one_generation("heavy", 1).replace(
+        'initial = ["gecko7"]', 'initial = ["heavylegs.json"]')
+        + f'[body]\nkinds = ["{name}:HEAVY"]\n')
+    try:
+        run = tol("evolve", file, "--db", "k.db", "--quiet", cwd=tmp_path)
+        assert run.code == 0, run.err
+        with sqlite3.connect(tmp_path / "k.db") as con:
+            (sources,) = con.execute("SELECT sources FROM learning_runs LIMIT 1").fetchone()
+        record = json.loads(sources)[f"kind {kind}"]
+        assert record["name"] == f"{name}:HEAVY" and len(record["sha256"]) == 64
+        assert record["numbers"]["new_parts"] == [[f"{kind}_part", [0.041, 0.041, 0.0355], 0.05]]
+        # a fresh process reads the stored genomes and replays the champion from its file
+        best = tol_process("db", "best", "k.db", "-n", "1", "--json", cwd=tmp_path)
+        assert best.code == 0, best.err
+        (row,) = best.json()
+        words = shlex.split(row["simulate"])
+        replay = tol_process(*words[words.index("tol") + 1:], "--json", cwd=tmp_path)
+        assert replay.code == 0, replay.err
+        assert replay.json()["fitness"] == row["fitness"]
+        # the kind's mass changed: extending the run is refused, naming the kind
+        kind_file = tmp_path / f"{name}.py"
+        kind_file.write_text(kind_file.read_text().replace("0.05)", "0.08)"))
+        more = tol("evolve", file, "--db", "k.db", "--resume", "--generations", "2",
+                   cwd=tmp_path)
+        assert_refused(more, f"{name}:HEAVY is not the code", "has changed since")
+    finally:
+        KINDS.pop(kind, None)
+        NEW_PARTS.pop(f"{kind}_part", None)
+
+
+WIDE_SEARCH = SEARCH.replace("def __init__(self, dim, seed):",
+                             "def __init__(self, dim, seed, width=3):") \
+    .replace("self.rng.random((3, self.dim))", "self.rng.random((self.width, self.dim))") \
+    .replace("self.rng, self.dim = np.random.default_rng(seed), dim",
+             "self.rng, self.dim, self.width = np.random.default_rng(seed), dim, width") \
+    .replace("return {}", "return {'width': self.width}")
+
+
+def test_a_comparison_gives_each_learner_of_ones_own_its_own_options(tmp_path):
+    learner = module(tmp_path, WIDE_SEARCH, "learner")
+    file = tmp_path / "cmp.toml"
+    file.write_text(TINY_COMPARISON.replace('"LEARNER"', f'"bo", "{learner}:Search"')
+                    + f'[learning.options."{learner}:Search"]\nwidth = 2\n')
+    run = tol("compare", file, cwd=tmp_path)
+    assert run.code == 0, run.err
+    with sqlite3.connect(tmp_path / "cmp.db") as con:
+        records = dict(con.execute("SELECT algorithm, record FROM learning_runs"))
+    assert json.loads(records[f"{learner}:Search"]) == {"width": 2}
+    flat = TINY_COMPARISON.replace('"LEARNER"', f'"bo", "{learner}:Search"') \
+        + "[learning.options]\nwidth = 2\n"
+    file.write_text(flat)
+    assert_refused(tol("compare", file, cwd=tmp_path), "learning.options",
+                   '[learning.options."module:Class"]')
+
+
+def test_a_champion_of_a_terrain_with_options_replays_on_other_worlds(tmp_path):
+    terrain = module(tmp_path, """
+        def bumps(spec, seed, height=0.01):
+            spec.worldbody.add_geom(name="bump", type=6, size=[0.05, 0.05, height],
+                                    pos=[2, 2, height])
+        """, "terrain")
+    file = tmp_path / "e.toml"
+    file.write_text(one_generation("e", 1) + f'[world]\nterrain = "{terrain}:bumps"\n'
+                    "[world.options]\nheight = 0.02\n")
+    assert tol("evolve", file, "--db", "e.db", "--quiet", cwd=tmp_path).code == 0
+    run = tol("db", "best", "e.db", "-n", "1", "--worlds", f"flat,{terrain}:bumps",
+              "--export", "best", "--json", cwd=tmp_path)
+    assert run.code == 0, run.err
+    (row,) = run.json()
+    assert row["worlds"][f"{terrain}:bumps"] == row["fitness"]  # its own world, its options
+    assert set(row["worlds"]) == {"flat", f"{terrain}:bumps"}
+    edit(tmp_path, terrain)  # and a replay after the terrain changed is refused, storing none
+    before = sqlite3.connect(tmp_path / "e.db").execute(
+        "SELECT COUNT(*) FROM world_replays").fetchone()
+    assert_refused(tol("db", "best", "e.db", "-n", "1", "--worlds", f"{terrain}:bumps",
+                       "--export", "b2", cwd=tmp_path), f"{terrain}:bumps is not the code")
+    after = sqlite3.connect(tmp_path / "e.db").execute(
+        "SELECT COUNT(*) FROM world_replays").fetchone()
+    assert before == after and not (tmp_path / "b2").exists()

@@ -26,4 +26,4 @@ def load_learning(path: str | Path | None) -> RunConfig:
     path = find_experiment(path)
     data = load_toml(path, "configuration")
     whole = load_comparison(path) if "compare" in data else load_experiment(path)
-    return RunConfig(whole.learning, whole.world)
+    return RunConfig(whole.learning, whole.world, body=whole.body)

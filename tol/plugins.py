@@ -162,13 +162,15 @@ def _sha256(path: str) -> str:
 def source_from(stored: dict[str, Any]) -> Source:
     """A :class:`Source` from its stored form."""
     helpers = tuple(Helper(**h) for h in stored.get("helpers", ()))
-    return Source(**{k: v for k, v in stored.items() if k != "helpers"}, helpers=helpers)
+    known = {"name", "module", "file", "sha256"}  # a part's record may say more (its numbers)
+    return Source(**{k: v for k, v in stored.items() if k in known}, helpers=helpers)
 
 
 def check_same(stored: dict[str, Any] | None, now: Source, what: str) -> None:
     """A resume or replay runs the code that made the run, or is refused in one line. A
-    run stored before helpers were recorded is checked by its named file only."""
-    if not stored:
+    run stored before helpers were recorded is checked by its named file only; a part
+    stored under another name is another part (a replay on another terrain), not checked."""
+    if not stored or stored.get("name") != now.name:
         return
     if stored.get("sha256") not in (None, now.sha256):
         raise InputError(f"{what}: {now.name} is not the code that made it (module "

@@ -44,14 +44,15 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
         for r in rows:
             stem = file_stem(r["key"])
             gfile, wfile = folder / f"{stem}.genome.json", folder / f"{stem}.weights.json"
+            stored, sources, made = r.pop("run_config"), r.pop("sources"), r.pop("versions")
+            # the run's settings before the genome: they register the kinds of its [body]
+            run = None if stored is None else from_dict(RunConfig, upgrade_stored(stored))
             genome = genome_from_dict(r.pop("genome"))
             save_genome(genome, tmp / gfile.name)
             meta = {"genome_key": r["key"], "individual": r["id"],
                     "learning_run": r["learning_run"]}
-            stored, sources, made = r.pop("run_config"), r.pop("sources"), r.pop("versions")
-            if stored is not None and sources is not None:  # the trial that scored, its code
-                run = scoring_config(db, r["learning_run"],
-                                     from_dict(RunConfig, upgrade_stored(stored)))
+            if run is not None and sources is not None:  # the trial that scored, its code
+                run = scoring_config(db, r["learning_run"], run)
                 write_replay(tmp / wfile.name, genome, r["weights"], run, r["fitness"],
                              sources, made, **meta)
                 files = shlex.quote(str(wfile))

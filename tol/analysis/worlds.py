@@ -18,6 +18,7 @@ from tol.db.queries import best, experiment_id
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
+from tol.learn.config import check_sources, world_sources
 from tol.learn.store import stored_config
 from tol.sim.world import check_terrain_name
 from tol.trial.evaluate import Evaluator
@@ -38,15 +39,24 @@ def replay_on_worlds(db: Database, terrains: list[str], n: int,
     """Replay the ``n`` best individuals on each terrain; store and return one row per
     individual: its key, stored fitness and the fitness on every terrain."""
     exp = experiment_id(db, experiment)
-    rows = []
-    for r in best(db, n, exp):
+    champions = best(db, n, exp)
+    planned = []
+    for r in champions:  # every world checked before any is replayed or stored
         run = stored_config(r["run_config"])
+        worlds = [replace(run.world, terrain=terrain, resample="never",
+                          options=run.world.options if terrain == run.world.terrain else {})
+                  for terrain in terrains]  # a terrain's options are its own
+        for world in worlds:
+            check_sources(r["sources"], world_sources(world),
+                          f"the replay of {r['key']} in {db.url}")
+        planned.append((r, run, worlds))
+    rows = []
+    for r, run, worlds in planned:
         body = build_body(genome_from_dict(r["genome"]))
         weights = np.array(r["weights"], dtype=float)
         scores: dict[str, float] = {}
         with db.session() as s:
-            for terrain in terrains:
-                world = replace(run.world, terrain=terrain, resample="never")
+            for terrain, world in zip(terrains, worlds, strict=True):
                 (result,) = Evaluator(body, run.learning.trial, world=world).evaluate(weights)
                 scores[terrain] = result.value
                 s.add(WorldReplay(experiment_id=exp, individual_id=r["id"], terrain=terrain,

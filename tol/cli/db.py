@@ -87,8 +87,11 @@ def export_command(args: argparse.Namespace) -> None:
 
 def _open(arg: str):
     from tol.db.session import open_database
+    from tol.learn.store import register_stored_kinds
 
-    return open_database(arg, create=False)
+    db = open_database(arg, create=False)
+    register_stored_kinds(db)  # its genomes may use module kinds of the user's
+    return db
 
 
 def summary_command(args: argparse.Namespace) -> None:
@@ -120,12 +123,13 @@ def best_command(args: argparse.Namespace) -> None:
 
         terrains = parse_worlds(args.worlds)
     db = _open(args.db)
-    rows = export_best(db, args.n, args.experiment, args.export)
     replays = []
-    if terrains:
+    if terrains:  # first: a replay refused (changed code) leaves no files behind
         from tol.analysis.worlds import format_worlds, replay_on_worlds
 
         replays = replay_on_worlds(db, terrains, args.n, args.experiment)
+    rows = export_best(db, args.n, args.experiment, args.export)
+    if replays:
         for r, w in zip(rows, replays, strict=True):
             r["worlds"] = w["worlds"]
     if args.json:

@@ -82,8 +82,8 @@ def learn_command(args: argparse.Namespace) -> int | None:
     if args.resume is None:
         if args.genome is None:
             raise InputError("a GENOME is needed (or --resume RUN_ID)")
+        cfg = configured(load_learning(args.config), args, RUN_FLAGS)  # registers [body] kinds
         genome = read_genome(args.genome)
-        cfg = configured(load_learning(args.config), args, RUN_FLAGS)
         db, run_id = new_run(args.db, genome, cfg)
     else:
         given = settings_given(args, RUN_FLAGS)

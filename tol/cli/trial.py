@@ -81,6 +81,7 @@ def controller(args: argparse.Namespace):
     if args.seed is not None:
         check_seed("--seed", args.seed)
     held, replay = replay_of(args.genome, args.weights)
+    run = trial_settings(args, replay)  # before the genome: [body] registers its kinds
     body = build_body(read_genome(args.genome) if held is None else held)
     n = CPGNetwork.from_body(body).n_params
     if replay is not None:
@@ -90,7 +91,6 @@ def controller(args: argparse.Namespace):
                              f"takes {n}")
     else:
         params = np.random.default_rng(0 if args.seed is None else args.seed).random(n)
-    run = trial_settings(args, replay)
     if replay is not None:
         check_replay_code(replay, run)
     return body, params, replay, run

@@ -16,6 +16,7 @@ from tol.config import MAX_SEED, ConfigError, Node, in_file, load_with_table, se
 from tol.errors import InputError
 from tol.execution.base import ExecutionConfig
 from tol.genome.io import SEED_ROBOTS, load_genome
+from tol.genome.kinds import BodyConfig
 from tol.learn.config import LearningConfig, RunConfig
 from tol.learn.registry import check_learner_name
 from tol.places import REPETITION_SEEDS, RESULTS, database_of, results_of
@@ -46,8 +47,6 @@ class CompareConfig(Node):
         for key in ("robots", "algorithms", "seeds"):
             if not getattr(self, key):
                 raise ConfigError(key, "must not be empty")
-        for r in self.robots:
-            check_genome(r, "robots")
         for a in self.algorithms:
             try:
                 check_learner_name(a)
@@ -67,7 +66,12 @@ class ComparisonConfig(Node):
     compare: CompareConfig = setting(CompareConfig, "what is compared")
     learning: LearningConfig = setting(LearningConfig, "the settings every learner shares")
     world: WorldConfig = setting(WorldConfig, "the task")
+    body: BodyConfig = setting(BodyConfig, "module kinds of your own")
     execution: ExecutionConfig = setting(ExecutionConfig, "where the runs run")
+
+    def check(self) -> None:
+        for r in self.compare.robots:  # here, once [body] has registered its kinds
+            check_genome(r, "compare.robots")
 
     @property
     def robot_names(self) -> list[str]:
@@ -81,7 +85,8 @@ class ComparisonConfig(Node):
             results_of(self.compare.name)
 
     def run_config(self, algorithm: str, seed: int) -> RunConfig:
-        return RunConfig(replace(self.learning, algorithm=algorithm), self.world, seed)
+        return RunConfig(replace(self.learning, algorithm=algorithm), self.world, seed,
+                         self.body)
 
 
 def load_comparison(path: str | Path) -> ComparisonConfig:

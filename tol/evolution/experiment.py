@@ -34,7 +34,8 @@ from tol.config import (
 from tol.evolution.reproduction import ReproductionConfig
 from tol.execution.base import ExecutionConfig
 from tol.genome.io import SEED_ROBOTS
-from tol.learn.config import IMPLIED, LearningConfig, RunConfig
+from tol.genome.kinds import BodyConfig
+from tol.learn.config import IMPLIED, LearningConfig, RunConfig, sources_of
 from tol.places import database_of
 from tol.shipped import find_experiment
 from tol.sim.names import check_genome
@@ -97,6 +98,7 @@ class ExperimentConfig(Node):
     reproduction: ReproductionConfig = setting(ReproductionConfig, "morphogenesis")
     learning: LearningConfig = setting(LearningConfig, "infancy")
     world: WorldConfig = setting(WorldConfig, "the task")
+    body: BodyConfig = setting(BodyConfig, "module kinds of your own")
     execution: ExecutionConfig = setting(ExecutionConfig, "where the work runs")
 
     def check(self) -> None:
@@ -130,7 +132,13 @@ class ExperimentConfig(Node):
     def run_config(self, seed: int, generation: int) -> RunConfig:
         """A newborn's learning run: in the world of its generation (the changes up to
         it applied), its terrain seed its own where the experiment resamples per newborn."""
-        return RunConfig(self.learning, self.world.at(generation).for_run(seed), seed)
+        return RunConfig(self.learning, self.world.at(generation).for_run(seed), seed,
+                         self.body)
+
+    def sources(self) -> dict[str, dict[str, Any]]:
+        """The code of every part of the user's the experiment runs (scheduled worlds and
+        module kinds included), resolved now: stored with it, checked on resume."""
+        return sources_of(self.learning, self.world, self.body)
 
     def stored(self) -> dict[str, Any]:
         """What is stored with the experiment and compared on resume: what it computes."""

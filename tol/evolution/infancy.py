@@ -44,8 +44,8 @@ def learn_newborn(job: InfancyJob) -> InfancyResult:
     # BLAS summation order depends on its thread count: one thread everywhere keeps the
     # GP's arithmetic, and so the whole run, identical across executors.
     with threadpool_limits(limits=JOB_THREADS):
+        cfg = from_dict(RunConfig, job.learn)  # first: it registers the kinds of [body]
         body = build_body(genome_from_dict(job.genome))
-        cfg = from_dict(RunConfig, job.learn)
         trials: list[dict[str, Any]] = []
         initial = None if job.initial is None else np.atleast_2d(np.array(job.initial))
         outcome = learn(body, cfg, workers=1, initial=initial,

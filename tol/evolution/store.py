@@ -26,7 +26,7 @@ from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, upgrade_stored
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_from_dict
-from tol.learn.config import RunConfig, check_sources, sources_of
+from tol.learn.config import RunConfig, check_sources
 from tol.learn.store import apply_outcome
 from tol.versions import check_versions, versions
 
@@ -37,8 +37,7 @@ def check_code(db: Database, exp: ExperimentConfig) -> None:
     with db.session() as s:
         row = s.scalars(select(Experiment).where(Experiment.name == exp.name)
                         .order_by(Experiment.id.desc())).first()
-        check_sources(row.sources, sources_of(exp.learning, exp.world),
-                      f"stored experiment {exp.name!r} in {db.url}")
+        check_sources(row.sources, exp.sources(), f"stored experiment {exp.name!r} in {db.url}")
 
 
 def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
@@ -65,7 +64,7 @@ def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
             raise InputError(f"{what} was run with other settings ({', '.join(changed)}); "
                              "resume it with the same file and overrides (or more "
                              "--generations), or start a new one without --resume")
-        check_sources(row.sources, sources_of(exp.learning, exp.world), what)
+        check_sources(row.sources, exp.sources(), what)
         check_versions(row.versions, what, exact)
         claim(db, Experiment, row.id, what)
         with db.session() as s:
@@ -78,7 +77,7 @@ def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
             return row.id, row.generation
     with db.session() as s:
         row = Experiment(name=exp.name, config=config, seed=exp.seed, lease=holder(),
-                         heartbeat=now(), sources=sources_of(exp.learning, exp.world),
+                         heartbeat=now(), sources=exp.sources(),
                          versions=versions())
         s.add(row)
         s.commit()

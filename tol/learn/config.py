@@ -13,13 +13,14 @@ from typing import Any
 
 from tol.config import MAX_SEED, ConfigError, Node, fill_absent, setting
 from tol.errors import InputError
+from tol.genome.kinds import BodyConfig, kind_sources
 from tol.learn.base import MAX_BUDGET
 from tol.learn.bea import BEAConfig
 from tol.learn.bo import BOConfig
 from tol.learn.cmaes import CMAESConfig
 from tol.learn.ea import EAConfig
 from tol.learn.registry import check_learner_name, learner_names, resolve
-from tol.plugins import check_same, is_user_name, source_from
+from tol.plugins import USER_NAME, check_same, is_user_name, source_from
 from tol.sim.world import resolve_terrain
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.task import resolve_task
@@ -38,16 +39,32 @@ class LearningConfig(Node):
     bea: BEAConfig = setting(BEAConfig, "the BEA's switch and transfer")
     cmaes: CMAESConfig = setting(CMAESConfig, "CMA-ES")
     options: dict[str, Any] = setting(dict, "a learner of your own: the keyword arguments "
-                                      "it is built with")
+                                      "it is built with; or one table per learner of your "
+                                      "own, [learning.options.\"module:Class\"], as a "
+                                      "comparison of several needs")
 
     def check(self) -> None:
         try:
             check_learner_name(self.algorithm)
         except InputError as e:
             raise ConfigError("algorithm", str(e)) from None
-        if self.options and not is_user_name(self.algorithm):
+        if self.options and not self.per_learner and not is_user_name(self.algorithm):
             raise ConfigError("options", f"only for a learner of your own (module:Class), not "
-                              f"{self.algorithm!r}")
+                              f"{self.algorithm!r}; a comparison gives each of yours a table "
+                              "of its own: [learning.options.\"module:Class\"]")
+
+    @property
+    def per_learner(self) -> bool:
+        """Whether ``options`` holds one table per learner of the user's (by name)."""
+        return bool(self.options) and all(
+            USER_NAME.match(k) and isinstance(v, dict) for k, v in self.options.items())
+
+    def own_options(self) -> dict[str, Any]:
+        """The keyword arguments the run's learner is built with: the ``[learning.options]``
+        table, or the learner's own table in a per-learner one (none if it has none)."""
+        if self.per_learner:
+            return dict(self.options.get(self.algorithm, {}))
+        return dict(self.options)
 
 
 @dataclass(frozen=True)
@@ -57,16 +74,20 @@ class RunConfig(Node):
     learning: LearningConfig = setting(LearningConfig, "the learner and its trials")
     world: WorldConfig = setting(WorldConfig, "the task")
     seed: int = setting(0, "the run's random seed", low=0, high=MAX_SEED)
+    body: BodyConfig = setting(BodyConfig, "module kinds of your own")
 
     def sources(self) -> dict[str, dict[str, Any]]:
-        """The code of the run's learner, task and terrain (names; file and hash for
-        user code), resolved now: stored with the run."""
-        return sources_of(self.learning, self.world)
+        """The code of the run's learner, task, terrain and module kinds (names; file and
+        hash for user code), resolved now: stored with the run."""
+        return sources_of(self.learning, self.world, self.body)
 
 
-def sources_of(learning: LearningConfig, world: WorldConfig) -> dict[str, dict[str, Any]]:
-    """The code of a learner and of its world (:func:`world_sources`), as stored."""
-    return {"learner": resolve(learning.algorithm).source.to_dict(), **world_sources(world)}
+def sources_of(learning: LearningConfig, world: WorldConfig, body: BodyConfig
+               ) -> dict[str, dict[str, Any]]:
+    """The code of a learner, of its world (:func:`world_sources`) and of the module kinds
+    of the user's, as stored."""
+    return {"learner": resolve(learning.algorithm).source.to_dict(), **world_sources(world),
+            **kind_sources(body)}
 
 
 def world_sources(world: WorldConfig) -> dict[str, dict[str, Any]]:

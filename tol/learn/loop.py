@@ -39,7 +39,7 @@ def check_buildable(body: Body, run: RunConfig) -> None:
     """The run's parts load and its learner builds for this body (one line if not), before
     anything is stored or simulated."""
     resolved = resolve(run.learning.algorithm)
-    check_options(resolved, run.learning.options)
+    check_options(resolved, run.learning.own_options())
     resolve_task(run.world.task)
     check_builder(run.world.terrain, run.world.options)
     dim = CPGNetwork.from_body(body).n_params

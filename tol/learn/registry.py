@@ -78,7 +78,7 @@ class Resolved:
               record: dict[str, Any] | None = None) -> Optimizer:
         if not self.user:
             return self.cls.from_settings(dim, seed, learning, initial, record)
-        kwargs = dict(learning.options)
+        kwargs = learning.own_options()
         if initial is not None and "initial" in _parameters(self.cls):
             kwargs["initial"] = initial
         try:

@@ -80,14 +80,14 @@ def read_replay(path: str | Path) -> Replay:
     fitness = data.get("fitness")
     if isinstance(fitness, bool) or not isinstance(fitness, int | float):
         raise InputError(f"{path}: 'fitness' is missing or not a number")
+    try:  # the run first: it registers the module kinds of its [body]
+        run = from_dict(RunConfig, upgrade_stored(fields["run"]))
+    except (ConfigError, InputError) as e:
+        raise InputError(f"{path}: {REPLAY}.run: {e}") from None
     try:
         genome = genome_from_dict(fields["genome"])
     except InputError as e:
         raise InputError(f"{path}: {REPLAY}.genome: {e}") from None
-    try:
-        run = from_dict(RunConfig, upgrade_stored(fields["run"]))
-    except (ConfigError, InputError) as e:
-        raise InputError(f"{path}: {REPLAY}.run: {e}") from None
     return Replay(found, weights, genome, run, fields["sources"], float(fitness))
 
 

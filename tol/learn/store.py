@@ -17,6 +17,7 @@ from tol.db.queries import stored_id
 from tol.db.session import Database, genome_hash, open_database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
+from tol.genome.kinds import load_kind
 from tol.learn.base import Optimizer
 from tol.learn.config import RunConfig, check_sources, upgrade_stored
 from tol.learn.loop import Outcome, TrialRow, check_buildable, learn, learner_record
@@ -132,7 +133,7 @@ def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, RunCon
         run = s.get(LearningRun, run_id)
         if run is None:
             raise InputError(f"there is no learning run {run_id} in {db.url}")
-        genome = genome_from_dict(run.genome.graph)
+        graph = run.genome.graph
         trials = s.scalars(select(TrialRecord).where(TrialRecord.run_id == run_id)
                            .order_by(TrialRecord.index)).all()
         if [t.index for t in trials] != list(range(len(trials))):
@@ -140,7 +141,8 @@ def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, RunCon
         history = [(np.array(t.params, dtype=float), t.fitness) for t in trials]
         s.expunge(run)
     try:
-        cfg = stored_config(run.config)
+        cfg = stored_config(run.config)  # first: it registers the kinds of its [body]
+        genome = genome_from_dict(graph)
     except InputError as e:
         raise InputError(f"learning run {run_id} in {db.url}: {e}") from None
     return run, genome, cfg, history
@@ -219,3 +221,15 @@ def run_summary(db: Database, run_id: int) -> dict:
                 "simulation_seconds": run.simulation_seconds, "record": run.record or {},
                 "optimizer_share": run.optimizer_seconds / max(run.wall_seconds, 1e-12),
                 "database": db.url}
+
+
+def register_stored_kinds(db: Database) -> None:
+    """Register every module kind of the user's that the database's runs name in their
+    ``[body]``, so that commands reading its genomes (``tol db best``, ``tol report``)
+    read them as the runs did; one line if such a kind's code no longer loads."""
+    with db.session() as s:
+        configs = s.scalars(select(LearningRun.config)).all()
+    names = {k for c in configs if isinstance(c, dict)
+             for k in (c.get("body") or {}).get("kinds", ())}
+    for name in sorted(names):
+        load_kind(name)
