@@ -6,6 +6,7 @@ import json
 import sqlite3
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.cli import assert_refused, one_generation, tol
@@ -53,7 +54,7 @@ def test_each_generation_learns_in_its_world_and_the_database_says_so(tmp_path):
     summary = tol("db", "summary", "c.db", "--json", cwd=tmp_path).json()
     assert [g["world"]["terrain"] for g in summary["generations"]] == ["flat", "rough", "rough"]
     text = tol("db", "summary", "c.db", cwd=tmp_path).out
-    assert "rough (directed)" in text.splitlines()[-1]
+    assert "rough (directed)" in text and "survivors were re-scored" in text
     seeds = {s for (s,) in rows(tmp_path / "c.db", "SELECT world_seed FROM trials")}
     assert seeds == {None, 4}  # flat trials have no terrain; the rough ones its seed
 
@@ -142,3 +143,38 @@ def test_champions_are_replayed_on_every_named_world_and_stored(tmp_path):
     assert text.splitlines()[0].split() == ["individual", "learned", "on", "stored", "hills"]
     assert_refused(tol("db", "best", "e.db", "--worlds", "moon", cwd=tmp_path),
                    "unknown terrain 'moon'")
+
+
+@pytest.mark.parametrize("mode", ["rescore", "keep"])
+def test_survivors_are_scored_in_the_world_they_live_in(tmp_path, mode):
+    from tol.body import build_body
+    from tol.evolution.experiment import load_experiment
+    from tol.genome.io import genome_from_dict
+    from tol.trial.evaluate import Evaluator
+
+    file = tmp_path / "c.toml"
+    file.write_text(CHANGING.replace("[population]", f"[selection]\nworld_change = '{mode}'\n"
+                                     "[population]"))
+    run = tol("evolve", file, "--db", "c.db", "--quiet", cwd=tmp_path)
+    assert run.code == 0, run.err
+    members = rows(tmp_path / "c.db", "SELECT p.generation, p.fitness, i.fitness, i.born, "
+                   "i.weights, g.graph, r.seed FROM population p JOIN individuals i ON "
+                   "i.id = p.individual_id JOIN genomes g ON g.id = i.genome_id JOIN "
+                   "learning_runs r ON r.individual_id = i.id")
+    older = [m for m in members if m[3] < m[0] and m[0] >= 1 and m[3] < 1]  # flat-born, later
+    assert older, "no parent survived the change: the test shows nothing"
+    if mode == "keep":
+        assert all(m[1] is None for m in members)
+        return
+    exp = load_experiment(file)
+    for gen, now, learned, _, weights, graph, seed in older:
+        world = exp.world.at(gen).for_run(seed)
+        (replay,) = Evaluator(build_body(genome_from_dict(json.loads(graph))),
+                              exp.learning.trial, world=world).evaluate(
+            np.array(json.loads(weights)))
+        assert now == replay.value != learned  # its score on rough ground, not on flat
+    summary = tol("db", "summary", "c.db", "--json", cwd=tmp_path).json()
+    best = {g["generation"]: g["best"] for g in summary["generations"]}
+    for gen in (1, 2):
+        assert best[gen] == max(m[1] if m[1] is not None else m[2]
+                                for m in members if m[0] == gen)

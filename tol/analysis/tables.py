@@ -63,4 +63,10 @@ def format_summary(result: dict[str, Any]) -> str:
                  for row in rows)
     if result.get("failed_individuals"):
         lines.append(f"{result['failed_individuals']} newborns could not learn")
+    if len({str(g.get("world")) for g in result["generations"]}) > 1 and not blocks:
+        lines.append("the world changed: survivors were re-scored in each new world before "
+                     "selection (selection.world_change = 'rescore')"
+                     if result.get("world_change") == "rescore" else
+                     "the world changed: survivors kept the fitness of the world they learned "
+                     "in (selection.world_change = 'keep')")
     return "\n".join(lines)

@@ -134,11 +134,19 @@ def _add_column(op: Operations, table: str, column: sa.Column) -> None:
         op.add_column(table, column)
 
 
+def rescored_members(op: Operations, dialect: str) -> None:
+    """Version 5: a population member's fitness in its generation's world (a survivor
+    re-scored after the world changed); NULL, as for every member before, is its learned
+    fitness."""
+    _add_column(op, "population", sa.Column("fitness", sa.Float(), nullable=True))
+
+
 # version -> the step that makes it from the one before
 MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
     2: wide_seeds_and_names,
     3: births_and_leases,
     4: open_parts,
+    5: rescored_members,
 }
 SCHEMA_VERSION = max(MIGRATIONS)
 

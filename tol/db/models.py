@@ -133,6 +133,9 @@ class PopulationMember(Base):
     experiment_id: Mapped[int] = mapped_column(ForeignKey("experiments.id"), primary_key=True)
     generation: Mapped[int] = mapped_column(Integer, primary_key=True)
     individual_id: Mapped[int] = mapped_column(ForeignKey("individuals.id"), primary_key=True)
+    # its fitness in this generation's world where that differs from the one it learned in
+    # (a survivor re-scored after a world change); NULL: its learned fitness
+    fitness: Mapped[float | None] = mapped_column(Float, default=None)
 
 
 class LearningRun(Base):

@@ -56,8 +56,9 @@ def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
     with db.session() as s:
         exp = s.get(Experiment, exp_id)
         rows = s.execute(
-            select(PopulationMember.generation, Individual.fitness, GenomeRecord.hash,
-                   GenomeRecord.graph)
+            select(PopulationMember.generation,  # re-scored in its generation's world, or learned
+                   func.coalesce(PopulationMember.fitness, Individual.fitness),
+                   GenomeRecord.hash, GenomeRecord.graph)
             .join(Individual, Individual.id == PopulationMember.individual_id)
             .join(GenomeRecord, GenomeRecord.id == Individual.genome_id)
             .where(PopulationMember.experiment_id == exp_id)
@@ -66,10 +67,14 @@ def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
             Individual.experiment_id == exp_id).group_by(Individual.born)).all())
         failed = s.scalar(select(func.count()).where(Individual.experiment_id == exp_id,
                                                      Individual.status == Status.FAILED))
-        mode = (exp.config.get("selection") or {}).get("mode", "generational")
+        selection = exp.config.get("selection") or {}
+        mode = selection.get("mode", "generational")
+        rescored = s.scalar(select(func.count()).where(PopulationMember.experiment_id == exp_id,
+                                                       PopulationMember.fitness.is_not(None)))
         world = stored_world(exp.config)
         info = {"experiment": exp_id, "name": exp.name, "seed": exp.seed, "status": exp.status,
                 "mode": mode, "generations_completed": exp.generation + 1,
+                "world_change": selection.get("world_change", "keep"), "rescored": rescored,
                 "failed_individuals": failed}
     gens: dict[int, list] = {}
     for gen, fit, digest, graph in rows:

@@ -56,7 +56,7 @@ def evolve_asynchronously(exp: ExperimentConfig, db: Database, exp_id: int, last
     """Run the births after block ``last`` (0: generation 0 only) to the experiment's end."""
     per_block = exp.population.offspring
     total = exp.generations * per_block
-    pop = population_of(db, exp_id, last)
+    pop, _ = population_of(db, exp_id, last)
     dead: list[int] = []  # left the population since the last recorded block
     block_start = time.perf_counter()
 

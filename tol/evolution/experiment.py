@@ -83,6 +83,10 @@ class SelectionConfig(Node):
         "generational", "'generational' (elitism parents + the best offspring) or "
         "'steady-state' (the best of parents and offspring, mu + lambda)")
     elitism: int = setting(1, "parents that survive a generational replacement", low=0)
+    world_change: Literal["rescore", "keep"] = setting(
+        "rescore", "when [[world.changes]] changes the world: 'rescore' replays every "
+        "survivor's learned controller in the new world before selection (no new learning), "
+        "or 'keep' the fitness from the world it learned in")
 
 
 @dataclass(frozen=True)
@@ -149,7 +153,11 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
     """An experiment's stored configuration as today's tree reads it: settings added since
     take the value that does what the experiment did then (settings whose default does
     what was done then, such as ``world.terrain``, take their default)."""
-    data = fill_absent(stored, {"selection.mode": "generational", **IMPLIED})
+    # survivors kept their fitness across world changes before world_change existed; with
+    # no change the setting does nothing, so such an experiment takes the default
+    kept = "keep" if (stored.get("world") or {}).get("changes") else "rescore"
+    data = fill_absent(stored, {"selection.mode": "generational",
+                                "selection.world_change": kept, **IMPLIED})
     try:
         return from_dict(ExperimentConfig, data).stored()
     except ConfigError:

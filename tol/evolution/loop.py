@@ -29,6 +29,7 @@ from tol.evolution.asynchronous import evolve_asynchronously
 from tol.evolution.births import Newborn, initial_newborns, job_of, offspring, rank_key
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
+from tol.evolution.rescore import rescore, world_changed
 from tol.evolution.results import Pace, describe, settle
 from tol.evolution.store import (
     best_trials,
@@ -89,8 +90,9 @@ def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: i
                        executor: Executor, log: Callable[[str], None],
                        learner: Callable[[InfancyJob], InfancyResult], pace: Pace,
                        failures: Counter) -> None:
-    """The generations after ``last``: each one's newborns learn, then survivors."""
-    pop = population_of(db, exp_id, last)
+    """The generations after ``last``: each one's newborns learn, then survivors (the
+    parents re-scored first where the world changed and the experiment asks for it)."""
+    pop, rescored = population_of(db, exp_id, last)
     for gen in range(last + 1, exp.generations + 1):
         t = time.perf_counter()
         log(f"generation {gen}: {exp.population.offspring} newborns")
@@ -98,10 +100,16 @@ def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: i
         children, learned = infancy(db, exp_id, exp, born,
                                     executor, log, learner)
         pace.add(len(children), learned)
+        if exp.selection.world_change == "rescore" and world_changed(exp, gen):
+            before = max(p.fitness for p in pop)
+            rescored = rescore(db, exp, pop, gen)
+            log(f"generation {gen}: the world changed; {len(pop)} parents re-scored in it "
+                f"(best {before:.3f} -> {max(rescored.values()):.3f})")
         new = survivors(exp, pop, children)
         alive = {p.id for p in new}
         died = [p.id for p in pop + children if p.id not in alive]
-        record_generation(db, exp_id, gen, [p.id for p in new], died)
+        record_generation(db, exp_id, gen, [p.id for p in new], died,
+                          {i: f for i, f in rescored.items() if i in alive})
         pop = new
         log(f"{describe(gen, pop, time.perf_counter() - t)}; {pace.text()}")
 

@@ -173,26 +173,36 @@ def best_trials(db: Database, individual: Individual, n: int) -> list[np.ndarray
 
 
 def record_generation(db: Database, exp_id: int, generation: int, alive: list[int],
-                      died: list[int]) -> None:
-    """The population of a generation, the deaths it brought, the experiment's progress."""
+                      died: list[int], rescored: dict[int, float] | None = None) -> None:
+    """The population of a generation (with the fitness of members re-scored in a world
+    other than the one they learned in), the deaths it brought, the experiment's
+    progress."""
+    rescored = rescored or {}
     with db.session() as s:
         s.add_all(PopulationMember(experiment_id=exp_id, generation=generation,
-                                   individual_id=i) for i in alive)
+                                   individual_id=i, fitness=rescored.get(i)) for i in alive)
         for i in died:
             s.get(Individual, i).died = generation
         s.get(Experiment, exp_id).generation = generation
         s.commit()
 
 
-def population_of(db: Database, exp_id: int, generation: int) -> list[Individual]:
+def population_of(db: Database, exp_id: int, generation: int
+                  ) -> tuple[list[Individual], dict[int, float]]:
+    """A generation's members, and the fitness of those re-scored in its world: set on the
+    (detached) members too, so that selection ranks them by the world they live in."""
     with db.session() as s:
-        rows = s.scalars(select(Individual).join(
+        rows = s.execute(select(Individual, PopulationMember.fitness).join(
             PopulationMember, PopulationMember.individual_id == Individual.id).where(
             PopulationMember.experiment_id == exp_id,
             PopulationMember.generation == generation).order_by(Individual.id)).all()
-        for r in rows:
+        for r, _ in rows:
             _ = r.genome
-        return list(rows)
+        s.expunge_all()
+    rescored = {r.id: f for r, f in rows if f is not None}
+    for r, _ in rows:
+        r.fitness = rescored.get(r.id, r.fitness)
+    return [r for r, _ in rows], rescored
 
 
 def finish_experiment(db: Database, exp_id: int, status: str, error: str | None = None) -> None:
