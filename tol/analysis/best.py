@@ -15,7 +15,7 @@ from tol.db.session import Database, absolute_url, sqlite_path
 from tol.files import atomic_folder, file_stem
 from tol.genome.io import genome_from_dict, save_genome
 from tol.learn.config import RunConfig, upgrade_stored
-from tol.learn.replay import replay_command, scoring_config, write_replay
+from tol.learn.replay_file import replay_command, scoring_config, write_replay
 from tol.places import EXPORT_FOLDER
 
 
@@ -33,7 +33,7 @@ def export_folder(db: Database, experiment: int) -> Path:
 def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
                 folder: str | Path | None = None) -> list[dict[str, Any]]:
     """Write the ``n`` best individuals' replay files (genome, weights, the settings of
-    the trial that scored, the code that made them: :mod:`tol.learn.replay`) and genome
+    the trial that scored, the code that made them: :mod:`tol.learn.replay_file`) and genome
     files to ``folder`` (default :func:`export_folder`); return them as
     :func:`tol.db.queries.best` does, with the files and the ``tol simulate`` and ``tol
     render`` commands in place of the genome."""

@@ -38,7 +38,7 @@ from tol.files import atomic_folder, atomic_path, file_stem
 from tol.genome.io import load_genome
 from tol.learn.config import RunConfig
 from tol.learn.config import upgrade_stored as upgrade_run
-from tol.learn.replay import read_replay
+from tol.learn.replay_file import read_replay
 from tol.trial.film import film_trial, picture_body
 
 PICTURE = (320, 240)

@@ -108,7 +108,7 @@ def learn_command(args: argparse.Namespace) -> int | None:
     if not ran:
         sys.stderr.write(f"run {run_id} is complete; nothing to do\n")
     if args.output:
-        from tol.learn.replay import export_run
+        from tol.learn.replay_file import export_run
 
         export_run(db, run_id, args.output,
                    command="tol " + " ".join(shlex.quote(a) for a in sys.argv[1:]))

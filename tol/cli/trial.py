@@ -15,7 +15,7 @@ from tol.configfiles import load_learning
 from tol.errors import InputError
 from tol.files import VIDEO_SUFFIXES, output_file
 from tol.learn.config import RunConfig
-from tol.learn.replay import Replay, check_replay_code, replay_of
+from tol.learn.replay_file import Replay, check_replay_code, replay_of
 from tol.sim.render import MAX_STRIP, STRIP_FRAMES, VIDEO_SIZE, check_size
 
 
