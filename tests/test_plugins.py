@@ -136,7 +136,8 @@ def test_a_learner_of_ones_own_is_built_from_the_options_and_recorded(tmp_path):
     learner = json.loads(sources)["learner"]
     digest = __import__("hashlib").sha256((tmp_path / f"{name}.py").read_bytes()).hexdigest()
     assert learner == {"name": f"{name}:Search", "module": name,
-                       "file": str((tmp_path / f"{name}.py").resolve()), "sha256": digest}
+                       "file": str((tmp_path / f"{name}.py").resolve()), "sha256": digest,
+                       "helpers": []}  # it imports no module of the user's
     phases = {p for (p,) in stored(tmp_path / "r.db", "SELECT phase FROM trials")}
     assert phases == {"RS"}
 

@@ -393,3 +393,35 @@ def test_a_champion_of_a_terrain_with_options_replays_on_other_worlds(tmp_path):
     after = sqlite3.connect(tmp_path / "e.db").execute(
         "SELECT COUNT(*) FROM world_replays").fetchone()
     assert before == after and not (tmp_path / "b2").exists()
+
+
+def test_changed_code_accepted_on_request_is_said_recorded_and_tabled(tmp_path):
+    task, helper = task_with_helper(tmp_path)
+    args = ["learn", "gecko7", "--set", f"world.task={task}", "--db", "a.db", *SMALL]
+    assert tol(*args, cwd=tmp_path).code == 0
+    with sqlite3.connect(tmp_path / "a.db") as con:
+        con.execute("UPDATE learning_runs SET status = 'interrupted'")
+        con.execute('DELETE FROM trials WHERE "index" >= 6')
+    edit(tmp_path, helper)
+    resume = ["learn", "--resume", "1", "--db", "a.db", "--quiet"]
+    assert_refused(tol(*resume, cwd=tmp_path), f"helper module {helper}")
+    accepted = tol(*resume, "--accept-changed-code", cwd=tmp_path)
+    assert accepted.code == 0, accepted.err
+    assert "accepted (--accept-changed-code)" in accepted.err
+    with sqlite3.connect(tmp_path / "a.db") as con:
+        (sources,) = con.execute("SELECT sources FROM learning_runs").fetchone()
+    sources = json.loads(sources)
+    (old,) = sources["replaced"]
+    then = {h["module"]: h["sha256"] for h in old["task"]["helpers"]}
+    now = {h["module"]: h["sha256"] for h in sources["task"]["helpers"]}
+    assert then[helper] != now[helper]  # both codes recorded
+    # a comparison that reuses a run of changed code says so in its table
+    learner = module(tmp_path, SEARCH, "learner")
+    file = tmp_path / "cmp.toml"
+    file.write_text(TINY_COMPARISON.replace("LEARNER", f"{learner}:Search"))
+    assert tol("compare", file, cwd=tmp_path).code == 0
+    edit(tmp_path, learner)
+    again = tol("compare", file, "--accept-changed-code", cwd=tmp_path)
+    assert again.code == 0, again.err
+    table = (tmp_path / "out" / "table.md").read_text()
+    assert "1 of the runs went on after code of the user's changed" in table

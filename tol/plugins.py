@@ -19,7 +19,9 @@ import re
 import site
 import sys
 import sysconfig
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import asdict, dataclass
 from functools import cache
 from pathlib import Path
@@ -65,8 +67,10 @@ class Source:
     helpers: tuple[Helper, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
+        """As stored; user code always lists its helpers (a run stored before they were
+        recorded has no ``helpers`` and is checked by its named file only)."""
         d = {k: v for k, v in asdict(self).items() if v is not None and k != "helpers"}
-        if self.helpers:
+        if self.module is not None:
             d["helpers"] = [asdict(h) for h in self.helpers]
         return d
 
@@ -166,25 +170,55 @@ def source_from(stored: dict[str, Any]) -> Source:
     return Source(**{k: v for k, v in stored.items() if k in known}, helpers=helpers)
 
 
-def check_same(stored: dict[str, Any] | None, now: Source, what: str) -> None:
-    """A resume or replay runs the code that made the run, or is refused in one line. A
-    run stored before helpers were recorded is checked by its named file only; a part
-    stored under another name is another part (a replay on another terrain), not checked."""
+# within accepting_changed_code(): the changes accepted so far (None: changes are refused)
+_ACCEPTED: ContextVar[list[str] | None] = ContextVar("accepted", default=None)
+
+
+@contextmanager
+def accepting_changed_code() -> Iterator[list[str]]:
+    """Within, a resume, reuse or replay whose user code changed since is said in one line
+    on stderr and goes on instead of being refused (``--accept-changed-code``); the
+    callers that store runs then record the new sources beside the old ones. Yields the
+    lines of the changes accepted."""
+    token = _ACCEPTED.set([])
+    try:
+        yield _ACCEPTED.get()
+    finally:
+        _ACCEPTED.reset(token)
+
+
+def _changed(line: str) -> bool:
+    """Refuse a change of code, or (accepting) note it and return True."""
+    accepted = _ACCEPTED.get()
+    if accepted is None:
+        raise InputError(line)
+    accepted.append(line)
+    sys.stderr.write(f"note: {line}; accepted (--accept-changed-code): the new code is "
+                     "recorded beside the old\n")
+    return True
+
+
+def check_same(stored: dict[str, Any] | None, now: Source, what: str) -> bool:
+    """A resume or replay runs the code that made the run, or is refused in one line (or,
+    accepting changed code, noted: then True). A run stored before helpers were recorded
+    is checked by its named file only; a part stored under another name is another part
+    (a replay on another terrain), not checked."""
     if not stored or stored.get("name") != now.name:
-        return
+        return False
     if stored.get("sha256") not in (None, now.sha256):
-        raise InputError(f"{what}: {now.name} is not the code that made it (module "
-                         f"{now.module} at {now.file} has changed since: sha256 "
-                         f"{str(stored['sha256'])[:12]} then, {str(now.sha256)[:12]} now)")
+        return _changed(f"{what}: {now.name} is not the code that made it (module "
+                        f"{now.module} at {now.file} has changed since: sha256 "
+                        f"{str(stored['sha256'])[:12]} then, {str(now.sha256)[:12]} now)")
     if "helpers" not in stored:
-        return
+        return False
     then = {h["module"]: h for h in stored["helpers"]}
     current = {h.module: h for h in now.helpers}
     for name in sorted(set(then) | set(current)):
         a, b = then.get(name, {}).get("sha256"), getattr(current.get(name), "sha256", None)
         if a != b:
             file = current[name].file if name in current else then[name]["file"]
-            raise InputError(f"{what}: {now.name} is not the code that made it (its helper "
-                             f"module {name} at {file} has changed since: sha256 "
-                             f"{str(a)[:12] if a else 'absent'} then, "
-                             f"{str(b)[:12] if b else 'absent'} now)")
+            return _changed(f"{what}: {now.name} is not the code that made it (its helper "
+                            f"module {name} at {file} has changed since: sha256 "
+                            f"{str(a)[:12] if a else 'absent'} then, "
+                            f"{str(b)[:12] if b else 'absent'} now)")
+    return False

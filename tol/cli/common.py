@@ -132,6 +132,15 @@ def configured(node: N, args: argparse.Namespace, flags: dict[str, str],
         raise
 
 
+def add_accept_option(p: argparse.ArgumentParser) -> None:
+    """``--accept-changed-code``: go on with stored runs or a replay file whose user code
+    changed since, recording the new code beside the old, instead of being refused."""
+    p.add_argument("--accept-changed-code", action="store_true",
+                   help="go on although code of yours changed since the stored runs (or the "
+                        "file) were made: said in a line, the new code recorded beside the "
+                        "old; without it such a change is refused")
+
+
 def read_genome(arg: str | Path) -> nx.DiGraph:
     """Load a genome given as a path or a seed name, refusing ids the model builder
     takes (see :mod:`tol.sim.names`)."""

@@ -7,6 +7,7 @@ import sys
 
 from tol.cli.common import (
     EXECUTION_FLAGS,
+    add_accept_option,
     add_execution_options,
     add_set_option,
     configured,
@@ -29,6 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--report-only", action="store_true",
                    help="only write the report from the runs already stored")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
+    add_accept_option(p)
     p.set_defaults(func=compare)
 
 

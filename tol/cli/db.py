@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from tol.cli.common import print_json
+from tol.cli.common import add_accept_option, print_json
 from tol.db.queries import BEST_N
 from tol.db.tables import FORMATS
 from tol.errors import InputError
@@ -46,6 +46,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="also replay each on these terrains (flat,hills,rough), print and "
                         "store the fitness on each")
     q.add_argument("--json", action="store_true")
+    add_accept_option(q)
     q.set_defaults(func=best_command)
 
     q = cmds.add_parser("export", help="every table as CSV or Parquet files, for pandas",

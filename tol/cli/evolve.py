@@ -8,6 +8,7 @@ import sys
 
 from tol.cli.common import (
     EXECUTION_FLAGS,
+    add_accept_option,
     add_execution_options,
     add_set_option,
     add_setting,
@@ -42,6 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "MuJoCo, NumPy, SciPy, scikit-learn, pycma) differ from the run's")
     p.add_argument("--quiet", action="store_true", help="only the final summary")
     p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_accept_option(p)
     p.set_defaults(func=evolve_command)
 
 

@@ -8,6 +8,7 @@ import shlex
 import sys
 
 from tol.cli.common import (
+    add_accept_option,
     add_set_option,
     add_setting,
     configured,
@@ -64,6 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "trial's settings: tol simulate FILE scores it again)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print one JSON object at the end")
+    add_accept_option(p)
     p.set_defaults(func=learn_command)
 
 

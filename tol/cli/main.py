@@ -86,7 +86,13 @@ def _run(argv: list[str] | None) -> int:
     printable_output()
     args = build_parser().parse_args(argv)
     try:
-        code = args.func(args)
+        if getattr(args, "accept_changed_code", False):
+            from tol.plugins import accepting_changed_code
+
+            with accepting_changed_code():
+                code = args.func(args)
+        else:
+            code = args.func(args)
     except BrokenPipeError:  # pragma: no cover - e.g. piped into head
         return 0
     except InputError as e:

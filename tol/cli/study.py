@@ -7,6 +7,7 @@ import sys
 
 from tol.cli.common import (
     EXECUTION_FLAGS,
+    add_accept_option,
     add_execution_options,
     configured,
     print_json,
@@ -27,6 +28,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--report-only", action="store_true",
                    help="only write the report from the repetitions already stored")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    add_accept_option(p)
     p.set_defaults(func=study_command)
 
 

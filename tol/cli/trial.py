@@ -9,7 +9,14 @@ import numpy as np
 
 from tol.body import build_body
 from tol.brain.cpg import CPGNetwork
-from tol.cli.common import add_set_option, add_setting, configured, print_json, read_genome
+from tol.cli.common import (
+    add_accept_option,
+    add_set_option,
+    add_setting,
+    configured,
+    print_json,
+    read_genome,
+)
 from tol.config import check_seed
 from tol.configfiles import load_learning
 from tol.errors import InputError
@@ -45,6 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_controller_args(p)
     add_setting(p, "--target-angle", RunConfig, TRIAL_FLAGS["--target-angle"], metavar="DEG")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_accept_option(p)
     p.set_defaults(func=simulate)
 
     p = sub.add_parser("render", help="write a video of one trial, or its gait in a picture",
@@ -61,6 +69,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         f"{MAX_STRIP})")
     p.add_argument("--width", type=int, default=VIDEO_SIZE[0], help="of a frame")
     p.add_argument("--height", type=int, default=VIDEO_SIZE[1], help="of a frame")
+    add_accept_option(p)
     p.set_defaults(func=render)
 
 

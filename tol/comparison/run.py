@@ -26,7 +26,7 @@ from tol.execution.base import JOB_THREADS, Executor
 from tol.execution.engines import make_executor
 from tol.execution.grid import Job, run_grid
 from tol.genome.io import load_genome
-from tol.learn.config import RunConfig, check_sources
+from tol.learn.config import RunConfig, accepted_sources, check_sources
 from tol.learn.registry import cost
 from tol.learn.store import continue_run, create_run, stored_config
 
@@ -103,9 +103,10 @@ def check_code(db: Database, runs: dict[RunKey, int], cmp: ComparisonConfig) -> 
     task or terrain of the user's edited since is refused in one line, never mixed in."""
     with db.session() as s:
         for (_, algorithm, seed), run_id in runs.items():
-            check_sources(s.get(LearningRun, run_id).sources,
-                          cmp.run_config(algorithm, seed).sources(),
-                          f"stored learning run {run_id} in {db.url}")
+            run, now = s.get(LearningRun, run_id), cmp.run_config(algorithm, seed).sources()
+            if check_sources(run.sources, now, f"stored learning run {run_id} in {db.url}"):
+                run.sources = accepted_sources(run.sources, now)  # accepted: both recorded
+        s.commit()
 
 
 def _stored_config(run: LearningRun) -> RunConfig | None:

@@ -66,7 +66,9 @@ def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
                 # where a learner recorded a switch of its own (the BEA's, from BO to the ES)
                 "switch_at": [r["switch_at"] for i in ids
                               if "switch_at" in (r := meta[i].record or {})],
-                "curve": curves(db, ids, budget)}
+                "curve": curves(db, ids, budget),
+                # runs continued or reused after their code changed (--accept-changed-code)
+                "changed_code": sum("replaced" in (meta[i].sources or {}) for i in ids)}
     return stats
 
 
@@ -98,6 +100,7 @@ def table_rows(stats: dict[str, dict[str, Any]], focus: str) -> list[dict[str, A
             row[f"{algo}_optimizer_seconds"] = st["optimizer_seconds_mean"]
             row[f"{algo}_seconds_per_trial"] = st["seconds_per_trial"]
             row[f"{algo}_runs"] = st["runs"]
+            row[f"{algo}_changed_code"] = st["changed_code"]
             row[f"{algo}_late_optimizer_seconds"] = st["late_optimizer_seconds"]
             if switches := st["switch_at"]:
                 row[f"{algo}_switch_at_mean"] = float(np.mean(switches))

@@ -40,7 +40,8 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
              f"{cmp.execution.processes} runs side by side on "
              f"{machine['cpu']} ({machine['cores']} cores), MuJoCo {machine['mujoco']}. "
              f"Fitness: mean ({SD}) of each run's best; time: mean simulation + optimiser "
-             "seconds per run." + _switches(rows, algos, lrn.bea.switch),
+             "seconds per run." + _switches(rows, algos, lrn.bea.switch)
+             + _changed_code(rows, algos),
              "", "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for r in rows:
         lines.append("| " + " | ".join([
@@ -89,3 +90,11 @@ def _fitness_cell(row: dict[str, Any], algo: str) -> str:
     if f"{algo}_best" not in row:
         return "n/a"
     return f"{row[f'{algo}_best']:.3f} ({row[f'{algo}_best_std']:.3f})"
+
+
+def _changed_code(rows: list[dict[str, Any]], algos: tuple[str, ...]) -> str:
+    """A sentence on runs that went on after their code changed, if any did."""
+    n = sum(r.get(f"{a}_changed_code") or 0 for r in rows for a in algos)
+    return (f" {n} of the runs went on after code of the user's changed "
+            "(--accept-changed-code): they mix two versions of it, both recorded in their "
+            "sources." if n else "")

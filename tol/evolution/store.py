@@ -26,7 +26,7 @@ from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, upgrade_stored
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_from_dict
-from tol.learn.config import RunConfig, check_sources
+from tol.learn.config import RunConfig, accepted_sources, check_sources
 from tol.learn.store import apply_outcome
 from tol.versions import check_versions, versions
 
@@ -37,7 +37,10 @@ def check_code(db: Database, exp: ExperimentConfig) -> None:
     with db.session() as s:
         row = s.scalars(select(Experiment).where(Experiment.name == exp.name)
                         .order_by(Experiment.id.desc())).first()
-        check_sources(row.sources, exp.sources(), f"stored experiment {exp.name!r} in {db.url}")
+        if check_sources(row.sources, exp.sources(), f"stored experiment {exp.name!r} in "
+                         f"{db.url}"):  # a change of code accepted: recorded beside the old
+            row.sources = accepted_sources(row.sources, exp.sources())
+            s.commit()
 
 
 def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
@@ -64,7 +67,7 @@ def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
             raise InputError(f"{what} was run with other settings ({', '.join(changed)}); "
                              "resume it with the same file and overrides (or more "
                              "--generations), or start a new one without --resume")
-        check_sources(row.sources, exp.sources(), what)
+        accepted = check_sources(row.sources, exp.sources(), what)
         check_versions(row.versions, what, exact)
         claim(db, Experiment, row.id, what)
         with db.session() as s:
@@ -73,6 +76,8 @@ def start_experiment(db: Database, exp: ExperimentConfig, resume: bool,
                 row.status = Status.RUNNING
             if extended:
                 row.config = config  # the new length, as if it had been planned so
+            if accepted:  # a change of code accepted: the new code beside the old
+                row.sources = accepted_sources(row.sources, exp.sources())
             s.commit()
             return row.id, row.generation
     with db.session() as s:

@@ -108,10 +108,21 @@ def world_sources(world: WorldConfig) -> dict[str, dict[str, Any]]:
 
 
 def check_sources(stored: dict[str, Any] | None, now: dict[str, dict[str, Any]],
-                  what: str) -> None:
-    """A resume or replay runs the code that made the run (user code by its hash)."""
-    for part, source in now.items():
-        check_same((stored or {}).get(part), source_from(source), what)
+                  what: str) -> bool:
+    """A resume or replay runs the code that made the run (user code by its hash); True
+    if code changed and the change was accepted (:func:`tol.plugins.accepting_changed_code`)."""
+    changed = [check_same((stored or {}).get(part), source_from(source), what)
+               for part, source in now.items()]
+    return any(changed)
+
+
+def accepted_sources(stored: dict[str, Any] | None, now: dict[str, dict[str, Any]]
+                     ) -> dict[str, Any]:
+    """The sources to store once a change of code was accepted: the code now, with every
+    earlier record kept under ``replaced`` (oldest first), so the record shows both."""
+    old = dict(stored or {})
+    earlier = old.pop("replaced", [])
+    return {**now, "replaced": [*earlier, old]}
 
 
 

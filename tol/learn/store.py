@@ -19,7 +19,7 @@ from tol.errors import InputError
 from tol.genome.io import genome_from_dict
 from tol.genome.kinds import load_kind
 from tol.learn.base import Optimizer
-from tol.learn.config import RunConfig, check_sources, upgrade_stored
+from tol.learn.config import RunConfig, accepted_sources, check_sources, upgrade_stored
 from tol.learn.loop import Outcome, TrialRow, check_buildable, learn, learner_record
 from tol.progress import Progress
 from tol.versions import check_versions, versions
@@ -179,7 +179,11 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
     with leased(db, LearningRun, run_id, f"learning run {run_id} in {db.url}"):
         run, genome, cfg, history = load_run(db, run_id)
         what = f"learning run {run_id} in {db.url}"
-        check_sources(run.sources, cfg.sources(), what)
+        if check_sources(run.sources, cfg.sources(), what):  # a change of code accepted
+            with db.session() as s:
+                s.get(LearningRun, run_id).sources = accepted_sources(run.sources,
+                                                                      cfg.sources())
+                s.commit()
         if history:  # a resume: say so if it runs under other versions than the run's
             check_versions(run.versions, what, exact)
         if progress is not None:
