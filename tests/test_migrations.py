@@ -29,10 +29,24 @@ def columns(url: str) -> dict[str, set[str]]:
         engine.dispose()
 
 
+def nullable(url: str) -> dict[tuple[str, str], bool]:
+    engine = create_engine(url)
+    try:
+        found = inspect(engine)
+        return {(t, c["name"]): c["nullable"] for t in found.get_table_names()
+                for c in found.get_columns(t)}
+    finally:
+        engine.dispose()
+
+
 @pytest.mark.slow
 def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
     db = tmp_path / "old.db"
     shutil.copy(SCHEMA1, db)
+    with sqlite3.connect(db) as con:  # a failed trial, stored as -1.0 then
+        (failed,) = con.execute('SELECT MIN(id) FROM trials').fetchone()
+        con.execute("UPDATE trials SET fitness = -1.0, failure = 'diverged' WHERE id = ?",
+                    (failed,))
     before = db.read_bytes()
     with sqlite3.connect(db) as con:  # what version 4 moves out of generic columns
         old_parts = con.execute('SELECT id, delta, e1, e2, e3 FROM trials').fetchall()
@@ -49,6 +63,8 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
         records = dict(con.execute("SELECT id, record FROM learning_runs"))
         sources = {json.loads(s)["task"]["name"]
                    for (s,) in con.execute("SELECT sources FROM learning_runs")}
+        without = con.execute("SELECT id FROM trials WHERE fitness IS NULL").fetchall()
+    assert without == [(failed,)]  # version 6: a failed trial has no fitness
     assert all(parts[i] == {"delta": d, "e1": a, "e2": b, "e3": c}
                for i, d, a, b, c in old_parts)
     assert all((json.loads(records[i]) if records[i] else None) ==
@@ -57,6 +73,7 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
     fresh = tmp_path / "new.db"
     open_database(str(fresh)).engine.dispose()
     assert columns(f"sqlite:///{db}") == columns(f"sqlite:///{fresh}")
+    assert nullable(f"sqlite:///{db}") == nullable(f"sqlite:///{fresh}")
     summary = tol("db", "summary", db, "--json")
     assert summary.code == 0, summary.err
     assert [g["size"] for g in summary.json()["generations"]] == [2, 2]

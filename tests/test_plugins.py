@@ -228,8 +228,9 @@ def test_a_task_without_a_finite_number_fails_the_run_naming_it(tmp_path, return
                    *SMALL, cwd=tmp_path)
     assert_refused(run, f"task {name}:bad")
     assert stored(tmp_path / "n.db", "SELECT status FROM learning_runs") == [("failed",)]
-    ((failure,),) = stored(tmp_path / "n.db", "SELECT failure FROM trials")
+    ((failure, fitness),) = stored(tmp_path / "n.db", "SELECT failure, fitness FROM trials")
     assert f"task {name}:bad" in failure  # the trial is stored, as failed
+    assert fitness is None  # without a fitness: no average of trials can count it
 
 
 def test_unknown_task_and_terrain_names_list_the_known_ones(tmp_path):

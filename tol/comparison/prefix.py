@@ -16,6 +16,7 @@ from tol.db.session import Database
 from tol.learn.bea import switch_point
 from tol.learn.config import RunConfig
 from tol.learn.store import create_run, stored_config
+from tol.trial.result import seen_fitness
 
 COPIED = ("index", "phase", "params", "fitness", "displacement", "path_length", "parts",
           "world_seed", "sim_seconds", "wall_sim_seconds", "wall_optimizer_seconds",
@@ -43,7 +44,7 @@ def bea_from_bo(db: Database, genome: nx.DiGraph, robot: str, cfg: RunConfig) ->
     with db.session() as s:
         trials = s.scalars(select(TrialRecord).where(TrialRecord.run_id == bo.id)
                            .order_by(TrialRecord.index)).all()
-        fitness = [t.fitness for t in trials]
+        fitness = [seen_fitness(t.fitness) for t in trials]  # as the BO run saw them
         seconds = [t.wall_sim_seconds + t.wall_optimizer_seconds for t in trials]
         sims = [t.wall_sim_seconds for t in trials]
         at = switch_point(cfg.learning.bea, cfg.learning.bo.initial_samples, fitness,

@@ -11,6 +11,7 @@ from tol.comparison.run import RunKey
 from tol.db.models import LearningRun, TrialRecord
 from tol.db.session import Database
 from tol.statistics import sample_sd
+from tol.trial.result import seen_fitness
 
 
 def curves(db: Database, run_ids: list[int], budget: int) -> np.ndarray:
@@ -20,7 +21,8 @@ def curves(db: Database, run_ids: list[int], budget: int) -> np.ndarray:
         for rid in run_ids:
             f = s.scalars(select(TrialRecord.fitness).where(TrialRecord.run_id == rid)
                           .order_by(TrialRecord.index)).all()
-            rows.append(np.maximum.accumulate(np.array(f[:budget], dtype=float)))
+            seen = np.array([seen_fitness(v) for v in f[:budget]], dtype=float)
+            rows.append(np.maximum.accumulate(seen))  # as the learner saw it
     return np.array(rows)
 
 

@@ -141,12 +141,24 @@ def rescored_members(op: Operations, dialect: str) -> None:
     _add_column(op, "population", sa.Column("fitness", sa.Float(), nullable=True))
 
 
+def failed_trials_without_fitness(op: Operations, dialect: str) -> None:
+    """Version 6: a failed trial is stored without a fitness (it was stored as -1.0, what
+    its learner was told, and entered averages of trials)."""
+    if dialect == "sqlite":
+        with op.batch_alter_table("trials") as batch:  # SQLite rebuilds the table
+            batch.alter_column("fitness", existing_type=sa.Float(), nullable=True)
+    else:
+        op.alter_column("trials", "fitness", existing_type=sa.Float(), nullable=True)
+    op.execute("UPDATE trials SET fitness = NULL WHERE failure IS NOT NULL")
+
+
 # version -> the step that makes it from the one before
 MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
     2: wide_seeds_and_names,
     3: births_and_leases,
     4: open_parts,
     5: rescored_members,
+    6: failed_trials_without_fitness,
 }
 SCHEMA_VERSION = max(MIGRATIONS)
 

@@ -175,7 +175,8 @@ class TrialRecord(Base):
     index: Mapped[int] = mapped_column(Integer)
     phase: Mapped[str] = mapped_column(String(8))
     params: Mapped[list[Any]] = mapped_column(JSON)
-    fitness: Mapped[float] = mapped_column(Float)  # the value the learner saw
+    # the task's fitness; NULL for a failed trial (its learner was told FAILED_FITNESS)
+    fitness: Mapped[float | None] = mapped_column(Float, nullable=True)
     displacement: Mapped[float | None] = mapped_column(Float, default=None)
     path_length: Mapped[float | None] = mapped_column(Float, default=None)
     parts: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)  # the task's

@@ -235,7 +235,8 @@ def learning_delta(db: Database, experiment: int) -> dict[int, float]:
                    Individual.fitness.is_not(None))).all()
     per: dict[int, list[float]] = {}
     for born, learned, first in rows:
-        per.setdefault(born, []).append(learned - first)
+        if first is not None:  # a failed first trial has no fitness to gain from
+            per.setdefault(born, []).append(learned - first)
     return {g: float(np.mean(v)) for g, v in sorted(per.items())}
 
 

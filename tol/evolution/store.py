@@ -173,7 +173,8 @@ def best_trials(db: Database, individual: Individual, n: int) -> list[np.ndarray
         if run is None:
             return []
         rows = s.scalars(select(TrialRecord.params).where(TrialRecord.run_id == run)
-                         .order_by(TrialRecord.fitness.desc(), TrialRecord.index).limit(n)).all()
+                         .order_by(TrialRecord.fitness.desc().nulls_last(), TrialRecord.index)
+                         .limit(n)).all()
     return [np.array(p, dtype=float) for p in rows]
 
 

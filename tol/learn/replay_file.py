@@ -133,7 +133,8 @@ def scoring_config(db: Database, run_id: int, run: RunConfig) -> RunConfig:
         return run
     with db.session() as s:
         seed = s.scalar(select(TrialRecord.world_seed).where(TrialRecord.run_id == run_id)
-                        .order_by(TrialRecord.fitness.desc(), TrialRecord.index).limit(1))
+                        .order_by(TrialRecord.fitness.desc().nulls_last(), TrialRecord.index)
+                        .limit(1))
     if seed is None:
         return run
     return replace(run, world=replace(run.world, terrain_seed=seed, resample="never"))

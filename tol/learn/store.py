@@ -22,6 +22,7 @@ from tol.learn.base import Optimizer
 from tol.learn.config import RunConfig, accepted_sources, check_sources, upgrade_stored
 from tol.learn.loop import Outcome, TrialRow, check_buildable, learn, learner_record
 from tol.progress import Progress
+from tol.trial.result import seen_fitness
 from tol.versions import check_versions, versions
 
 
@@ -68,7 +69,8 @@ def trial_fields(row: TrialRow) -> dict:
     r = row.result
     return dict(
         index=row.index, phase=row.phase, params=[float(v) for v in row.params],
-        fitness=row.fitness, displacement=r.displacement if r is not None else None,
+        fitness=None if r is not None and r.failed else row.fitness,  # a failure has none
+        displacement=r.displacement if r is not None else None,
         path_length=r.path_length if r is not None else None,
         parts=(r.parts() or None) if r is not None else None,
         world_seed=r.world_seed if r is not None else None,
@@ -138,7 +140,7 @@ def load_run(db: Database, run_id: int) -> tuple[LearningRun, nx.DiGraph, RunCon
                            .order_by(TrialRecord.index)).all()
         if [t.index for t in trials] != list(range(len(trials))):
             raise InputError(f"learning run {run_id} has gaps in its trials")
-        history = [(np.array(t.params, dtype=float), t.fitness) for t in trials]
+        history = [(np.array(t.params, dtype=float), seen_fitness(t.fitness)) for t in trials]
         s.expunge(run)
     try:
         cfg = stored_config(run.config)  # first: it registers the kinds of its [body]

@@ -8,7 +8,13 @@ import numpy as np
 
 from tol.trial.fitness import path_length
 
-FAILED_FITNESS = -1.0  # what a failed trial scores: below any trial that moved forward
+FAILED_FITNESS = -1.0  # what a learner is told a failed trial scores: below any that moved
+
+
+def seen_fitness(stored: float | None) -> float:
+    """What a learner saw of a stored trial: its fitness, or FAILED_FITNESS for a failed
+    one, which is stored without a fitness so that no average of trials counts it."""
+    return FAILED_FITNESS if stored is None else stored
 MAX_HEIGHT = 1.0  # m; a core this high above the ground under it was thrown off
 MAX_SPEED = 5.0  # m/s between trajectory samples; no gait of these robots comes close
 
