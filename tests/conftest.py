@@ -34,3 +34,20 @@ def pytest_configure(config: pytest.Config) -> None:
     if os.environ.get("CI") and not os.environ.get("TOL_TEST_POSTGRES_URL"):
         raise pytest.UsageError("CI runs the PostgreSQL tests: TOL_TEST_POSTGRES_URL is not set "
                                 "(.ci/run starts a server and sets it)")
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--release", action="store_true",
+                     help="also run the tests marked release (the main job, about ten "
+                          "minutes): once before every release, as CONTRIBUTING.md says")
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """The release tests run only when asked for (``--release``): left out of the run,
+    not skipped, so that the suite's count says what ran."""
+    if config.getoption("--release"):
+        return
+    kept = [i for i in items if i.get_closest_marker("release") is None]
+    if len(kept) != len(items):
+        config.hook.pytest_deselected(items=[i for i in items if i not in kept])
+        items[:] = kept

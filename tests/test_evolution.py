@@ -163,9 +163,11 @@ def test_a_crashed_worker_is_retried_and_a_failing_newborn_marked(tmp_path, monk
 
 
 def test_survivor_selection(tmp_path):
-    class Ind:
+    class Ind:  # what selection reads of a stored individual
         def __init__(self, i, f):
-            self.id, self.fitness, self.key = i, f, f"g0-i{i}"
+            self.id, self.fitness, self.key, self.born, self.origin = i, f, f"g0-i{i}", 0, "x"
+            self.modules = self.hinges = self.bricks = self.limbs = 1
+            self.parent1_id = self.parent2_id = None
 
     pop = [Ind(1, 0.5), Ind(2, 0.9), Ind(3, 0.1)]
     kids = [Ind(4, 0.2), Ind(5, 0.8), Ind(6, None), Ind(7, 0.3)]

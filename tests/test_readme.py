@@ -56,3 +56,14 @@ def test_a_short_run_reproduces_its_committed_summary(tmp_path):
     (tmp_path / "kappa.toml").write_text(short + "kappa = 0.5\n")
     other = tol("evolve", "kappa.toml", "--db", "kappa.db", "--quiet", cwd=tmp_path)
     assert other.code == 0 and other.out != SHORT.read_text(), other.err
+
+
+@pytest.mark.release
+@pytest.mark.slow
+def test_the_main_job_prints_its_committed_summary(tmp_path):
+    """The README's summary is the main job's: ``tol evolve quick`` run now, from a clean
+    folder, prints exactly the committed ``experiments/results/quick/summary.txt`` (about
+    ten minutes on two cores: run before every release with ``--release``)."""
+    run = tol("evolve", "quick", "--db", "quick.db", "--quiet", cwd=tmp_path)
+    assert run.code == 0, run.err
+    assert run.out == (ROOT / "experiments" / "results" / "quick" / "summary.txt").read_text()

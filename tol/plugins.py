@@ -19,7 +19,7 @@ import re
 import site
 import sys
 import sysconfig
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import asdict, dataclass
@@ -77,6 +77,44 @@ class Source:
 
 def builtin(name: str) -> Source:
     return Source(name)
+
+
+class Registry:
+    """Where the parts of one kind are found by name: tol's own, registered by a decorator
+    in the part's own module, and any ``module:name`` of the user's, loaded and recorded
+    the one way every part is (:func:`load_user`)."""
+
+    def __init__(self, kind: str) -> None:
+        self.kind = kind
+        self._builtin: dict[str, Any] = {}
+
+    def register(self, name: str) -> Callable[[Any], Any]:
+        """``@REGISTRY.register("name")`` on a built-in part."""
+        def add(obj: Any) -> Any:
+            if name in self._builtin:
+                raise InputError(f"{self.kind} {name!r} is registered twice")
+            self._builtin[name] = obj
+            return obj
+        return add
+
+    def names(self) -> tuple[str, ...]:
+        """The built-in names, in the order they were registered."""
+        return tuple(self._builtin)
+
+    def check(self, name: str) -> None:
+        """A known built-in or a well-formed ``module:name``, else one line naming both."""
+        check_name(name, self.kind, self.names())
+
+    def resolve(self, name: str) -> tuple[Any, Source]:
+        """The part ``name`` means and its record; one line if it is unknown, does not
+        load or is not callable."""
+        self.check(name)
+        if name in self._builtin:
+            return self._builtin[name], builtin(name)
+        obj, source = load_user(name, self.kind)
+        if not callable(obj):
+            raise InputError(f"{self.kind} {name}: {type(obj).__name__} is not callable")
+        return obj, source
 
 
 # module name -> the user modules its first import brought (a later import brings none)

@@ -25,10 +25,11 @@ from sqlalchemy import select
 
 from tol.db.models import Individual, Status
 from tol.db.session import Database
-from tol.evolution.births import Newborn, birth_order, conceive, job_of, newborn_of, rank_key
+from tol.evolution.births import Newborn, conceive, job_of, newborn_of
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult
 from tol.evolution.results import Pace, describe, settle
+from tol.evolution.selection import birth_order, rank_key
 from tol.evolution.store import (
     best_trials,
     population_of,

@@ -21,6 +21,7 @@ from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob
 from tol.evolution.inheritance import inherit
 from tol.evolution.reproduction import Birth, canonical, make_child
+from tol.evolution.selection import Member, birth_order, pick_parents
 from tol.evolution.store import genome_of, weights_of
 from tol.genome.io import genome_to_dict, load_genome
 from tol.genome.validate import GenomeError
@@ -66,26 +67,6 @@ def initial_newborns(exp: ExperimentConfig) -> list[Newborn]:
     return out
 
 
-def tournament(pop: list[Individual], size: int, rng: np.random.Generator,
-               exclude: int | None = None) -> Individual:
-    pool = [p for p in pop if p.id != exclude] or pop
-    entrants = [pool[int(i)] for i in rng.integers(len(pool), size=size)]
-    return max(entrants, key=rank_key)
-
-
-def birth_order(ind: Individual) -> tuple[int, int]:
-    """(generation, index) from the key "g3-i7": fixed, unlike database ids, which follow
-    the order in which results arrived."""
-    gen, index = ind.key[1:].split("-i")
-    return int(gen), int(index)
-
-
-def rank_key(ind: Individual) -> tuple[float, int, int]:
-    """Best first: higher fitness, then the earlier-born (a deterministic tie-break)."""
-    gen, index = birth_order(ind)
-    return (ind.fitness if ind.fitness is not None else -np.inf, -gen, -index)
-
-
 def offspring(exp: ExperimentConfig, pop: list[Individual], generation: int,
               failures: Counter, samples: Samples | None = None) -> list[Newborn]:
     return [conceive(exp, pop, generation, k, failures, samples)
@@ -97,14 +78,16 @@ Samples = Callable[[Individual, int], list[np.ndarray]]  # an individual's n bes
 
 def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: int,
              failures: Counter, samples: Samples | None = None) -> Newborn:
-    """Newborn ``k`` of ``generation``: parents by tournament from ``pop``, their genomes
+    """Newborn ``k`` of ``generation``: parents by the experiment's parent selection (a
+    tournament unless it says otherwise) from ``pop``, their genomes
     recombined and mutated, what its learning starts from inherited (the parents' learned
     weights, their best trials from ``samples``, or both, as ``reproduction.inherit``
     says); random only by the newborn's own streams."""
     pop = sorted(pop, key=birth_order)  # the same order however the population was loaded
     rng = rng_for(exp.seed, generation, k, 1)
-    a = tournament(pop, exp.selection.tournament, rng)
-    b = tournament(pop, exp.selection.tournament, rng, exclude=a.id)
+    by_id = {p.id: p for p in pop}
+    first, second = pick_parents(exp.selection, [Member.of(p) for p in pop], rng)
+    a, b = by_id[first.id], by_id[second.id]
     key = f"g{generation}-i{k}"
     try:
         birth = make_child(genome_of(a), genome_of(b) if b.id != a.id else None, rng,

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 from tol.config import (
     MAX_SEED,
@@ -31,7 +31,8 @@ from tol.config import (
     to_dict,
     to_toml,
 )
-from tol.evolution.reproduction import ReproductionConfig
+from tol.evolution.reproduction import ReproductionConfig, operator_sources
+from tol.evolution.selection import PARENTS, SURVIVORS, SelectionConfig
 from tol.execution.base import ExecutionConfig
 from tol.genome.io import SEED_ROBOTS
 from tol.genome.kinds import BodyConfig
@@ -72,24 +73,6 @@ class PopulationConfig(Node):
 
 
 @dataclass(frozen=True)
-class SelectionConfig(Node):
-    """Mature life: who mates, who survives."""
-
-    mode: Literal["generational", "asynchronous"] = setting(
-        "generational", "'generational', or 'asynchronous': a child whenever a worker is "
-        "free, joining at once (steady state; survivors and elitism do not apply)")
-    tournament: int = setting(2, "entrants per parent tournament", low=1)
-    survivors: Literal["generational", "steady-state"] = setting(
-        "generational", "'generational' (elitism parents + the best offspring) or "
-        "'steady-state' (the best of parents and offspring, mu + lambda)")
-    elitism: int = setting(1, "parents that survive a generational replacement", low=0)
-    world_change: Literal["rescore", "keep"] = setting(
-        "rescore", "when [[world.changes]] changes the world: 'rescore' replays every "
-        "survivor's learned controller in the new world before selection (no new learning), "
-        "or 'keep' the fitness from the world it learned in")
-
-
-@dataclass(frozen=True)
 class ExperimentConfig(Node):
     """An evolution experiment: bodies and brains over generations."""
 
@@ -97,12 +80,13 @@ class ExperimentConfig(Node):
     seed: int = setting(0, "the experiment's random seed", low=0, high=MAX_SEED)
     generations: int = setting(5, "generations after generation 0", low=0, high=MAX_GENERATIONS)
     db: str = setting("", "database URL or SQLite file (empty: database/<name>.db)")
+    body: BodyConfig = setting(BodyConfig, "module kinds of your own (registered first: "
+                               "the genomes and growth settings below may use them)")
     population: PopulationConfig = setting(PopulationConfig, "generation 0 and sizes")
     selection: SelectionConfig = setting(SelectionConfig, "mating and survival")
     reproduction: ReproductionConfig = setting(ReproductionConfig, "morphogenesis")
     learning: LearningConfig = setting(LearningConfig, "infancy")
     world: WorldConfig = setting(WorldConfig, "the task")
-    body: BodyConfig = setting(BodyConfig, "module kinds of your own")
     execution: ExecutionConfig = setting(ExecutionConfig, "where the work runs")
 
     def check(self) -> None:
@@ -142,7 +126,10 @@ class ExperimentConfig(Node):
     def sources(self) -> dict[str, dict[str, Any]]:
         """The code of every part of the user's the experiment runs (scheduled worlds and
         module kinds included), resolved now: stored with it, checked on resume."""
-        return sources_of(self.learning, self.world, self.body)
+        parts = {"parents": PARENTS.resolve(self.selection.parents)[1].to_dict(),
+                 "survivors": SURVIVORS.resolve(self.selection.survivors)[1].to_dict()}
+        return {**sources_of(self.learning, self.world, self.body), **parts,
+                **operator_sources(self.reproduction)}
 
     def stored(self) -> dict[str, Any]:
         """What is stored with the experiment and compared on resume: what it computes."""

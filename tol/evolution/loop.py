@@ -1,13 +1,14 @@
 """The Triangle of Life, generation after generation.
 
 Generation 0 is the seed genomes and random ones. Then, every generation: parents are
-chosen by tournament, their genomes recombined and mutated into buildable children
-(morphogenesis), each child gets its frame of reference and CPG and learns with the
-BEA (infancy, in parallel behind an :class:`~tol.execution.base.Executor`), and
-survivors are selected (mature life). Every random choice derives from the experiment
-seed and the individual's identity (its generation and birth index), so the run is
-the same with any number of workers and in any order of arrival; a killed run resumes
-from the database and ends with the same population.
+chosen (by tournament unless the experiment names another selection), their genomes
+recombined and mutated into buildable children (morphogenesis), each child gets its
+frame of reference and CPG and learns with the BEA (infancy, in parallel behind an
+:class:`~tol.execution.base.Executor`), and survivors are selected (mature life). Every
+random choice derives from the experiment seed and the individual's identity (its
+generation and birth index), so the run is the same with any number of workers and in
+any order of arrival; a killed run resumes from the database and ends with the same
+population.
 """
 
 from __future__ import annotations
@@ -26,11 +27,12 @@ from tol.db.models import Experiment, Individual, Status
 from tol.db.session import Database, genome_hash, open_database
 from tol.errors import InputError
 from tol.evolution.asynchronous import evolve_asynchronously
-from tol.evolution.births import Newborn, initial_newborns, job_of, offspring, rank_key
+from tol.evolution.births import Newborn, initial_newborns, job_of, offspring
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
 from tol.evolution.rescore import rescore, world_changed
 from tol.evolution.results import Pace, describe, settle
+from tol.evolution.selection import Member, pick_survivors
 from tol.evolution.store import (
     best_trials,
     finish_experiment,
@@ -75,15 +77,13 @@ def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[New
 
 def survivors(exp: ExperimentConfig, pop: list[Individual], children: list[Individual]
               ) -> list[Individual]:
+    """The next population, by the experiment's survivor selection, from the parents and
+    the children that learned."""
     viable = [c for c in children if c.fitness is not None]
-    if exp.selection.survivors == "steady-state":
-        return sorted(pop + viable, key=rank_key, reverse=True)[: exp.population.size]
-    elite = sorted(pop, key=rank_key, reverse=True)[: exp.selection.elitism]
-    fill = sorted(viable, key=rank_key, reverse=True)[: exp.population.size - len(elite)]
-    if len(elite) + len(fill) < exp.population.size:  # too few viable children: keep more parents
-        rest = [p for p in sorted(pop, key=rank_key, reverse=True) if p not in elite]
-        fill += rest[: exp.population.size - len(elite) - len(fill)]
-    return elite + fill
+    by_id = {p.id: p for p in pop + viable}
+    chosen = pick_survivors(exp.selection, [Member.of(p) for p in pop],
+                            [Member.of(c) for c in viable], exp.population.size)
+    return [by_id[m.id] for m in chosen]
 
 
 def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: int,
@@ -121,6 +121,7 @@ def run_experiment(exp: ExperimentConfig, resume: bool = False,
     ``[execution]`` names, which ends with it; returns the database and the experiment's
     id. The engine starts first, so one that cannot start leaves no database behind; a
     resume needs the database to exist."""
+    exp.sources()  # every part of the user's loads (or is one line) before anything is made
     executor = make_executor(exp.execution)
     try:
         db = open_database(exp.database, create=not resume)

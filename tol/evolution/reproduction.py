@@ -21,6 +21,7 @@ import numpy as np
 
 from tol.body.layout import build_body
 from tol.config import ConfigError, Node, setting
+from tol.errors import InputError
 from tol.genome.graph import children_by_slot, kind_of, root_of
 from tol.genome.modules import (
     DEFAULT_MAX_MODULES,
@@ -31,6 +32,7 @@ from tol.genome.modules import (
 )
 from tol.genome.random import free_slots, pick_kind, random_module
 from tol.genome.validate import GenomeError, validate
+from tol.plugins import Registry
 
 
 @dataclass(frozen=True)
@@ -91,6 +93,19 @@ class ReproductionConfig(Node):
                            "open the child's learning", low=1, high=1000)
     mutation: MutationConfig = setting(MutationConfig, "mutation operators")
     growth: GrowthConfig = setting(GrowthConfig, "what new modules are")
+    operators: dict[str, float] = setting(
+        dict, "operators of your own, each with its probability ({\"module:function\" = "
+        "0.2}): f(genome, rng) returns a genome, applied after tol's mutations and checked "
+        "by tol (an invalid child is tried again)")
+
+    def check(self) -> None:
+        for name, p in self.operators.items():
+            try:
+                OWN_OPERATORS.check(name)
+            except InputError as e:
+                raise ConfigError(f"operators.{name}", str(e)) from None
+            if isinstance(p, bool) or not isinstance(p, int | float) or not 0 <= p <= 1:
+                raise ConfigError(f"operators.{name}", f"a probability from 0 to 1, got {p!r}")
 
     @property
     def weights(self) -> bool:
@@ -263,6 +278,37 @@ def _swap(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool
 _OPS = {"add": _add, "remove": _remove, "orientation": _orientation, "swap": _swap}
 
 
+OWN_OPERATORS = Registry("reproduction operator")  # the user's: module:function only
+
+
+def operator_sources(config: ReproductionConfig) -> dict[str, dict[str, Any]]:
+    """The record of each operator of the user's, by ``operator NAME``."""
+    return {f"operator {name}": OWN_OPERATORS.resolve(name)[1].to_dict()
+            for name in sorted(config.operators)}
+
+
+def apply_operators(g: nx.DiGraph, rng: np.random.Generator, config: ReproductionConfig
+                    ) -> tuple[nx.DiGraph, list[str]]:
+    """The user's operators, each with its probability, in the order of their names; a
+    failure or anything but a genome is one line naming the operator."""
+    done = []
+    for name in sorted(config.operators):
+        if rng.random() >= config.operators[name]:
+            continue
+        operator = OWN_OPERATORS.resolve(name)[0]
+        try:
+            out = operator(g.copy(), rng)
+        except Exception as e:  # the user's function: whatever it raises is theirs
+            raise InputError(f"reproduction operator {name} failed "
+                             f"({type(e).__name__}: {e})") from None
+        if not isinstance(out, nx.DiGraph):
+            raise InputError(f"reproduction operator {name} returned "
+                             f"{type(out).__name__}, not a genome (a networkx.DiGraph)")
+        g = out
+        done.append(name)
+    return g, done
+
+
 def make_child(a: nx.DiGraph, b: nx.DiGraph | None, rng: np.random.Generator,
                config: ReproductionConfig,
                name: str = "child") -> Birth:
@@ -276,10 +322,11 @@ def make_child(a: nx.DiGraph, b: nx.DiGraph | None, rng: np.random.Generator,
         crossed = b is not None and rng.random() < config.crossover
         child = crossover(a, b, rng) if crossed else a.copy()
         child, ops = mutate(child, rng, config.mutation, config.growth)
+        child, own = apply_operators(child, rng, config) if config.operators else (child, [])
         reason = _unbuildable(child, config.max_modules)
         if reason is None:
-            return Birth(canonical(child, name), crossed, ops, failures)
-        failures[reason] += 1
+            return Birth(canonical(child, name), crossed, ops + own, failures)
+        failures[f"{reason} after {', '.join(own)}" if own else reason] += 1
     raise GenomeError(f"no buildable child in {config.attempts} attempts "
                       f"({', '.join(f'{k}: {v}' for k, v in failures.most_common())})")
 
