@@ -225,7 +225,9 @@ def test_best_export_stays_in_its_folder_and_is_whole_or_absent(serial_run, tmp_
     assert run.code == 0, run.err
     written = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file()
                      and ".db" not in p.name)
-    assert all(p.parts[:2] == ("a", "out") for p in written) and len(written) == 4, written
+    assert all(p.parts[:2] == ("a", "out") for p in written) and len(written) == 5, written
+    assert (out / ".tol-made").read_text().split()[1::2] == sorted(
+        p.name for p in out.iterdir() if p.name != ".tol-made")  # what tol wrote there
     assert shlex.split(run.json()[0]["render"])[-1] == "_.._escaped.webm"
     with sqlite3.connect(db) as con:  # the second best's genome is broken: nothing appears
         con.execute("UPDATE genomes SET graph = '{\"nodes\": 3}' WHERE id = (SELECT genome_id "
@@ -246,7 +248,8 @@ def test_db_export_writes_every_table(serial_run, tmp_path, fmt):
         names = {n for (n,) in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
         expected = {n: con.execute(f"SELECT COUNT(*) FROM {n}").fetchone()[0] for n in names}
     assert counts == expected and counts["trials"] > 0
-    assert sorted(p.name for p in out.iterdir()) == sorted(f"{n}.{fmt}" for n in names)
+    assert sorted(p.name for p in out.iterdir()) == sorted([*(f"{n}.{fmt}" for n in names),
+                                                            ".tol-made"])
     if fmt == "csv":
         with open(out / "individuals.csv") as f:
             rows = list(csv.DictReader(f))

@@ -425,3 +425,37 @@ def test_changed_code_accepted_on_request_is_said_recorded_and_tabled(tmp_path):
     assert again.code == 0, again.err
     table = (tmp_path / "out" / "table.md").read_text()
     assert "1 of the runs went on after code of the user's changed" in table
+
+
+def test_no_output_of_tol_holds_a_database_password(tmp_path):
+    from tol.text import redacted
+
+    url = "postgresql+psycopg2://tol:SECRET@127.0.0.1:1/none"
+    run = tol("db", "summary", url)
+    assert run.code == 2 and "SECRET" not in run.out + run.err
+    assert "postgresql+psycopg2://tol:***@127.0.0.1:1/none" in run.err
+    learn = tol("learn", "gecko7", "--db", url, *SMALL)
+    assert learn.code != 0 and "SECRET" not in learn.out + learn.err
+    assert redacted('{"db": "postgresql://u:p@h/d", "x": "a://b@c"}') == \
+        '{"db": "postgresql://u:***@h/d", "x": "a://b@c"}'
+
+
+def test_a_folder_output_never_replaces_or_deletes_files_it_did_not_write(tmp_path):
+    assert tol("learn", "gecko7", "--db", "r.db", *SMALL, cwd=tmp_path).code == 0
+    out = tmp_path / "tables"
+    export = ["db", "export", "r.db", "-o", "tables"]
+    assert tol(*export, cwd=tmp_path).code == 0
+    assert tol(*export, cwd=tmp_path).code == 0  # tol's own folder: replaced whole
+    (out / "sub").mkdir()
+    (out / "sub" / "mine.txt").write_text("my notes")
+    (out / "trials.csv").write_text("my own edit")
+    refused = tol(*export, cwd=tmp_path)
+    assert_refused(refused, "holds files tol did not write there", "sub/mine.txt",
+                   "trials.csv")
+    assert (out / "sub" / "mine.txt").read_text() == "my notes"
+    assert (out / "trials.csv").read_text() == "my own edit"
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "link").symlink_to(tmp_path / "elsewhere")
+    assert tol("db", "export", "r.db", "-o", "link", cwd=tmp_path).code == 0
+    assert (tmp_path / "link").is_symlink() and (tmp_path / "elsewhere" / "trials.csv").exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # nothing stray

@@ -92,13 +92,15 @@ def test_report_refuses_a_missing_database_and_leaves_nothing(tmp_path):
 def test_a_second_report_into_the_same_folder_replaces_the_first(report, tmp_path):
     out, _ = report
     copy = tmp_path / "again"
-    shutil.copytree(out, copy)
-    (copy / "bodies" / "stale.png").write_bytes(b"old")
+    shutil.copytree(out, copy)  # a report of three bodies, as tol wrote it
     db = out.parent / "r.db"
     run = tol("report", db, "-o", copy, "-n", "2")
     assert run.code == 0, run.err
-    assert not (copy / "bodies" / "stale.png").exists()  # the folder was replaced whole
-    assert len(list((copy / "bodies").glob("*.png"))) == 2
+    assert len(list((copy / "bodies").glob("*.png"))) == 2  # tol's folder replaced whole
+    (copy / "bodies" / "mine.png").write_bytes(b"mine")  # a file of the user's: never lost
+    assert_refused(tol("report", db, "-o", copy, "-n", "2"), "bodies/mine.png",
+                   "tol did not write")
+    assert (copy / "bodies" / "mine.png").read_bytes() == b"mine"
 
 
 def test_a_report_of_an_experiment_with_nobody_learned_is_one_line(tmp_path):

@@ -133,40 +133,80 @@ def write_atomic(path: str | Path, text: str) -> Path:
     return Path(path)
 
 
+MANIFEST = ".tol-made"  # in every folder tol writes whole: the files it wrote there
+
+
 @contextlib.contextmanager
 def atomic_folder(path: str | Path) -> Iterator[Path]:
     """Yield a temporary folder beside ``path`` for a set of files; on success it becomes
-    ``path`` (or, if ``path`` exists, its entries move into it one by one, each replace
-    atomic, a sub-folder replaced whole); on failure it is removed, so the set appears
-    whole or not at all. An entry of ``path`` that would be replaced by one of another
-    kind, or that is not a regular file or a folder, stops the move before anything
-    is replaced."""
+    ``path``, replacing a folder tol wrote before as a whole; on failure it is removed, so
+    the set appears whole or not at all. A folder holding anything tol did not write
+    there as it is (its :data:`MANIFEST` lists each file tol wrote with its SHA-256) is
+    refused before any work, so that no file of the user's is ever replaced or deleted; a
+    link to a folder is written through."""
     import shutil
 
     path = writable_output(path, folder=True)
+    if path.is_symlink() and path.is_dir():
+        path = path.resolve()
+    if path.is_dir():
+        foreign = not_written_by_tol(path)
+        if foreign:
+            shown = ", ".join(foreign[:3]) + (f" and {len(foreign) - 3} more"
+                                              if len(foreign) > 3 else "")
+            raise InputError(f"cannot write {path}: it holds files tol did not write there "
+                             f"({shown}); name a new or empty folder")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = temporary_name(path, ".tmp")
     shutil.rmtree(tmp, ignore_errors=True)
     tmp.mkdir()
     try:
         yield tmp
+        made = sorted(f for f in tmp.rglob("*") if not f.is_dir())
+        (tmp / MANIFEST).write_text("".join(f"{_digest(f)}  {f.relative_to(tmp)}\n"
+                                            for f in made), encoding="utf-8")
         if not path.exists():
             tmp.rename(path)
             return
-        entries = sorted(tmp.iterdir())
-        for entry in entries:  # every target checked first: all of them move, or none
-            writable_output(path / entry.name, folder=entry.is_dir())
-        for entry in entries:
-            target = path / entry.name
-            if entry.is_dir() and target.is_dir():  # a folder: the old one aside, whole
-                old = temporary_name(path, ".old")
-                target.rename(old)
-                entry.rename(target)
-                shutil.rmtree(old)
-            else:
-                entry.replace(target)
+        old = temporary_name(path, ".old")  # tol's own earlier folder: aside, then gone
+        path.rename(old)
+        tmp.rename(path)
+        shutil.rmtree(old)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def not_written_by_tol(folder: Path) -> list[str]:
+    """The files of ``folder`` (relative, sorted) that tol did not write there as they are:
+    not in its manifest, or changed since (by their SHA-256)."""
+    listed = {}
+    try:
+        for line in (folder / MANIFEST).read_text(encoding="utf-8").splitlines():
+            digest, _, name = line.partition("  ")
+            listed[name] = digest
+    except (OSError, UnicodeDecodeError):
+        pass
+    out = []
+    for f in sorted(folder.rglob("*")):
+        mode = os.lstat(f).st_mode
+        name = str(f.relative_to(folder))
+        if stat.S_ISDIR(mode) or f.name == MANIFEST:
+            continue
+        if not stat.S_ISREG(mode):  # never opened: a FIFO would block, a device answer
+            out.append(f"{name}, {_kind(mode)}")
+        elif listed.get(name) != _digest(f):
+            out.append(name)
+    return out
+
+
+def _digest(path: Path) -> str:
+    import hashlib
+
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
 
 
 UNSAFE = re.compile(r"[^A-Za-z0-9 _.+-]")

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import io
 import locale
+import re
 import sys
 from typing import TextIO
 
@@ -66,3 +67,39 @@ def parse_problem(e: ValueError) -> str:
     if "integer string conversion" in text:
         return f"an integer of more than {sys.get_int_max_str_digits()} digits"
     return text.splitlines()[0] if text else type(e).__name__
+
+
+CREDENTIALS = re.compile(r"(\b[A-Za-z][\w+.-]*://[^:/@\s]*):[^@\s]*@")  # scheme://user:password@
+
+
+def redacted(text: str) -> str:
+    """``text`` with the password of every URL in it replaced by ``***``: what tol prints
+    may be pasted, logged or shared, a database password never."""
+    return CREDENTIALS.sub(r"\1:***@", text)
+
+
+class Redacting(io.TextIOBase):
+    """A text stream that writes through to ``inner`` with :func:`redacted` applied."""
+
+    def __init__(self, inner: TextIO) -> None:
+        self.inner = inner
+
+    def write(self, text: str) -> int:
+        self.inner.write(redacted(text))
+        return len(text)
+
+    def flush(self) -> None:
+        self.inner.flush()
+
+    def isatty(self) -> bool:
+        return self.inner.isatty()
+
+    def fileno(self) -> int:
+        return self.inner.fileno()
+
+    @property
+    def encoding(self) -> str:  # type: ignore[override]
+        return getattr(self.inner, "encoding", "utf-8")
+
+    def __getattr__(self, name: str) -> object:  # the rest of the stream, as it is
+        return getattr(self.inner, name)

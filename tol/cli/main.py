@@ -24,7 +24,7 @@ from tol.cli import (
 )
 from tol.cli.common import Parser
 from tol.errors import InputError
-from tol.text import printable_output
+from tol.text import Redacting, printable_output
 
 COMMANDS = [body, trial, learn, compare, evolve, study, config, db, report, scenario, vision,
             bench]
@@ -84,6 +84,15 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(argv: list[str] | None) -> int:
     printable_output()
+    out, err = sys.stdout, sys.stderr
+    sys.stdout, sys.stderr = Redacting(out), Redacting(err)  # no password in any output
+    try:
+        return _command(argv)
+    finally:
+        sys.stdout, sys.stderr = out, err
+
+
+def _command(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
     try:
         if getattr(args, "accept_changed_code", False):
