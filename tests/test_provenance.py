@@ -459,3 +459,28 @@ def test_a_folder_output_never_replaces_or_deletes_files_it_did_not_write(tmp_pa
     assert tol("db", "export", "r.db", "-o", "link", cwd=tmp_path).code == 0
     assert (tmp_path / "link").is_symlink() and (tmp_path / "elsewhere" / "trials.csv").exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # nothing stray
+
+
+def test_a_study_never_reuses_experiments_of_code_edited_since_and_says_what_changed(
+        tmp_path):
+    from tests.cli import tiny_experiment
+
+    terrain = module(tmp_path, """
+        def bumps(spec, seed):
+            spec.worldbody.add_geom(name="bump", type=6, size=[0.05, 0.05, 0.01],
+                                    pos=[2, 2, 0.01])
+        """, "terrain")
+    (tmp_path / "arm.toml").write_text(tiny_experiment(
+        "arm", seed=None, size=2, random_modules=(4, 6), budget=2, duration=1.0,
+        switch_after=1, workers=None, generations=1,
+        extra=f'[[world.changes]]\ngeneration = 1\nterrain = "{terrain}:bumps"\n'))
+    file = tmp_path / "s.toml"
+    file.write_text('[study]\nexperiments = ["arm.toml"]\nseeds = [1]\ndb = "s.db"\n'
+                    'output = "out"\n[execution]\nworkers = 1\n')
+    first = tol("study", file, cwd=tmp_path)
+    assert first.code == 0, first.err
+    table = (tmp_path / "out" / "table.md").read_text()
+    assert "The world of arm changes (at generation 1), its survivors re-scored" in table
+    edit(tmp_path, terrain)
+    assert_refused(tol("study", file, cwd=tmp_path), "stored experiment 'arm-seed1'",
+                   f"{terrain}:bumps is not the code")

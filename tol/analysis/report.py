@@ -25,7 +25,7 @@ from sqlalchemy import select
 
 from tol.analysis.best import export_best
 from tol.analysis.lineage import draw_lineage
-from tol.analysis.tables import generation_table
+from tol.analysis.tables import generation_table, world_change_note
 from tol.analysis.worlds import stored_replays
 from tol.body.layout import build_body
 from tol.config import from_dict, to_toml
@@ -38,7 +38,7 @@ from tol.files import atomic_folder, atomic_path, file_stem
 from tol.genome.io import load_genome
 from tol.learn.config import RunConfig
 from tol.learn.config import upgrade_stored as upgrade_run
-from tol.learn.replay_file import read_replay
+from tol.learn.replay_file import check_replay_code, read_replay
 from tol.trial.film import film_trial, picture_body
 
 PICTURE = (320, 240)
@@ -90,6 +90,10 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
                 "generation", "morphological diversity")
         log(f"report 2/{steps}: the best individuals' files and commands")
         rows = export_best(db, n_best, exp_id, tmp / "best")
+        for r in rows:  # the champions are filmed and pictured with the code that made them
+            replay = read_replay(r["weights_file"])
+            if replay.run is not None:
+                check_replay_code(replay, replay.run)
         for r in rows:  # the commands name the files where they end up, from DIR
             for k in ("simulate", "render"):
                 r[k] = r[k].replace(str(tmp / "best"), "best")
@@ -153,7 +157,9 @@ def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
         f"<td><code>{e(r['simulate'])}</code><br><code>{e(r['render'])}</code></td></tr>"
         for r in rows)
     title = f"{info['name']}: experiment {info['experiment']}"
+    note = world_change_note(info)
     return PAGE.substitute(
+        world_note=f"<p>{e(note[0].upper() + note[1:])}.</p>" if note else "",
         title=e(title), seed=info["seed"], status=e(info["status"]),
         generations=info["generations_completed"], failed=info["failed_individuals"],
         summary_head=summary_head, summary_rows=summary_rows, bodies=bodies,

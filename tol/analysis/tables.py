@@ -63,10 +63,19 @@ def format_summary(result: dict[str, Any]) -> str:
                  for row in rows)
     if result.get("failed_individuals"):
         lines.append(f"{result['failed_individuals']} newborns could not learn")
-    if len({str(g.get("world")) for g in result["generations"]}) > 1 and not blocks:
-        lines.append("the world changed: survivors were re-scored in each new world before "
-                     "selection (selection.world_change = 'rescore')"
-                     if result.get("world_change") == "rescore" else
-                     "the world changed: survivors kept the fitness of the world they learned "
-                     "in (selection.world_change = 'keep')")
+    note = world_change_note(result)
+    if note:
+        lines.append(note)
     return "\n".join(lines)
+
+
+def world_change_note(result: dict[str, Any]) -> str | None:
+    """What a summary's fitness means when the world changed during the run, else None."""
+    if result["mode"] == "asynchronous" or \
+            len({str(g.get("world")) for g in result["generations"]}) < 2:
+        return None
+    if result.get("world_change") == "rescore":
+        return ("the world changed: survivors were re-scored in each new world before "
+                "selection (selection.world_change = 'rescore')")
+    return ("the world changed: survivors kept the fitness of the world they learned in "
+            "(selection.world_change = 'keep')")

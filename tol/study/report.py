@@ -86,7 +86,7 @@ def write_report(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int],
     finals = final_best(db, cfg, arms, reps)
     tests = pairwise(finals, paired=len({len(v) for v in finals.values()}) == 1)
     champions = champions_across_worlds(db, cfg, arms, reps)
-    write_atomic(out / "table.md", _markdown(cfg, rows, tests, champions))
+    write_atomic(out / "table.md", _markdown(cfg, rows, tests, champions, arms))
     stored = stored_versions(db, Experiment, list(reps.values()))
     write_atomic(out / "made.md", provenance(f"{command} {cfg.study.name}", stored=stored,
                                              what="experiments"))
@@ -128,11 +128,12 @@ def champions_across_worlds(db: Database, cfg: StudyConfig, arms: list[Arm],
 
 
 def _markdown(cfg: StudyConfig, rows: list[dict[str, Any]], tests: list[dict[str, Any]],
-              champions: dict[str, dict[str, list[float]]]) -> str:
+              champions: dict[str, dict[str, list[float]]], arms: list[Arm]) -> str:
     lines = [f"# {cfg.study.name}", "",
              f"Seeds {', '.join(map(str, cfg.study.seeds))}; the last generation of each arm "
              f"(mean ({SD}) over seeds; delta: learned minus inherited fitness, of that "
-             "generation's newborns; extent and height of the bodies in metres).", "",
+             "generation's newborns; extent and height of the bodies in metres)."
+             + _world_changes(arms), "",
              "| arm | generation | best | mean | delta | modules | hinges | limbs | extent "
              "| height |", "|---|---|---|---|---|---|---|---|---|---|"]
     last: dict[str, dict[str, Any]] = {}
@@ -186,3 +187,22 @@ def _figure(rows: list[dict[str, Any]], measures: tuple[str, ...], label: str) -
     axes[0].legend(fontsize=8)
     fig.tight_layout()
     return fig
+
+
+def _world_changes(arms: list[Arm]) -> str:
+    """What the table's fitness means for arms whose world changes."""
+    said = []
+    for arm in arms:
+        exp = arm.experiment
+        if not exp.world.changes:
+            continue
+        how = ("its survivors re-scored in each new world before selection, so its best "
+               "and mean are fitness on the ground it lives on" if
+               exp.selection.world_change == "rescore" else
+               "its survivors keeping the fitness of the world they learned in, so its best "
+               "and mean mix worlds")
+        said.append(f" The world of {arm.name} changes (at generation"
+                    f"{'s' if len(exp.world.changes) > 1 else ''} "
+                    f"{', '.join(str(c['generation']) for c in exp.world.changes)}), {how} "
+                    f"(selection.world_change = '{exp.selection.world_change}').")
+    return "".join(said)
