@@ -87,12 +87,9 @@ def export_command(args: argparse.Namespace) -> None:
 
 
 def _open(arg: str):
-    from tol.db.session import open_database
-    from tol.learn.store import register_stored_kinds
+    from tol.learn.store import open_results
 
-    db = open_database(arg, create=False)
-    register_stored_kinds(db)  # its genomes may use module kinds of the user's
-    return db
+    return open_results(arg)
 
 
 def summary_command(args: argparse.Namespace) -> None:

@@ -25,9 +25,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def report_command(args: argparse.Namespace) -> None:
     from tol.analysis.report import write_report
-    from tol.db.session import open_database
     from tol.errors import InputError
-    from tol.learn.store import register_stored_kinds
+    from tol.learn.store import open_results
 
     if args.n < 1:
         raise InputError("-n must be at least 1")
@@ -36,7 +35,5 @@ def report_command(args: argparse.Namespace) -> None:
         sys.stderr.write(message + "\n")
         sys.stderr.flush()
 
-    db = open_database(args.db, create=False)
-    register_stored_kinds(db)  # its genomes may use module kinds of the user's
-    page = write_report(db, args.output, args.experiment, args.n, log)
+    page = write_report(open_results(args.db), args.output, args.experiment, args.n, log)
     print(f"wrote {page}")

@@ -229,13 +229,16 @@ def run_summary(db: Database, run_id: int) -> dict:
                 "database": db.url}
 
 
-def register_stored_kinds(db: Database) -> None:
-    """Register every module kind of the user's that the database's runs name in their
-    ``[body]``, so that commands reading its genomes (``tol db best``, ``tol report``)
-    read them as the runs did; one line if such a kind's code no longer loads."""
+def open_results(url: str) -> Database:
+    """An existing database opened to read its results (``tol db``, ``tol report``, a
+    notebook): every module kind of the user's that its runs name in their ``[body]`` is
+    registered first, so its genomes read as the runs read them; one line if such a
+    kind's code no longer loads."""
+    db = open_database(url, create=False)
     with db.session() as s:
         configs = s.scalars(select(LearningRun.config)).all()
     names = {k for c in configs if isinstance(c, dict)
              for k in (c.get("body") or {}).get("kinds", ())}
     for name in sorted(names):
         load_kind(name)
+    return db
