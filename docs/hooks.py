@@ -66,8 +66,14 @@ def _schema() -> str:
 
 RESULTS = "experiments/results"
 ROOT = Path(__file__).resolve().parent.parent
-ROBOTS = ("spider9", "gecko7", "babyA")  # the paper's robots, in its order
-LEARNERS = ("bea", "bo", "ea", "cmaes")
+
+
+@functools.cache
+def _paper_comparison():
+    """The robots and learners of the paper-budget comparison, as its file names them."""
+    from tol.comparison.config import load_comparison
+
+    return load_comparison(ROOT / "experiments" / "bea_vs_bo_vs_ea.toml").compare
 
 
 def _table(head: list[str], rows: list[list[str]]) -> str:
@@ -77,7 +83,7 @@ def _table(head: list[str], rows: list[list[str]]) -> str:
 
 def _learned() -> str:
     rows = []
-    for robot in ROBOTS:
+    for robot in _paper_comparison().robots:
         d = json.loads((ROOT / "tol" / "data" / "learned" / f"{robot}.json").read_text())
         replay = json.loads((ROOT / RESULTS / "learned_replay" / f"{robot}.json").read_text())
         same = "identical" if replay["fitness"] == d["fitness"] else \
@@ -116,7 +122,7 @@ def _scenario_details() -> str:
     import statistics
 
     rows = []
-    for robot in ROBOTS:
+    for robot in _paper_comparison().robots:
         for mode, suffix in (("camera, 20 Hz", ""), ("camera, 5 Hz", "_camera5"),
                              ("open loop", "_open")):
             fixed = _scenario(robot, "fixed", suffix)
@@ -187,9 +193,10 @@ def _pairs(values) -> str:
 def _compare_seeds() -> str:
     runs = _runs("evaluations")
     rows = []
-    for robot in ROBOTS:
+    for robot in _paper_comparison().robots:
         row = [robot]
-        row += [_per_seed(f"{r['best']:.3f}" for r in runs[robot, x]) for x in LEARNERS]
+        row += [_per_seed(f"{r['best']:.3f}" for r in runs[robot, x])
+                for x in _paper_comparison().algorithms]
         bea, bo = runs[robot, "bea"], runs[robot, "bo"]
         shared = [f"{a['at'](300):.2f}" if a["at"](300) == b["at"](300) else "differ"
                   for a, b in zip(bea, bo, strict=True)]
@@ -205,7 +212,7 @@ def _compare_seeds() -> str:
 def _gain_seeds() -> str:
     gain, fixed = _runs("gain"), _runs("evaluations")
     rows = []
-    for robot in ROBOTS:
+    for robot in _paper_comparison().robots:
         g, f = gain[robot, "bea"], fixed[robot, "bea"]
         rows.append([robot, _per_seed(str(r["switch_at"]) for r in g),
                      _pairs(f"{a['best']:.3f} / {b['best']:.3f}"
@@ -228,7 +235,8 @@ def _es_seeds() -> str:
         switch[key] = r["curve"][at // 100 - 1]  # the curve holds the best every 100
     rows = [[robot, str(seed), f"{switch[robot, seed]:.3f}",
              *(f"{runs[robot, seed, *v]:.3f}" for v in variants)]
-            for robot in ROBOTS for seed in sorted({k[1] for k in switch if k[0] == robot})]
+            for robot in _paper_comparison().robots
+            for seed in sorted({k[1] for k in switch if k[0] == robot})]
     return _table(["robot", "seed", "best at the switch",
                    *(f"{s}, sigma0 {g}" for s, g in variants)], rows)
 

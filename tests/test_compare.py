@@ -190,13 +190,14 @@ def test_a_comparison_sets_its_learner_against_the_same_learner_in_other_files(t
     per = found["bea"]["gecko7"]
     assert set(per["settings"]) == {"cmp", "fixed"}
     assert per["settings"]["fixed"]["switch_at"] == [4, 4] and per["settings"]["fixed"]["rule"] \
-        == "after 4 evaluations"
+        == "the BEA switches after 4 evaluations"
     assert all(3 <= s <= 6 for s in per["settings"]["cmp"]["switch_at"])
     (test,) = per["tests"]
     assert test["a"] == "cmp" and test["b"] == "fixed" and "p_wilcoxon" in test
     md = (tmp_path / "gain" / "table.md").read_text()
-    assert "## BEA under other settings" in md and "| gecko7 | fixed | after 4 evaluations |" \
-        in md and "### gecko7: BEA under each setting" in md
+    assert "## BEA under other settings" in md \
+        and "| gecko7 | fixed | the BEA switches after 4 evaluations |" in md \
+        and "### gecko7: BEA under each setting" in md
     made = (tmp_path / "gain" / "made.md").read_text()
     assert made.startswith("Made by `tol compare cmp` (") and "Its 2 runs recorded: tol " in made
     assert tol("compare", path, "--report-only", cwd=tmp_path).code == 0

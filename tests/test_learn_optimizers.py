@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from tol.learn import BEA, BEAConfig, BOConfig, EAConfig, EvolutionStrategy, replay
+from tol.learn.base import LEARNERS
 from tol.learn.bea import gain_switch, transfer
 from tol.learn.bo import BayesianOptimizer
+from tol.learn.config import LearningConfig
 from tol.learn.ea import gain_step, reflect, stall_length
+from tol.learn.registry import PHASE_LENGTH, resolve
 
 D = 6
 
@@ -27,11 +32,12 @@ def drive(opt, f, budget: int) -> list[np.ndarray]:
     return asked
 
 
-OPTIMISERS = {
-    "bo": lambda seed: BayesianOptimizer(D, seed, BOConfig(candidates=200)),
-    "ea": lambda seed: EvolutionStrategy(D, seed),
-    "bea": lambda seed: BEA(D, seed, BEAConfig(switch_after=15), BOConfig(candidates=200)),
-}
+# Every built-in learner, as the registry builds it (BO's candidates and the BEA's switch
+# shrunk so that the contract tests are quick): a learner registered is a learner tested.
+SMALL = replace(LearningConfig(), bo=BOConfig(candidates=200),
+                bea=BEAConfig(switch_after=15)).tables()
+OPTIMISERS = {name: (lambda seed, name=name: resolve(name).build(D, seed, SMALL, {}))
+              for name in LEARNERS.names()}
 
 
 @pytest.mark.parametrize("name", OPTIMISERS)
@@ -41,10 +47,20 @@ def test_ask_tell_contract(name):
         x = opt.ask()
         assert x.ndim == 2 and x.shape[1] == D and len(x) >= 1
         assert ((x >= 0) & (x <= 1)).all()
-        assert opt.phase in ("BO", "EA")
+        assert isinstance(opt.phase, str) and 0 < len(opt.phase) <= PHASE_LENGTH
         opt.tell(x, sphere(x))
     bx, by = opt.best()
     assert by == pytest.approx(float(sphere(bx)[0]))
+
+
+def test_every_learner_has_what_the_lists_and_tables_ask_of_it():
+    """A built-in learner's class says how it is shown and built; its table is derived."""
+    for name, cls in LEARNERS.builtins().items():
+        assert cls.name == name and isinstance(cls.colour, str) and cls.cost >= 0
+        assert isinstance(getattr(LearningConfig(), name), cls.settings) and cls.about
+        assert set(cls.uses) <= set(LEARNERS.names())
+        first = getattr(cls, "starts_as", None)
+        assert first is None or (first in LEARNERS.names() and callable(cls.prefix))
 
 
 @pytest.mark.parametrize("name", OPTIMISERS)

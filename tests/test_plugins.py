@@ -71,8 +71,8 @@ def stored(db: Path, sql: str) -> list[tuple]:
 
 
 def test_every_list_of_learners_comes_from_the_registry(tmp_path):
-    names = tuple(LEARNERS)
-    assert names == ("bea", "bo", "ea", "cmaes")
+    names = LEARNERS.names()
+    assert set(names) == {"bea", "bo", "ea", "cmaes"}
     refused = tol("learn", "gecko7", "--db", tmp_path / "x.db", "--algorithm", "sgd")
     assert_refused(refused, "unknown learner 'sgd'", ", ".join(names), "module:Name")
     assert not (tmp_path / "x.db").exists()

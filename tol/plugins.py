@@ -82,11 +82,13 @@ def builtin(name: str) -> Source:
 class Registry:
     """Where the parts of one kind are found by name: tol's own, registered by a decorator
     in the part's own module, and any ``module:name`` of the user's, loaded and recorded
-    the one way every part is (:func:`load_user`)."""
+    the one way every part is (:func:`load_user`) and held to the kind's ``contract``
+    (a function naming what a loaded object lacks, or None; by default: callable)."""
 
-    def __init__(self, kind: str) -> None:
+    def __init__(self, kind: str, contract: Callable[[Any], str | None] | None = None) -> None:
         self.kind = kind
         self._builtin: dict[str, Any] = {}
+        self._contract = contract or _callable
 
     def register(self, name: str) -> Callable[[Any], Any]:
         """``@REGISTRY.register("name")`` on a built-in part."""
@@ -101,20 +103,33 @@ class Registry:
         """The built-in names, in the order they were registered."""
         return tuple(self._builtin)
 
+    def builtins(self) -> dict[str, Any]:
+        """The built-in parts by name, in the order they were registered."""
+        return dict(self._builtin)
+
+    def get(self, name: str) -> Any | None:
+        """The built-in part of this name, or None (a name of the user's, or unknown)."""
+        return self._builtin.get(name)
+
     def check(self, name: str) -> None:
         """A known built-in or a well-formed ``module:name``, else one line naming both."""
         check_name(name, self.kind, self.names())
 
     def resolve(self, name: str) -> tuple[Any, Source]:
         """The part ``name`` means and its record; one line if it is unknown, does not
-        load or is not callable."""
+        load or breaks the kind's contract."""
         self.check(name)
         if name in self._builtin:
             return self._builtin[name], builtin(name)
         obj, source = load_user(name, self.kind)
-        if not callable(obj):
-            raise InputError(f"{self.kind} {name}: {type(obj).__name__} is not callable")
+        if problem := self._contract(obj):
+            raise InputError(f"{self.kind} {name}: {source.module}.{name.partition(':')[2]} "
+                             f"{problem}")
         return obj, source
+
+
+def _callable(obj: Any) -> str | None:
+    return None if callable(obj) else f"is not callable (it is a {type(obj).__name__})"
 
 
 # module name -> the user modules its first import brought (a later import brings none)

@@ -14,7 +14,7 @@ from tol.comparison.config import ComparisonConfig, load_comparison
 from tol.comparison.run import RunKey, completed_runs
 from tol.comparison.stats import statistics
 from tol.db.session import open_database
-from tol.learn.bea import switch_rule
+from tol.learn.registry import describe
 from tol.statistics import SD, markdown, pairwise
 
 
@@ -39,8 +39,8 @@ def against(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
                 stats = statistics(db, {(robot, algo, s): i for s, i in keys.items()}, [robot],
                                    (algo,), tuple(keys), each.learning.budget)
                 if robot in stats:
-                    per[label] = stats[robot][algo] | {"seeds": list(keys),
-                                                       "rule": switch_rule(each.learning)}
+                    rule = describe(algo, each.learning.tables())
+                    per[label] = stats[robot][algo] | {"seeds": list(keys), "rule": rule}
             if len(per) > 1:
                 seeds = set.intersection(*(set(st["seeds"]) for st in per.values()))
                 paired = {label: [b for s, b in zip(st["seeds"], st["best"], strict=True)
@@ -62,13 +62,13 @@ def against_markdown(found: dict[str, Any]) -> list[str]:
                   f"The same learner's runs in other comparison files (fitness: mean ({SD}) of "
                   "each run's best; switched: mean and range of the evaluation where BO "
                   "handed over; time: simulation + optimiser seconds per run):", "",
-                  "| robot | comparison | switch | seeds | fitness | switched | time (s) |",
+                  "| robot | comparison | settings | seeds | fitness | switched | time (s) |",
                   "|---|---|---|---|---|---|---|"]
         for robot, per in robots.items():
             for label, st in per["settings"].items():
                 sw = st["switch_at"]
                 switched = f"{sum(sw) / len(sw):.0f} ({min(sw)}-{max(sw)})" if sw else "n/a"
-                lines.append(f"| {robot} | {label} | {st['rule']} | "
+                lines.append(f"| {robot} | {label} | {st['rule'] or 'n/a'} | "
                              f"{', '.join(map(str, st['seeds']))} | {st['best_mean']:.3f} "
                              f"({st['best_std']:.3f}) | {switched} | {st['seconds_mean']:.1f} |")
         for robot, per in robots.items():

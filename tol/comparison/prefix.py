@@ -1,10 +1,12 @@
-"""BEA runs that start from a stored BO run: the BEA's first phase asks exactly what BO
-alone asks with the same seed and BO settings, so a comparison that holds that BO run
-already has the BEA's BO phase. The switch is decided on the BO run's stored trials and
-measured costs (:func:`tol.learn.bea.switch_point`), the trials up to it are copied into
-the new BEA run with the switch point as its record, and only the ES phase is simulated.
-Exact for the fixed rule; for the timed gain rule it decides as the BEA would have with
-the BO run's timings."""
+"""Runs that start from a stored run of another learner: a learner whose class says
+``starts_as = "bo"`` (the BEA) asks in its first phase exactly what that learner alone asks
+with the same seed and settings, so a comparison that holds that run already has the
+first phase. The learner's ``prefix`` decides, on the stored run's trials and measured
+costs, how many of them are its own (the BEA: its switch point,
+:func:`tol.learn.bea.switch_point`) and what it has recorded then; those trials are copied
+into the new run with that record, and only the rest is simulated. Exact for the BEA's
+fixed rule; for its timed gain rule it decides as the BEA would have with the stored
+run's timings."""
 
 from __future__ import annotations
 
@@ -13,8 +15,9 @@ from sqlalchemy import select
 
 from tol.db.models import LearningRun, Status, TrialRecord
 from tol.db.session import Database
-from tol.learn.bea import switch_point
+from tol.learn.base import LEARNERS
 from tol.learn.config import RunConfig
+from tol.learn.registry import tables_of
 from tol.learn.store import create_run, stored_config
 from tol.trial.result import seen_fitness
 
@@ -23,32 +26,37 @@ COPIED = ("index", "phase", "params", "fitness", "displacement", "path_length", 
           "failure")
 
 
-def same_bo_phase(a: RunConfig, b: RunConfig) -> bool:
-    """Whether two runs' BO phases ask the same trials (BO's settings, the trials, the
-    world and the seed; not the learner or what follows BO)."""
-    return (a.learning.bo, a.learning.trial, a.world, a.seed) == \
-        (b.learning.bo, b.learning.trial, b.world, b.seed)
+def same_first_phase(first: str, a: RunConfig, b: RunConfig) -> bool:
+    """Whether two runs' ``first`` phases ask the same trials (that learner's settings, the
+    trials, the world and the seed; not the learner or what follows the phase)."""
+    return (getattr(a.learning, first), a.learning.trial, a.world, a.seed) == \
+        (getattr(b.learning, first), b.learning.trial, b.world, b.seed)
 
 
-def bea_from_bo(db: Database, genome: nx.DiGraph, robot: str, cfg: RunConfig) -> int | None:
-    """A new BEA run of ``cfg`` made from a done BO run of the same robot whose BO phase is
-    the same, with the trials up to the switch copied; None if there is no such BO run."""
-    with db.session() as s:
-        candidates = s.scalars(select(LearningRun).where(
-            LearningRun.robot == robot, LearningRun.algorithm == "bo",
-            LearningRun.status == Status.DONE, LearningRun.seed == cfg.seed)
-            .order_by(LearningRun.id)).all()
-    bo = next((r for r in candidates if same_bo_phase(stored_config(r.config), cfg)), None)
-    if bo is None:
+def from_prefix(db: Database, genome: nx.DiGraph, robot: str, cfg: RunConfig) -> int | None:
+    """A new run of ``cfg`` made from a done run of the same robot whose learner is this
+    one's first phase, with the trials of that phase copied; None if the learner has no
+    such phase or there is no such run."""
+    first = getattr(LEARNERS.get(cfg.learning.algorithm), "starts_as", None)
+    if first is None:
         return None
     with db.session() as s:
-        trials = s.scalars(select(TrialRecord).where(TrialRecord.run_id == bo.id)
+        candidates = s.scalars(select(LearningRun).where(
+            LearningRun.robot == robot, LearningRun.algorithm == first,
+            LearningRun.status == Status.DONE, LearningRun.seed == cfg.seed)
+            .order_by(LearningRun.id)).all()
+    start = next((r for r in candidates
+                  if same_first_phase(first, stored_config(r.config), cfg)), None)
+    if start is None:
+        return None
+    with db.session() as s:
+        trials = s.scalars(select(TrialRecord).where(TrialRecord.run_id == start.id)
                            .order_by(TrialRecord.index)).all()
-        fitness = [seen_fitness(t.fitness) for t in trials]  # as the BO run saw them
+        fitness = [seen_fitness(t.fitness) for t in trials]  # as that run saw them
         seconds = [t.wall_sim_seconds + t.wall_optimizer_seconds for t in trials]
         sims = [t.wall_sim_seconds for t in trials]
-        at = switch_point(cfg.learning.bea, cfg.learning.bo.initial_samples, fitness,
-                          seconds, sims)
+        at, record = LEARNERS.get(cfg.learning.algorithm).prefix(
+            tables_of(cfg.learning.algorithm, cfg.learning.tables()), fitness, seconds, sims)
         keep = trials[: at if at is not None else cfg.learning.budget]
         rows = [{c: getattr(t, c) for c in COPIED} for t in keep]
     run_id = create_run(db, genome, cfg)
@@ -56,6 +64,6 @@ def bea_from_bo(db: Database, genome: nx.DiGraph, robot: str, cfg: RunConfig) ->
         s.add_all(TrialRecord(run_id=run_id, **r) for r in rows)
         run = s.get(LearningRun, run_id)
         run.evaluations = len(rows)
-        run.record = {"switch_at": at} if at is not None else None
+        run.record = record or None
         s.commit()
     return run_id

@@ -18,7 +18,7 @@ from sqlalchemy import select
 from threadpoolctl import threadpool_limits
 
 from tol.comparison.config import ComparisonConfig
-from tol.comparison.prefix import bea_from_bo
+from tol.comparison.prefix import from_prefix
 from tol.db.models import LearningRun, Status
 from tol.db.session import Database, absolute_url, open_database
 from tol.errors import InputError
@@ -72,8 +72,8 @@ def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None]
                 run_id = unfinished.get(key)  # killed before: go on from its stored trials
                 if run_id is None:  # created here, so only the main process adds runs
                     cfg = cmp.run_config(algorithm, seed)
-                    run_id = (bea_from_bo(db, genome, key[0], cfg) if algorithm == "bea"
-                              else None) or create_run(db, genome, cfg)
+                    run_id = from_prefix(db, genome, key[0], cfg) or \
+                        create_run(db, genome, cfg)
                 jobs.append(Job(f"run {run_id}: {robot} {algorithm} seed {seed}",
                                 (absolute_url(db.url), run_id), key in unfinished))
     run_grid(jobs, run_job, log, "runs", stored=len(done), executor=executor)

@@ -8,7 +8,7 @@ from typing import Any
 
 from tol.comparison.config import ComparisonConfig
 from tol.comparison.stats import LATE
-from tol.learn.bea import switch_rule
+from tol.learn.registry import describe
 from tol.statistics import SD, markdown
 
 
@@ -36,7 +36,7 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
              f"Seed{'s' if len(cmp.compare.seeds) > 1 else ''} "
              f"{', '.join(map(str, cmp.compare.seeds))}; {lrn.budget} evaluations of "
              f"{lrn.trial.duration:g} s; "
-             + (f"the BEA switches {switch_rule(lrn)}; " if "bea" in algos else "") +
+             + "".join(f"{said}; " for a in algos if (said := describe(a, lrn.tables()))) +
              f"{cmp.execution.processes} runs side by side on "
              f"{machine['cpu']} ({machine['cores']} cores), MuJoCo {machine['mujoco']}. "
              f"Fitness: mean ({SD}) of each run's best; time: mean simulation + optimiser "

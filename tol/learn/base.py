@@ -10,11 +10,13 @@ optimiser is rebuilt from stored trials by replaying them (:func:`replay`).
 
 from __future__ import annotations
 
-from typing import Protocol
+import inspect
+from typing import Any, Protocol
 
 import numpy as np
 
 from tol.errors import InputError
+from tol.plugins import Registry
 
 MAX_BUDGET = 100_000  # evaluations of one run; BO's exact GP would need tens of GB beyond
 
@@ -37,6 +39,28 @@ class Optimizer(Protocol):
         ...
 
     def best(self) -> tuple[np.ndarray, float]: ...
+
+
+def _learner_contract(obj: Any) -> str | None:
+    """What a user's learner lacks: it is a class with ask, tell and best."""
+    if not inspect.isclass(obj):
+        return "is not a class"
+    missing = [m for m in ("ask", "tell", "best") if not callable(getattr(obj, m, None))]
+    if missing:
+        return (f"has no {', '.join(missing)} method (a learner implements ask, tell and "
+                "best)")
+    return None
+
+
+# Every learner, found by name. A built-in is a class registered in its own module with
+# ``@LEARNERS.register(name)``; its class attributes say what every list of learners shows
+# and how it is built: ``colour`` (figures), ``cost`` (relative cost per evaluation:
+# comparisons start the costliest runs first), ``settings`` (its node, the
+# ``[learning.NAME]`` table) with ``about`` (that table's help line), ``uses`` (other
+# learners whose tables it is built with too) and
+# ``from_settings(dim, seed, settings, initial, record)``, ``settings`` holding exactly
+# those tables by name.
+LEARNERS = Registry("learner", _learner_contract)
 
 
 class ReplayMismatch(InputError):

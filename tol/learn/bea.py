@@ -20,18 +20,16 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from tol.config import Node, setting
-from tol.learn.base import MAX_BUDGET
+from tol.learn.base import LEARNERS, MAX_BUDGET
 from tol.learn.bo import BayesianOptimizer, BOConfig
 from tol.learn.ea import EAConfig, EvolutionStrategy
-
-if TYPE_CHECKING:
-    from tol.learn.config import LearningConfig
 
 
 @dataclass(frozen=True)
@@ -70,12 +68,17 @@ def transfer(x: np.ndarray, y: np.ndarray, k: int, top_fraction: float = 0.5,
     return x[chosen].copy(), y[chosen].copy()
 
 
+@LEARNERS.register("bea")
 class BEA:
     """BO, then the ES seeded by a K-means transfer; ask/tell."""
 
     name = "bea"
     colour = "tab:red"
     cost = 2
+    settings = BEAConfig
+    about = "the BEA's switch and transfer"
+    uses = ("bo", "ea")
+    starts_as = "bo"  # its BO phase asks what BO alone asks: a stored BO run is its start
 
     def __init__(self, dim: int, seed: int = 0, config: BEAConfig | None = None,
                  bo: BOConfig | None = None, ea: EAConfig | None = None,
@@ -95,12 +98,32 @@ class BEA:
         self._opt_clock = 0.0
 
     @classmethod
-    def from_settings(cls, dim: int, seed: int, learning: LearningConfig,
+    def from_settings(cls, dim: int, seed: int, settings: Mapping[str, Any],
                       initial: np.ndarray | None = None,
                       record: dict[str, Any] | None = None) -> BEA:
         """A stored run's record replays its switch point (the gain rule is timed)."""
-        return cls(dim, seed, learning.bea, learning.bo, learning.ea,
+        return cls(dim, seed, settings["bea"], settings["bo"], settings["ea"],
                    switch_at=(record or {}).get("switch_at"), initial=initial)
+
+    @staticmethod
+    def describe(settings: Mapping[str, Any]) -> str:
+        """The switch in words, as tables and reports name it."""
+        b = settings["bea"]
+        if b.switch == "evaluations":
+            return f"the BEA switches after {b.switch_after} evaluations"
+        earliest = max(b.min_bo, settings["bo"].initial_samples + b.window)
+        return (f"the BEA switches when BO's gain over its last {b.window} evaluations falls "
+                f"below the ES's expected gain ({earliest} evaluations at the earliest, "
+                f"{b.switch_after} at the latest)")
+
+    @staticmethod
+    def prefix(settings: Mapping[str, Any], fitness: list[float], seconds: list[float],
+               sim_seconds: list[float]) -> tuple[int | None, dict[str, Any]]:
+        """How many of a stored BO run's trials are this run's (None: all of them, the
+        run ends before the switch) and the record the run has then (its switch point)."""
+        at = switch_point(settings["bea"], settings["bo"].initial_samples, fitness, seconds,
+                          sim_seconds)
+        return at, ({"switch_at": at} if at is not None else {})
 
     @property
     def phase(self) -> str:
@@ -175,17 +198,6 @@ class BEA:
                           c.top_fraction, self.seed)
         self.ea = EvolutionStrategy(self.dim, self.seed, self.ea_config, population=(x0, y0))
         self.switch_at = self.bo.n
-
-
-def switch_rule(learning: LearningConfig) -> str:
-    """The BEA's switch in words, as tables and reports name it."""
-    b = learning.bea
-    if b.switch == "evaluations":
-        return f"after {b.switch_after} evaluations"
-    earliest = max(b.min_bo, learning.bo.initial_samples + b.window)
-    return (f"when BO's gain over its last {b.window} evaluations falls below the ES's "
-            f"expected gain ({earliest} evaluations at the earliest, {b.switch_after} at the "
-            "latest)")
 
 
 def should_switch(c: BEAConfig, initial_samples: int, n: int, best: list[float],

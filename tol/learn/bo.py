@@ -19,16 +19,15 @@ stored trials rebuild the optimiser exactly, without re-running its asks.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from tol.config import Node, setting
+from tol.learn.base import LEARNERS
 from tol.learn.gp import GaussianProcess
-
-if TYPE_CHECKING:
-    from tol.learn.config import LearningConfig
 
 
 @dataclass(frozen=True)
@@ -58,12 +57,16 @@ class BOConfig(Node):
                         high=1000)
 
 
+@LEARNERS.register("bo")
 class BayesianOptimizer:
     """GP-UCB over the unit cube; ask/tell."""
 
     name = "bo"
     colour = "tab:blue"
     cost = 3  # the GP's ask grows with the data: the longest runs
+    settings = BOConfig
+    about = "BO, alone and as the BEA's first phase"
+    uses: tuple[str, ...] = ()
     phase = "BO"
 
     def __init__(self, dim: int, seed: int = 0, config: BOConfig | None = None,
@@ -84,10 +87,10 @@ class BayesianOptimizer:
         self._design = np.vstack([first, lhs])
 
     @classmethod
-    def from_settings(cls, dim: int, seed: int, learning: LearningConfig,
+    def from_settings(cls, dim: int, seed: int, settings: Mapping[str, Any],
                       initial: np.ndarray | None = None,
                       record: dict[str, Any] | None = None) -> BayesianOptimizer:
-        return cls(dim, seed, learning.bo, initial=initial)
+        return cls(dim, seed, settings["bo"], initial=initial)
 
     @property
     def n(self) -> int:

@@ -17,16 +17,14 @@ generation are told to pycma once the whole generation is known.
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from tol.config import Node, setting
-
-if TYPE_CHECKING:
-    from tol.learn.config import LearningConfig
+from tol.learn.base import LEARNERS
 
 
 @dataclass(frozen=True)
@@ -39,12 +37,16 @@ class CMAESConfig(Node):
                               high=10_000)
 
 
+@LEARNERS.register("cmaes")
 class CMAES:
     """pycma's CMA-ES maximising over [0, 1]^dim; ask/tell."""
 
     name = "cmaes"
     colour = "tab:purple"
     cost = 1  # its own arithmetic is negligible next to a trial
+    settings = CMAESConfig
+    about = "CMA-ES"
+    uses: tuple[str, ...] = ()
 
     def __init__(self, dim: int, seed: int = 0, config: CMAESConfig | None = None,
                  initial: np.ndarray | None = None) -> None:
@@ -67,10 +69,10 @@ class CMAES:
         self._best_x, self._best_y = x0.copy(), -np.inf
 
     @classmethod
-    def from_settings(cls, dim: int, seed: int, learning: LearningConfig,
+    def from_settings(cls, dim: int, seed: int, settings: Mapping[str, Any],
                       initial: np.ndarray | None = None,
                       record: dict[str, Any] | None = None) -> CMAES:
-        return cls(dim, seed, learning.cmaes, initial=initial)
+        return cls(dim, seed, settings["cmaes"], initial=initial)
 
     @property
     def phase(self) -> str:

@@ -8,17 +8,13 @@ its seed, nothing else: :class:`RunConfig` holds exactly those, is stored with t
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass
+from dataclasses import dataclass, make_dataclass
 from typing import Any
 
 from tol.config import MAX_SEED, ConfigError, Node, fill_absent, setting
 from tol.errors import InputError
 from tol.genome.kinds import BodyConfig, kind_sources
-from tol.learn.base import MAX_BUDGET
-from tol.learn.bea import BEAConfig
-from tol.learn.bo import BOConfig
-from tol.learn.cmaes import CMAESConfig
-from tol.learn.ea import EAConfig
+from tol.learn.base import LEARNERS, MAX_BUDGET
 from tol.learn.registry import check_learner_name, learner_names, resolve
 from tol.plugins import USER_NAME, check_same, is_user_name, source_from
 from tol.sim.world import resolve_terrain
@@ -26,22 +22,8 @@ from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.task import resolve_task
 
 
-@dataclass(frozen=True)
-class LearningConfig(Node):
+class _Learning(Node):
     """Infancy: how a body learns its controller."""
-
-    algorithm: str = setting("bea", f"the learner: {', '.join(map(repr, learner_names()))} "
-                             "or 'module:Class' for your own")
-    budget: int = setting(1500, "evaluations (trials) per learning run", low=1, high=MAX_BUDGET)
-    trial: TrialConfig = setting(TrialConfig, "each evaluation")
-    bo: BOConfig = setting(BOConfig, "BO, alone and as the BEA's first phase")
-    ea: EAConfig = setting(EAConfig, "the ES, alone and as the BEA's second phase")
-    bea: BEAConfig = setting(BEAConfig, "the BEA's switch and transfer")
-    cmaes: CMAESConfig = setting(CMAESConfig, "CMA-ES")
-    options: dict[str, Any] = setting(dict, "a learner of your own: the keyword arguments "
-                                      "it is built with; or one table per learner of your "
-                                      "own, [learning.options.\"module:Class\"], as a "
-                                      "comparison of several needs")
 
     def check(self) -> None:
         try:
@@ -65,6 +47,30 @@ class LearningConfig(Node):
         if self.per_learner:
             return dict(self.options.get(self.algorithm, {}))
         return dict(self.options)
+
+    def tables(self) -> dict[str, Node]:
+        """Every built-in learner's table (``[learning.bo]``, ...), by the learner's name."""
+        return {name: getattr(self, name) for name in LEARNERS.names()}
+
+
+# The [learning] table: the shared keys, then one table per built-in learner, derived from
+# the registry (a new learner's settings appear here, in `tol config`, in the CLI's --set
+# and in the settings reference without a line written), then the options of the user's.
+LearningConfig = make_dataclass("LearningConfig", [
+    ("algorithm", str, setting("bea", f"the learner: {', '.join(map(repr, learner_names()))} "
+                               "or 'module:Class' for your own")),
+    ("budget", int, setting(1500, "evaluations (trials) per learning run", low=1,
+                            high=MAX_BUDGET)),
+    ("trial", TrialConfig, setting(TrialConfig, "each evaluation")),
+    *((name, cls.settings, setting(cls.settings, cls.about))
+      for name, cls in LEARNERS.builtins().items()),
+    ("options", dict[str, Any], setting(dict, "a learner of your own: the keyword arguments "
+                                        "it is built with; or one table per learner of "
+                                        "your own, [learning.options.\"module:Class\"], as a "
+                                        "comparison of several needs")),
+], bases=(_Learning,), frozen=True)
+LearningConfig.__module__ = __name__  # where pickle (workers, jobs) finds it
+LearningConfig.__doc__ = _Learning.__doc__
 
 
 @dataclass(frozen=True)

@@ -32,15 +32,14 @@ the run stays reproducible.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from tol.config import ConfigError, Node, setting
-
-if TYPE_CHECKING:
-    from tol.learn.config import LearningConfig
+from tol.learn.base import LEARNERS
 
 
 @dataclass(frozen=True)
@@ -89,12 +88,16 @@ class EAConfig(Node):
             raise ConfigError("g_min", "g starts at 1, so g_min <= 1 <= g_max is needed")
 
 
+@LEARNERS.register("ea")
 class EvolutionStrategy:
     """The ES over the unit cube; ask/tell, one generation per ask."""
 
     name = "ea"
     colour = "tab:green"
     cost = 1
+    settings = EAConfig
+    about = "the ES, alone and as the BEA's second phase"
+    uses: tuple[str, ...] = ()
     phase = "EA"
 
     def __init__(self, dim: int, seed: int = 0, config: EAConfig | None = None,
@@ -128,10 +131,10 @@ class EvolutionStrategy:
 
 
     @classmethod
-    def from_settings(cls, dim: int, seed: int, learning: LearningConfig,
+    def from_settings(cls, dim: int, seed: int, settings: Mapping[str, Any],
                       initial: np.ndarray | None = None,
                       record: dict[str, Any] | None = None) -> EvolutionStrategy:
-        return cls(dim, seed, learning.ea, initial=initial)
+        return cls(dim, seed, settings["ea"], initial=initial)
 
     def _rng(self) -> np.random.Generator:
         return np.random.default_rng([self.seed, 0xEA, self.generation])

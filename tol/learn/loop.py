@@ -32,7 +32,8 @@ def make_optimizer(run: RunConfig, dim: int, record: dict[str, Any] | None = Non
                    initial: np.ndarray | None = None) -> Optimizer:
     """The run's learner, found by name; ``record`` is what a stored run's learner
     recorded (the BEA's switch point), so that a resume replays it."""
-    return resolve(run.learning.algorithm).build(dim, run.seed, run.learning, initial, record)
+    return resolve(run.learning.algorithm).build(dim, run.seed, run.learning.tables(),
+                                                 run.learning.own_options(), initial, record)
 
 
 def check_buildable(body: Body, run: RunConfig) -> None:
@@ -44,7 +45,7 @@ def check_buildable(body: Body, run: RunConfig) -> None:
     check_builder(run.world.terrain, run.world.options)
     dim = CPGNetwork.from_body(body).n_params
     if dim:
-        resolved.build(dim, run.seed, run.learning)
+        resolved.build(dim, run.seed, run.learning.tables(), run.learning.own_options())
 
 
 def learner_record(opt: Optimizer | None) -> dict[str, Any]:

@@ -1,11 +1,10 @@
 """The learners, found by name: tol's own and any class of the user's.
 
-A built-in learner is one class (the ask/tell contract of :mod:`tol.learn.base`) with
-its settings node under ``[learning.NAME]`` and a line in :data:`BUILTIN`; its class
-attributes give what every list of learners shows (``name``, the figures' ``colour``,
-a relative ``cost`` per evaluation that orders comparison runs, the costliest first) and
-``from_settings`` builds it from the ``[learning]`` table. Every choice list (the
-configuration's, the CLI's, a comparison's columns) is derived from here.
+The registry is :data:`tol.learn.base.LEARNERS`; importing this module imports every
+built-in learner's module, each of which registers its class (its attributes are listed
+there). Every choice list (the configuration's ``[learning.NAME]`` tables, the CLI's
+choices, a comparison's columns) is derived from it, and code that treats learners
+differently asks their attributes (``starts_as``, ``describe``), never their names.
 
 A learner of the user's own is ``learning.algorithm = "module:Class"``, built as
 ``Class(dim, seed, **options)`` with ``options`` the ``[learning.options]`` table (and
@@ -18,24 +17,21 @@ with each trial) are optional. Its points are checked on every ask.
 from __future__ import annotations
 
 import inspect
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
+# The built-in learners' modules register their classes when imported.
+import tol.learn.bea
+import tol.learn.bo
+import tol.learn.cmaes
+import tol.learn.ea  # noqa: F401
 from tol.errors import InputError
-from tol.learn.base import Optimizer
-from tol.learn.bea import BEA
-from tol.learn.bo import BayesianOptimizer
-from tol.learn.cmaes import CMAES
-from tol.learn.ea import EvolutionStrategy
-from tol.plugins import Source, builtin, check_name, is_user_name, load_user
+from tol.learn.base import LEARNERS, Optimizer
+from tol.plugins import Source, builtin
 
-if TYPE_CHECKING:
-    from tol.learn.config import LearningConfig
-
-BUILTIN: tuple[type, ...] = (BEA, BayesianOptimizer, EvolutionStrategy, CMAES)
-LEARNERS: dict[str, type] = {cls.name: cls for cls in BUILTIN}
 USER_COLOURS = ("tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
 PHASE_LENGTH = 8  # characters of a phase label the trials table keeps
 
@@ -45,23 +41,39 @@ class LearnerError(InputError):
 
 
 def check_learner_name(name: str) -> None:
-    check_name(name, "learner", tuple(LEARNERS))
+    LEARNERS.check(name)
 
 
 def learner_names() -> tuple[str, ...]:
-    return tuple(LEARNERS)
+    return LEARNERS.names()
 
 
 def colour(name: str) -> str:
     """The figures' colour of a learner: its own, or one of a fixed cycle for user code."""
-    if name in LEARNERS:
-        return LEARNERS[name].colour
+    if (cls := LEARNERS.get(name)) is not None:
+        return cls.colour
     return USER_COLOURS[sum(map(ord, name)) % len(USER_COLOURS)]
 
 
 def cost(name: str) -> int:
     """Relative cost per evaluation (comparisons start the costliest runs first)."""
-    return LEARNERS[name].cost if name in LEARNERS else 0
+    cls = LEARNERS.get(name)
+    return cls.cost if cls is not None else 0
+
+
+def tables_of(name: str, tables: Mapping[str, Any]) -> dict[str, Any]:
+    """The ``[learning.X]`` tables a built-in learner is built with: its own and those of
+    the learners it ``uses`` (the BEA: its own, BO's and the ES's)."""
+    cls = LEARNERS.get(name)
+    return {} if cls is None else {n: tables[n] for n in (name, *cls.uses)}
+
+
+def describe(name: str, tables: Mapping[str, Any]) -> str:
+    """What a table says of a learner's settings beyond the shared ones (the BEA's switch),
+    or an empty string."""
+    cls = LEARNERS.get(name)
+    say = getattr(cls, "describe", None)
+    return say(tables_of(name, tables)) if say is not None else ""
 
 
 @dataclass(frozen=True)
@@ -73,12 +85,15 @@ class Resolved:
     source: Source
     user: bool
 
-    def build(self, dim: int, seed: int, learning: LearningConfig,
+    def build(self, dim: int, seed: int, tables: Mapping[str, Any], options: dict[str, Any],
               initial: np.ndarray | None = None,
               record: dict[str, Any] | None = None) -> Optimizer:
+        """The learner for ``dim`` parameters: a built-in from its ``[learning.X]``
+        ``tables``, the user's from ``options``."""
         if not self.user:
-            return self.cls.from_settings(dim, seed, learning, initial, record)
-        kwargs = learning.own_options()
+            return self.cls.from_settings(dim, seed, tables_of(self.name, tables), initial,
+                                          record)
+        kwargs = dict(options)
         if initial is not None and "initial" in _parameters(self.cls):
             kwargs["initial"] = initial
         try:
@@ -91,17 +106,12 @@ class Resolved:
 
 def resolve(name: str) -> Resolved:
     """The learner a name means; one line if it is unknown or its code does not load."""
-    check_learner_name(name)
-    if not is_user_name(name):
-        return Resolved(name, LEARNERS[name], builtin(name), False)
-    obj, source = load_user(name, "learner")
-    if not inspect.isclass(obj):
-        raise LearnerError(f"learner {name}: {source.module}.{name.partition(':')[2]} is not "
-                           "a class")
-    missing = [m for m in ("ask", "tell", "best") if not callable(getattr(obj, m, None))]
-    if missing:
-        raise LearnerError(f"learner {name}: the class has no {', '.join(missing)} method "
-                           "(a learner implements ask, tell and best)")
+    if (cls := LEARNERS.get(name)) is not None:
+        return Resolved(name, cls, builtin(name), False)
+    try:
+        obj, source = LEARNERS.resolve(name)
+    except InputError as e:
+        raise LearnerError(str(e)) from None
     return Resolved(name, obj, source, True)
 
 
