@@ -202,7 +202,7 @@ def test_distance_is_the_displacement_whatever_the_direction(seed_bodies):
         assert r.value == pytest.approx(r.displacement, abs=1e-12)
         assert r.parts() == {} and set(d.parts()) == {"delta", "e1", "e2", "e3"}
         assert np.array_equal(d.xy, r.xy)  # the task changes the score, not the trial
-    assert set(TASKS) == {"directed", "distance"}
+    assert set(TASKS.names()) == {"directed", "distance"}
 
 
 def test_a_task_of_ones_own_gets_the_trajectory_and_its_parts_are_stored(tmp_path):
@@ -234,8 +234,8 @@ def test_a_task_without_a_finite_number_fails_the_run_naming_it(tmp_path, return
 
 
 def test_unknown_task_and_terrain_names_list_the_known_ones(tmp_path):
-    for key, kind, known in (("world.task", "task", TASKS), ("world.terrain", "terrain",
-                                                              TERRAINS)):
+    for key, kind, known in (("world.task", "task", TASKS.names()),
+                             ("world.terrain", "terrain", TERRAINS.names())):
         run = tol("simulate", "gecko7", "--set", f"{key}=moon", cwd=tmp_path)
         assert_refused(run, f"unknown {kind} 'moon'", ", ".join(known))
 
@@ -243,7 +243,8 @@ def test_unknown_task_and_terrain_names_list_the_known_ones(tmp_path):
 # -- terrains ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("terrain", [t for t in TERRAINS if t != "flat"])
+@pytest.mark.parametrize("terrain", [n for n, t in TERRAINS.builtins().items()
+                                     if not t.flat])
 @pytest.mark.slow
 def test_terrains_change_trials_and_robots_start_resting_on_them(seed_bodies, terrain):
     import mujoco
@@ -316,6 +317,31 @@ def test_a_terrain_of_ones_own_shows_in_pictures_and_trials(tmp_path):
     assert_refused(bad, f"terrain {name}:wall cannot be called as wall(spec, seed")
 
 
+@pytest.mark.parametrize(("body", "needle"), [
+    ("    spec.option.timestep = 0.005\n", "timestep 0.0025 -> 0.005"),
+    ("    spec.option.gravity = [0, 0, -1.62]\n", "gravity"),
+    ("    spec.worldbody.add_geom(type=mujoco.mjtGeom.mjGEOM_MESH, meshname='none')\n",
+     "cannot compile"),
+])
+def test_a_terrain_that_changes_the_physics_or_does_not_compile_is_one_line(tmp_path, body,
+                                                                           needle):
+    """tol stores its own physics settings with every trial: a builder may add to the
+    world, not change how it moves, and what it adds must compile."""
+    name = module(tmp_path, f"import mujoco\n\ndef moon(spec, seed):\n{body}")
+    run = tol("learn", "gecko7", "--set", f"world.terrain={name}:moon", "--db", "m.db",
+              *SMALL, cwd=tmp_path)
+    assert_refused(run, f"terrain {name}:moon", needle)
+    assert not (tmp_path / "m.db").exists()
+
+
+def test_a_task_that_cannot_take_a_trajectory_is_refused_before_any_trial(tmp_path):
+    name = module(tmp_path, "def two(trajectory, target):\n    return 1.0\n")
+    run = tol("learn", "gecko7", "--set", f"world.task={name}:two", "--db", "t.db", *SMALL,
+              cwd=tmp_path)
+    assert_refused(run, f"task {name}:two cannot be called as two(trajectory)")
+    assert not (tmp_path / "t.db").exists()
+
+
 def test_scenarios_refuse_a_terrain_in_one_line():
     run = tol("scenario", "fixed", "--robot", "spider9", "--weights", "spider9", "--set",
                    "world.terrain=hills")
@@ -323,6 +349,33 @@ def test_scenarios_refuse_a_terrain_in_one_line():
 
 
 # -- module kinds --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("change", "needle"), [
+    ({"name": ""}, "module kind name ''"),
+    ({"name": "../x"}, "module kind name '../x'"),
+    ({"name": "a\x00b"}, "module kind name"),
+    ({"new_parts": (("t_part", (0.0, 0.04, 0.03), 0.02),)}, "three lengths above 0 m"),
+    ({"new_parts": (("t_part", (-0.1, 0.04, 0.03), 0.02),)}, "three lengths above 0 m"),
+    ({"new_parts": (("t_part", (0.08, 0.04), 0.02),)}, "three lengths above 0 m"),
+    ({"new_parts": (("t_part", (0.08, 0.04, 0.03), float("nan")),)}, "mass must be above 0"),
+    ({"new_parts": ()}, "part 't_part' has no size or mass"),
+    ({"parts": ()}, "it has no parts"),
+    ({"grow_weight": float("nan")}, "grow weight"),
+])
+def test_a_kind_no_body_can_be_built_from_is_refused_naming_the_problem(change, needle):
+    from dataclasses import replace
+
+    from tol.errors import InputError
+    from tol.genome.modules import KINDS, SLOTS, ModuleKind, register_kind
+
+    good = ModuleKind("t_kind", parts=("t_part",), child_slots=(1,), attach_slots=SLOTS,
+                      orientations=(0,), grown_orientations=(0,),
+                      new_parts=(("t_part", (0.08, 0.04, 0.03), 0.02),))
+    with pytest.raises(InputError) as refused:
+        register_kind(replace(good, **change))
+    assert needle in str(refused.value) and "\n" not in str(refused.value)
+    assert replace(good, **change).name not in KINDS
 
 
 def test_a_kind_defined_here_is_built_mutated_and_stored(tmp_path):

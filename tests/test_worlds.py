@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import json
 import sqlite3
+import uuid
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from tests.cli import assert_refused, one_generation, tol
+from tests.cli import assert_refused, one_generation, tiny_experiment, tol
 from tol.trial.config import WorldConfig
 
 CHANGING = one_generation("changing", 3).replace("generations = 1", "generations = 2") + """
@@ -178,3 +179,16 @@ def test_survivors_are_scored_in_the_world_they_live_in(tmp_path, mode):
     for gen in (1, 2):
         assert best[gen] == max(m[1] if m[1] is not None else m[2]
                                 for m in members if m[0] == gen)
+
+
+def test_a_scheduled_terrain_that_cannot_be_built_is_refused_before_generation_0(tmp_path):
+    """A builder named only in [[world.changes]] is built once before anything is stored,
+    not first at the generation that needs it (when every newborn would fail)."""
+    name = f"moon_{uuid.uuid4().hex[:8]}"
+    (tmp_path / f"{name}.py").write_text("def moon(spec, seed):\n    raise ValueError('no')\n")
+    file = tmp_path / "later.toml"
+    file.write_text(tiny_experiment("later", 3, generations=2, extra=(
+        f'[[world.changes]]\ngeneration = 1\nterrain = "{name}:moon"\n')))
+    run = tol("evolve", file, "--db", "later.db", "--quiet", cwd=tmp_path)
+    assert_refused(run, f"terrain {name}:moon failed while building the world", "no")
+    assert not (tmp_path / "later.db").exists()

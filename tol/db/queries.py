@@ -23,7 +23,7 @@ from tol.db.models import (
 )
 from tol.db.session import Database
 from tol.errors import InputError
-from tol.sim.world import TERRAIN_SETTINGS
+from tol.sim.world import terrain_tables
 from tol.text import can_show
 from tol.trial.config import WorldConfig
 
@@ -106,7 +106,7 @@ def world_of_generation(world: WorldConfig | None, generation: int) -> dict[str,
         return {}
     w = world.at(generation)
     out: dict[str, Any] = {"task": w.task, "terrain": w.terrain}
-    if w.terrain in TERRAIN_SETTINGS:
+    if w.terrain in terrain_tables():
         out[w.terrain] = to_dict(getattr(w, w.terrain))
     if w.terrain != "flat":
         out.update(terrain_seed=w.terrain_seed, resample=w.resample)

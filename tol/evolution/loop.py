@@ -122,6 +122,7 @@ def run_experiment(exp: ExperimentConfig, resume: bool = False,
     id. The engine starts first, so one that cannot start leaves no database behind; a
     resume needs the database to exist."""
     exp.sources()  # every part of the user's loads (or is one line) before anything is made
+    exp.world.check_parts()
     executor = make_executor(exp.execution)
     try:
         db = open_database(exp.database, create=not resume)

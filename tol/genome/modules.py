@@ -13,12 +13,15 @@ mutation, bodies, models and the stored counts take it from there.
 
 from __future__ import annotations
 
+import math
+import re
 from dataclasses import dataclass
 
 BACK_SLOT, FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT = 0, 1, 2, 3
 SLOTS = (BACK_SLOT, FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT)
 
 ORIENTATIONS = (0, 90, 180, 270)  # degrees about the attachment axis
+KIND_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_-]*")  # a kind's or part's name: no path, no NUL
 
 
 @dataclass(frozen=True)
@@ -75,7 +78,10 @@ def register_kind(kind: ModuleKind) -> ModuleKind:
 
     if kind.name in KINDS and KINDS[kind.name] != kind:
         raise InputError(f"module kind {kind.name!r} is already defined differently")
-    problems = []
+    if not isinstance(kind.name, str) or not KIND_NAME.fullmatch(kind.name):
+        raise InputError(f"module kind name {kind.name!r}: letters, digits, '_' or '-', "
+                         "starting with a letter")
+    problems = _part_problems(kind)
     if not kind.attach_slots:
         problems.append("it must hang from a slot (only the core is the root)")
     elif kind.attach_slots[0] != BACK_SLOT:
@@ -90,14 +96,43 @@ def register_kind(kind: ModuleKind) -> ModuleKind:
         problems.append(f"it swaps into {kind.swap!r}, which is not a kind")
     if kind.camera:
         problems.append("only the core carries the camera")
-    if kind.grow_weight < 0:
-        problems.append("its grow weight must not be negative")
+    if not (math.isfinite(kind.grow_weight) and kind.grow_weight >= 0):
+        problems.append("its grow weight must be a number from 0 on")
     if problems:
         raise InputError(f"module kind {kind.name!r}: {'; '.join(problems)}")
     for name, size, mass in kind.new_parts:
         NEW_PARTS[name] = (tuple(float(v) for v in size), float(mass))
     KINDS[kind.name] = kind
     return kind
+
+
+def _part_problems(kind: ModuleKind) -> list[str]:
+    """What is wrong with a kind's parts: each has a name, and a size and mass (the
+    hardware's, another kind's or brought here), all finite and above zero."""
+    problems = []
+    if not kind.parts:
+        problems.append("it has no parts")
+    brought = {}
+    for entry in kind.new_parts:
+        try:
+            name, size, mass = entry
+            size, mass = tuple(float(v) for v in size), float(mass)
+        except (TypeError, ValueError):
+            problems.append(f"new part {entry!r} is not (name, (forward, left, up), mass)")
+            continue
+        if len(size) != 3 or not all(math.isfinite(v) and v > 0 for v in size):
+            problems.append(f"part {name!r}: its size must be three lengths above 0 m, "
+                            f"got {size}")
+        if not (math.isfinite(mass) and mass > 0):
+            problems.append(f"part {name!r}: its mass must be above 0 kg, got {mass}")
+        brought[name] = size
+    known = {p for k in KINDS.values() for p in k.parts} | set(NEW_PARTS) | set(brought)
+    for part in kind.parts:
+        if not isinstance(part, str) or not KIND_NAME.fullmatch(part):
+            problems.append(f"part name {part!r}: letters, digits, '_' or '-'")
+        elif part not in known:
+            problems.append(f"part {part!r} has no size or mass (give it in new_parts)")
+    return problems
 
 
 def grown_kinds(weights: dict[str, float] | None = None) -> list[ModuleKind]:

@@ -22,10 +22,9 @@ from tol.learn.base import Optimizer, ReplayMismatch, replay
 from tol.learn.config import RunConfig
 from tol.learn.registry import check_options, resolve
 from tol.progress import Progress
-from tol.sim.world import check_builder
 from tol.trial.evaluate import Evaluator
 from tol.trial.result import TrialResult
-from tol.trial.task import TaskError, resolve_task
+from tol.trial.task import TaskError
 
 
 def make_optimizer(run: RunConfig, dim: int, record: dict[str, Any] | None = None,
@@ -41,8 +40,7 @@ def check_buildable(body: Body, run: RunConfig) -> None:
     anything is stored or simulated."""
     resolved = resolve(run.learning.algorithm)
     check_options(resolved, run.learning.own_options())
-    resolve_task(run.world.task)
-    check_builder(run.world.terrain, run.world.options)
+    run.world.check_parts()
     dim = CPGNetwork.from_body(body).n_params
     if dim:
         resolved.build(dim, run.seed, run.learning.tables(), run.learning.own_options())

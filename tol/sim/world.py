@@ -36,7 +36,7 @@ import numpy as np
 
 from tol.config import Node, setting, to_dict
 from tol.errors import InputError
-from tol.plugins import Source, builtin, check_name, is_user_name, load_user
+from tol.plugins import Registry, Source, builtin, is_user_name
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 
 if TYPE_CHECKING:
@@ -88,19 +88,51 @@ class Slope(Node):
     angle: float = setting(5.0, "degrees; negative falls towards North", low=-45.0, high=45.0)
 
 
-TERRAIN_SETTINGS = ("hills", "rough", "steps", "slope")  # terrains with a [world.NAME] table
-
-
 class TerrainSettings(Protocol):
-    """The keys of ``[world]`` that say what the ground is like."""
+    """The keys of ``[world]`` that say what the ground is like: these, and the table of
+    every built-in terrain that has settings (``[world.hills]``, ...; :func:`terrain_tables`)."""
 
     terrain: str
     terrain_seed: int
-    hills: Hills
-    rough: Rough
-    steps: Steps
-    slope: Slope
     options: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Terrain:
+    """A terrain: how it is built, its settings, and the code it comes from."""
+
+    name: str
+    # (spec, the world's terrain keys, a generator seeded from terrain_seed); None: flat
+    build: Callable[[mujoco.MjSpec, TerrainSettings, np.random.Generator], None] | None
+    source: Source
+    settings: type[Node] | None = None  # a built-in's [world.NAME] table
+    about: str = ""  # that table's help line
+    flat: bool = False  # the paper's world: what scenarios and vision are made for
+
+
+# Every terrain, found by name: tol's own registered by :func:`terrain` beside their
+# builders below, and a builder of the user's (a function; see the module's docstring).
+TERRAINS = Registry("terrain")
+TERRAINS.register("flat")(Terrain("flat", None, builtin("flat"), flat=True))
+
+
+def terrain(name: str, settings: type[Node], about: str
+            ) -> Callable[[Callable[..., None]], Callable[..., None]]:
+    """``@terrain("hills", Hills, help)`` on a builder ``f(spec, settings, rng)``: registers
+    it as built-in terrain ``name``, built with its own ``[world.NAME]`` table."""
+    def add(fn: Callable[..., None]) -> Callable[..., None]:
+        def build(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator
+                  ) -> None:
+            fn(spec, getattr(world, name), rng)
+
+        TERRAINS.register(name)(Terrain(name, build, builtin(name), settings, about))
+        return fn
+    return add
+
+
+def terrain_tables() -> dict[str, Terrain]:
+    """The built-in terrains that have a ``[world.NAME]`` table, by name."""
+    return {n: t for n, t in TERRAINS.builtins().items() if t.settings is not None}
 
 
 # -- the built-in terrains ---------------------------------------------------------------
@@ -123,10 +155,10 @@ def _add_heightfield(spec: mujoco.MjSpec, heights: np.ndarray, top: float) -> No
                             friction=list(FLOOR_FRICTION))
 
 
-def _hills(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
+@terrain("hills", Hills, "terrain 'hills'")
+def _hills(spec: mujoco.MjSpec, c: Hills, rng: np.random.Generator) -> None:
     from scipy.ndimage import gaussian_filter  # here: only hills need it
 
-    c = world.hills
     step = c.scale / 8  # linear between points an eighth of a hill apart: smooth enough
     noise = gaussian_filter(rng.standard_normal((_grid(step), _grid(step))),
                             sigma=c.scale / (2 * step), mode="wrap")
@@ -134,13 +166,14 @@ def _hills(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator
     _add_heightfield(spec, (noise - lo) / max(hi - lo, 1e-12), c.height)
 
 
-def _rough(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
-    n = _grid(world.rough.scale)
-    _add_heightfield(spec, rng.random((n, n)), world.rough.height)
+@terrain("rough", Rough, "terrain 'rough'")
+def _rough(spec: mujoco.MjSpec, c: Rough, rng: np.random.Generator) -> None:
+    n = _grid(c.scale)
+    _add_heightfield(spec, rng.random((n, n)), c.height)
 
 
-def _steps(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
-    c = world.steps
+@terrain("steps", Steps, "terrain 'steps'")
+def _steps(spec: mujoco.MjSpec, c: Steps, rng: np.random.Generator) -> None:
     n = int(2 * EXTENT // c.width)  # whole tiles, centred; the floor beyond
     levels = rng.integers(0, c.levels + 1, size=(n, n))
     points = _grid(STEP_EDGE)
@@ -153,42 +186,22 @@ def _steps(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator
     _add_heightfield(spec, heights / c.levels, c.levels * c.height)
 
 
-def _slope(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
+@terrain("slope", Slope, "terrain 'slope'")
+def _slope(spec: mujoco.MjSpec, c: Slope, rng: np.random.Generator) -> None:
     floor = spec.geom("floor")
-    a = math.radians(world.slope.angle)
+    a = math.radians(c.angle)
     floor.quat = [math.cos(a / 2), math.sin(a / 2), 0.0, 0.0]  # about x: z = y tan(angle)
 
 
-@dataclass(frozen=True)
-class Terrain:
-    """A terrain builder and the code it comes from."""
-
-    name: str
-    build: Callable[[mujoco.MjSpec, TerrainSettings, np.random.Generator], None] | None
-    source: Source
-    flat: bool = False  # the paper's world: what scenarios and vision are made for
-
-
-TERRAINS: dict[str, Terrain] = {t.name: t for t in (
-    Terrain("flat", None, builtin("flat"), flat=True),
-    Terrain("hills", _hills, builtin("hills")),
-    Terrain("rough", _rough, builtin("rough")),
-    Terrain("steps", _steps, builtin("steps")),
-    Terrain("slope", _slope, builtin("slope")),
-)}
-
-
 def check_terrain_name(name: str) -> None:
-    check_name(name, "terrain", tuple(TERRAINS))
+    TERRAINS.check(name)
 
 
 def resolve_terrain(name: str) -> Terrain:
     """The terrain a name means; one line if it is unknown or its code does not load."""
-
-    check_terrain_name(name)
-    if not is_user_name(name):
-        return TERRAINS[name]
-    fn, source = _user_builder(name)
+    if (known := TERRAINS.get(name)) is not None:
+        return known
+    fn, source = TERRAINS.resolve(name)
 
     def build(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
         _check_call(fn, name, world.options)
@@ -201,18 +214,10 @@ def resolve_terrain(name: str) -> Terrain:
     return Terrain(name, build, source)
 
 
-def _user_builder(name: str) -> tuple[Callable[..., Any], Source]:
-    fn, source = load_user(name, "terrain")
-    if not callable(fn):
-        raise InputError(f"terrain {name}: {source.module}.{name.partition(':')[2]} is not a "
-                         "function")
-    return fn, source
-
-
 def check_builder(name: str, options: dict[str, Any]) -> None:
     """A user's builder must take ``(spec, seed, **options)``, before anything runs."""
     if is_user_name(name):
-        _check_call(_user_builder(name)[0], name, options)
+        _check_call(TERRAINS.resolve(name)[0], name, options)
 
 
 def _check_call(fn: Callable[..., Any], name: str, options: dict[str, Any]) -> None:
@@ -262,15 +267,29 @@ def new_world(physics: Physics = DEFAULT_PHYSICS,
         terrain = resolve_terrain(world.terrain)
         if terrain.build is not None:
             rng = np.random.default_rng([world.terrain_seed, 0x7E22])
+            before = _options(spec)
             terrain.build(spec, world, rng)
+            changed = [f"{k} {v} -> {after}" for k, v in before.items()
+                       if (after := _options(spec)[k]) != v]
+            if changed:  # the trial's physics are tol's settings, stored with the run
+                raise InputError(f"terrain {terrain.name} changed the physics options "
+                                 f"({'; '.join(changed)}): a terrain adds to the world, "
+                                 "[learning.trial.physics] sets how it moves")
     return spec
+
+
+def _options(spec: mujoco.MjSpec) -> dict[str, Any]:
+    """A spec's physics options (time step, gravity, solver, flags, ...) as plain values."""
+    opt = spec.option
+    return {k: np.asarray(getattr(opt, k)).tolist() for k in dir(opt)
+            if not k.startswith("_") and not callable(getattr(opt, k))}
 
 
 def terrain_key(world: TerrainSettings | None) -> str:
     """What decides the ground: the keys of :class:`TerrainSettings`, as text."""
     if world is None:
         return "flat"
-    keys = ("terrain", "terrain_seed", *TERRAIN_SETTINGS, "options")
+    keys = ("terrain", "terrain_seed", *terrain_tables(), "options")
     return json.dumps({k: _plain(getattr(world, k)) for k in keys}, sort_keys=True)
 
 
@@ -286,7 +305,11 @@ class Ground:
         import mujoco
 
         self.flat = world is None or resolve_terrain(world.terrain).flat
-        self.model = new_world(DEFAULT_PHYSICS, world).compile()
+        try:
+            self.model = new_world(DEFAULT_PHYSICS, world).compile()
+        except ValueError as e:  # MuJoCo's compiler: only a builder's additions can fail
+            raise InputError(f"terrain {world.terrain if world else 'flat'} built a world "
+                             f"MuJoCo cannot compile ({e})".replace("\n", " ")) from None
         self.data = mujoco.MjData(self.model)
         mujoco.mj_forward(self.model, self.data)
         self._geomid = np.zeros(1, dtype=np.int32)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, make_dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
@@ -12,8 +12,8 @@ from tol.config import MAX_SEED, ConfigError, Node, flatten, override, setting
 from tol.errors import InputError
 from tol.plugins import is_user_name
 from tol.sim.physics import Physics
-from tol.sim.world import TERRAINS, Hills, Rough, Slope, Steps, check_terrain_name
-from tol.trial.task import TASKS, check_task_name
+from tol.sim.world import TERRAINS, check_builder, check_terrain_name, ground_of, terrain_tables
+from tol.trial.task import TASKS, check_task_name, resolve_task
 
 NEWBORN_TERRAIN, TRIAL_TERRAIN = 0x7E5, 0x7E6  # random streams of resampled terrain seeds
 MAX_DURATION = 3600.0  # s; a longer trial is almost surely a typo
@@ -64,29 +64,8 @@ class TrialConfig(Node):
                    self.weight_range)
 
 
-@dataclass(frozen=True)
-class WorldConfig(Node):
+class _World(Node):
     """The task's world: what the robots are asked to do, and the ground they do it on."""
-
-    target_angle: float = setting(0.0, "direction to walk, degrees clockwise from the initial "
-                                  "heading", low=-360.0, high=360.0)
-    task: str = setting("directed", f"the fitness: {', '.join(map(repr, TASKS))} or "
-                        "'module:function' for your own")
-    terrain: str = setting("flat", f"the ground: {', '.join(map(repr, TERRAINS))} or "
-                           "'module:function' for your own builder")
-    terrain_seed: int = setting(0, "the random terrains' seed", low=0, high=MAX_SEED)
-    hills: Hills = setting(Hills, "terrain 'hills'")
-    rough: Rough = setting(Rough, "terrain 'rough'")
-    steps: Steps = setting(Steps, "terrain 'steps'")
-    slope: Slope = setting(Slope, "terrain 'slope'")
-    options: dict[str, Any] = setting(dict, "a terrain builder of your own: the keyword "
-                                      "arguments it is called with")
-    resample: Literal["never", "newborn", "trial"] = setting(
-        "never", "the random terrains' seed: terrain_seed always, or drawn (from the run's "
-        "seed) for every newborn or every trial")
-    changes: tuple[dict[str, Any], ...] = setting(
-        (), "an experiment's world at later generations: [[world.changes]] with generation "
-        "= N and the [world] keys that change then (the others keep their values)")
 
     def check(self) -> None:
         for key, check in (("task", check_task_name), ("terrain", check_terrain_name)):
@@ -114,6 +93,17 @@ class WorldConfig(Node):
             except ConfigError as e:
                 raise ConfigError(f"{where}.{e.key}", e.message) from None
 
+    def check_parts(self) -> None:
+        """Every task and terrain of this world and of its schedule loads, and every builder
+        of the user's builds a world that compiles and keeps tol's physics: one line if
+        not, before anything is stored (not at the generation that first needs it)."""
+        worlds = [self, *(self.at(c["generation"]) for c in self.changes)]
+        for world in worlds:
+            resolve_task(world.task)
+            check_builder(world.terrain, world.options)
+            if is_user_name(world.terrain):
+                ground_of(world)
+
     def at(self, generation: int) -> WorldConfig:
         """The world of a generation: every change up to it applied in order, no changes
         left (what a newborn of that generation learns in)."""
@@ -139,3 +129,28 @@ class WorldConfig(Node):
             return None
         return [int(np.random.SeedSequence([seed, TRIAL_TERRAIN, first + i])
                     .generate_state(1, np.uint64)[0]) % (MAX_SEED + 1) for i in range(n)]
+
+
+# The [world] table: the task, the ground, one table per built-in terrain with settings,
+# derived from the terrain registry (a new terrain's settings appear here, in `tol config`,
+# in --set and in the settings reference without a line written), and the schedule.
+WorldConfig = make_dataclass("WorldConfig", [
+    ("target_angle", float, setting(0.0, "direction to walk, degrees clockwise from the "
+                                    "initial heading", low=-360.0, high=360.0)),
+    ("task", str, setting("directed", f"the fitness: {', '.join(map(repr, TASKS.names()))} "
+                          "or 'module:function' for your own")),
+    ("terrain", str, setting("flat", f"the ground: {', '.join(map(repr, TERRAINS.names()))} "
+                             "or 'module:function' for your own builder")),
+    ("terrain_seed", int, setting(0, "the random terrains' seed", low=0, high=MAX_SEED)),
+    *((name, t.settings, setting(t.settings, t.about)) for name, t in terrain_tables().items()),
+    ("options", dict[str, Any], setting(dict, "a terrain builder of your own: the keyword "
+                                        "arguments it is called with")),
+    ("resample", Literal["never", "newborn", "trial"], setting(
+        "never", "the random terrains' seed: terrain_seed always, or drawn (from the run's "
+        "seed) for every newborn or every trial")),
+    ("changes", tuple[dict[str, Any], ...], setting(
+        (), "an experiment's world at later generations: [[world.changes]] with generation "
+        "= N and the [world] keys that change then (the others keep their values)")),
+], bases=(_World,), frozen=True)
+WorldConfig.__module__ = __name__  # where pickle (workers, jobs) finds it
+WorldConfig.__doc__ = _World.__doc__

@@ -19,6 +19,7 @@ every trial has whatever the task (``displacement``, ``path_length``,
 
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -28,7 +29,7 @@ from typing import Any
 import numpy as np
 
 from tol.errors import InputError
-from tol.plugins import Source, builtin, check_name, is_user_name, load_user
+from tol.plugins import Registry, Source, builtin
 from tol.trial.fitness import directed_locomotion
 
 Score = dict[str, float]  # "fitness" and the task's other parts
@@ -36,15 +37,6 @@ Score = dict[str, float]  # "fitness" and the task's other parts
 
 class TaskError(InputError):
     """A task that returned something other than finite numbers (or raised)."""
-
-
-def _directed(trajectory: np.ndarray, target_angle: float) -> Score:
-    parts = directed_locomotion(trajectory[:, :2], target_angle).to_dict()
-    return {k: parts[k] for k in ("fitness", "delta", "e1", "e2", "e3")}
-
-
-def _distance(trajectory: np.ndarray, target_angle: float) -> Score:
-    return {"fitness": float(np.hypot(*(trajectory[-1, :2] - trajectory[0, :2])))}
 
 
 @dataclass(frozen=True)
@@ -64,25 +56,51 @@ class Task:
         return checked_score(value, self.name)
 
 
-TASKS: dict[str, Task] = {t.name: t for t in (
-    Task("directed", _directed, builtin("directed")),
-    Task("distance", _distance, builtin("distance")),
-)}
+# Every task, found by name: tol's own registered by :func:`task` beside their functions
+# below, and a function of the user's, ``f(trajectory)``.
+TASKS = Registry("task")
+
+
+def task(name: str) -> Callable[[Callable[[np.ndarray, float], Score]],
+                                Callable[[np.ndarray, float], Score]]:
+    """``@task("directed")`` on ``f(trajectory, target_angle) -> parts``: registers it as
+    built-in task ``name``."""
+    def add(fn: Callable[[np.ndarray, float], Score]) -> Callable[[np.ndarray, float], Score]:
+        TASKS.register(name)(Task(name, fn, builtin(name)))
+        return fn
+    return add
+
+
+@task("directed")
+def _directed(trajectory: np.ndarray, target_angle: float) -> Score:
+    parts = directed_locomotion(trajectory[:, :2], target_angle).to_dict()
+    return {k: parts[k] for k in ("fitness", "delta", "e1", "e2", "e3")}
+
+
+@task("distance")
+def _distance(trajectory: np.ndarray, target_angle: float) -> Score:
+    return {"fitness": float(np.hypot(*(trajectory[-1, :2] - trajectory[0, :2])))}
 
 
 def check_task_name(name: str) -> None:
-    check_name(name, "task", tuple(TASKS))
+    TASKS.check(name)
 
 
 def resolve_task(name: str) -> Task:
     """The task a name means; one line if it is unknown or its code does not load."""
-    check_task_name(name)
-    if not is_user_name(name):
-        return TASKS[name]
-    fn, source = load_user(name, "task")
-    if not callable(fn):
-        raise TaskError(f"task {name}: {source.module}.{name.partition(':')[2]} is not a "
-                        "function")
+    if (known := TASKS.get(name)) is not None:
+        return known
+    try:
+        fn, source = TASKS.resolve(name)
+    except InputError as e:
+        raise TaskError(str(e)) from None
+    try:  # before any trial runs, not after the first one failed
+        inspect.signature(fn).bind(None)
+    except TypeError as e:
+        raise TaskError(f"task {name} cannot be called as {name.partition(':')[2]}"
+                        f"(trajectory): {e}") from None
+    except ValueError:  # no signature to read (a builtin): found at the first call
+        pass
     return Task(name, lambda trajectory, _angle: fn(trajectory.copy()), source)
 
 
