@@ -171,6 +171,61 @@ def test_points_outside_the_cube_fail_the_run_naming_the_learner(tmp_path):
     assert stored(tmp_path / "o.db", "SELECT status FROM learning_runs") == [("failed",)]
 
 
+@pytest.mark.parametrize(("old", "new", "needle"), [
+    ("def ask(self):\n", "def ask(self):\n            raise KeyError('gone')\n",
+     "in ask(), failed (KeyError: 'gone')"),
+    ("def tell(self, x, y, sim_seconds=None):\n",
+     "def tell(self, x, y, sim_seconds=None):\n            import sys; sys.exit(0)\n",
+     "in tell(), called sys.exit(0)"),
+    ("return self.best_x, self.best_y", "return self.best_x, float('nan')",
+     "best() returned fitness nan, not a number"),
+    ("return self.best_x, self.best_y", "return self.best_x[:2], self.best_y",
+     "best() returned weights of shape (2,)"),
+    ("return self.low + (1 - self.low) * self.rng.random((self.batch, self.dim))",
+     "return self.rng.random((self.batch, self.dim)) + 3j",
+     "ask() returned complex numbers"),
+    ('return {"batch": self.batch}', 'return {"rng": self.rng}',
+     "record() returned what cannot be stored as JSON"),
+])
+def test_a_learner_that_misbehaves_while_learning_fails_its_run_in_one_line(tmp_path, old, new,
+                                                                            needle):
+    assert old in RANDOM_SEARCH
+    name = module(tmp_path, RANDOM_SEARCH.replace(old, new))
+    run = tol("learn", "gecko7", "--algorithm", f"{name}:Search", "--db", "m.db", *SMALL,
+              cwd=tmp_path)
+    assert_refused(run, f"learner {name}:Search", needle)
+    assert stored(tmp_path / "m.db", "SELECT status FROM learning_runs") == [("failed",)]
+
+
+def test_a_learner_that_writes_into_what_it_is_told_cannot_change_the_stored_trials(tmp_path):
+    told = "self.best_x, self.best_y = x[i], float(y[i])\n"
+    name = module(tmp_path, RANDOM_SEARCH.replace(told, told.replace("x[i]", "x[i].copy()")
+                                                  + "            x[:] = 7.0\n"
+                                                  "            y[:] = 7.0\n"))
+    run = tol("learn", "gecko7", "--algorithm", f"{name}:Search", "--db", "w.db", *SMALL,
+              cwd=tmp_path)
+    assert run.code == 0, run.err
+    for params, fitness in stored(tmp_path / "w.db", "SELECT params, fitness FROM trials"):
+        assert all(0 <= v <= 1 for v in json.loads(params)) and fitness != 7.0
+    ((best,),) = stored(tmp_path / "w.db", "SELECT best_fitness FROM learning_runs")
+    assert best != 7.0
+
+
+def test_a_task_that_changes_the_working_folder_leaves_the_outputs_where_named(tmp_path):
+    (tmp_path / "elsewhere").mkdir()
+    name = module(tmp_path, f"""
+        import os
+
+        def wander(trajectory):
+            os.chdir({str(tmp_path / "elsewhere")!r})
+            return float(trajectory[-1, 1])
+    """)
+    run = tol("learn", "gecko7", "--set", f"world.task={name}:wander", "--db", "c.db",
+              "-o", "w.json", *SMALL, cwd=tmp_path)
+    assert run.code == 0, run.err
+    assert (tmp_path / "w.json").exists() and not list((tmp_path / "elsewhere").iterdir())
+
+
 def test_a_learners_changed_or_vanished_code_is_refused_on_resume(tmp_path):
     name = module(tmp_path, RANDOM_SEARCH)
     args = ["learn", "gecko7", "--algorithm", f"{name}:Search", "--db", "v.db", *SMALL]
@@ -221,7 +276,9 @@ def test_a_task_of_ones_own_gets_the_trajectory_and_its_parts_are_stored(tmp_pat
         assert set(json.loads(parts)) == {"north"} and displacement >= abs(fitness) - 1e-12
 
 
-@pytest.mark.parametrize("returned", ["float('nan')", "'fast'", "{'speed': 1.0}"])
+@pytest.mark.parametrize("returned", ["float('nan')", "'fast'", "{'speed': 1.0}", "10**400",
+                                      "1e308", "{'fitness': 1.0, 'displacement': 2.0}",
+                                      "{'fitness': 1.0, 'genome': 2.0}"])
 def test_a_task_without_a_finite_number_fails_the_run_naming_it(tmp_path, returned):
     name = module(tmp_path, f"def bad(trajectory):\n    return {returned}\n")
     run = tol("learn", "gecko7", "--set", f"world.task={name}:bad", "--db", "n.db",

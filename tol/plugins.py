@@ -26,10 +26,11 @@ from dataclasses import asdict, dataclass
 from functools import cache
 from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import Any, TypeVar
 
 from tol.errors import InputError
 
+T = TypeVar("T")
 USER_NAME = re.compile(r"^[A-Za-z_][\w.]*:[A-Za-z_]\w*$")  # module.path:Name
 
 
@@ -128,6 +129,25 @@ class Registry:
         return obj, source
 
 
+def call_user(what: str, fn: Callable[..., T], *args: Any,
+              error: type[InputError] = InputError, failed: str = "failed",
+              **kwargs: Any) -> T:
+    """Call code of the user's, which ``what`` names ("learner m:C, in ask()"): whatever it
+    raises, a ``sys.exit`` too, is one line of ``error`` naming it, and a change of the
+    working folder is undone, so that outputs given as relative paths land where the user
+    named them. Ctrl-C (KeyboardInterrupt) stops tol as it always does."""
+    cwd = os.getcwd()
+    try:
+        return fn(*args, **kwargs)
+    except SystemExit as e:  # a part must not end tol, quietly or with any status
+        raise error(f"{what} called sys.exit({e.code!r})") from None
+    except Exception as e:  # the user's code: whatever it raises is theirs
+        raise error(f"{what} {failed} ({type(e).__name__}: {e})") from None
+    finally:
+        if os.getcwd() != cwd:
+            os.chdir(cwd)
+
+
 def _callable(obj: Any) -> str | None:
     return None if callable(obj) else f"is not callable (it is a {type(obj).__name__})"
 
@@ -144,11 +164,8 @@ def load_user(name: str, kind: str) -> tuple[Any, Source]:
     if cwd not in sys.path:
         sys.path.insert(0, cwd)
     before = set(sys.modules)
-    try:
-        module = importlib.import_module(module_name)
-    except Exception as e:  # the user's module: any error while importing it is theirs
-        raise InputError(f"{kind} {name}: module {module_name!r} does not import "
-                         f"({type(e).__name__}: {e})") from None
+    module = call_user(f"{kind} {name}: module {module_name!r}", importlib.import_module,
+                       module_name, failed="does not import")
     _IMPORTED.setdefault(module_name, frozenset(set(sys.modules) - before - {module_name}))
     if not hasattr(module, attr):
         raise InputError(f"{kind} {name}: module {module_name!r} has no {attr!r}")

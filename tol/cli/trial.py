@@ -112,23 +112,8 @@ def simulate(args: argparse.Namespace) -> None:
     config, world = run.learning.trial, run.world
     result = Evaluator(body, config, world=world).evaluate(params)[0]
     stored = replay.fitness if replay is not None and replay.run == run else None
-    out = {
-        "genome": body.name,
-        "fitness": result.value,
-        "failed": result.failure,
-        "task": world.task,
-        "displacement": result.displacement,
-        "path_length": result.path_length,
-        "final_position": result.final_position,
-        **result.parts(),
-        "final_heading_deg": math.degrees(result.heading[-1]),
-        "sim_seconds": result.sim_seconds,
-        "wall_seconds": result.wall_seconds,
-        "weights": params.tolist(),
-        "stored_fitness": stored,
-    }
     if args.json:
-        print_json(out)
+        print_json(result.summary(body.name, world.task, params, stored))
         return
     if result.failed:
         print(f"trial failed: {result.failure}")

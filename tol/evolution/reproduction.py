@@ -32,7 +32,7 @@ from tol.genome.modules import (
 )
 from tol.genome.random import free_slots, pick_kind, random_module
 from tol.genome.validate import GenomeError, validate
-from tol.plugins import Registry
+from tol.plugins import Registry, call_user
 
 
 @dataclass(frozen=True)
@@ -296,11 +296,7 @@ def apply_operators(g: nx.DiGraph, rng: np.random.Generator, config: Reproductio
         if rng.random() >= config.operators[name]:
             continue
         operator = OWN_OPERATORS.resolve(name)[0]
-        try:
-            out = operator(g.copy(), rng)
-        except Exception as e:  # the user's function: whatever it raises is theirs
-            raise InputError(f"reproduction operator {name} failed "
-                             f"({type(e).__name__}: {e})") from None
+        out = call_user(f"reproduction operator {name}", operator, g.copy(), rng)
         if not isinstance(out, nx.DiGraph):
             raise InputError(f"reproduction operator {name} returned "
                              f"{type(out).__name__}, not a genome (a networkx.DiGraph)")

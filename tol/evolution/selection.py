@@ -21,7 +21,7 @@ import numpy as np
 
 from tol.config import ConfigError, Node, setting
 from tol.errors import InputError
-from tol.plugins import Registry
+from tol.plugins import Registry, call_user
 
 PARENTS = Registry("parent selection")
 SURVIVORS = Registry("survivor selection")
@@ -130,10 +130,7 @@ def pick_parents(selection: SelectionConfig, members: Sequence[Member],
 
 def _chosen(name: str, pick: Callable[..., Any], pool: Sequence[Member],
             rng: np.random.Generator, selection: SelectionConfig) -> Member:
-    try:
-        got = pick(list(pool), rng, selection)
-    except Exception as e:  # the user's function: whatever it raises is theirs
-        raise InputError(f"parent selection {name} failed ({type(e).__name__}: {e})") from None
+    got = call_user(f"parent selection {name}", pick, list(pool), rng, selection)
     if not isinstance(got, Member) or got not in pool:
         raise InputError(f"parent selection {name} returned {_what(got)}, not a member of "
                          "the population it was given")
@@ -168,10 +165,8 @@ def pick_survivors(selection: SelectionConfig, parents: Sequence[Member],
     """The next population by the configured survivor selection, checked: distinct
     members of the parents and children, ``size`` of them (all there are, if fewer)."""
     name = selection.survivors
-    try:
-        got = SURVIVORS.resolve(name)[0](list(parents), list(children), size, selection)
-    except Exception as e:  # the user's function: whatever it raises is theirs
-        raise InputError(f"survivor selection {name} failed ({type(e).__name__}: {e})") from None
+    got = call_user(f"survivor selection {name}", SURVIVORS.resolve(name)[0], list(parents),
+                    list(children), size, selection)
     given = [*parents, *children]
     if not isinstance(got, list | tuple) or not all(isinstance(m, Member) and m in given
                                                     for m in got):

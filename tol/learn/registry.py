@@ -17,8 +17,11 @@ with each trial) are optional. Its points are checked on every ask.
 from __future__ import annotations
 
 import inspect
+import json
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from numbers import Real
 from typing import Any
 
 import numpy as np
@@ -30,7 +33,7 @@ import tol.learn.cmaes
 import tol.learn.ea  # noqa: F401
 from tol.errors import InputError
 from tol.learn.base import LEARNERS, Optimizer
-from tol.plugins import Source, builtin
+from tol.plugins import Source, builtin, call_user
 
 USER_COLOURS = ("tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
 PHASE_LENGTH = 8  # characters of a phase label the trials table keeps
@@ -96,11 +99,8 @@ class Resolved:
         kwargs = dict(options)
         if initial is not None and "initial" in _parameters(self.cls):
             kwargs["initial"] = initial
-        try:
-            inner = self.cls(dim, seed, **kwargs)
-        except Exception as e:  # the user's constructor: whatever it raises is theirs
-            raise LearnerError(f"learner {self.name} failed while being built "
-                               f"({type(e).__name__}: {e})") from None
+        inner = call_user(f"learner {self.name}", self.cls, dim, seed, error=LearnerError,
+                          failed="failed while being built", **kwargs)
         return UserLearner(inner, self.name, dim)
 
 
@@ -134,40 +134,72 @@ def _parameters(cls: type) -> set[str]:
 
 
 class UserLearner:
-    """A user's learner behind the checks the loop relies on: every ask is a finite
-    (batch, dim) array inside the unit cube, or the run fails naming the learner."""
+    """A user's learner behind the checks the loop relies on: every call is one line naming
+    the learner if it raises (or exits); every ask is a real (batch, dim) array inside the
+    unit cube; ``tell`` gets copies, so a learner that writes into them cannot change the
+    stored trials; ``best`` is a point of the cube with a number; ``record`` is JSON."""
 
     def __init__(self, inner: Any, name: str, dim: int) -> None:
         self.inner, self.name, self.dim = inner, name, dim
+
+    def _call(self, method: str, *args: Any, **kwargs: Any) -> Any:
+        return call_user(f"learner {self.name}, in {method}(),", getattr(self.inner, method),
+                         *args, error=LearnerError, **kwargs)
+
+    def _problem(self, method: str, what: str) -> LearnerError:
+        return LearnerError(f"learner {self.name}: {method}() returned {what}")
 
     @property
     def phase(self) -> str:
         label = getattr(self.inner, "phase", "user")
         return str(label)[:PHASE_LENGTH] if label else "user"
 
-    def ask(self) -> np.ndarray:
+    def _points(self, method: str, value: Any) -> np.ndarray:
+        raw = np.asarray(value)
+        if np.iscomplexobj(raw):
+            raise self._problem(method, "complex numbers, not points of the unit cube")
         try:
-            x = np.asarray(self.inner.ask(), dtype=float)
+            return raw.astype(float)
         except (TypeError, ValueError) as e:
-            raise LearnerError(f"learner {self.name}: ask() did not return numbers ({e})") \
-                from None
+            raise self._problem(method, f"something other than numbers ({e})") from None
+
+    def ask(self) -> np.ndarray:
+        x = self._points("ask", self._call("ask"))
         if x.ndim == 1:
             x = x[None, :]
         if x.ndim != 2 or x.shape[1] != self.dim or len(x) == 0:
-            raise LearnerError(f"learner {self.name}: ask() returned shape {x.shape}, not "
-                               f"(batch, {self.dim})")
+            raise self._problem("ask", f"shape {x.shape}, not (batch, {self.dim})")
         if not np.isfinite(x).all() or (x < 0).any() or (x > 1).any():
-            raise LearnerError(f"learner {self.name}: ask() returned points outside the unit "
-                               "cube [0, 1]")
+            raise self._problem("ask", "points outside the unit cube [0, 1]")
         return x
 
     def tell(self, x: np.ndarray, y: np.ndarray, sim_seconds: np.ndarray | None = None) -> None:
-        self.inner.tell(x, y, sim_seconds=sim_seconds)
+        self._call("tell", x.copy(), y.copy(),
+                   sim_seconds=None if sim_seconds is None else np.array(sim_seconds))
 
     def best(self) -> tuple[np.ndarray, float]:
-        x, y = self.inner.best()
-        return np.asarray(x, dtype=float), float(y)
+        got = self._call("best")
+        if not isinstance(got, tuple | list) or len(got) != 2:
+            raise self._problem("best", f"{type(got).__name__}, not (weights, fitness)")
+        x = self._points("best", got[0])
+        if x.shape != (self.dim,):
+            raise self._problem("best", f"weights of shape {x.shape}, not ({self.dim},)")
+        if not np.isfinite(x).all() or (x < 0).any() or (x > 1).any():
+            raise self._problem("best", "weights outside the unit cube [0, 1]")
+        y = got[1]
+        if isinstance(y, bool) or not isinstance(y, Real | np.floating | np.integer) \
+                or math.isnan(float(y)):
+            raise self._problem("best", f"fitness {y!r}, not a number")
+        return x, float(y)
 
     def record(self) -> dict[str, Any]:
-        record = getattr(self.inner, "record", None)
-        return dict(record()) if callable(record) else {}
+        if not callable(getattr(self.inner, "record", None)):
+            return {}
+        got = self._call("record")
+        try:
+            if not isinstance(got, dict):
+                raise TypeError(f"a {type(got).__name__}, not a dict")
+            json.dumps(got, allow_nan=False)
+        except (TypeError, ValueError) as e:
+            raise self._problem("record", f"what cannot be stored as JSON ({e})") from None
+        return dict(got)

@@ -36,7 +36,7 @@ import numpy as np
 
 from tol.config import Node, setting, to_dict
 from tol.errors import InputError
-from tol.plugins import Registry, Source, builtin, is_user_name
+from tol.plugins import Registry, Source, builtin, call_user, is_user_name
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 
 if TYPE_CHECKING:
@@ -205,11 +205,8 @@ def resolve_terrain(name: str) -> Terrain:
 
     def build(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
         _check_call(fn, name, world.options)
-        try:
-            fn(spec, world.terrain_seed, **world.options)
-        except Exception as e:  # the user's builder: whatever it raises is theirs
-            raise InputError(f"terrain {name} failed while building the world "
-                             f"({type(e).__name__}: {e})") from None
+        call_user(f"terrain {name}, building the world,", fn, spec, world.terrain_seed,
+                  **world.options)
 
     return Terrain(name, build, source)
 

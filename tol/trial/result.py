@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -15,6 +17,11 @@ def seen_fitness(stored: float | None) -> float:
     """What a learner saw of a stored trial: its fitness, or FAILED_FITNESS for a failed
     one, which is stored without a fitness so that no average of trials counts it."""
     return FAILED_FITNESS if stored is None else stored
+# A trial's summary (``tol simulate --json``) has these keys of tol's own and the task's
+# parts besides, so a task's parts may not take these names (:mod:`tol.trial.task`).
+SUMMARY_KEYS = ("genome", "fitness", "failed", "task", "displacement", "path_length",
+                "final_position", "final_heading_deg", "sim_seconds", "wall_seconds",
+                "weights", "stored_fitness")
 MAX_HEIGHT = 1.0  # m; a core this high above the ground under it was thrown off
 MAX_SPEED = 5.0  # m/s between trajectory samples; no gait of these robots comes close
 
@@ -60,6 +67,16 @@ class TrialResult:
     def parts(self) -> dict[str, float]:
         """The task's parts besides the fitness."""
         return {k: v for k, v in (self.score or {}).items() if k != "fitness"}
+
+    def summary(self, genome: str, task: str, weights: np.ndarray,
+                stored: float | None = None) -> dict[str, Any]:
+        """The trial as one JSON-able dict: what it measured, the task's parts, the
+        weights, and the fitness stored for them (a replay's), if any."""
+        own = dict(zip(SUMMARY_KEYS, (
+            genome, self.value, self.failure, task, self.displacement, self.path_length,
+            self.final_position, math.degrees(self.heading[-1]), self.sim_seconds,
+            self.wall_seconds, np.asarray(weights).tolist(), stored), strict=True))
+        return {**own, **self.parts()}
 
 
 def divergence(times: np.ndarray, xy: np.ndarray, z: np.ndarray,

@@ -12,9 +12,11 @@ its named parts. Built-in:
   the last position, whatever the direction (the fitness equals ``displacement``).
 
 A task of the user's own is ``task = "module:function"``: ``function(trajectory)``
-returns a number, or a dict with ``fitness`` and other named numbers, all finite. What
-every trial has whatever the task (``displacement``, ``path_length``,
-``final_position``) is measured by the trial itself.
+returns a number, or a dict with ``fitness`` and other named numbers, all finite and at
+most :data:`MAX_FITNESS` in size. What every trial has whatever the task
+(``displacement``, ``path_length``, ``final_position``, ...: the
+:data:`~tol.trial.result.SUMMARY_KEYS`) is measured by the trial itself, so no part may
+take one of those names.
 """
 
 from __future__ import annotations
@@ -29,10 +31,14 @@ from typing import Any
 import numpy as np
 
 from tol.errors import InputError
-from tol.plugins import Registry, Source, builtin
+from tol.plugins import Registry, Source, builtin, call_user
 from tol.trial.fitness import directed_locomotion
+from tol.trial.result import SUMMARY_KEYS
 
 Score = dict[str, float]  # "fitness" and the task's other parts
+# The largest size of a fitness or part: BO's GP squares fitness values, and a square
+# beyond the float range (1.8e308) would break its surrogate.
+MAX_FITNESS = 1e150
 
 
 class TaskError(InputError):
@@ -49,10 +55,8 @@ class Task:
 
     def __call__(self, trajectory: np.ndarray, target_angle: float) -> Score:
         """The fitness and parts, checked; raises :class:`TaskError` naming the task."""
-        try:
-            value = self.score(trajectory, target_angle)
-        except Exception as e:  # a user's task: whatever it raises fails the trial
-            raise TaskError(f"task {self.name} raised {type(e).__name__}: {e}") from None
+        value = call_user(f"task {self.name}", self.score, trajectory, target_angle,
+                          error=TaskError)
         return checked_score(value, self.name)
 
 
@@ -111,8 +115,17 @@ def checked_score(value: Any, name: str) -> Score:
         raise TaskError(f"task {name} returned a dict without 'fitness' ({sorted(parts)})")
     out: Score = {}
     for key, v in parts.items():
-        if isinstance(v, bool) or not isinstance(v, Real | np.floating | np.integer) \
-                or not math.isfinite(float(v)):
+        if key in SUMMARY_KEYS and key != "fitness":
+            raise TaskError(f"task {name} returned a part named {key!r}, which is tol's own "
+                            f"measurement: name it otherwise")
+        if isinstance(v, bool) or not isinstance(v, Real | np.floating | np.integer):
             raise TaskError(f"task {name} returned {key} = {v!r}, not a finite number")
-        out[str(key)] = float(v)
+        try:
+            f = float(v)
+        except OverflowError:  # an integer beyond any float
+            f = math.inf
+        if not abs(f) <= MAX_FITNESS:
+            raise TaskError(f"task {name} returned {key} = {v!r}, not a finite number of at "
+                            f"most {MAX_FITNESS:g} in size")
+        out[str(key)] = f
     return out
