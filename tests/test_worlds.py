@@ -192,3 +192,14 @@ def test_a_scheduled_terrain_that_cannot_be_built_is_refused_before_generation_0
     run = tol("evolve", file, "--db", "later.db", "--quiet", cwd=tmp_path)
     assert_refused(run, f"terrain {name}:moon failed while building the world", "no")
     assert not (tmp_path / "later.db").exists()
+
+
+@pytest.mark.parametrize(("setting", "needle"), [
+    ("world.resample=newborn", "world.resample: 'newborn' draws a terrain per newborn"),
+    ("world.changes=[{generation=1, terrain='hills'}]", "world.changes: a learning run has one"),
+])
+def test_what_only_evolution_can_use_is_refused_by_a_single_run(tmp_path, setting, needle):
+    for command in (["learn", "gecko7", "--db", "s.db", "--budget", "3"],
+                    ["simulate", "gecko7"]):
+        assert_refused(tol(*command, "--set", setting, cwd=tmp_path), needle)
+    assert not (tmp_path / "s.db").exists()

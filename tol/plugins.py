@@ -135,8 +135,12 @@ def call_user(what: str, fn: Callable[..., T], *args: Any,
     """Call code of the user's, which ``what`` names ("learner m:C, in ask()"): whatever it
     raises, a ``sys.exit`` too, is one line of ``error`` naming it, and a change of the
     working folder is undone, so that outputs given as relative paths land where the user
-    named them. Ctrl-C (KeyboardInterrupt) stops tol as it always does."""
-    cwd = os.getcwd()
+    named them, and NumPy's global random state is put back, so a part that seeds or draws
+    from it cannot change what the next part draws. Ctrl-C (KeyboardInterrupt) stops tol
+    as it always does."""
+    import numpy as np
+
+    cwd, state = os.getcwd(), np.random.get_state()
     try:
         return fn(*args, **kwargs)
     except SystemExit as e:  # a part must not end tol, quietly or with any status
@@ -146,6 +150,7 @@ def call_user(what: str, fn: Callable[..., T], *args: Any,
     finally:
         if os.getcwd() != cwd:
             os.chdir(cwd)
+        np.random.set_state(state)
 
 
 def _callable(obj: Any) -> str | None:

@@ -82,6 +82,16 @@ class RunConfig(Node):
     seed: int = setting(0, "the run's random seed", low=0, high=MAX_SEED)
     body: BodyConfig = setting(BodyConfig, "module kinds of your own")
 
+    def check(self) -> None:
+        # what only an experiment's generations can use: refused, not silently ignored
+        if self.world.changes:
+            raise ConfigError("world.changes", "a learning run has one world; only an "
+                              "experiment (tol evolve) changes it by generation")
+        if self.world.resample == "newborn":
+            raise ConfigError("world.resample", "'newborn' draws a terrain per newborn of an "
+                              "experiment (tol evolve); a learning run takes 'never' or "
+                              "'trial'")
+
     def sources(self) -> dict[str, dict[str, Any]]:
         """The code of the run's learner, task, terrain and module kinds (names; file and
         hash for user code), resolved now: stored with the run."""

@@ -55,8 +55,8 @@ class Task:
 
     def __call__(self, trajectory: np.ndarray, target_angle: float) -> Score:
         """The fitness and parts, checked; raises :class:`TaskError` naming the task."""
-        value = call_user(f"task {self.name}", self.score, trajectory, target_angle,
-                          error=TaskError)
+        value = self.score(trajectory, target_angle) if self.source.module is None else \
+            call_user(f"task {self.name}", self.score, trajectory, target_angle, error=TaskError)
         return checked_score(value, self.name)
 
 
