@@ -205,3 +205,21 @@ def test_a_comparison_sets_its_learner_against_the_same_learner_in_other_files(t
         "Made by `tol compare --report-only cmp` (")
     assert_refused(tol("compare", write(tmp_path, gain.replace("fixed.toml", "nowhere.toml"))),
                    "against")
+
+
+@pytest.mark.slow  # processes of their own
+def test_ctrl_c_in_a_comparison_marks_its_runs_interrupted_and_says_how_to_go_on(tmp_path):
+    """Ctrl-C reaches the command and its worker processes (the whole process group) at
+    the commit that brings a run to 10 trials."""
+    import signal
+
+    path = write(tmp_path, TINY.replace("budget = 14", "budget = 40"))
+    stopped = faults.run_signalled("compare", path, sig=signal.SIGINT, after_trials=10,
+                                   again=True)
+    assert stopped.returncode == 130 and "Traceback" not in stopped.stderr, stopped.stderr
+    assert stopped.stderr.strip().splitlines()[-1] == f"interrupted: continue with tol " \
+        f"compare {path}"
+    with sqlite3.connect(tmp_path / "cmp.db") as con:
+        statuses = {s for (s,) in con.execute("SELECT status FROM learning_runs")}
+    assert "interrupted" in statuses and "running" not in statuses
+    assert tol("compare", path).code == 0  # and the command it printed goes on

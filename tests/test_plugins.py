@@ -479,3 +479,15 @@ def test_a_kind_defined_here_is_built_mutated_and_stored(tmp_path):
         db.close()
     finally:
         KINDS.pop(long.name)
+
+
+def test_an_experiment_whose_newborns_all_fail_is_one_line_and_stored_as_failed(tmp_path):
+    from tests.cli import tiny_experiment
+
+    name = module(tmp_path, "def bad(trajectory):\n    raise ValueError('always')\n")
+    file = tmp_path / "dead.toml"
+    file.write_text(tiny_experiment("dead", 2, extra=f'[world]\ntask = "{name}:bad"\n'))
+    run = tol("evolve", file, "--db", "d.db", "--quiet", cwd=tmp_path)
+    assert_refused(run, "no newborn of generation 0 could learn", f"task {name}:bad",
+                   "always", "stored as failed")
+    assert stored(tmp_path / "d.db", "SELECT status FROM experiments") == [("failed",)]

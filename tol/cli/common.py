@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 import typing
 from pathlib import Path
@@ -151,6 +152,14 @@ def read_genome(arg: str | Path) -> nx.DiGraph:
         return check_builder_names(genome)
     except InputError as e:
         raise InputError(f"{arg}: {e}") from None
+
+
+def interrupted(*extra: str) -> int:
+    """Say that a long command stopped and the command that goes on (this one, with
+    ``extra`` arguments); returns the exit status of an interrupt."""
+    again = ["tol", *sys.argv[1:], *(a for a in extra if a not in sys.argv)]
+    sys.stderr.write(f"interrupted: continue with {shlex.join(again)}\n")
+    return 130
 
 
 def print_json(obj: Any) -> None:

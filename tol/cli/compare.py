@@ -11,6 +11,7 @@ from tol.cli.common import (
     add_execution_options,
     add_set_option,
     configured,
+    interrupted,
     print_json,
 )
 from tol.comparison.config import ComparisonConfig
@@ -49,7 +50,10 @@ def compare(args: argparse.Namespace) -> int | None:
     if args.report_only:
         runs = completed_runs(open_database(cmp.compare.db, create=False), cmp)
     else:
-        runs = run_comparison(cmp, log)
+        try:
+            runs = run_comparison(cmp, log)
+        except KeyboardInterrupt:
+            return interrupted()
     out = report(cmp, runs, "tol compare --report-only" if args.report_only else "tol compare")
     if args.json:
         print_json(out)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import shlex
 import sys
 
 from tol.cli.common import (
@@ -13,6 +12,7 @@ from tol.cli.common import (
     add_set_option,
     add_setting,
     configured,
+    interrupted,
     print_json,
 )
 from tol.evolution.experiment import ExperimentConfig
@@ -65,9 +65,7 @@ def evolve_command(args: argparse.Namespace) -> int | None:
     try:
         db, exp_id = run_experiment(exp, resume=args.resume, log=log, exact=args.exact)
     except KeyboardInterrupt:
-        again = ["tol", *sys.argv[1:], *([] if args.resume else ["--resume"])]
-        sys.stderr.write(f"interrupted: continue with {shlex.join(again)}\n")
-        return 130
+        return interrupted("--resume")
     result = summary(db, exp_id)
     if args.json:
         print_json(result)

@@ -10,6 +10,7 @@ from tol.cli.common import (
     add_accept_option,
     add_execution_options,
     configured,
+    interrupted,
     print_json,
 )
 from tol.study.config import StudyConfig
@@ -32,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=study_command)
 
 
-def study_command(args: argparse.Namespace) -> None:
+def study_command(args: argparse.Namespace) -> int | None:
     from tol.db.session import open_database
     from tol.study.config import load_study
     from tol.study.report import write_report
@@ -47,7 +48,10 @@ def study_command(args: argparse.Namespace) -> None:
     if args.report_only:
         reps = repetitions(open_database(cfg.database, create=False), cfg, arms)
     else:
-        reps = run_study(cfg, arms, log)
+        try:
+            reps = run_study(cfg, arms, log)
+        except KeyboardInterrupt:
+            return interrupted()
     out = write_report(cfg, arms, reps,
                        "tol study --report-only" if args.report_only else "tol study")
     if args.json:

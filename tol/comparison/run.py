@@ -47,14 +47,29 @@ def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
     """Run what is missing; returns the run id of every (robot, algorithm, seed). The
     engine is made first, so an engine that cannot start leaves no database behind."""
     executor = make_executor(cmp.execution)
+    dispatched: list[int] = []
     try:
-        return _run(cmp, executor, log)
+        return _run(cmp, executor, log, dispatched)
+    except KeyboardInterrupt:  # the workers end first, then their runs say they stopped
+        executor.close()
+        mark_interrupted(open_database(cmp.compare.db), dispatched)
+        raise
     finally:
         executor.close()
 
 
-def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None]
-         ) -> dict[RunKey, int]:
+def mark_interrupted(db: Database, run_ids: list[int]) -> None:
+    """Runs a stopped comparison left running (their workers ended with it) as
+    interrupted, so the record says so; the next start continues them from their trials."""
+    with db.session() as s:
+        for run in s.scalars(select(LearningRun).where(LearningRun.id.in_(run_ids),
+                                                       LearningRun.status == Status.RUNNING)):
+            run.status = Status.INTERRUPTED
+        s.commit()
+
+
+def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None],
+         dispatched: list[int]) -> dict[RunKey, int]:
     db = open_database(cmp.compare.db)
     done = completed_runs(db, cmp)
     check_code(db, done, cmp)
@@ -76,6 +91,7 @@ def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None]
                         create_run(db, genome, cfg)
                 jobs.append(Job(f"run {run_id}: {robot} {algorithm} seed {seed}",
                                 (absolute_url(db.url), run_id), key in unfinished))
+    dispatched += [job.task[1] for job in jobs]
     run_grid(jobs, run_job, log, "runs", stored=len(done), executor=executor)
     return completed_runs(db, cmp)
 

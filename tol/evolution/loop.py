@@ -162,9 +162,12 @@ def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executo
                                    learner)
             pace.add(len(pop), learned)
             dead = [p.id for p in pop if p.fitness is None]
+            first = next((p.failure for p in pop if p.fitness is None and p.failure), None)
             pop = [p for p in pop if p.fitness is not None]
-            if not pop:
-                raise RuntimeError("no individual of generation 0 could learn")
+            if not pop:  # nothing to select from: the experiment cannot go on
+                raise InputError(f"no newborn of generation 0 could learn (the first: "
+                                 f"{first or 'no reason stored'}); experiment {exp_id} is "
+                                 "stored as failed")
             record_generation(db, exp_id, 0, [p.id for p in pop], dead)
             log(f"{describe(0, pop, time.perf_counter() - t)}; {pace.text()}")
             last = 0

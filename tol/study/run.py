@@ -10,6 +10,7 @@ logged and runs again on the next start, the others going on
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 from sqlalchemy import select
 
@@ -32,6 +33,7 @@ def run_study(cfg: StudyConfig, arms: list[Arm], log: Callable[[str], None] = pr
               ) -> dict[RepKey, int]:
     """Run what is missing; returns the experiment id of every (arm, seed)."""
     writable_output(cfg.output, folder=True)  # the report's folder, before hours of work
+    check_worlds(cfg, arms)
     executor = make_executor(cfg.execution)  # a refused engine leaves no database
     try:
         db = open_database(cfg.database)
@@ -57,6 +59,15 @@ def run_study(cfg: StudyConfig, arms: list[Arm], log: Callable[[str], None] = pr
     reps = repetitions(db, cfg, arms)
     replay_champions(db, cfg, reps, log)
     return reps
+
+
+def check_worlds(cfg: StudyConfig, arms: list[Arm]) -> None:
+    """Every world the champions will be replayed on loads and builds, before the first
+    repetition rather than after the last (one line if not)."""
+    first = arms[0].repetition(cfg, cfg.study.seeds[0]).world if arms else None
+    for terrain in cfg.study.worlds if first is not None else ():
+        replace(first, terrain=terrain, resample="never", changes=(),
+                options=first.options if terrain == first.terrain else {}).check_parts()
 
 
 def replay_champions(db: Database, cfg: StudyConfig, reps: dict[RepKey, int],
