@@ -223,3 +223,26 @@ def test_ctrl_c_in_a_comparison_marks_its_runs_interrupted_and_says_how_to_go_on
         statuses = {s for (s,) in con.execute("SELECT status FROM learning_runs")}
     assert "interrupted" in statuses and "running" not in statuses
     assert tol("compare", path).code == 0  # and the command it printed goes on
+
+
+def test_a_comparison_reuses_stored_runs_of_the_same_body_only(tmp_path):
+    """A genome file edited under the same name is another body: its runs are run anew,
+    not tabled from the old body's."""
+    from tol.genome.io import load_genome, save_genome
+
+    genome = tmp_path / "gecko7.json"
+    save_genome(load_genome("gecko7"), genome)
+    body = TINY.replace('robots = ["gecko7"]', f'robots = ["{genome}"]').replace(
+        "seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["ea"]').replace("workers = 2",
+                                                                       "workers = 1")
+    path = write(tmp_path, body)
+    assert tol("compare", path).code == 0
+    again = tol("compare", path)
+    assert "1 runs stored, 0 to run" in again.err
+    g = load_genome(genome)
+    leaf = next(n for n in g.nodes if g.out_degree(n) == 0 and n != "core")
+    g.remove_node(leaf)
+    save_genome(g, genome)
+    edited = tol("compare", path)
+    assert edited.code == 0, edited.err
+    assert "0 runs stored, 1 to run" in edited.err

@@ -20,7 +20,7 @@ from threadpoolctl import threadpool_limits
 from tol.comparison.config import ComparisonConfig
 from tol.comparison.prefix import from_prefix
 from tol.db.models import LearningRun, Status
-from tol.db.session import Database, absolute_url, open_database
+from tol.db.session import Database, absolute_url, genome_hash, open_database
 from tol.errors import InputError
 from tol.execution.base import JOB_THREADS, Executor
 from tol.execution.engines import make_executor
@@ -100,14 +100,17 @@ def completed_runs(db: Database, cmp: ComparisonConfig, status: tuple[str, ...] 
                    ) -> dict[RunKey, int]:
     """The comparison's stored runs with one of these statuses, by (robot, algorithm, seed)."""
     c = cmp.compare
-    robots = set(cmp.robot_names)
+    bodies = {str(g.graph.get("name", r)): genome_hash(g)
+              for r in c.robots for g in [load_genome(r)]}
     out: dict[RunKey, int] = {}
     with db.session() as s:
         rows = s.scalars(select(LearningRun).where(LearningRun.status.in_(status))
                          .order_by(LearningRun.id))
         for run in rows:
-            if run.robot not in robots or run.algorithm not in c.algorithms \
+            if run.robot not in bodies or run.algorithm not in c.algorithms \
                     or run.seed not in c.seeds:
+                continue
+            if run.genome.hash != bodies[run.robot]:  # the same name, another body since
                 continue
             if _stored_config(run) == cmp.run_config(run.algorithm, run.seed):
                 out.setdefault((run.robot, run.algorithm, run.seed), run.id)

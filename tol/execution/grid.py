@@ -43,7 +43,8 @@ def run_grid(jobs: list[Job], work: Callable[[Any], Any], log: Callable[[str], N
     in turn).
     """
     resumed = sum(j.resumed for j in jobs)
-    where = f" with {executor.workers} workers" if executor is not None else ""
+    n = executor.workers if executor is not None else 0
+    where = f" with {n} worker{'s' if n != 1 else ''}" if executor is not None else ""
     if stored is None:
         log(f"{len(jobs)} {what} to run{where}")
     else:
