@@ -99,6 +99,10 @@ def test_reading_commands_work_on_a_read_only_medium(tmp_path, tmpfs):
     assert best.code == 0, best.err
     assert tol("db", "export", db, "-o", tmp_path / "tables").code == 0
     assert_refused(tol("learn", "gecko7", "--budget", "2", "--db", db), "cannot write", str(db))
+    # commands that would store into it say so before any work, not at their first commit
+    for writing in (["db", "best", db, "--worlds", "hills"], ["learn", "--resume", "1", "--db", db],
+                    ["evolve", exp, "--db", db, "--resume", "--generations", "2"]):
+        assert_refused(tol(*writing), f"database sqlite:///{db} is read-only here")
     assert db.read_bytes() == before and sorted(p.name for p in tmpfs.iterdir()) == ["ro.db"]
 
 

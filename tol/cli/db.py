@@ -86,10 +86,10 @@ def export_command(args: argparse.Namespace) -> None:
         print(f"{args.output}/{table}.{args.format}: {n} rows")
 
 
-def _open(arg: str):
+def _open(arg: str, writes: bool = False):
     from tol.learn.store import open_results
 
-    return open_results(arg)
+    return open_results(arg, writes)
 
 
 def summary_command(args: argparse.Namespace) -> None:
@@ -120,7 +120,7 @@ def best_command(args: argparse.Namespace) -> None:
         from tol.analysis.worlds import parse_worlds
 
         terrains = parse_worlds(args.worlds)
-    db = _open(args.db)
+    db = _open(args.db, writes=bool(terrains))  # replays are stored
     replays = []
     if terrains:  # first: a replay refused (changed code) leaves no files behind
         from tol.analysis.worlds import format_worlds, replay_on_worlds

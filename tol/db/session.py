@@ -151,7 +151,7 @@ class Database:
 
 
 def open_database(url: str | Path | None = None, create: bool = True,
-                  upgrade: bool = False) -> Database:
+                  upgrade: bool = False, writes: bool = False) -> Database:
     """Connect (creating the schema when ``create``); bad URLs raise InputError.
 
     A database is tol's only if its ``meta`` table says so (a numeric ``schema_version``)
@@ -161,7 +161,8 @@ def open_database(url: str | Path | None = None, create: bool = True,
     a byte, before the switch to WAL. Only an empty file or none is made a tol database
     (with ``create``; otherwise a missing one is an error and nothing is written). One of
     an older schema is migrated with ``upgrade``, else refused naming the command that
-    upgrades it.
+    upgrades it. ``writes``: the caller will store into an existing database, so one this
+    process may not change is refused now, before any work, not at the first commit.
     """
     url = normalise_url(url)
     _check_url(url)
@@ -178,6 +179,9 @@ def open_database(url: str | Path | None = None, create: bool = True,
                 raise InputError(f"cannot create the database folder {path.parent}: "
                                  f"{e.strerror}") from None
     read_only = path is not None and not (create or upgrade) and not _writable(path)
+    if read_only and writes:
+        raise InputError(f"database {url} is read-only here (the file or its folder): this "
+                         "command stores into it")
     with _file_lock(path, create or upgrade):
         existed = path is not None and path.exists()
         version = _file_version(path) if existed else None

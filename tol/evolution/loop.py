@@ -125,7 +125,7 @@ def run_experiment(exp: ExperimentConfig, resume: bool = False,
     exp.world.check_parts()
     executor = make_executor(exp.execution)
     try:
-        db = open_database(exp.database, create=not resume)
+        db = open_database(exp.database, create=not resume, writes=True)
         return db, evolve(exp, db, executor, resume=resume, log=log, exact=exact)
     finally:
         executor.close()

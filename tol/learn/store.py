@@ -40,7 +40,7 @@ def stored_run(url: str | None, run_id: int, genome: nx.DiGraph | None = None
     """A stored run to continue, in the database at ``url`` (which must exist): the database,
     the run's genome and its settings. ``genome``, when given, must be the body it learned
     (by its modules, whatever its name)."""
-    db = open_database(url, create=False)
+    db = open_database(url, create=False, writes=True)
     run, stored, cfg, _ = load_run(db, run_id)
     if genome is not None and genome_hash(genome) != run.genome.hash:
         raise InputError(f"run {run_id} learned another genome")
@@ -229,12 +229,13 @@ def run_summary(db: Database, run_id: int) -> dict:
                 "database": db.url}
 
 
-def open_results(url: str) -> Database:
+def open_results(url: str, writes: bool = False) -> Database:
     """An existing database opened to read its results (``tol db``, ``tol report``, a
-    notebook): every module kind of the user's that its runs name in their ``[body]`` is
-    registered first, so its genomes read as the runs read them; one line if such a
-    kind's code no longer loads."""
-    db = open_database(url, create=False)
+    notebook; ``writes``: and to store replays into it, refused now if it is read-only):
+    every module kind of the user's that its runs name in their ``[body]`` is registered
+    first, so its genomes read as the runs read them; one line if such a kind's code no
+    longer loads."""
+    db = open_database(url, create=False, writes=writes)
     with db.session() as s:
         configs = s.scalars(select(LearningRun.config)).all()
     names = {k for c in configs if isinstance(c, dict)
