@@ -163,3 +163,21 @@ def test_a_lock_held_past_the_busy_timeout_is_one_line(tmp_path):
     assert "locked by another process" in run.err and "?timeout=SECONDS" in run.err
     with sqlite3.connect(db) as con:
         assert con.execute("SELECT COUNT(*) FROM learning_runs").fetchone()[0] == 1
+
+
+def test_a_row_no_back_end_could_store_is_refused_before_it_is_written(tmp_path):
+    """The limits PostgreSQL keeps hold on SQLite too, checked as a session writes."""
+    from tol.db.models import Experiment
+    from tol.db.session import open_database
+    from tol.errors import InputError
+
+    db = open_database(tmp_path / "limits.db")
+    for row, needle in ((Experiment(name="x" * 256, config={}), "experiments.name: 256"),
+                        (Experiment(name="nan", config={"a": float("nan")}),
+                         "experiments.config: holds NaN")):
+        with db.session() as s, pytest.raises(InputError, match=needle):
+            s.add(row)
+            s.commit()
+    with db.session() as s:
+        assert s.query(Experiment).count() == 0
+    db.close()

@@ -45,3 +45,30 @@ def test_a_genome_two_processes_add_at_once_is_one_row_on_postgres(pg):
 
     a, b, rows = genome_added_twice(pg)
     assert a == b and rows == 1
+
+
+@pytest.mark.parametrize("backend", ["sqlite", "postgresql"])
+def test_what_postgres_cannot_store_is_refused_alike_on_both_before_storing(pg, tmp_path,
+                                                                            backend):
+    """A 300-character name and NaN in a stored record: one line on either back end (SQLite
+    would keep both; PostgreSQL used to refuse them with a traceback)."""
+    from tol.genome.io import load_genome, save_genome
+
+    db = pg if backend == "postgresql" else tmp_path / "n.db"
+    g = load_genome("gecko7")
+    g.graph["name"] = "x" * 300
+    save_genome(g, tmp_path / "long.json")
+    long = tol("learn", tmp_path / "long.json", "--budget", "2", "--duration", "1", "--db", db,
+               "--quiet")
+    assert long.code == 2 and "300 characters" in long.err and "more than the 255" in long.err
+    (tmp_path / "nan_search.py").write_text(
+        "class Search:\n    def __init__(self, dim, seed): self.dim = dim\n"
+        "    def ask(self): return [[0.5] * self.dim]\n"
+        "    def tell(self, x, y, sim_seconds=None): pass\n"
+        "    def best(self): return [0.5] * self.dim, 0.0\n"
+        "    def record(self): return {'spread': float('nan')}\n")
+    nan = tol("learn", "gecko7", "--algorithm", "nan_search:Search", "--budget", "2",
+              "--duration", "1", "--db", db, "--quiet", cwd=tmp_path)
+    assert nan.code == 2 and "record() returned what cannot be stored as JSON" in nan.err, \
+        nan.err
+    assert len(nan.err.strip().splitlines()) == 1 and "Traceback" not in long.err + nan.err

@@ -29,6 +29,7 @@ from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.exc import ArgumentError, OperationalError, SQLAlchemyError
 from sqlalchemy.orm import Session, sessionmaker
 
+from tol.db.limits import check_values, checked_sessions
 from tol.db.migrations import SCHEMA_VERSION, migrate
 from tol.db.models import (
     Base,
@@ -137,6 +138,7 @@ class Database:
         values = dict(hash=digest, name=str(g.graph.get("name", "robot")),
                       graph=genome_to_dict(g), modules=stats["modules"],
                       hinges=stats["hinges"], bricks=stats["bricks"], counts=stats["counts"])
+        check_values(GenomeRecord.__table__, values)
         upsert = {"sqlite": sqlite_insert, "postgresql": postgresql_insert}.get(
             session.get_bind().dialect.name)
         if upsert is None:  # another server: a plain insert (its race stays)
@@ -219,7 +221,8 @@ def open_database(url: str | Path | None = None, create: bool = True,
             if isinstance(e, OperationalError) and _machine_fault(reason):
                 raise  # the machine's fault (a full disk, a lock held too long): exit 1
             raise InputError(f"cannot use database {url}: {reason}") from None
-    return Database(url, engine, sessionmaker(engine, expire_on_commit=False))
+    return Database(url, engine, checked_sessions(sessionmaker(engine,
+                                                               expire_on_commit=False)))
 
 
 SIDE_FILES = ("-wal", "-shm", "-journal")  # what SQLite makes beside a database file
