@@ -561,6 +561,39 @@ def test_a_stop_signal_again_during_the_clean_up_changes_nothing(tmp_path):
         assert con.execute("SELECT status FROM experiments").fetchall() == [("interrupted",)]
 
 
+STOP_AT_IMPORT = """
+import importlib.abc, os, signal, sys
+
+WHEN = sys.argv.pop(1)
+
+
+class Stop(importlib.abc.MetaPathFinder):
+    def find_spec(self, name, path, target=None):
+        if name == WHEN:  # Ctrl-C the moment this module starts to import
+            sys.meta_path.remove(self)
+            os.kill(os.getpid(), signal.SIGINT)
+        return None
+
+sys.meta_path.insert(0, Stop())
+from tol.cli.entry import main
+sys.exit(main())
+"""
+
+
+@pytest.mark.parametrize(("module", "command"), [
+    ("tol.cli.trial", ["simulate", "gecko7"]),  # while the command line is imported
+    ("mujoco", ["simulate", "gecko7"]),  # while a command loads MuJoCo
+])
+def test_ctrl_c_while_tol_starts_is_one_line_and_exit_130(module, command):
+    """The console script holds a stop while it imports; one that comes inside an
+    extension's import (which turns it into an ImportError) is still an interrupt."""
+    run = subprocess.run([sys.executable, "-c", STOP_AT_IMPORT, module, *command], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120,
+                         env=dict(os.environ, MUJOCO_GL="egl"))
+    assert run.returncode == 130, run.stderr
+    assert run.stderr.strip().splitlines() == ["tol: interrupted"], run.stderr
+
+
 # -- 8. silent accepts and wrong exits -------------------------------------------------------
 
 @pytest.fixture()

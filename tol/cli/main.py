@@ -56,7 +56,11 @@ def _stop(signum: int, frame: object) -> None:
         return
     for s in STOP_SIGNALS:
         signal.signal(s, signal.SIG_IGN)
+    _STOPPED.append(signum)
     raise KeyboardInterrupt
+
+
+_STOPPED: list[int] = []  # the stop signals that came (one at most: then they are ignored)
 
 
 _MAIN_PID = os.getpid()
@@ -67,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     script, ``python -m tol.cli.main``), else a caller's (a test's) own arguments."""
     global _MAIN_PID
     _MAIN_PID = os.getpid()
+    _STOPPED.clear()
     previous = {s: signal.signal(s, _stop) for s in STOP_SIGNALS}
     try:
         return _run(argv)
@@ -112,6 +117,8 @@ def _command(argv: list[str] | None) -> int:
         sys.stderr.write(f"tol: error: {e.strerror or e}{where}\n")
         return 1 if e.errno == errno.ENOSPC else 2  # a full disk is not the input's fault
     except Exception as e:
+        if _STOPPED:  # a stop inside an import: the extension made it an ImportError
+            raise KeyboardInterrupt from None
         from tol.db.session import database_fault
 
         fault = database_fault(e)
