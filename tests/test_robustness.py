@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import shlex
 import shutil
 import signal
 import socket
@@ -592,6 +593,26 @@ def test_ctrl_c_while_tol_starts_is_one_line_and_exit_130(module, command):
                          env=dict(os.environ, MUJOCO_GL="egl"))
     assert run.returncode == 130, run.stderr
     assert run.stderr.strip().splitlines() == ["tol: interrupted"], run.stderr
+
+
+@AS_ROOT
+def test_a_full_shared_memory_is_one_line_before_any_database_is_made(tmp_path):
+    """In a mount namespace of its own, /dev/shm is a tiny file system filled to the brim:
+    worker processes cannot start, said as such (not as a full disk), and nothing made."""
+    exp = tmp_path / "shm.toml"
+    exp.write_text(one_generation("shm", seed=3).replace("workers = 1", "workers = 2"))
+    tol_cmd = shlex.join([sys.executable, "-c",
+                          "import sys; from tol.cli.entry import main; sys.exit(main())",
+                          "evolve", str(exp), "--db", str(tmp_path / "shm.db"), "--quiet"])
+    script = ("mount -t tmpfs -o size=4k tmpfs /dev/shm && "
+              "dd if=/dev/zero of=/dev/shm/fill bs=4k count=4 2>/dev/null; " + tol_cmd)
+    run = subprocess.run(["unshare", "--mount", "--propagation", "private", "sh", "-c",
+                          script], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 1, run.stderr
+    assert run.stderr.strip().splitlines() == [
+        "tol: error: cannot start 2 worker processes: No space left on device in the shared "
+        "memory (/dev/shm); free space there, or run with --workers 1"]
+    assert not (tmp_path / "shm.db").exists()
 
 
 # -- 8. silent accepts and wrong exits -------------------------------------------------------

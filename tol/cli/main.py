@@ -23,7 +23,7 @@ from tol.cli import (
     vision,
 )
 from tol.cli.common import Parser
-from tol.errors import InputError
+from tol.errors import InputError, MachineError
 from tol.text import Redacting, printable_output
 
 COMMANDS = [body, trial, learn, compare, evolve, study, config, db, report, scenario, vision,
@@ -112,6 +112,9 @@ def _command(argv: list[str] | None) -> int:
     except InputError as e:
         sys.stderr.write(f"tol: error: {e}\n")
         return 2
+    except MachineError as e:
+        sys.stderr.write(f"tol: error: {e}\n")
+        return 1
     except OSError as e:  # an output that cannot be written, a device that is not there
         where = f": {e.filename}" if getattr(e, "filename", None) else ""
         sys.stderr.write(f"tol: error: {e.strerror or e}{where}\n")

@@ -4,6 +4,7 @@ with their parent however it ends."""
 from __future__ import annotations
 
 import itertools
+import multiprocessing
 import os
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import (
@@ -16,6 +17,7 @@ from concurrent.futures import (
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
+from tol.errors import MachineError
 from tol.execution.base import WorkerLost
 
 
@@ -40,6 +42,14 @@ class ProcessExecutor:
     """A pool of local worker processes; a pool broken by a dead worker is replaced."""
 
     def __init__(self, workers: int) -> None:
+        """Checks now that worker processes can start, before the caller makes anything:
+        their queues need POSIX semaphores, which live in the shared memory (/dev/shm)."""
+        try:
+            multiprocessing.get_context().Lock()
+        except OSError as e:
+            raise MachineError(f"cannot start {workers} worker processes: {e.strerror} in the "
+                               "shared memory (/dev/shm); free space there, or run with "
+                               "--workers 1") from None
         self.workers = workers
         self._pool: ProcessPoolExecutor | None = None
         self._running: dict[Future, tuple[int, ProcessPoolExecutor]] = {}
