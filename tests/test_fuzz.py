@@ -402,3 +402,74 @@ def test_output_encodings_that_cannot_show_a_name_escape_it(tmp_path_factory, re
     finally:
         sys.stdout = saved
     assert code in (0, 2)
+
+
+# -- plug-ins that misbehave ---------------------------------------------------------------
+
+ODD_VALUES = ["None", "'x'", "float('nan')", "float('inf')", "1 + 2j", "[]", "{}", "10**400",
+              "1e308", "object()", "(0.5,)", "[[0.5] * 3]", "np.zeros((2, 2))",
+              "np.full((1, self.dim), 0.5, dtype=complex)", "np.array(['a'] * self.dim)",
+              "np.full((1, self.dim), 0.5)", "[0.5] * self.dim", "(np.full(self.dim, 2.0), 1.0)",
+              "(np.full(self.dim, 0.5), float('nan'))", "{'fitness': float('nan')}",
+              "{'fitness': 1.0, 'path_length': 2.0}", "{'spread': np.nan}"]
+RAISED = ["ValueError('x')", "KeyError(3)", "ZeroDivisionError()", "RecursionError()",
+          "MemoryError()", "SystemExit(0)", "SystemExit(3)", "SystemExit('bye')",
+          "StopIteration()", "GeneratorExit()", "AssertionError()"]
+misbehaviours = st.tuples(
+    st.sampled_from(["__init__", "ask", "tell", "best", "record", "task"]),
+    st.one_of(st.sampled_from(RAISED).map(lambda e: f"raise {e}"),
+              st.sampled_from(ODD_VALUES).map(lambda v: f"return {v}"),
+              st.just("os.chdir('/')"), st.just("np.random.seed(1)")))
+
+WELL_BEHAVED = {
+    "__init__": "self.dim, self.rng = dim, np.random.default_rng(seed)",
+    "ask": "return self.rng.random((2, self.dim))",
+    "tell": "self.last = (np.array(x), np.array(y))",
+    "best": "return self.last[0][0], float(self.last[1][0])",
+    "record": "return {'told': 1}",
+    "task": "return float(trajectory[-1, 1])",
+}
+
+
+def plugin_source(where: str, act: str) -> str:
+    """A learner and a task of the user's, well behaved except ``where``, which ``act``s."""
+    body = dict(WELL_BEHAVED)
+    indent = " " * (4 if where == "task" else 8)
+    body[where] = act if act.startswith(("raise", "return")) else f"{act}\n{indent}{body[where]}"
+    signature = {"__init__": "self, dim, seed", "ask": "self",
+                 "tell": "self, x, y, sim_seconds=None", "best": "self", "record": "self"}
+    methods = "".join(f"    def {m}({signature[m]}):\n        {body[m]}\n" for m in signature)
+    return (f"import os\nimport numpy as np\n\n\nclass Learner:\n{methods}\n\n"
+            f"def task(trajectory):\n    {body['task'].replace('self.dim', '3')}\n")
+
+
+@FUZZ
+@given(misbehaviour=misbehaviours, evolve=st.booleans())
+def test_misbehaving_plugins_end_in_one_line_and_leave_the_database_whole(
+        tmp_path_factory, repo_state, misbehaviour, evolve):
+    """Whatever a learner or a task raises or returns, tol ends with exit 0, 1 or 2, one
+    line if not 0, no traceback, and a database that is whole, its runs done or failed."""
+    from tests.cli import tiny_experiment
+
+    tmp = fresh(tmp_path_factory)
+    name = f"odd_{abs(hash(misbehaviour)) % 10**8}_{tmp.name.replace('-', '_')}"
+    (tmp / f"{name}.py").write_text(plugin_source(*misbehaviour))
+    if evolve:
+        (tmp / "e.toml").write_text(tiny_experiment(
+            "odd", 1, size=2, budget=4, duration=0.3, extra=f'[world]\ntask = "{name}:task"\n')
+            .replace("[learning]\n", f'[learning]\nalgorithm = "{name}:Learner"\n'))
+        args = ["evolve", "e.toml", "--db", "d.db", "--quiet"]
+    else:
+        args = ["learn", "gecko7", "--algorithm", f"{name}:Learner", "--set",
+                f"world.task={name}:task", "--budget", "4", "--duration", "0.3", "--db", "d.db",
+                "--quiet"]
+    result = tol(*args, cwd=tmp)
+    assert result.code in (0, 1, 2) and "Traceback" not in result.err, result.err[-2000:]
+    if result.code:
+        assert len(result.err.strip().splitlines()) == 1, result.err
+    assert Path.cwd() != Path("/")
+    if (tmp / "d.db").exists():
+        with sqlite3.connect(tmp / "d.db") as con:
+            assert con.execute("PRAGMA integrity_check").fetchone() == ("ok",)
+            statuses = {s for (s,) in con.execute("SELECT status FROM learning_runs")}
+        assert statuses <= {"done", "failed"}, statuses

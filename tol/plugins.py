@@ -143,9 +143,11 @@ def call_user(what: str, fn: Callable[..., T], *args: Any,
     cwd, state = os.getcwd(), np.random.get_state()
     try:
         return fn(*args, **kwargs)
+    except KeyboardInterrupt:
+        raise
     except SystemExit as e:  # a part must not end tol, quietly or with any status
         raise error(f"{what} called sys.exit({e.code!r})") from None
-    except Exception as e:  # the user's code: whatever it raises is theirs
+    except BaseException as e:  # the user's code: whatever it raises is theirs
         raise error(f"{what} {failed} ({type(e).__name__}: {e})") from None
     finally:
         if os.getcwd() != cwd:
