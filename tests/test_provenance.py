@@ -459,6 +459,9 @@ def test_a_folder_output_never_replaces_or_deletes_files_it_did_not_write(tmp_pa
     assert tol("db", "export", "r.db", "-o", "link", cwd=tmp_path).code == 0
     assert (tmp_path / "link").is_symlink() and (tmp_path / "elsewhere" / "trials.csv").exists()
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # nothing stray
+    (tmp_path / "a_file").write_text("mine")
+    assert_refused(tol("db", "export", "r.db", "-o", "a_file", cwd=tmp_path),
+                   "cannot write a_file: it is a file, and tol replaces only folders")
 
 
 def test_a_study_never_reuses_experiments_of_code_edited_since_and_says_what_changed(

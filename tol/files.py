@@ -22,10 +22,11 @@ NAME_MAX = 255  # bytes in a file name, where the file system does not say
 
 
 def _kind(mode: int) -> str:
-    """What a file that is not a regular file is, in words."""
+    """What a file is, in words."""
     for test, name in ((stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"),
                        (stat.S_ISFIFO, "a FIFO"), (stat.S_ISSOCK, "a socket"),
-                       (stat.S_ISLNK, "a symbolic link"), (stat.S_ISDIR, "a folder")):
+                       (stat.S_ISLNK, "a symbolic link"), (stat.S_ISDIR, "a folder"),
+                       (stat.S_ISREG, "a file")):
         if test(mode):
             return name
     return "not a regular file"
