@@ -20,7 +20,7 @@ from tol.trial.config import TrialConfig
 def single_oscillator(weight: float, **kw) -> tuple[CPG, np.ndarray]:
     net = CPGNetwork(("h",), np.array([0]), np.zeros((0, 2), dtype=int))
     u = np.array([(weight + 1) / 2])  # the unit-cube sample for the weight
-    return replace(TrialConfig(), **kw).cpg(net), u
+    return CPG.from_trial(net, replace(TrialConfig(), **kw)), u
 
 
 def test_parameter_count_matches_body_info(seed_bodies):
@@ -51,7 +51,7 @@ def test_system_matrix_is_the_papers_and_skew_symmetric(seed_bodies):
 
 def test_exact_update_is_the_matrix_exponential(seed_bodies):
     net = CPGNetwork.from_body(seed_bodies["spider9"])
-    cpg = TrialConfig(control_hz=20.0, hz_per_weight=1.0).cpg(net)
+    cpg = CPG.from_trial(net, TrialConfig(control_hz=20.0, hz_per_weight=1.0))
     u = np.random.default_rng(1).random(net.n_params)
     out = cpg.outputs(u, 300)[0]
     a = net.system_matrix(weights_from_unit(u, (-1.0, 1.0)))
@@ -64,7 +64,7 @@ def test_exact_update_is_the_matrix_exponential(seed_bodies):
 
 def test_exact_update_conserves_amplitude(seed_bodies):
     net = CPGNetwork.from_body(seed_bodies["babyA"])
-    cpg = TrialConfig().cpg(net)
+    cpg = CPG.from_trial(net, TrialConfig())
     u = np.random.default_rng(2).random(net.n_params)
     out = cpg.outputs(u, 20 * 600)[0]  # ten minutes
     assert np.isfinite(out).all()

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from tol.body import build_body
+from tol.brain.brains import resolve_brain
 from tol.brain.cpg import CPGNetwork
 from tol.evolution.inheritance import brain_map, inherit
 from tol.evolution.reproduction import (
@@ -21,6 +22,8 @@ from tol.evolution.reproduction import (
     mutate,
 )
 from tol.genome import GenomeError, validate
+
+CPG_BRAIN = resolve_brain("cpg")
 
 
 def test_crossover_takes_subtrees_from_both_parents(seed_genomes):
@@ -109,17 +112,18 @@ def test_a_clone_inherits_every_weight_in_place(seed_genomes):
     g = seed_genomes["spider9"]
     w = np.random.default_rng(5).random(18)
     clone = canonical(g, "clone")  # other node names, same body
-    got, n = inherit(clone, [(g, w)], np.random.default_rng(0))
+    got, n = inherit(clone, [(g, w)], np.random.default_rng(0), CPG_BRAIN)
     assert n == 18
-    assert brain_map(build_body(clone), got) == brain_map(build_body(g), w)
+    assert brain_map(build_body(clone), got, CPG_BRAIN) == brain_map(build_body(g), w, CPG_BRAIN)
 
 
 def test_inheritance_matches_joints_by_place(seed_genomes):
     gecko, baby = seed_genomes["gecko7"], seed_genomes["babyA"]
     w = np.random.default_rng(6).random(13)
-    got, n = inherit(baby, [(gecko, w)], np.random.default_rng(0))
+    got, n = inherit(baby, [(gecko, w)], np.random.default_rng(0), CPG_BRAIN)
     assert n == 13  # babyA has all of gecko7's joints and couplings, plus 3 of its own
-    mine, theirs = brain_map(build_body(baby), got), brain_map(build_body(gecko), w)
+    mine = brain_map(build_body(baby), got, CPG_BRAIN)
+    theirs = brain_map(build_body(gecko), w, CPG_BRAIN)
     for key, value in theirs.items():
         assert mine[key] == value
     assert len(got) == CPGNetwork.from_body(build_body(baby)).n_params
@@ -128,12 +132,12 @@ def test_inheritance_matches_joints_by_place(seed_genomes):
 def test_second_parent_fills_what_the_first_lacks(seed_genomes):
     gecko, spider, baby = (seed_genomes[k] for k in ("gecko7", "spider9", "babyA"))
     wg, ws = np.zeros(13), np.ones(18)
-    got, n = inherit(spider, [(gecko, wg), (spider, ws)], np.random.default_rng(0))
+    got, n = inherit(spider, [(gecko, wg), (spider, ws)], np.random.default_rng(0), CPG_BRAIN)
     assert n == 18
-    bm = brain_map(build_body(spider), got)
+    bm = brain_map(build_body(spider), got, CPG_BRAIN)
     assert bm[("osc", (1, 0, 0))] == 0.0  # both have it: the first parent wins
     assert bm[("osc", (3, 0, 0))] == 1.0  # only the spider has it
-    _, none = inherit(baby, [(gecko, None)], np.random.default_rng(0))
+    _, none = inherit(baby, [(gecko, None)], np.random.default_rng(0), CPG_BRAIN)
     assert none == 0
 
 

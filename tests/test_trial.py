@@ -9,7 +9,7 @@ import pytest
 
 from tests.conftest import SEEDS
 from tol.body import Hardware, build_body
-from tol.brain.cpg import CPGNetwork
+from tol.brain.cpg import CPG, CPGNetwork
 from tol.errors import InputError
 from tol.sim.model import build_model
 from tol.sim.physics import Physics
@@ -61,7 +61,7 @@ def test_closed_loop_at_alpha_zero_equals_open_loop(seed_bodies):
     (open_loop,) = ev.evaluate(p)
     sim = build_model(body, SHORT.physics)
     net = CPGNetwork.from_body(body)
-    outputs = SHORT.cpg(net).outputs(p, SHORT.n_controls)[0]
+    outputs = CPG.from_trial(net, SHORT).outputs(p, SHORT.n_controls)[0]
     blind = Agent(sim.robot, outputs, net.sides, body.hardware.joint_range,
                   sensor=lambda m, d, r: 0.0)
     rec = run_closed_loop(sim, [blind], SHORT.steps_per_control, SHORT.control_hz)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from tests.cli import assert_refused, tol
-from tol.brain.cpg import CPGNetwork
+from tol.brain.cpg import CPG, CPGNetwork
 from tol.brain.steering import BETA_DEG
 from tol.errors import InputError
 from tol.sim.model import add_robot, compile_world, new_world
@@ -171,7 +171,7 @@ def test_camera_sensor_agrees_with_the_oracle_in_a_closed_loop(seed_bodies, ship
     sim = compile_world(spec, [("", body)])
     target = mujoco.mj_name2id(sim.model, mujoco.mjtObj.mjOBJ_BODY, "target")
     net = CPGNetwork.from_body(body)
-    outputs = cfg.cpg(net).outputs(np.random.default_rng(1).random(net.n_params),
+    outputs = CPG.from_trial(net, cfg).outputs(np.random.default_rng(1).random(net.n_params),
                                    cfg.n_controls)[0]
     oracle, camera = OracleSensor(target), CameraSensor("target", shipped)
     pairs = []

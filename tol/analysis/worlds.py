@@ -18,7 +18,7 @@ from tol.db.queries import best, experiment_id
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict
-from tol.learn.config import check_sources, world_sources
+from tol.learn.config import check_sources, trial_sources
 from tol.learn.store import stored_config
 from tol.sim.world import check_terrain_name
 from tol.trial.evaluate import Evaluator
@@ -47,7 +47,7 @@ def replay_on_worlds(db: Database, terrains: list[str], n: int,
                           options=run.world.options if terrain == run.world.terrain else {})
                   for terrain in terrains]  # a terrain's options are its own
         for world in worlds:
-            check_sources(r["sources"], world_sources(world),
+            check_sources(r["sources"], trial_sources(run.learning.trial, world),
                           f"the replay of {r['key']} in {db.url}")
         planned.append((r, run, worlds))
     rows = []

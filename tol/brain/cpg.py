@@ -26,7 +26,7 @@ default), so weights in [-1, 1] span gaits from standstill to 1 Hz alone and up 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, get_args
+from typing import Any, Literal, get_args
 
 import numpy as np
 
@@ -94,6 +94,13 @@ class CPG:
     hz_per_weight: float
     update: CPGUpdate
     weight_range: tuple[float, float]
+
+    @classmethod
+    def from_trial(cls, network: CPGNetwork, trial: Any) -> CPG:
+        """The recipe a trial's settings (a :class:`~tol.trial.config.TrialConfig`: its
+        controller rate, time scale, update and weight range) give a network."""
+        return cls(network, trial.control_hz, trial.hz_per_weight, trial.cpg_update,
+                   trial.weight_range)
 
     def __post_init__(self) -> None:
         if self.update not in get_args(CPGUpdate):

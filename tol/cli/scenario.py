@@ -59,13 +59,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _controller(genome_arg: str, weights: str | None, run: int | None, db_url: str | None):
     """The robot named on the command line, with the weights of a file or a stored run."""
     from tol.body import build_body
-    from tol.brain.cpg import CPGNetwork
+    from tol.brain.brains import DEFAULT_BRAIN, resolve_brain
     from tol.brain.weights import load_weights
     from tol.scenario.run import Controller
 
     body = build_body(read_genome(genome_arg))
     if weights is not None:
-        return Controller(body, load_weights(weights, CPGNetwork.from_body(body).n_params))
+        return Controller(body, load_weights(weights,
+                                             resolve_brain(DEFAULT_BRAIN).n_params(body)))
     from tol.db.session import open_database
     from tol.scenario.store import stored_controller
 

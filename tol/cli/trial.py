@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from tol.body import build_body
-from tol.brain.cpg import CPGNetwork
+from tol.brain.brains import resolve_brain
 from tol.cli.common import (
     add_accept_option,
     add_set_option,
@@ -92,7 +92,7 @@ def controller(args: argparse.Namespace):
     held, replay = replay_of(args.genome, args.weights)
     run = trial_settings(args, replay)  # before the genome: [body] registers its kinds
     body = build_body(read_genome(args.genome) if held is None else held)
-    n = CPGNetwork.from_body(body).n_params
+    n = resolve_brain(run.learning.trial.brain).n_params(body)
     if replay is not None:
         params = replay.weights
         if len(params) != n:

@@ -15,6 +15,7 @@ import networkx as nx
 import numpy as np
 
 from tol.body.random import random_genome
+from tol.brain.brains import resolve_brain
 from tol.config import to_dict
 from tol.db.models import Individual
 from tol.evolution.experiment import ExperimentConfig
@@ -100,10 +101,11 @@ def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: i
     if birth.mutations:
         origin += "+" + "+".join(birth.mutations)
     repro, points, inherited = exp.reproduction, [], 0
+    brain = resolve_brain(exp.learning.trial.brain)
     if repro.weights:
         w, inherited = inherit(birth.genome, [(genome_of(a), weights_of(a)),
                                               (genome_of(b), weights_of(b))],
-                               rng_for(exp.seed, generation, k, 2))
+                               rng_for(exp.seed, generation, k, 2), brain)
         points.append(w)
     if repro.inherits_samples and samples is not None:
         # each parent's best trials, carried over onto the child's brain by place
@@ -111,7 +113,7 @@ def conceive(exp: ExperimentConfig, pop: list[Individual], generation: int, k: i
         for parent in (a, b) if birth.crossover else (a,):
             taken = 0  # a parent's learned weights are one of its best trials: not twice
             for x in samples(parent, repro.samples + 1):
-                mapped = inherit(birth.genome, [(genome_of(parent), x)], srng)[0]
+                mapped = inherit(birth.genome, [(genome_of(parent), x)], srng, brain)[0]
                 if taken < repro.samples and not any(np.array_equal(mapped, p)
                                                      for p in points):
                     points.append(mapped)

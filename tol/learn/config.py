@@ -11,6 +11,7 @@ import copy
 from dataclasses import dataclass, make_dataclass
 from typing import Any
 
+from tol.brain.brains import resolve_brain
 from tol.config import MAX_SEED, ConfigError, Node, fill_absent, setting
 from tol.errors import InputError
 from tol.genome.kinds import BodyConfig, kind_sources
@@ -100,10 +101,16 @@ class RunConfig(Node):
 
 def sources_of(learning: LearningConfig, world: WorldConfig, body: BodyConfig
                ) -> dict[str, dict[str, Any]]:
-    """The code of a learner, of its world (:func:`world_sources`) and of the module kinds
-    of the user's, as stored."""
-    return {"learner": resolve(learning.algorithm).source.to_dict(), **world_sources(world),
-            **kind_sources(body)}
+    """The code of a learner, of the brain it learns, of its world (:func:`world_sources`)
+    and of the module kinds of the user's, as stored."""
+    return {"learner": resolve(learning.algorithm).source.to_dict(),
+            **trial_sources(learning.trial, world), **kind_sources(body)}
+
+
+def trial_sources(trial: TrialConfig, world: WorldConfig) -> dict[str, dict[str, Any]]:
+    """The code a trial runs, and so all a replay needs (it runs no learner): the brain,
+    and the world's task and terrain (:func:`world_sources`)."""
+    return {"brain": resolve_brain(trial.brain).source.to_dict(), **world_sources(world)}
 
 
 def world_sources(world: WorldConfig) -> dict[str, dict[str, Any]]:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from tol.body.layout import Body
-from tol.brain.cpg import CPGNetwork
+from tol.brain.brains import resolve_brain
 from tol.learn.base import Optimizer, ReplayMismatch, replay
 from tol.learn.config import RunConfig
 from tol.learn.registry import check_options, resolve
@@ -41,7 +41,7 @@ def check_buildable(body: Body, run: RunConfig) -> None:
     resolved = resolve(run.learning.algorithm)
     check_options(resolved, run.learning.own_options())
     run.world.check_parts()
-    dim = CPGNetwork.from_body(body).n_params
+    dim = resolve_brain(run.learning.trial.brain).n_params(body)
     if dim:
         resolved.build(dim, run.seed, run.learning.tables(), run.learning.own_options())
 

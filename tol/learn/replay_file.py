@@ -28,7 +28,7 @@ from tol.db.models import TrialRecord
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.genome.io import genome_from_dict, genome_to_dict
-from tol.learn.config import RunConfig, check_sources, upgrade_stored, world_sources
+from tol.learn.config import RunConfig, check_sources, trial_sources, upgrade_stored
 from tol.sim.names import check_builder_names
 from tol.versions import versions
 
@@ -104,10 +104,11 @@ def is_replay_file(arg: str | Path) -> bool:
 
 
 def check_replay_code(replay: Replay, run: RunConfig) -> None:
-    """A replay runs the world's code that made it: a task or terrain of the user's
+    """A replay runs the code that made it: a brain, task or terrain of the user's
     changed since is refused in one line naming the part and both hashes."""
     if replay.sources is not None:
-        check_sources(replay.sources, world_sources(run.world), f"replay file {replay.path}")
+        check_sources(replay.sources, trial_sources(run.learning.trial, run.world),
+                      f"replay file {replay.path}")
 
 
 def replay_of(genome: str | Path, weights: str | Path | None

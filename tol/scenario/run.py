@@ -15,7 +15,7 @@ import mujoco
 import numpy as np
 
 from tol.body.layout import Body
-from tol.brain.cpg import CPGNetwork
+from tol.brain.brains import DEFAULT_BRAIN, resolve_brain
 from tol.errors import InputError
 from tol.scenario.config import Settings
 from tol.scenario.worlds import FixedTarget, Path, add_wheeled_robot, s_curve, standing
@@ -30,13 +30,15 @@ SAMPLE_HZ = 10.0  # stored trajectories
 
 @dataclass
 class Controller:
-    """A robot that takes part: its body and learned weights (unit cube)."""
+    """A robot that takes part: its body, learned weights (unit cube) and the brain they
+    are weights of."""
 
     body: Body
     weights: np.ndarray
+    brain: str = DEFAULT_BRAIN
 
     def __post_init__(self) -> None:
-        n = CPGNetwork.from_body(self.body).n_params
+        n = resolve_brain(self.brain).n_params(self.body)
         if len(self.weights) != n:
             raise InputError(f"{len(self.weights)} weights, but {self.body.name}'s brain takes {n}")
 
@@ -111,7 +113,8 @@ def run_repetition(settings: Settings, robots: list[Controller], index: int,
     for i, (handle, ctrl) in enumerate(zip(sim.robots, followers, strict=True)):
         # robot B of "double" follows robot A's core; everyone else follows the target
         watched, kind = (sim.robots[0].root, "robot") if i == 1 else (mover_body, "target")
-        agents.append(make_agent(handle, ctrl.body, ctrl.weights, config,
+        agents.append(make_agent(handle, ctrl.body, ctrl.weights,
+                                 replace(config, brain=ctrl.brain),
                                  _sensor(settings, kind, watched, config.control_hz)))
     movers = [Mover(mover_body, path)]
     until = None

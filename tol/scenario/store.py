@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from tol.body.layout import Body
-from tol.brain.cpg import CPGNetwork
+from tol.brain.brains import resolve_brain
 from tol.db.models import ScenarioRun
 from tol.db.queries import stored_id
 from tol.db.session import Database
@@ -20,14 +20,15 @@ def stored_controller(db: Database, body: Body, learning_run: int) -> Controller
     """``body`` with the best weights that a stored learning run found."""
     if not stored_id(learning_run):
         raise InputError(f"there is no learning run {learning_run} in {db.url}")
-    stored, _, _, _ = load_run(db, learning_run)
+    stored, _, cfg, _ = load_run(db, learning_run)
     if stored.best_weights is None:
         raise InputError(f"learning run {learning_run} has no weights yet")
-    n = CPGNetwork.from_body(body).n_params
+    brain = cfg.learning.trial.brain
+    n = resolve_brain(brain).n_params(body)
     if len(stored.best_weights) != n:
         raise InputError(f"learning run {learning_run} learned {len(stored.best_weights)} "
                          f"weights, but {body.name}'s brain takes {n}")
-    return Controller(body, np.array(stored.best_weights))
+    return Controller(body, np.array(stored.best_weights), brain)
 
 
 def store_repetition(db: Database, settings: Settings, robot: Controller, rep: Repetition,

@@ -105,7 +105,7 @@ class Agent:
     """One robot in a closed-loop run: its servos, its CPG output, its eyes."""
 
     handle: RobotHandle
-    outputs: np.ndarray  # (n_controls, n_joints): tanh(x) per controller step
+    outputs: np.ndarray  # (n_controls, n_joints): the brain's targets per controller step
     sides: np.ndarray  # -1 left, 0 middle, +1 right per joint
     joint_range: float
     sensor: Sensor | None = None
@@ -115,11 +115,11 @@ class Agent:
 def make_agent(handle: RobotHandle, body, params: np.ndarray, config,
                sensor: Sensor | None = None, memory: SteeringMemory | None = None) -> Agent:
     """An agent for a robot of ``body`` with these weights (unit cube) and trial settings."""
-    from tol.brain.cpg import CPGNetwork
+    from tol.brain.brains import resolve_brain
 
-    net = CPGNetwork.from_body(body)
-    outputs = config.cpg(net).outputs(params, config.n_controls)[0]
-    return Agent(handle, outputs, net.sides, body.hardware.joint_range, sensor,
+    outputs = resolve_brain(config.brain).outputs(body, params, config, config.n_controls)[0]
+    sides = np.array([j.sign for j in body.joints], dtype=int)
+    return Agent(handle, outputs, sides, body.hardware.joint_range, sensor,
                  memory or SteeringMemory())
 
 

@@ -7,7 +7,8 @@ from typing import Any, Literal
 
 import numpy as np
 
-from tol.brain.cpg import CPG, CPGNetwork, CPGUpdate
+from tol.brain.brains import BRAINS, DEFAULT_BRAIN, check_brain_name
+from tol.brain.cpg import CPGUpdate
 from tol.config import MAX_SEED, ConfigError, Node, flatten, override, setting
 from tol.errors import InputError
 from tol.plugins import is_user_name
@@ -34,9 +35,16 @@ class TrialConfig(Node):
     weight_range: tuple[float, float] = setting((-1.0, 1.0), "CPG weights that the unit "
                                                 "cube [0, 1] maps onto", low=-100.0,
                                                 high=100.0)
+    brain: str = setting(DEFAULT_BRAIN, "the controller: "
+                         f"{', '.join(map(repr, BRAINS.names()))} or 'module:Name' for your "
+                         "own (see tol.brain.brains)")
     physics: Physics = setting(Physics, "how MuJoCo advances the world")
 
     def check(self) -> None:
+        try:
+            check_brain_name(self.brain)
+        except InputError as e:
+            raise ConfigError("brain", str(e)) from None
         lo, hi = self.weight_range
         if not lo < hi:
             raise ConfigError("weight_range", f"must be [low, high] with low < high, got "
@@ -57,11 +65,6 @@ class TrialConfig(Node):
     @property
     def n_controls(self) -> int:
         return round(self.duration * self.control_hz)
-
-    def cpg(self, network: CPGNetwork) -> CPG:
-        """The brain recipe these settings give a network."""
-        return CPG(network, self.control_hz, self.hz_per_weight, self.cpg_update,
-                   self.weight_range)
 
 
 class _World(Node):

@@ -17,7 +17,7 @@ import numpy as np
 from mujoco import rollout
 
 from tol.body.layout import Body
-from tol.brain.cpg import CPGNetwork
+from tol.brain.brains import resolve_brain
 from tol.errors import InputError
 from tol.sim.model import SimModel, build_model
 from tol.sim.world import Ground, ground_of
@@ -68,8 +68,8 @@ class Evaluator:
         self.config = config or TrialConfig()
         self.world = world or WorldConfig()
         self.task = resolve_task(self.world.task)
-        self.network = CPGNetwork.from_body(body)
-        self.cpg = self.config.cpg(self.network)
+        self.brain = resolve_brain(self.config.brain)
+        self._n_params = self.brain.n_params(body)
         self.threads = max(1, int(threads))
         self._scenes: dict[int, Scene] = {}
         self.sim: SimModel = self.scene(self.world.terrain_seed).sim
@@ -92,11 +92,11 @@ class Evaluator:
 
     @property
     def n_params(self) -> int:
-        return self.network.n_params
+        return self._n_params
 
     def controls(self, params: np.ndarray) -> np.ndarray:
         """Servo targets per controller step for a batch: (batch, n_controls, n_joints)."""
-        out = self.cpg.outputs(params, self.config.n_controls)
+        out = self.brain.outputs(self.body, params, self.config, self.config.n_controls)
         return out * self.body.hardware.joint_range
 
     def evaluate(self, params: np.ndarray | Sequence[Sequence[float]],

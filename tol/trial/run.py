@@ -8,7 +8,7 @@ import mujoco
 import numpy as np
 
 from tol.body.layout import Body
-from tol.brain.cpg import CPGNetwork
+from tol.brain.brains import resolve_brain
 from tol.sim.model import add_robot, compile_world
 from tol.sim.world import add_target, check_flat, ground_of, new_world
 from tol.trial.closed_loop import OracleSensor, make_agent, run_closed_loop
@@ -27,8 +27,7 @@ def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
         return Evaluator(body, config, world=world).evaluate(params)[0]
     check_flat(world, "a trial that steers towards a target")
     start = time.perf_counter()
-    network = CPGNetwork.from_body(body)
-    p = check_params(params, network.n_params)
+    p = check_params(params, resolve_brain(config.brain).n_params(body))
     spec = new_world(config.physics)
     add_robot(spec, body)
     add_target(spec, xy=target_xy)
