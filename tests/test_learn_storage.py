@@ -16,6 +16,7 @@ import pytest
 from tests import faults
 from tests.cli import ROOT, assert_refused, tol
 from tol.db.migrations import SCHEMA_VERSION
+from tol.learn.base import LEARNERS
 
 SMALL = ["--budget", "40", "--switch-after", "20", "--duration", "3", "--quiet"]
 
@@ -53,8 +54,8 @@ def test_every_trial_is_stored_with_its_parts(tmp_path):
             "SELECT t.parts, r.sources, r.versions FROM trials t JOIN learning_runs r "
             "ON r.id = t.run_id WHERE t.\"index\" = 0").fetchone()
     assert set(json.loads(parts)) == {"delta", "e1", "e2", "e3"}  # the directed task's own
-    assert json.loads(sources) == {"learner": {"name": "bea"}, "task": {"name": "directed"},
-                                   "terrain": {"name": "flat"}}
+    assert json.loads(sources) == {"learner": {"name": "bea"}, "brain": {"name": "cpg"},
+                                   "task": {"name": "directed"}, "terrain": {"name": "flat"}}
     assert json.loads(versions)["mujoco"] == __import__("mujoco").__version__
 
 
@@ -166,7 +167,7 @@ def test_bad_input_leaves_the_database_untouched(tmp_path):
     before = db.read_bytes()
     assert_refused(tol("learn", "gecko7", "--db", db, "--budget", "0"), "budget")
     assert_refused(tol("learn", "gecko7", "--db", db, "--algorithm", "sgd"), "unknown learner",
-                   "bea, bo, ea, cmaes")
+                   ", ".join(LEARNERS.names()))
     assert_refused(tol("learn", "--resume", "99", "--db", db), "no learning run 99")
     assert_refused(tol("learn", "gecko7", "--db", db, "--duration", "-1"), "duration")
     assert_refused(tol("learn", "gecko7", "--db", db, "--seed", "-3"), "seed")

@@ -257,7 +257,7 @@ def test_distance_is_the_displacement_whatever_the_direction(seed_bodies):
         assert r.value == pytest.approx(r.displacement, abs=1e-12)
         assert r.parts() == {} and set(d.parts()) == {"delta", "e1", "e2", "e3"}
         assert np.array_equal(d.xy, r.xy)  # the task changes the score, not the trial
-    assert set(TASKS.names()) == {"directed", "distance"}
+    assert set(TASKS.names()) == {"directed", "distance", "efficient"}
 
 
 def test_a_task_of_ones_own_gets_the_trajectory_and_its_parts_are_stored(tmp_path):
@@ -274,6 +274,36 @@ def test_a_task_of_ones_own_gets_the_trajectory_and_its_parts_are_stored(tmp_pat
     rows = stored(tmp_path / "t.db", "SELECT fitness, parts, displacement FROM trials")
     for fitness, parts, displacement in rows:
         assert set(json.loads(parts)) == {"north"} and displacement >= abs(fitness) - 1e-12
+
+
+def test_a_task_that_takes_the_record_sees_every_hinge_and_costs_the_others_nothing(
+        tmp_path, seed_bodies):
+    name = module(tmp_path, """
+        import numpy as np
+
+        def calm(trial):
+            n = 6  # gecko7's hinges
+            for a in (trial.joints, trial.joint_velocities, trial.targets, trial.forces):
+                assert a.shape == (len(trial.times), n) and np.isfinite(a).all()
+            assert trial.orientation.shape == (len(trial.times), 4)
+            assert np.abs(trial.forces).max() <= 0.17658 + 1e-12  # the servo's effort
+            return {"fitness": -float(np.abs(trial.joint_velocities).mean()),
+                    "peak_torque": float(np.abs(trial.forces).max())}
+
+        calm.takes_record = True
+    """)
+    run = tol("learn", "gecko7", "--set", f"world.task={name}:calm", "--db", "c.db", *SMALL,
+              cwd=tmp_path)
+    assert run.code == 0, run.err
+    parts = [json.loads(p) for (p,) in stored(tmp_path / "c.db", "SELECT parts FROM trials")]
+    assert all(0 < p["peak_torque"] <= 0.17658 + 1e-12 for p in parts)
+    params = np.random.default_rng(1).random((2, 13))
+    for world in (WorldConfig(), WorldConfig(task="efficient")):
+        results = Evaluator(seed_bodies["gecko7"], world=world).evaluate(params)
+        assert all(r.failure is None for r in results)
+    for r in results:  # the efficient task: metres per (1 J + the servos' work)
+        assert r.score["energy"] > 0
+        assert r.value == pytest.approx(r.displacement / (1 + r.score["energy"]), rel=1e-12)
 
 
 @pytest.mark.parametrize("returned", ["float('nan')", "'fast'", "{'speed': 1.0}", "10**400",

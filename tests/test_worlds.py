@@ -190,7 +190,7 @@ def test_a_scheduled_terrain_that_cannot_be_built_is_refused_before_generation_0
     file.write_text(tiny_experiment("later", 3, generations=2, extra=(
         f'[[world.changes]]\ngeneration = 1\nterrain = "{name}:moon"\n')))
     run = tol("evolve", file, "--db", "later.db", "--quiet", cwd=tmp_path)
-    assert_refused(run, f"terrain {name}:moon failed while building the world", "no")
+    assert_refused(run, f"terrain {name}:moon, building the world, failed (ValueError: no)")
     assert not (tmp_path / "later.db").exists()
 
 

@@ -302,8 +302,9 @@ class Ground:
         import mujoco
 
         self.flat = world is None or resolve_terrain(world.terrain).flat
+        spec = new_world(DEFAULT_PHYSICS, world)  # a builder's own failure is its line
         try:
-            self.model = new_world(DEFAULT_PHYSICS, world).compile()
+            self.model = spec.compile()
         except ValueError as e:  # MuJoCo's compiler: only a builder's additions can fail
             raise InputError(f"terrain {world.terrain if world else 'flat'} built a world "
                              f"MuJoCo cannot compile ({e})".replace("\n", " ")) from None

@@ -23,7 +23,7 @@ from tol.sim.model import SimModel, build_model
 from tol.sim.world import Ground, ground_of
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.result import MAX_HEIGHT, TrialResult, divergence, heading_from_quat
-from tol.trial.task import Task, TaskError, resolve_task
+from tol.trial.task import Task, TaskError, TrialRecord, resolve_task
 
 _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
 
@@ -121,36 +121,63 @@ class Evaluator:
                                         persistent_pool=self.threads > 1)
             physics += time.perf_counter() - t
             for k, i in enumerate(rows):
-                results[i] = self._result(scene, states[k], seed)
+                results[i] = self._result(scene, states[k], seed, controls[k])
         self.last_physics_seconds = physics
         wall = (time.perf_counter() - start) / len(p)
         for r in results:
             r.wall_seconds = wall
         return results  # type: ignore[return-value]
 
-    def _result(self, scene: Scene, states: np.ndarray, seed: int) -> TrialResult:
+    def _result(self, scene: Scene, states: np.ndarray, seed: int,
+                controls: np.ndarray) -> TrialResult:
         spc = self.config.steps_per_control
         h = scene.sim.robot
         # state columns: time, then qpos; sample at every controller step, t = 0 included
         samples = np.vstack([scene.initial[None, :], states[spc - 1::spc]])
         qpos = samples[:, 1 + h.qpos: 1 + h.qpos + 7]
-        result = finish(samples[:, 0], qpos, self.task, self.world, scene.ground, 0.0)
+        hinges = hinge_record(scene.sim, samples, controls[::spc]) if self.task.takes_record \
+            else {}
+        result = finish(samples[:, 0], qpos, self.task, self.world, scene.ground, 0.0,
+                        hinges=hinges)
         result.world_seed = None if scene.ground.flat else seed
         return result
 
 
+def hinge_record(sim: SimModel, samples: np.ndarray, periods: np.ndarray
+                 ) -> dict[str, np.ndarray]:
+    """The hinges' part of a trial record from sampled full-physics states (time, qpos,
+    qvel, ...) and the servo targets of each control period: angles, speeds, the target in
+    effect at each sample (the first period's at t = 0) and the servo torque MuJoCo
+    computes from them (gain x target + bias0 + bias1 x angle + bias2 x speed, clipped to
+    the force range)."""
+    model, acts = sim.model, sim.robot.actuators
+    joint = model.actuator_trnid[acts, 0]
+    q = samples[:, 1 + model.jnt_qposadr[joint]]
+    qd = samples[:, 1 + model.nq + model.jnt_dofadr[joint]]
+    target = periods[np.r_[0, np.arange(len(samples) - 1)]]
+    gain, bias = model.actuator_gainprm[acts, 0], model.actuator_biasprm[acts, :3]
+    force = gain * target + bias[:, 0] + bias[:, 1] * q + bias[:, 2] * qd
+    lo, hi = model.actuator_forcerange[acts, 0], model.actuator_forcerange[acts, 1]
+    force = np.where(model.actuator_forcelimited[acts] > 0, np.clip(force, lo, hi), force)
+    return {"joints": q, "joint_velocities": qd, "targets": target, "forces": force}
+
+
 def finish(times: np.ndarray, qpos: np.ndarray, task: Task, world: WorldConfig,
-           ground: Ground, wall: float, failure: str | None = None) -> TrialResult:
-    """Turn sampled free-joint states into a trial scored by ``task`` (or failed)."""
+           ground: Ground, wall: float, failure: str | None = None,
+           hinges: dict[str, np.ndarray] | None = None) -> TrialResult:
+    """Turn sampled free-joint states into a trial scored by ``task`` (or failed);
+    ``hinges``: the hinges' record, for a task that takes it (:func:`hinge_record`)."""
     xy, z = qpos[:, :2].copy(), qpos[:, 2].copy()
     heading = heading_from_quat(qpos[:, 3:7])
     failure = failure or divergence(times, xy, z, _ground_under(ground, xy, z))
     sim = round(float(times[-1] - times[0]), 9)  # MuJoCo sums its timesteps in floating point
     score, broken = None, False
     if not failure:
-        trajectory = np.column_stack([xy, z]) - np.array([*xy[0], z[0]])
+        record = TrialRecord(times.copy(), np.column_stack([xy, z]) - np.array([*xy[0], z[0]]),
+                             qpos[:, 3:7].copy(), heading.copy(), world.target_angle,
+                             **(hinges or {}))
         try:
-            score = task(trajectory, world.target_angle)
+            score = task(record)
         except TaskError as e:
             failure, broken = str(e), True
     return TrialResult(times, xy, z, heading, score, sim, wall, failure, broken)

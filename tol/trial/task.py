@@ -1,22 +1,28 @@
-"""Tasks: what a trial's trajectory is worth, chosen by ``[world] task``.
+"""Tasks: what a trial is worth, chosen by ``[world] task``.
 
-A task takes the core's trajectory, an (n, 3) array in metres in the robot's starting
-frame (the start at the origin, x East, y North, z up; the robot faces North at the
-start), sampled at the controller's rate with t = 0 first, and returns the fitness and
-its named parts. Built-in:
+A task scores a trial from its :class:`TrialRecord`: the core's path (an (n, 3) array
+in metres in the robot's starting frame: the start at the origin, x East, y North, z
+up; the robot faces North at the start), its orientation and heading, sampled at the
+controller's rate with t = 0 first, and, for a task that asks, every hinge's angle,
+speed, target and servo torque. It returns the fitness and its named parts. Built-in:
 
 - ``"directed"`` (the paper's, the default): directed locomotion towards
   ``world.target_angle`` (:func:`tol.trial.fitness.directed_locomotion`); its parts are
   ``delta``, ``e1``, ``e2`` and ``e3``.
 - ``"distance"``: the straight-line distance in the ground plane between the first and
   the last position, whatever the direction (the fitness equals ``displacement``).
+- ``"efficient"``: that distance per energy, metres / (1 J + the servos' work); its part
+  is ``energy`` (J).
 
-A task of the user's own is ``task = "module:function"``: ``function(trajectory)``
-returns a number, or a dict with ``fitness`` and other named numbers, all finite and at
-most :data:`MAX_FITNESS` in size. What every trial has whatever the task
-(``displacement``, ``path_length``, ``final_position``, ...: the
-:data:`~tol.trial.result.SUMMARY_KEYS`) is measured by the trial itself, so no part may
-take one of those names.
+A task of the user's own is ``task = "module:function"``: ``function(trajectory)`` given
+the core's path, or ``function(trial)`` given the whole record when the function says
+``function.takes_record = True``; it returns a number, or a dict with ``fitness`` and
+other named numbers, all finite and at most :data:`MAX_FITNESS` in size. What every
+trial has whatever the task (``displacement``, ``path_length``, ``final_position``, ...:
+the :data:`~tol.trial.result.SUMMARY_KEYS`) is measured by the trial itself, so no part
+may take one of those names. The hinges' record comes from the states the C rollout
+keeps anyway: a task that asks for it costs no simulation time, and one that does not
+costs nothing for it.
 """
 
 from __future__ import annotations
@@ -46,44 +52,95 @@ class TaskError(InputError):
 
 
 @dataclass(frozen=True)
+class TrialRecord:
+    """What a trial recorded, as a task sees it; every array has one row per sample, at
+    the controller's rate with t = 0 first.
+
+    Always: ``times`` (T,) s; ``position`` (T, 3) m, the core in the robot's starting
+    frame (the start at the origin, x East, y North, z up); ``orientation`` (T, 4) the
+    core's quaternion (w, x, y, z) in the world; ``heading`` (T,) rad, the direction the
+    camera faces, counter-clockwise from East; ``target_angle`` the world's, degrees.
+    For a task that asks (``takes_record``), in open-loop trials: per hinge in
+    ``body.joints`` order, ``joints`` (T, n) rad, ``joint_velocities`` (T, n) rad/s,
+    ``targets`` (T, n) rad, the servo target in effect, and ``forces`` (T, n) N m, the
+    servo's torque as MuJoCo computes it from the state and the target (gain, bias and
+    force range); None otherwise. They come from the state the C rollout records anyway,
+    so asking costs no simulation time.
+    """
+
+    times: np.ndarray
+    position: np.ndarray
+    orientation: np.ndarray
+    heading: np.ndarray
+    target_angle: float
+    joints: np.ndarray | None = None
+    joint_velocities: np.ndarray | None = None
+    targets: np.ndarray | None = None
+    forces: np.ndarray | None = None
+
+    @property
+    def trajectory(self) -> np.ndarray:
+        """The core's positions, (T, 3): what a task of ``f(trajectory)`` is given."""
+        return self.position
+
+
+@dataclass(frozen=True)
 class Task:
-    """A task ready to score trajectories, and the code it comes from."""
+    """A task ready to score trials, and the code it comes from."""
 
     name: str
-    score: Callable[[np.ndarray, float], Score]  # (trajectory, target angle) -> parts
+    score: Callable[[TrialRecord], Any]  # the record -> a number or parts
     source: Source
+    takes_record: bool = False  # it needs the hinges' record (joints, forces)
 
-    def __call__(self, trajectory: np.ndarray, target_angle: float) -> Score:
+    def __call__(self, record: TrialRecord) -> Score:
         """The fitness and parts, checked; raises :class:`TaskError` naming the task."""
-        value = self.score(trajectory, target_angle) if self.source.module is None else \
-            call_user(f"task {self.name}", self.score, trajectory, target_angle, error=TaskError)
+        if self.takes_record and record.joints is None:
+            raise TaskError(f"task {self.name} needs the hinges' record, which only "
+                            "open-loop trials keep")
+        value = self.score(record) if self.source.module is None else \
+            call_user(f"task {self.name}", self.score, record, error=TaskError)
         return checked_score(value, self.name)
 
 
 # Every task, found by name: tol's own registered by :func:`task` beside their functions
-# below, and a function of the user's, ``f(trajectory)``.
+# below, and a function of the user's: ``f(trajectory)``, or ``f(trial)`` given the whole
+# :class:`TrialRecord` when it says ``f.takes_record = True``.
 TASKS = Registry("task")
 
 
-def task(name: str) -> Callable[[Callable[[np.ndarray, float], Score]],
-                                Callable[[np.ndarray, float], Score]]:
-    """``@task("directed")`` on ``f(trajectory, target_angle) -> parts``: registers it as
-    built-in task ``name``."""
-    def add(fn: Callable[[np.ndarray, float], Score]) -> Callable[[np.ndarray, float], Score]:
-        TASKS.register(name)(Task(name, fn, builtin(name)))
+def task(name: str, takes_record: bool = False
+         ) -> Callable[[Callable[[TrialRecord], Score]], Callable[[TrialRecord], Score]]:
+    """``@task("directed")`` on ``f(record) -> parts``: registers it as built-in task
+    ``name`` (``takes_record``: it needs the hinges' record)."""
+    def add(fn: Callable[[TrialRecord], Score]) -> Callable[[TrialRecord], Score]:
+        TASKS.register(name)(Task(name, fn, builtin(name), takes_record))
         return fn
     return add
 
 
 @task("directed")
-def _directed(trajectory: np.ndarray, target_angle: float) -> Score:
-    parts = directed_locomotion(trajectory[:, :2], target_angle).to_dict()
+def _directed(record: TrialRecord) -> Score:
+    parts = directed_locomotion(record.position[:, :2], record.target_angle).to_dict()
     return {k: parts[k] for k in ("fitness", "delta", "e1", "e2", "e3")}
 
 
 @task("distance")
-def _distance(trajectory: np.ndarray, target_angle: float) -> Score:
-    return {"fitness": float(np.hypot(*(trajectory[-1, :2] - trajectory[0, :2])))}
+def _distance(record: TrialRecord) -> Score:
+    return {"fitness": _displacement(record)}
+
+
+@task("efficient", takes_record=True)
+def _efficient(record: TrialRecord) -> Score:
+    """Distance per energy: metres moved / (1 J + the servos' work), the work summed over
+    the samples as |torque x joint speed| x the sample period."""
+    dt = float(np.mean(np.diff(record.times))) if len(record.times) > 1 else 0.0
+    energy = float(np.abs(record.forces * record.joint_velocities).sum() * dt)
+    return {"fitness": _displacement(record) / (1.0 + energy), "energy": energy}
+
+
+def _displacement(record: TrialRecord) -> float:
+    return float(np.hypot(*(record.position[-1, :2] - record.position[0, :2])))
 
 
 def check_task_name(name: str) -> None:
@@ -105,7 +162,9 @@ def resolve_task(name: str) -> Task:
                         f"(trajectory): {e}") from None
     except ValueError:  # no signature to read (a builtin): found at the first call
         pass
-    return Task(name, lambda trajectory, _angle: fn(trajectory.copy()), source)
+    if getattr(fn, "takes_record", False) is True:
+        return Task(name, fn, source, takes_record=True)
+    return Task(name, lambda record: fn(record.trajectory.copy()), source)
 
 
 def checked_score(value: Any, name: str) -> Score:
