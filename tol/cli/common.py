@@ -142,6 +142,37 @@ def add_accept_option(p: argparse.ArgumentParser) -> None:
                         "old; without it such a change is refused")
 
 
+def effect_size(text: str) -> float:
+    """An A12 effect size for ``--power``: a number in (0.5, 1]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not 0.5 < value <= 1.0:
+        raise argparse.ArgumentTypeError(f"an effect size A12 lies in (0.5, 1], not {text}")
+    return value
+
+
+def add_power_option(p: argparse.ArgumentParser) -> None:
+    """``--power A12``: how many seeds per arm a rank test needs to decide that effect."""
+    from tol.statistics import ALPHA, POWER
+
+    p.add_argument("--power", type=effect_size, metavar="A12", default=None,
+                   help="only say how many seeds per arm a two-sided Mann-Whitney test at "
+                        f"{ALPHA:g} needs to decide an effect of this A12 (0.56 small, 0.64 "
+                        f"medium, 0.71 large) with probability {POWER:g}; runs nothing")
+
+
+def power_line(effect_a12: float) -> str:
+    """What ``--power`` prints."""
+    from tol.statistics import ALPHA, POWER, seeds_needed
+
+    n = seeds_needed(effect_a12)
+    need = f"{n} seeds per arm" if n is not None else "more than 100 seeds per arm"
+    return (f"an effect of A12 = {effect_a12:g} needs {need} (two-sided Mann-Whitney test "
+            f"at {ALPHA:g}, power {POWER:g}; simulated with normal arms)")
+
+
 def read_genome(arg: str | Path) -> nx.DiGraph:
     """Load a genome given as a path or a seed name, refusing ids the model builder
     takes (see :mod:`tol.sim.names`)."""

@@ -9,9 +9,11 @@ from tol.cli.common import (
     EXECUTION_FLAGS,
     add_accept_option,
     add_execution_options,
+    add_power_option,
     add_set_option,
     configured,
     interrupted,
+    power_line,
     print_json,
 )
 from tol.comparison.config import ComparisonConfig
@@ -32,6 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="only write the report from the runs already stored")
     p.add_argument("--json", action="store_true", help="print the table as JSON")
     add_accept_option(p)
+    add_power_option(p)
     p.set_defaults(func=compare)
 
 
@@ -41,6 +44,9 @@ def compare(args: argparse.Namespace) -> int | None:
     from tol.comparison.run import completed_runs, run_comparison
     from tol.db.session import open_database
 
+    if args.power is not None:
+        print(power_line(args.power))
+        return None
     cmp = configured(load_comparison(args.experiment), args, FLAGS)
     writable_output(cmp.output, folder=True)  # the report's folder, before hours of work
 

@@ -9,8 +9,10 @@ from tol.cli.common import (
     EXECUTION_FLAGS,
     add_accept_option,
     add_execution_options,
+    add_power_option,
     configured,
     interrupted,
+    power_line,
     print_json,
 )
 from tol.study.config import StudyConfig
@@ -30,6 +32,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="only write the report from the repetitions already stored")
     p.add_argument("--json", action="store_true", help="print the rows as JSON")
     add_accept_option(p)
+    add_power_option(p)
     p.set_defaults(func=study_command)
 
 
@@ -39,6 +42,9 @@ def study_command(args: argparse.Namespace) -> int | None:
     from tol.study.report import write_report
     from tol.study.run import repetitions, run_study
 
+    if args.power is not None:
+        print(power_line(args.power))
+        return None
     cfg, arms = load_study(args.study)
     cfg = configured(cfg, args, FLAGS)
 
