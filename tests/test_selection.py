@@ -172,3 +172,64 @@ def test_the_default_tournament_draws_as_it_always_did():
     rest = [m for m in pool if m.id != first.id]
     second = max((rest[int(i)] for i in expect.integers(3, size=2)), key=lambda m: m.fitness)
     assert (a, b) == (first, second)
+
+
+# -- quality diversity: MAP-Elites -----------------------------------------------------------
+
+MAP_ELITES = ('[selection]\nmode = "map_elites"\nparents = "uniform"\n[selection.archive]\n'
+              'descriptors = ["limbs", "hinges"]\nbins = [4, 6]\nlow = [0, 0]\nhigh = [4, 12]\n')
+
+
+def _cell(limbs: int, hinges: int) -> int:
+    """The grid cell of these traits, by the archive's rule (edges clip), row-major."""
+    i = min(max(int(limbs / 4 * 4), 0), 3)
+    j = min(max(int(hinges / 12 * 6), 0), 5)
+    return i * 6 + j
+
+
+@pytest.mark.slow
+def test_map_elites_keeps_the_fittest_of_each_cell_and_resumes_exactly(tmp_path):
+    file = experiment(tmp_path, MAP_ELITES, "qd")
+    run = tol("evolve", file, "--db", "qd.db", "--quiet", "--json", cwd=tmp_path)
+    assert run.code == 0, run.err
+    gens = run.json()["generations"]
+    assert all(0 < g["coverage"] <= 1 and g["qd_score"] > 0 for g in gens)
+    assert all(g["coverage"] == g["size"] / 24 for g in gens)
+    born = members(tmp_path / "qd.db", "SELECT id, born, fitness, limbs, hinges FROM individuals "
+                   "WHERE fitness IS NOT NULL")
+    archive = members(tmp_path / "qd.db", "SELECT generation, individual_id, cell FROM population")
+    for gen in {g for g, _, _ in archive}:
+        cells = {c: i for g, i, c in archive if g == gen}
+        assert len(cells) == len([1 for g, _, _ in archive if g == gen])  # one per cell
+        so_far = [b for b in born if b[1] <= gen]
+        for c in {_cell(b[3], b[4]) for b in so_far}:  # every cell reached is filled ...
+            fittest = max(b[2] for b in so_far if _cell(b[3], b[4]) == c)
+            elite = next(b for b in born if b[0] == cells[c])
+            assert _cell(elite[3], elite[4]) == c and elite[2] == fittest  # ... by its best
+    half = experiment(tmp_path, MAP_ELITES, "qd").read_text().replace("generations = 2",
+                                                                       "generations = 1")
+    (tmp_path / "half.toml").write_text(half)
+    assert tol("evolve", "half.toml", "--db", "r.db", "--quiet", cwd=tmp_path).code == 0
+    more = tol("evolve", "half.toml", "--db", "r.db", "--resume", "--generations", "2",
+               "--quiet", cwd=tmp_path)
+    assert more.code == 0, more.err
+    assert members(tmp_path / "r.db", "SELECT generation, individual_id, cell FROM "
+                   "population ORDER BY 1, 3") == sorted(archive, key=lambda r: (r[0], r[2]))
+    report = tol("report", "qd.db", "-o", "rep", cwd=tmp_path)
+    assert report.code == 0, report.err
+    page = (tmp_path / "rep" / "index.html").read_text()
+    assert "<h2>The archive</h2>" in page and "QD-score" in page
+    assert (tmp_path / "rep" / "archive.png").stat().st_size > 0
+
+
+@pytest.mark.parametrize(("old", "new", "needle"), [
+    ('["limbs", "hinges"]', '["legs", "hinges"]',
+     "selection.archive.descriptors: 'legs' is not a body trait"),
+    ("bins = [4, 6]", "bins = [4]", "selection.archive.bins: one per descriptor (2)"),
+    ("low = [0, 0]", "low = [0, 12]", "selection.archive.high: each must be above its low"),
+])
+def test_a_grid_no_archive_can_have_is_refused_before_anything_is_stored(tmp_path, old, new,
+                                                                          needle):
+    file = experiment(tmp_path, MAP_ELITES.replace(old, new), "bad")
+    assert_refused(tol("evolve", file, "--db", "b.db", cwd=tmp_path), needle)
+    assert not (tmp_path / "b.db").exists()

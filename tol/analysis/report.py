@@ -30,7 +30,7 @@ from tol.analysis.worlds import stored_replays
 from tol.body.layout import build_body
 from tol.config import from_dict, to_toml
 from tol.db.models import Experiment, LearningRun, TrialRecord
-from tol.db.queries import BEST_N, best, experiment_id, lineage, summary
+from tol.db.queries import BEST_N, archive_grid, best, experiment_id, lineage, summary
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.evolution.experiment import WHERE, ExperimentConfig, upgrade_stored
@@ -88,6 +88,9 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
         _figure(tmp / "diversity.png",
                 lambda ax: ax.plot(g, [r["diversity"] for r in gens], marker="o"),
                 "generation", "morphological diversity")
+        archive = archive_grid(db, exp_id)
+        if archive is not None:
+            _archive_figure(tmp / "archive.png", *archive)
         log(f"report 2/{steps}: the best individuals' files and commands")
         rows = export_best(db, n_best, exp_id, tmp / "best")
         for r in rows:  # the champions are filmed and pictured with the code that made them
@@ -128,12 +131,35 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
                    tmp / "gait.webm", *VIDEO, world=run.world)
         log(f"report {5 + n_best}/{steps}: the page")
         (tmp / "index.html").write_text(_page(info, settings, rows, champion,
-                                              stored_replays(db, exp_id)))
+                                              stored_replays(db, exp_id), archive))
     return out / "index.html"
 
 
+def _archive_figure(path: Path, grid: dict[str, Any], fitness: np.ndarray) -> None:
+    """The last archive as a heat map of its elites' fitness (two descriptors: a grid;
+    one: a strip; more: the first two, each cell the best over the others)."""
+    names = list(grid["descriptors"])
+    cells = fitness.reshape(fitness.shape[0], -1) if fitness.ndim > 1 else fitness[:, None]
+    if fitness.ndim > 2:
+        with np.errstate(all="ignore"):
+            cells = np.fmax.reduce(fitness.reshape(*fitness.shape[:2], -1), axis=2)
+    fig = Figure(figsize=(6, 4))
+    ax = fig.subplots()
+    lo, hi = grid["low"], grid["high"]
+    extent = (lo[0], hi[0], lo[1] if len(lo) > 1 else 0, hi[1] if len(hi) > 1 else 1)
+    shown = ax.imshow(np.ma.masked_invalid(cells.T), origin="lower", aspect="auto",
+                      extent=extent, cmap="viridis")
+    fig.colorbar(shown, ax=ax, label="elite's fitness")
+    ax.set_xlabel(names[0])
+    ax.set_ylabel(names[1] if len(names) > 1 else "")
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=100)
+
+
 def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
-          champion: dict[str, Any], replays: dict[str, dict[str, float]]) -> str:
+          champion: dict[str, Any], replays: dict[str, dict[str, float]],
+          archive: tuple[dict[str, Any], np.ndarray] | None = None) -> str:
     e = html.escape
     head, cells = generation_table(info)
     summary_head = "".join(f"<th>{e(h)}</th>" for h in head)
@@ -158,8 +184,14 @@ def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
         for r in rows)
     title = f"{info['name']}: experiment {info['experiment']}"
     note = world_change_note(info)
+    filled = "" if archive is None else (
+        f"<h2>The archive</h2><p>MAP-Elites: the fittest of each cell over "
+        f"{e(' and '.join(archive[0]['descriptors']))}; {int(np.isfinite(archive[1]).sum())} "
+        f"of {archive[1].size} cells filled in the last generation (coverage and QD-score "
+        "per generation in the table above).</p>"
+        "<img src=\"archive.png\" alt=\"the archive's elites by cell\">")
     return PAGE.substitute(
-        world_note=f"<p>{e(note[0].upper() + note[1:])}.</p>" if note else "",
+        world_note=f"<p>{e(note[0].upper() + note[1:])}.</p>" if note else "", archive=filled,
         title=e(title), seed=info["seed"], status=e(info["status"]),
         generations=info["generations_completed"], failed=info["failed_individuals"],
         summary_head=summary_head, summary_rows=summary_rows, bodies=bodies,

@@ -9,6 +9,14 @@ from typing import Any
 COLUMNS = (("size", "size", "{}", 4), ("born", "born", "{}", 4), ("best", "best", "{:.3f}", 6),
            ("mean", "mean", "{:.3f}", 6), ("median", "median", "{:.3f}", 6),
            ("bodies", "distinct_bodies", "{}", 6), ("diversity", "diversity", "{:.2f}", 9))
+# a MAP-Elites archive's: the share of its cells filled and its QD-score
+ARCHIVE_COLUMNS = (("coverage", "coverage", "{:.1%}", 8), ("QD-score", "qd_score", "{:.2f}", 8))
+
+
+def columns_of(result: dict[str, Any]) -> tuple[tuple[str, str, str, int], ...]:
+    """The columns a summary has: the archive's too under MAP-Elites."""
+    archive = bool(result["generations"]) and "coverage" in result["generations"][0]
+    return COLUMNS + (ARCHIVE_COLUMNS if archive else ())
 
 
 def _world(g: dict[str, Any]) -> str:
@@ -39,8 +47,9 @@ def generation_table(result: dict[str, Any]) -> tuple[list[str], list[list[str]]
     worlds = any(g["world"].get("terrain", "flat") != "flat"
                  or g["world"].get("task", "directed") != "directed"
                  for g in result["generations"])
-    head = ["block" if blocks else "generation", *(c[0] for c in COLUMNS)]
-    rows = [[str(g["generation"]), *(fmt.format(g[key]) for _, key, fmt, _ in COLUMNS)]
+    columns = columns_of(result)
+    head = ["block" if blocks else "generation", *(c[0] for c in columns)]
+    rows = [[str(g["generation"]), *(fmt.format(g[key]) for _, key, fmt, _ in columns)]
             for g in result["generations"]]
     if worlds:
         head.append("world")
@@ -57,7 +66,7 @@ def format_summary(result: dict[str, Any]) -> str:
     lines = [f"experiment {result['experiment']} ({result['name']}, seed {result['seed']}): "
              f"{result['status']}, {span if last >= 0 else 'nothing recorded yet'}"]
     head, rows = generation_table(result)
-    widths = [10, *(c[3] for c in COLUMNS), 0]
+    widths = [10, *(c[3] for c in columns_of(result)), 0]
     lines.append("  ".join(h.rjust(w) for h, w in zip(head, widths, strict=False)))
     lines.extend("  ".join(c.rjust(w) for c, w in zip(row, widths, strict=False))
                  for row in rows)

@@ -152,6 +152,11 @@ def failed_trials_without_fitness(op: Operations, dialect: str) -> None:
     op.execute("UPDATE trials SET fitness = NULL WHERE failure IS NOT NULL")
 
 
+def archive_cells(op: Operations, dialect: str) -> None:
+    """Version 7: a population member's cell in a MAP-Elites archive (NULL: no archive)."""
+    _add_column(op, "population", sa.Column("cell", sa.Integer(), nullable=True))
+
+
 # version -> the step that makes it from the one before
 MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
     2: wide_seeds_and_names,
@@ -159,6 +164,7 @@ MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
     4: open_parts,
     5: rescored_members,
     6: failed_trials_without_fitness,
+    7: archive_cells,
 }
 SCHEMA_VERSION = max(MIGRATIONS)
 

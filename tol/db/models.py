@@ -136,6 +136,8 @@ class PopulationMember(Base):
     # its fitness in this generation's world where that differs from the one it learned in
     # (a survivor re-scored after a world change); NULL: its learned fitness
     fitness: Mapped[float | None] = mapped_column(Float, default=None)
+    # its cell in the generation's archive, with selection.mode = "map_elites"; else NULL
+    cell: Mapped[int | None] = mapped_column(Integer, default=None)
 
 
 class LearningRun(Base):

@@ -26,6 +26,7 @@ from tol.errors import InputError
 from tol.sim.world import terrain_tables
 from tol.text import can_show
 from tol.trial.config import WorldConfig
+from tol.trial.result import FAILED_FITNESS
 
 
 def stored_id(value: int) -> bool:
@@ -58,7 +59,7 @@ def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
         rows = s.execute(
             select(PopulationMember.generation,  # re-scored in its generation's world, or learned
                    func.coalesce(PopulationMember.fitness, Individual.fitness),
-                   GenomeRecord.hash, GenomeRecord.graph)
+                   GenomeRecord.hash, GenomeRecord.graph, PopulationMember.cell)
             .join(Individual, Individual.id == PopulationMember.individual_id)
             .join(GenomeRecord, GenomeRecord.id == Individual.genome_id)
             .where(PopulationMember.experiment_id == exp_id)
@@ -77,18 +78,47 @@ def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
                 "world_change": selection.get("world_change", "keep"), "rescored": rescored,
                 "failed_individuals": failed}
     gens: dict[int, list] = {}
-    for gen, fit, digest, graph in rows:
-        gens.setdefault(gen, []).append((fit, digest, graph))
+    for gen, fit, digest, graph, cell in rows:
+        gens.setdefault(gen, []).append((fit, digest, graph, cell))
+    # a MAP-Elites experiment stores its archive's grid with it (no older one has a grid)
+    cells = int(np.prod(selection["archive"]["bins"])) if mode == "map_elites" else None
     table = []
     for gen, members in sorted(gens.items()):
         f = np.array([m[0] for m in members], dtype=float)
-        table.append({"generation": gen, "size": len(members), "born": born.get(gen, 0),
-                      "best": float(f.max()), "mean": float(f.mean()),
-                      "median": float(np.median(f)),
-                      "distinct_bodies": len({m[1] for m in members}),
-                      "diversity": diversity([m[2] for m in members]),
-                      "world": world_of_generation(world, gen)})
+        row = {"generation": gen, "size": len(members), "born": born.get(gen, 0),
+               "best": float(f.max()), "mean": float(f.mean()),
+               "median": float(np.median(f)),
+               "distinct_bodies": len({m[1] for m in members}),
+               "diversity": diversity([m[2] for m in members]),
+               "world": world_of_generation(world, gen)}
+        if cells is not None:  # the archive: its elites' share of the cells, its QD-score
+            row |= {"coverage": len(members) / cells,
+                    "qd_score": float((f - FAILED_FITNESS).sum())}
+        table.append(row)
     return {**info, "generations": table}
+
+
+def archive_grid(db: Database, experiment: int | None = None
+                 ) -> tuple[dict[str, Any], np.ndarray] | None:
+    """A MAP-Elites experiment's last archive: its grid (``[selection.archive]`` as
+    stored) and the elites' fitness per cell, shaped by the bins (NaN: an empty cell);
+    None for an experiment of another mode."""
+    exp_id = experiment_id(db, experiment)
+    with db.session() as s:
+        exp = s.get(Experiment, exp_id)
+        selection = exp.config.get("selection") or {}
+        if selection.get("mode") != "map_elites":
+            return None
+        rows = s.execute(select(PopulationMember.cell, func.coalesce(
+            PopulationMember.fitness, Individual.fitness))
+            .join(Individual, Individual.id == PopulationMember.individual_id)
+            .where(PopulationMember.experiment_id == exp_id,
+                   PopulationMember.generation == exp.generation)).all()
+    grid = selection["archive"]
+    fitness = np.full(int(np.prod(grid["bins"])), np.nan)
+    for cell, f in rows:
+        fitness[cell] = f
+    return grid, fitness.reshape(grid["bins"])
 
 
 def stored_world(config: dict[str, Any]) -> WorldConfig | None:

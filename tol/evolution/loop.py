@@ -26,6 +26,7 @@ from tol.db.lease import kept
 from tol.db.models import Experiment, Individual, Status
 from tol.db.session import Database, genome_hash, open_database
 from tol.errors import InputError
+from tol.evolution.archive import elites
 from tol.evolution.asynchronous import evolve_asynchronously
 from tol.evolution.births import Newborn, initial_newborns, job_of, offspring
 from tol.evolution.experiment import ExperimentConfig
@@ -76,14 +77,18 @@ def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[New
 
 
 def survivors(exp: ExperimentConfig, pop: list[Individual], children: list[Individual]
-              ) -> list[Individual]:
+              ) -> tuple[list[Individual], dict[int, int]]:
     """The next population, by the experiment's survivor selection, from the parents and
-    the children that learned."""
+    the children that learned; under MAP-Elites the archive they make, with each elite's
+    cell (by individual id; none otherwise)."""
     viable = [c for c in children if c.fitness is not None]
     by_id = {p.id: p for p in pop + viable}
-    chosen = pick_survivors(exp.selection, [Member.of(p) for p in pop],
-                            [Member.of(c) for c in viable], exp.population.size)
-    return [by_id[m.id] for m in chosen]
+    parents, kids = [Member.of(p) for p in pop], [Member.of(c) for c in viable]
+    if exp.selection.mode == "map_elites":
+        placed = elites(exp.selection.archive, parents, kids)
+        return [by_id[m.id] for m, _ in placed], {m.id: cell for m, cell in placed}
+    chosen = pick_survivors(exp.selection, parents, kids, exp.population.size)
+    return [by_id[m.id] for m in chosen], {}
 
 
 def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: int,
@@ -105,11 +110,11 @@ def evolve_generations(exp: ExperimentConfig, db: Database, exp_id: int, last: i
             rescored = rescore(db, exp, pop, gen)
             log(f"generation {gen}: the world changed; {len(pop)} parents re-scored in it "
                 f"(best {before:.3f} -> {max(rescored.values()):.3f})")
-        new = survivors(exp, pop, children)
+        new, cells = survivors(exp, pop, children)
         alive = {p.id for p in new}
         died = [p.id for p in pop + children if p.id not in alive]
         record_generation(db, exp_id, gen, [p.id for p in new], died,
-                          {i: f for i, f in rescored.items() if i in alive})
+                          {i: f for i, f in rescored.items() if i in alive}, cells)
         pop = new
         log(f"{describe(gen, pop, time.perf_counter() - t)}; {pace.text()}")
 
@@ -164,11 +169,16 @@ def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executo
             dead = [p.id for p in pop if p.fitness is None]
             first = next((p.failure for p in pop if p.fitness is None and p.failure), None)
             pop = [p for p in pop if p.fitness is not None]
+            cells: dict[int, int] = {}
+            if pop and exp.selection.mode == "map_elites":  # the archive they make
+                kept, cells = survivors(exp, [], pop)
+                dead += [p.id for p in pop if p.id not in cells]
+                pop = kept
             if not pop:  # nothing to select from: the experiment cannot go on
                 raise InputError(f"no newborn of generation 0 could learn (the first: "
                                  f"{first or 'no reason stored'}); experiment {exp_id} is "
                                  "stored as failed")
-            record_generation(db, exp_id, 0, [p.id for p in pop], dead)
+            record_generation(db, exp_id, 0, [p.id for p in pop], dead, cells=cells)
             log(f"{describe(0, pop, time.perf_counter() - t)}; {pace.text()}")
             last = 0
         else:

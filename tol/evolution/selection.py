@@ -62,13 +62,47 @@ def rank_key(ind: Any) -> tuple[float, int, int]:
     return (ind.fitness if ind.fitness is not None else -np.inf, -gen, -index)
 
 
+TRAITS = ("modules", "hinges", "bricks", "limbs")  # a Member's body traits, for descriptors
+
+
+@dataclass(frozen=True)
+class ArchiveConfig(Node):
+    """MAP-Elites' grid over body traits (:mod:`tol.evolution.archive`)."""
+
+    descriptors: tuple[str, ...] = setting(("limbs", "hinges"), "the body traits the grid "
+                                           f"is over, of {', '.join(TRAITS)}")
+    bins: tuple[int, ...] = setting((6, 8), "cells along each descriptor", low=1, high=1000)
+    low: tuple[float, ...] = setting((0.0, 0.0), "each descriptor's lowest value (lower ones "
+                                     "fall in the first cell)", low=0.0, high=1e6)
+    high: tuple[float, ...] = setting((6.0, 16.0), "each descriptor's highest value (higher "
+                                      "ones fall in the last cell)", low=0.0, high=1e6)
+
+    def check(self) -> None:
+        for d in self.descriptors:
+            if d not in TRAITS:
+                raise ConfigError("descriptors", f"{d!r} is not a body trait ({', '.join(TRAITS)})")
+        if len(set(self.descriptors)) < len(self.descriptors) or not self.descriptors:
+            raise ConfigError("descriptors", "name each trait once, at least one")
+        for key in ("bins", "low", "high"):
+            if len(getattr(self, key)) != len(self.descriptors):
+                raise ConfigError(key, f"one per descriptor ({len(self.descriptors)})")
+        if any(lo >= hi for lo, hi in zip(self.low, self.high, strict=True)):
+            raise ConfigError("high", "each must be above its low")
+
+    @property
+    def cells(self) -> int:
+        return int(np.prod(self.bins))
+
+
 @dataclass(frozen=True)
 class SelectionConfig(Node):
     """Mature life: who mates, who survives."""
 
-    mode: Literal["generational", "asynchronous"] = setting(
-        "generational", "'generational', or 'asynchronous': a child whenever a worker is "
-        "free, joining at once (steady state; survivors and elitism do not apply)")
+    mode: Literal["generational", "asynchronous", "map_elites"] = setting(
+        "generational", "'generational', 'asynchronous' (a child whenever a worker is free, "
+        "joining at once: steady state; survivors and elitism do not apply) or 'map_elites' "
+        "(the population is the archive: the best of each cell of [selection.archive]; "
+        "needs pip install 'tol[qd]')")
     parents: str = setting("tournament", "parent selection: "
                            f"{', '.join(map(repr, PARENTS.names()))} or 'module:function' "
                            "for your own: f(population, rng, selection) -> one member")
@@ -78,6 +112,7 @@ class SelectionConfig(Node):
         "'steady-state' (the best of parents and offspring, mu + lambda) or "
         "'module:function' for your own: f(parents, children, size, selection) -> members")
     elitism: int = setting(1, "parents that survive a generational replacement", low=0)
+    archive: ArchiveConfig = setting(ArchiveConfig, "mode 'map_elites': the grid")
     world_change: Literal["rescore", "keep"] = setting(
         "rescore", "when [[world.changes]] changes the world: 'rescore' replays every "
         "survivor's learned controller in the new world before selection (no new learning), "

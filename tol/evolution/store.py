@@ -179,14 +179,16 @@ def best_trials(db: Database, individual: Individual, n: int) -> list[np.ndarray
 
 
 def record_generation(db: Database, exp_id: int, generation: int, alive: list[int],
-                      died: list[int], rescored: dict[int, float] | None = None) -> None:
+                      died: list[int], rescored: dict[int, float] | None = None,
+                      cells: dict[int, int] | None = None) -> None:
     """The population of a generation (with the fitness of members re-scored in a world
-    other than the one they learned in), the deaths it brought, the experiment's
-    progress."""
-    rescored = rescored or {}
+    other than the one they learned in, and each member's archive cell under MAP-Elites),
+    the deaths it brought, the experiment's progress."""
+    rescored, cells = rescored or {}, cells or {}
     with db.session() as s:
         s.add_all(PopulationMember(experiment_id=exp_id, generation=generation,
-                                   individual_id=i, fitness=rescored.get(i)) for i in alive)
+                                   individual_id=i, fitness=rescored.get(i),
+                                   cell=cells.get(i)) for i in alive)
         for i in died:
             s.get(Individual, i).died = generation
         s.get(Experiment, exp_id).generation = generation
