@@ -68,3 +68,26 @@ def test_bad_study_files_are_refused(tmp_path):
     assert_refused(tol("study", path), "missing.toml")
     path.write_text("[study]\nexperiment = ['x.toml']\n")
     assert_refused(tol("study", path), "study.experiment: unknown key")
+
+
+@pytest.mark.slow
+def test_a_study_with_a_map_elites_arm_measures_every_arm_on_its_grid(tmp_path):
+    (tmp_path / "arms").mkdir()
+    grid = ('[selection]\nmode = "map_elites"\nparents = "uniform"\n[selection.archive]\n'
+            'descriptors = ["limbs", "hinges"]\nbins = [3, 4]\nlow = [0, 0]\nhigh = [6, 12]\n')
+    plain = arm("plain", "true", 2)
+    (tmp_path / "arms" / "plain.toml").write_text(plain)
+    (tmp_path / "arms" / "qd.toml").write_text(plain.replace('name = "plain"', 'name = "qd"')
+                                               .replace("[population]", grid + "[population]"))
+    path = tmp_path / "q.toml"
+    path.write_text(f'[study]\nexperiments = ["arms/plain.toml", "arms/qd.toml"]\n'
+                    f'seeds = [1, 2]\ndb = "{tmp_path / "q.db"}"\noutput = "{tmp_path / "out"}"\n'
+                    "[execution]\nworkers = 1\n")
+    run = tol("study", path, "--json")
+    assert run.code == 0, run.err
+    found = run.json()["quality_diversity"]
+    assert set(found["arms"]) == {"plain", "qd"} and found["grid"]["bins"] == [3, 4]
+    for v in found["arms"].values():
+        assert all(0 < c <= 1 for c in v["coverage"]) and all(q > 0 for q in v["qd_score"])
+    table = (tmp_path / "out" / "table.md").read_text()
+    assert "## Quality diversity" in table and "Pairwise tests of the QD-score" in table

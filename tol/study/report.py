@@ -17,9 +17,11 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
+from sqlalchemy import select
 
 from tol.analysis.worlds import stored_replays
-from tol.db.models import Experiment
+from tol.config import to_dict
+from tol.db.models import Experiment, Individual
 from tol.db.queries import (
     SIZES,
     TRAITS,
@@ -30,10 +32,13 @@ from tol.db.queries import (
     summary,
 )
 from tol.db.session import Database, open_database
+from tol.evolution.archive import elites
+from tol.evolution.selection import Member
 from tol.files import atomic_path, write_atomic
 from tol.statistics import SD, markdown, pairwise, sample_sd
 from tol.study.config import Arm, StudyConfig
 from tol.study.run import RepKey
+from tol.trial.result import FAILED_FITNESS
 from tol.versions import provenance
 
 MEASURES = ("best", "mean", "delta", *TRAITS)
@@ -86,7 +91,9 @@ def write_report(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int],
     finals = final_best(db, cfg, arms, reps)
     tests = pairwise(finals, paired=len({len(v) for v in finals.values()}) == 1)
     champions = champions_across_worlds(db, cfg, arms, reps)
-    write_atomic(out / "table.md", _markdown(cfg, rows, tests, champions, arms))
+    diversity = quality_diversity(db, cfg, arms, reps)
+    write_atomic(out / "table.md", _markdown(cfg, rows, tests, champions, arms)
+                 + _diversity_markdown(diversity))
     stored = stored_versions(db, Experiment, list(reps.values()))
     write_atomic(out / "made.md", provenance(f"{command} {cfg.study.name}", stored=stored,
                                              what="experiments"))
@@ -96,7 +103,57 @@ def write_report(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int],
         fig = _figure(rows, measures, label)
         with atomic_path(out / f"{name}.png") as tmp:
             fig.savefig(tmp, dpi=110)
-    return {"rows": rows, "tests": tests, "champions": champions, "output": str(out)}
+    return {"rows": rows, "tests": tests, "champions": champions,
+            "quality_diversity": diversity, "output": str(out)}
+
+
+def quality_diversity(db: Database, cfg: StudyConfig, arms: list[Arm],
+                      reps: dict[RepKey, int]) -> dict[str, Any] | None:
+    """Where an arm is MAP-Elites: every arm's repetitions measured on that arm's grid over
+    every body the repetition found (all its newborns that learned), so that the arms are
+    compared alike: per arm and seed the coverage and QD-score, with rank tests between
+    the arms on each. None in a study without such an arm."""
+    grids = [a.experiment.selection.archive for a in arms
+             if a.experiment.selection.mode == "map_elites"]
+    if not grids:
+        return None
+    grid = grids[0]
+    per: dict[str, dict[str, list[float]]] = {}
+    for arm in arms:
+        got = per.setdefault(arm.name, {"coverage": [], "qd_score": []})
+        for seed in cfg.study.seeds:
+            if (arm.name, seed) not in reps:
+                continue
+            with db.session() as s:
+                found = [Member.of(i) for i in s.scalars(select(Individual).where(
+                    Individual.experiment_id == reps[(arm.name, seed)],
+                    Individual.fitness.is_not(None)))]
+            placed = elites(grid, [], found)
+            got["coverage"].append(len(placed) / grid.cells)
+            got["qd_score"].append(float(sum(m.fitness - FAILED_FITNESS for m, _ in placed)))
+    return {"grid": to_dict(grid), "arms": per,
+            "tests": {k: pairwise({a: v[k] for a, v in per.items()}) for k in
+                      ("coverage", "qd_score")}}
+
+
+def _diversity_markdown(found: dict[str, Any] | None) -> str:
+    if found is None:
+        return ""
+    g = found["grid"]
+    axes = ", ".join(f"{d} ({n} bins over {lo:g}-{hi:g})" for d, n, lo, hi in
+                     zip(g["descriptors"], g["bins"], g["low"], g["high"], strict=True))
+    lines = ["", "## Quality diversity", "",
+             f"Every arm measured on the MAP-Elites grid over {axes}, from every body a "
+             "repetition found (each cell's fittest): coverage is the share of cells filled, "
+             f"the QD-score the sum over those elites of fitness - ({FAILED_FITNESS:g}); mean "
+             f"({SD}) over seeds.", "", "| arm | coverage | QD-score |", "|---|---|---|"]
+    for arm, v in found["arms"].items():
+        lines.append(f"| {arm} | {np.mean(v['coverage']):.1%} ({sample_sd(v['coverage']):.1%})"
+                     f" | {np.mean(v['qd_score']):.2f} ({sample_sd(v['qd_score']):.2f}) |")
+    for key, what in (("qd_score", "the QD-score"), ("coverage", "the coverage")):
+        if found["tests"][key]:
+            lines += ["", *markdown(found["tests"][key], what)]
+    return "\n".join(lines) + "\n"
 
 
 def final_best(db: Database, cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int]
