@@ -521,3 +521,29 @@ def test_an_experiment_whose_newborns_all_fail_is_one_line_and_stored_as_failed(
     assert_refused(run, "no newborn of generation 0 could learn", f"task {name}:bad",
                    "always", "stored as failed")
     assert stored(tmp_path / "d.db", "SELECT status FROM experiments") == [("failed",)]
+
+
+def test_an_execution_engine_of_ones_own_runs_the_jobs_and_a_bad_one_is_one_line(tmp_path):
+    """The executor is a part too (a GPU batch engine would be one): found by name, made
+    before anything is stored, and what it gives must run jobs."""
+    from tests.cli import tiny_experiment
+
+    name = module(tmp_path, """
+        from tol.execution.local import SerialExecutor
+
+        def here(execution):
+            return SerialExecutor()
+
+        def nothing(execution):
+            return 3
+    """)
+    file = tmp_path / "e.toml"
+    file.write_text(tiny_experiment("eng", 2))
+    run = tol("evolve", file, "--db", "e.db", "--executor", f"{name}:here", "--quiet",
+              cwd=tmp_path)
+    assert run.code == 0, run.err
+    bad = tol("evolve", file, "--db", "b.db", "--executor", f"{name}:nothing", cwd=tmp_path)
+    assert_refused(bad, f"execution engine {name}:nothing gave int, not an executor")
+    assert_refused(tol("evolve", file, "--db", "b.db", "--executor", "moon", cwd=tmp_path),
+                   "unknown execution engine 'moon'", "local, ray")
+    assert not (tmp_path / "b.db").exists()

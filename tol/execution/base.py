@@ -3,8 +3,11 @@
 A caller (evolution's loops, a comparison, a study) hands an executor a function and a
 list of jobs and reads back ``(index, result)`` pairs in whatever order they finish; a
 job that raised comes back as its exception, a job whose worker process (or node) died
-as :class:`WorkerLost`. The engines are :mod:`tol.execution.local` and
-:mod:`tol.execution.ray_engine`; :func:`tol.execution.engines.make_executor` picks one.
+as :class:`WorkerLost`. The engines are found by name on :data:`ENGINES`: tol's own,
+:mod:`tol.execution.local` and :mod:`tol.execution.ray_engine` (registered in
+:mod:`tol.execution.engines`), and ``module:function`` of the user's,
+``function(execution) -> executor`` (a GPU batch engine, say);
+:func:`tol.execution.engines.make_executor` makes the one configured.
 Results never depend on the engine: every job carries its own seeds, and BLAS is held to
 ``JOB_THREADS`` inside each job.
 """
@@ -14,9 +17,10 @@ from __future__ import annotations
 import os
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import Any, Literal, Protocol
+from typing import Any, Protocol
 
 from tol.config import ConfigError, Node, setting
+from tol.plugins import Registry
 
 JOB_THREADS = 1  # BLAS threads (and so CPUs) a job uses
 MAX_WORKERS = 100_000  # jobs in flight on the largest Ray cluster tol is meant for
@@ -26,13 +30,18 @@ class WorkerLost(Exception):
     """A job died with its worker process or node, not by its own fault: worth retrying."""
 
 
+# tol's own engines are registered in tol.execution.engines, beside make_executor, which
+# checks the name (one line if unknown) before anything is made
+ENGINES = Registry("execution engine")
+
+
 @dataclass(frozen=True)
 class ExecutionConfig(Node):
     """Where the work runs; it never changes what is computed."""
 
-    engine: Literal["local", "ray"] = setting(
-        "local", "'local' (processes on this machine) or 'ray' (a Ray cluster; pip install "
-        "'tol[ray]')")
+    engine: str = setting(
+        "local", "'local' (processes on this machine), 'ray' (a Ray cluster; pip install "
+        "'tol[ray]') or 'module:function' for your own: function(execution) -> an executor")
     workers: int = setting(0, "parallel workers (0: one per core, here or of the Ray cluster)",
                            low=0, high=MAX_WORKERS)
     address: str = setting("", "Ray cluster: 'auto', 'host:port', 'ray://host:port'; empty "
