@@ -105,3 +105,22 @@ def test_bench_json():
     for key in ("trial_seconds", "bare_physics_seconds", "overhead",
                 "trials_per_second_1_worker", "trials_per_second_2_workers"):
         assert row[key] > 0 or key == "overhead"
+
+
+@pytest.mark.slow
+def test_bench_ranks_learned_gaits_against_the_reference(tmp_path):
+    """Besides random controllers, the gaits a database's learning runs found: five trials
+    of each run over its range of fitness, ranked under both physics."""
+    db = tmp_path / "l.db"
+    for seed in ("1", "2"):
+        assert tol("learn", "gecko7", "--budget", "8", "--duration", "1", "--seed", seed,
+                   "--db", db, "--quiet").code == 0
+    run = tol("bench", "gecko7", "--duration", "1", "--reps", "1", "--learned", db, "--json")
+    assert run.code == 0, run.err
+    row = run.json()["robots"]["gecko7"]
+    learned, random = row["fidelity_learned"], row["fidelity"]
+    assert learned["controllers"] == 10 and -1 <= learned["spearman"] <= 1
+    assert 0 <= learned["largest_rank_change"] < 10 and "largest_rank_change" in random
+    text = tol("bench", "gecko7", "--duration", "1", "--reps", "1", "--learned", db)
+    assert "on 10 learned gaits (largest rank change" in text.out
+    assert_refused(tol("bench", "gecko7", "--learned", db, "--no-fidelity"), "--learned")

@@ -1,5 +1,7 @@
 """Measurements behind ``tol bench``: trial speed, its overhead over bare physics,
-parallel throughput, and the fidelity of the default physics against a fine reference.
+parallel throughput, and the fidelity of the default physics against a fine reference:
+how it ranks random controllers and, given a database of learning runs, the gaits
+learning found.
 """
 
 from __future__ import annotations
@@ -9,7 +11,7 @@ import platform
 import statistics
 import time
 from dataclasses import replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -17,6 +19,9 @@ from tol.body.layout import Body
 from tol.config import to_dict
 from tol.sim.physics import REFERENCE_PHYSICS, Physics
 from tol.trial.config import TrialConfig
+
+if TYPE_CHECKING:
+    from tol.db.session import Database
 
 
 def machine() -> dict[str, Any]:
@@ -99,24 +104,72 @@ def throughput(body: Body, config: TrialConfig, batch: int = 16, pairs: int = 5,
 
 def fidelity(body: Body, config: TrialConfig, n: int = 20, seed: int = 12345,
              reference: Physics = REFERENCE_PHYSICS, workers: int = 1) -> dict[str, Any]:
-    """Spearman correlation of the fitness of ``n`` random controllers: default vs fine."""
+    """Spearman correlation of the fitness of ``n`` random controllers: default vs fine.
+    Random controllers barely move, so this says little about the gaits learning finds:
+    :func:`fidelity_learned` measures those."""
     from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
-    ev = Evaluator(body, config, threads=workers)
-    params = np.random.default_rng(seed).random((n, ev.n_params))
-    fast = np.array([r.value for r in ev.evaluate(params)])
-    ref_ev = Evaluator(body, replace(config, physics=reference), threads=workers)
-    fine = np.array([r.value for r in ref_ev.evaluate(params)])
-    from scipy.stats import spearmanr  # here: scipy.stats takes most of a second to import
 
-    rho = float(spearmanr(fast, fine).statistic)
-    return {"spearman": rho, "controllers": n, "seed": seed,
+    params = np.random.default_rng(seed).random((n, Evaluator(body, config).n_params))
+    return {**ranking(body, config, params, reference, workers), "seed": seed}
+
+
+def ranking(body: Body, config: TrialConfig, params: np.ndarray,
+            reference: Physics = REFERENCE_PHYSICS, workers: int = 1) -> dict[str, Any]:
+    """How these controllers rank under the configured physics against the fine
+    reference: Spearman's rho and the largest change of rank between the two."""
+    from scipy.stats import rankdata, spearmanr  # here: scipy.stats is slow to import
+
+    from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
+
+    fast = np.array([r.value for r in Evaluator(body, config, threads=workers)
+                     .evaluate(params)])
+    fine = np.array([r.value for r in Evaluator(body, replace(config, physics=reference),
+                                                threads=workers).evaluate(params)])
+    return {"spearman": float(spearmanr(fast, fine).statistic), "controllers": len(params),
+            "largest_rank_change": int(np.abs(rankdata(fast) - rankdata(fine)).max()),
             "reference": {"timestep": reference.timestep, "integrator": reference.integrator},
             "fitness_default": fast.tolist(), "fitness_reference": fine.tolist()}
 
 
+def learned_controllers(db: Database, body: Body, per_run: int = 5) -> np.ndarray:
+    """Controllers that walk, spread over the range of fitness: from every finished
+    learning run of this body (by its modules) in ``db``, the trials at ``per_run`` evenly
+    spaced ranks of its fitness, the best included."""
+    from sqlalchemy import select
+
+    from tol.db.models import GenomeRecord, LearningRun, Status, TrialRecord
+    from tol.db.session import genome_hash
+
+    with db.session() as s:
+        runs = s.scalars(select(LearningRun.id).join(GenomeRecord).where(
+            GenomeRecord.hash == genome_hash(body.genome),
+            LearningRun.status == Status.DONE)).all()
+        picked = []
+        for run in runs:
+            trials = s.execute(select(TrialRecord.params, TrialRecord.fitness).where(
+                TrialRecord.run_id == run, TrialRecord.fitness.is_not(None))
+                .order_by(TrialRecord.fitness, TrialRecord.index)).all()
+            ranks = np.unique(np.linspace(0, len(trials) - 1, per_run).round().astype(int))
+            picked += [trials[i][0] for i in ranks] if trials else []
+    return np.unique(np.array(picked, dtype=float), axis=0) if picked else np.empty((0, 0))
+
+
+def fidelity_learned(body: Body, config: TrialConfig, db: Database,
+                     reference: Physics = REFERENCE_PHYSICS, workers: int = 1
+                     ) -> dict[str, Any] | None:
+    """The ranking of learned gaits (:func:`learned_controllers`) against the reference;
+    None where the database holds fewer than three of this body's."""
+    params = learned_controllers(db, body)
+    if len(params) < 3:
+        return None
+    return {**ranking(body, config, params, reference, workers), "database": str(db.url)}
+
+
 def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
-              with_fidelity: bool = True, reps: int = REPS) -> dict[str, Any]:
-    """Everything ``tol bench`` reports, per robot."""
+              with_fidelity: bool = True, reps: int = REPS,
+              learned: Database | None = None) -> dict[str, Any]:
+    """Everything ``tol bench`` reports, per robot; with ``learned``, the ranking of the
+    gaits its learning runs found too."""
     config = config or TrialConfig()
     out: dict[str, Any] = {"machine": machine(), "physics": to_dict(config.physics),
                            "duration": config.duration, "control_hz": config.control_hz,
@@ -126,5 +179,7 @@ def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
         row.update(throughput(body, config))
         if with_fidelity:
             row["fidelity"] = fidelity(body, config, workers=2)
+            if learned is not None:
+                row["fidelity_learned"] = fidelity_learned(body, config, learned, workers=2)
         out["robots"][name] = row
     return out

@@ -25,6 +25,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"trials timed per robot, for the median (default {REPS})")
     p.add_argument("--no-fidelity", action="store_true",
                    help="skip the fidelity measurement (the slow part)")
+    p.add_argument("--learned", metavar="DB", default=None,
+                   help="also rank the gaits the learning runs of this database found "
+                        "(five trials of each run, over its range of fitness) against the "
+                        "reference: the fidelity that matters for learning")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.set_defaults(func=bench)
 
@@ -41,8 +45,15 @@ def bench(args: argparse.Namespace) -> None:
     for name in names:
         body = build_body(read_genome(name))
         bodies[body.name] = body
-    result = run_bench(bodies, config,
-                       with_fidelity=not args.no_fidelity, reps=args.reps)
+    if args.learned is not None and args.no_fidelity:
+        raise InputError("--learned measures fidelity: drop --no-fidelity")
+    learned = None
+    if args.learned is not None:
+        from tol.learn.store import open_results
+
+        learned = open_results(args.learned)
+    result = run_bench(bodies, config, with_fidelity=not args.no_fidelity, reps=args.reps,
+                       learned=learned)
     if args.json:
         print_json(result)
         return
@@ -56,5 +67,11 @@ def bench(args: argparse.Namespace) -> None:
                 f"{r['trials_per_second_2_workers']:.2f} on 2 "
                 f"({r['speedup_2_workers']:.2f}x)")
         if "fidelity" in r:
-            line += f", Spearman {r['fidelity']['spearman']:.3f}"
+            line += f", Spearman {r['fidelity']['spearman']:.3f} (random controllers)"
+        if r.get("fidelity_learned"):
+            f = r["fidelity_learned"]
+            line += (f", {f['spearman']:.3f} on {f['controllers']} learned gaits (largest rank "
+                     f"change {f['largest_rank_change']})")
+        elif "fidelity_learned" in r:
+            line += ", too few learned gaits of it in the database"
         print(line)
