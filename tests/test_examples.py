@@ -46,6 +46,7 @@ EXTENSIONS = {
     "ramps.py": (["python", "ramps.py"], ["best fitness", "on ramps:ramps after 12 trials"]),
     "long_brick.py": (["python", "long_brick.py"], ["longlegs: 10 boxes, 3 hinges",
                                                     "individuals stored", "generations: 2"]),
+    "lineage.py": (["tol", "evolve", "lineage.toml", "--quiet"], ["generations 0-2"]),
     "square_wave.py": (["tol", "learn", "gecko7", "--config", "square_wave.toml", "--db",
                         "sq.db", "--quiet"], ["run 1: best fitness", "after 20 evaluations"]),
 }
