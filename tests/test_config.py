@@ -244,7 +244,8 @@ def test_the_shipped_experiment_files_load(tmp_path):
         if "[compare]" in text:
             load_comparison(path)
         elif "[study]" in text:
-            assert len(load_study(path)[1]) == 4
+            cfg, arms = load_study(path)
+            assert len(arms) == len(cfg.study.experiments) >= 2  # one arm per file
         else:
             load_experiment(path)
 
