@@ -16,6 +16,7 @@ from pathlib import Path
 from tol.errors import InputError
 
 PACKAGES = ("tol", "mujoco", "numpy", "scipy", "scikit-learn", "cma")
+OPTIONAL = ("ribs",)  # extras that change results where used (MAP-Elites): named if installed
 
 
 COMMIT = "tol commit"  # the key of tol's own git commit among the versions
@@ -23,15 +24,17 @@ COMMIT = "tol commit"  # the key of tol's own git commit among the versions
 
 @cache
 def versions() -> dict[str, str]:
-    """The versions of :data:`PACKAGES` in this process (read from their metadata, so
-    nothing heavy is imported) and, when tol runs from a git checkout, its commit: the
-    version number alone does not say which code of a checkout ran."""
+    """The versions of :data:`PACKAGES` (and of the :data:`OPTIONAL` ones installed) in
+    this process (read from their metadata, so nothing heavy is imported) and, when tol
+    runs from a git checkout, its commit: the version number alone does not say which code
+    of a checkout ran."""
     out = {}
-    for name in PACKAGES:
+    for name in PACKAGES + OPTIONAL:
         try:
             out[name] = version(name)
         except PackageNotFoundError:
-            out[name] = "absent"
+            if name not in OPTIONAL:
+                out[name] = "absent"
         if name == "tol" and tol_commit() is not None:
             out[COMMIT] = tol_commit()
     return out
