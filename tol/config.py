@@ -17,11 +17,13 @@ path in front.
 from __future__ import annotations
 
 import copy
+import inspect
 import math
 import tomllib
 import types
 import typing
-from dataclasses import MISSING, Field, field, fields, is_dataclass
+from collections.abc import Callable, Iterable
+from dataclasses import MISSING, Field, dataclass, field, fields, is_dataclass
 from functools import cache
 from pathlib import Path
 from typing import Any, Literal, TypeVar
@@ -61,6 +63,26 @@ def setting(default: Any, help: str, *, low: float | None = None, high: float | 
     if isinstance(default, list | dict | set):
         raise TypeError("settings are immutable: use a tuple")
     return field(default=default, metadata=meta)
+
+
+def tables_after(after: str, tables: Iterable[tuple[str, type, str]]
+                 ) -> Callable[[type[N]], type[N]]:
+    """``@tables_after("budget", ...)`` on a node class: the class's own fields, and after
+    the field ``after`` one sub-table per ``(name, node class, help)``, in that order; then
+    the class as a frozen dataclass. A registry's parts bring their settings this way (the
+    learners' ``[learning.X]``, the terrains' ``[world.X]``), so a new part's table is
+    never typed into the tree by hand."""
+    def make(cls: type[N]) -> type[N]:
+        fields_in_order: dict[str, Any] = {}
+        for name, hint in inspect.get_annotations(cls).items():
+            fields_in_order[name] = hint
+            if name == after:
+                for table, node, help_text in tables:
+                    fields_in_order[table] = node
+                    setattr(cls, table, setting(node, help_text))
+        cls.__annotations__ = fields_in_order
+        return dataclass(frozen=True)(cls)
+    return make
 
 
 class Node:

@@ -8,11 +8,11 @@ its seed, nothing else: :class:`RunConfig` holds exactly those, is stored with t
 from __future__ import annotations
 
 import copy
-from dataclasses import dataclass, make_dataclass
+from dataclasses import dataclass
 from typing import Any
 
 from tol.brain.brains import resolve_brain
-from tol.config import MAX_SEED, ConfigError, Node, fill_absent, setting
+from tol.config import MAX_SEED, ConfigError, Node, fill_absent, setting, tables_after
 from tol.errors import InputError
 from tol.genome.kinds import BodyConfig, kind_sources
 from tol.learn.base import LEARNERS, MAX_BUDGET
@@ -23,8 +23,22 @@ from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.task import resolve_task
 
 
-class _Learning(Node):
-    """Infancy: how a body learns its controller."""
+@tables_after("trial", ((name, cls.settings, cls.about)
+                        for name, cls in LEARNERS.builtins().items()))
+class LearningConfig(Node):
+    """Infancy: how a body learns its controller. Besides these keys, one table per
+    built-in learner (``[learning.bo]``, ...), derived from the learner registry: a new
+    learner's settings appear here, in ``tol config``, in ``--set`` and in the settings
+    reference without a line written."""
+
+    algorithm: str = setting("bea", f"the learner: {', '.join(map(repr, learner_names()))} "
+                             "or 'module:Class' for your own")
+    budget: int = setting(1500, "evaluations (trials) per learning run", low=1, high=MAX_BUDGET)
+    trial: TrialConfig = setting(TrialConfig, "each evaluation")
+    options: dict[str, Any] = setting(dict, "a learner of your own: the keyword arguments "
+                                      "it is built with; or one table per learner of your "
+                                      "own, [learning.options.\"module:Class\"], as a "
+                                      "comparison of several needs")
 
     def check(self) -> None:
         try:
@@ -52,26 +66,6 @@ class _Learning(Node):
     def tables(self) -> dict[str, Node]:
         """Every built-in learner's table (``[learning.bo]``, ...), by the learner's name."""
         return {name: getattr(self, name) for name in LEARNERS.names()}
-
-
-# The [learning] table: the shared keys, then one table per built-in learner, derived from
-# the registry (a new learner's settings appear here, in `tol config`, in the CLI's --set
-# and in the settings reference without a line written), then the options of the user's.
-LearningConfig = make_dataclass("LearningConfig", [
-    ("algorithm", str, setting("bea", f"the learner: {', '.join(map(repr, learner_names()))} "
-                               "or 'module:Class' for your own")),
-    ("budget", int, setting(1500, "evaluations (trials) per learning run", low=1,
-                            high=MAX_BUDGET)),
-    ("trial", TrialConfig, setting(TrialConfig, "each evaluation")),
-    *((name, cls.settings, setting(cls.settings, cls.about))
-      for name, cls in LEARNERS.builtins().items()),
-    ("options", dict[str, Any], setting(dict, "a learner of your own: the keyword arguments "
-                                        "it is built with; or one table per learner of "
-                                        "your own, [learning.options.\"module:Class\"], as a "
-                                        "comparison of several needs")),
-], bases=(_Learning,), frozen=True)
-LearningConfig.__module__ = __name__  # where pickle (workers, jobs) finds it
-LearningConfig.__doc__ = _Learning.__doc__
 
 
 @dataclass(frozen=True)

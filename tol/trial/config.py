@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, make_dataclass, replace
+from dataclasses import dataclass, replace
 from typing import Any, Literal
 
 import numpy as np
 
 from tol.brain.brains import BRAINS, DEFAULT_BRAIN, check_brain_name
 from tol.brain.cpg import CPGUpdate
-from tol.config import MAX_SEED, ConfigError, Node, flatten, override, setting
+from tol.config import MAX_SEED, ConfigError, Node, flatten, override, setting, tables_after
 from tol.errors import InputError
 from tol.plugins import is_user_name
 from tol.sim.physics import Physics
@@ -67,8 +67,28 @@ class TrialConfig(Node):
         return round(self.duration * self.control_hz)
 
 
-class _World(Node):
-    """The task's world: what the robots are asked to do, and the ground they do it on."""
+@tables_after("terrain_seed", ((name, t.settings, t.about)
+                               for name, t in terrain_tables().items()))
+class WorldConfig(Node):
+    """The task's world: what the robots are asked to do, and the ground they do it on.
+    Besides these keys, one table per built-in terrain with settings (``[world.hills]``,
+    ...), derived from the terrain registry."""
+
+    target_angle: float = setting(0.0, "direction to walk, degrees clockwise from the initial "
+                                  "heading", low=-360.0, high=360.0)
+    task: str = setting("directed", f"the fitness: {', '.join(map(repr, TASKS.names()))} or "
+                        "'module:function' for your own")
+    terrain: str = setting("flat", f"the ground: {', '.join(map(repr, TERRAINS.names()))} or "
+                           "'module:function' for your own builder")
+    terrain_seed: int = setting(0, "the random terrains' seed", low=0, high=MAX_SEED)
+    options: dict[str, Any] = setting(dict, "a terrain builder of your own: the keyword "
+                                      "arguments it is called with")
+    resample: Literal["never", "newborn", "trial"] = setting(
+        "never", "the random terrains' seed: terrain_seed always, or drawn (from the run's "
+        "seed) for every newborn or every trial")
+    changes: tuple[dict[str, Any], ...] = setting(
+        (), "an experiment's world at later generations: [[world.changes]] with generation "
+        "= N and the [world] keys that change then (the others keep their values)")
 
     def check(self) -> None:
         for key, check in (("task", check_task_name), ("terrain", check_terrain_name)):
@@ -132,28 +152,3 @@ class _World(Node):
             return None
         return [int(np.random.SeedSequence([seed, TRIAL_TERRAIN, first + i])
                     .generate_state(1, np.uint64)[0]) % (MAX_SEED + 1) for i in range(n)]
-
-
-# The [world] table: the task, the ground, one table per built-in terrain with settings,
-# derived from the terrain registry (a new terrain's settings appear here, in `tol config`,
-# in --set and in the settings reference without a line written), and the schedule.
-WorldConfig = make_dataclass("WorldConfig", [
-    ("target_angle", float, setting(0.0, "direction to walk, degrees clockwise from the "
-                                    "initial heading", low=-360.0, high=360.0)),
-    ("task", str, setting("directed", f"the fitness: {', '.join(map(repr, TASKS.names()))} "
-                          "or 'module:function' for your own")),
-    ("terrain", str, setting("flat", f"the ground: {', '.join(map(repr, TERRAINS.names()))} "
-                             "or 'module:function' for your own builder")),
-    ("terrain_seed", int, setting(0, "the random terrains' seed", low=0, high=MAX_SEED)),
-    *((name, t.settings, setting(t.settings, t.about)) for name, t in terrain_tables().items()),
-    ("options", dict[str, Any], setting(dict, "a terrain builder of your own: the keyword "
-                                        "arguments it is called with")),
-    ("resample", Literal["never", "newborn", "trial"], setting(
-        "never", "the random terrains' seed: terrain_seed always, or drawn (from the run's "
-        "seed) for every newborn or every trial")),
-    ("changes", tuple[dict[str, Any], ...], setting(
-        (), "an experiment's world at later generations: [[world.changes]] with generation "
-        "= N and the [world] keys that change then (the others keep their values)")),
-], bases=(_World,), frozen=True)
-WorldConfig.__module__ = __name__  # where pickle (workers, jobs) finds it
-WorldConfig.__doc__ = _World.__doc__
