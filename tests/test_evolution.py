@@ -173,9 +173,10 @@ def test_survivor_selection(tmp_path):
     kids = [Ind(4, 0.2), Ind(5, 0.8), Ind(6, None), Ind(7, 0.3)]
     exp = override(load_experiment(experiment_file(tmp_path)),
                    {"population.size": 3, "population.offspring": 4})
-    gen = survivors(override(exp, {"selection.elitism": 1}), pop, kids)
+    gen, cells = survivors(override(exp, {"selection.elitism": 1}), pop, kids)
+    assert cells == {}  # an archive's cells only under MAP-Elites
     assert [p.id for p in gen] == [2, 5, 7]  # the elite, then the best children
-    steady = survivors(override(exp, {"selection.survivors": "steady-state"}), pop, kids)
+    steady, _ = survivors(override(exp, {"selection.survivors": "steady-state"}), pop, kids)
     assert [p.id for p in steady] == [2, 5, 1]  # the best of parents and children
 
 
