@@ -37,15 +37,17 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
              f"{', '.join(map(str, cmp.compare.seeds))}; {lrn.budget} evaluations of "
              f"{lrn.trial.duration:g} s; "
              + "".join(f"{said}; " for a in algos if (said := describe(a, lrn.tables()))) +
-             f"{cmp.execution.processes} runs side by side on "
-             f"{machine['cpu']} ({machine['cores']} cores), MuJoCo {machine['mujoco']}. "
-             f"Fitness: mean ({SD}) of each run's best; time: mean simulation + optimiser "
-             "seconds per run." + _switches(rows, algos, lrn.bea.switch)
+             f"written on {machine['cpu']} ({machine['cores']} cores), MuJoCo "
+             f"{machine['mujoco']}; the file runs {cmp.execution.processes} side by side, and "
+             "each run's time is what it measured where and beside what it ran. "
+             f"Fitness: mean ({SD}) of each run's best, with n where fewer runs than seeds "
+             "are stored; time: mean simulation + optimiser seconds per run."
+             + _switches(rows, algos, lrn.bea.switch)
              + _changed_code(rows, algos),
              "", "| " + " | ".join(head) + " |", "|---" * len(head) + "|"]
     for r in rows:
         lines.append("| " + " | ".join([
-            r["robot"], *(_fitness_cell(r, a) for a in algos),
+            r["robot"], *(_fitness_cell(r, a, len(cmp.compare.seeds)) for a in algos),
             *(_fmt(r.get(f"fitness_{focus}_over_{o}")) for o in others),
             *(_fmt(r.get(f"{a}_seconds")) for a in algos),
             *(_fmt(r.get(f"time_{focus}_over_{o}")) for o in others)]) + " |")
@@ -86,10 +88,12 @@ def _fmt(v: Any) -> str:
     return f"{v:.3f}" if isinstance(v, float) else str(v)
 
 
-def _fitness_cell(row: dict[str, Any], algo: str) -> str:
+def _fitness_cell(row: dict[str, Any], algo: str, seeds: int) -> str:
     if f"{algo}_best" not in row:
         return "n/a"
-    return f"{row[f'{algo}_best']:.3f} ({row[f'{algo}_best_std']:.3f})"
+    runs = row[f"{algo}_runs"]
+    return f"{row[f'{algo}_best']:.3f} ({row[f'{algo}_best_std']:.3f})" + \
+        (f", n {runs}" if runs < seeds else "")
 
 
 def _changed_code(rows: list[dict[str, Any]], algos: tuple[str, ...]) -> str:
