@@ -7,7 +7,8 @@ prints it), ``schema`` (the database tables, from the SQLAlchemy models), and ta
 from committed results files: ``learned`` (the shipped controllers' files),
 ``scenarios`` and ``scenario_details`` (the scenario JSON files), ``compare_seeds`` and
 ``gain_seeds`` (each run of the committed comparison database), ``es_seeds`` (each run of
-the ES study), ``bench`` (``tol bench --json``'s committed output), ``vision_timing``
+the ES study), ``bench`` (``tol bench --json``'s committed output), ``fidelity_learned``
+(``tol bench --learned``'s: the ranking of learned gaits), ``vision_timing``
 (``tol vision eval --json``'s detection times)."""
 
 from __future__ import annotations
@@ -258,6 +259,21 @@ def _bench() -> str:
                  "trials/s, 1 worker", "2 workers", "speedup", "Spearman"], rows))
 
 
+def _fidelity_learned() -> str:
+    """``tol bench --learned``'s committed output: the ranking of learned gaits and of
+    random controllers under the default physics against the reference."""
+    d = json.loads((ROOT / RESULTS / "fidelity_learned" / "bench.json").read_text())
+    rows = []
+    for robot, r in d["robots"].items():
+        learned, random = r.get("fidelity_learned"), r["fidelity"]
+        rows.append([robot, str(learned["controllers"]) if learned else "n/a",
+                     f"{learned['spearman']:.3f}" if learned else "n/a",
+                     str(learned["largest_rank_change"]) if learned else "n/a",
+                     f"{random['spearman']:.3f}", str(random["largest_rank_change"])])
+    return _table(["robot", "learned gaits", "Spearman", "largest rank change",
+                   "random controllers' Spearman", "largest rank change"], rows)
+
+
 def _vision_timing() -> str:
     d = json.loads((ROOT / RESULTS / "vision" / "eval.json").read_text())
     return _table(["kind", "detection, median (ms per image)"],
@@ -267,7 +283,8 @@ def _vision_timing() -> str:
 PARTS = {"cli": _cli, "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
-         "bench": _bench, "vision_timing": _vision_timing}
+         "bench": _bench, "fidelity_learned": _fidelity_learned,
+         "vision_timing": _vision_timing}
 SERVED = (".png", ".svg", ".webm")
 
 
