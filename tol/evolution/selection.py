@@ -62,7 +62,7 @@ def rank_key(ind: Any) -> tuple[float, int, int]:
     return (ind.fitness if ind.fitness is not None else -np.inf, -gen, -index)
 
 
-TRAITS = ("modules", "hinges", "bricks", "limbs")  # a Member's body traits, for descriptors
+DESCRIPTORS = ("modules", "hinges", "bricks", "limbs")  # a Member's traits a grid can be over
 
 
 @dataclass(frozen=True)
@@ -70,7 +70,7 @@ class ArchiveConfig(Node):
     """MAP-Elites' grid over body traits (:mod:`tol.evolution.archive`)."""
 
     descriptors: tuple[str, ...] = setting(("limbs", "hinges"), "the body traits the grid "
-                                           f"is over, of {', '.join(TRAITS)}")
+                                           f"is over, of {', '.join(DESCRIPTORS)}")
     bins: tuple[int, ...] = setting((6, 8), "cells along each descriptor", low=1, high=1000)
     low: tuple[float, ...] = setting((0.0, 0.0), "each descriptor's lowest value (lower ones "
                                      "fall in the first cell)", low=0.0, high=1e6)
@@ -79,8 +79,9 @@ class ArchiveConfig(Node):
 
     def check(self) -> None:
         for d in self.descriptors:
-            if d not in TRAITS:
-                raise ConfigError("descriptors", f"{d!r} is not a body trait ({', '.join(TRAITS)})")
+            if d not in DESCRIPTORS:
+                raise ConfigError("descriptors", f"{d!r} is not a body trait "
+                                  f"({', '.join(DESCRIPTORS)})")
         if len(set(self.descriptors)) < len(self.descriptors) or not self.descriptors:
             raise ConfigError("descriptors", "name each trait once, at least one")
         for key in ("bins", "low", "high"):
