@@ -1,7 +1,8 @@
 """MkDocs hooks: the reference pages are generated from the code at build time, so they
 cannot drift from it, and the committed results (under ``experiments/results/``) are
 served or tabulated as they are, never copied into the docs. A page asks for a part with
-a marker line, ``<!-- generated: NAME -->``: ``cli`` (every command's help, from the
+a marker line, ``<!-- generated: NAME -->``: ``parts`` (every replaceable part, with
+the built-in names its registry holds), ``cli`` (every command's help, from the
 argparse parsers), ``settings`` (the configuration tree, as ``tol config --defaults``
 prints it), ``schema`` (the database tables, from the SQLAlchemy models), and tables made
 from committed results files: ``learned`` (the shipped controllers' files),
@@ -280,7 +281,47 @@ def _vision_timing() -> str:
                   [[k, f"{d[k]['detect_ms']:.2f}"] for k in ("target", "robot") if k in d])
 
 
-PARTS = {"cli": _cli, "settings": _settings, "schema": _schema, "learned": _learned,
+# each replaceable part: its registry, what yours is, where it is named
+_REPLACEABLE = (
+    ("learner", "tol.learn.base:LEARNERS", "a class: `Class(dim, seed, **options)`",
+     "`learning.algorithm`, `[learning.options]`"),
+    ("brain", "tol.brain.brains:BRAINS", "an object with `n_params(body)` and "
+     "`outputs(body, params, trial, n_steps)`", "`learning.trial.brain`"),
+    ("task", "tol.trial.task:TASKS", "a function: `f(trajectory)`, or `f(trial)` given the "
+     "whole trial record if `f.takes_record = True`", "`world.task`"),
+    ("terrain", "tol.sim.world:TERRAINS", "a function: `f(spec, seed, **options)`",
+     "`world.terrain`, `[world.options]`"),
+    ("module kind", "tol.genome.modules:KINDS", "a `ModuleKind`",
+     "`[body] kinds = [\"module:NAME\"]` (or `register_kind` in Python)"),
+    ("parent selection", "tol.evolution.selection:PARENTS",
+     "a function: `f(population, rng, selection)`", "`selection.parents`"),
+    ("survivor selection", "tol.evolution.selection:SURVIVORS",
+     "a function: `f(parents, children, size, selection)`", "`selection.survivors`"),
+    ("mutation operator", "tol.evolution.reproduction:OPERATORS",
+     "a function: `f(genome, rng)` returning a genome",
+     "`[reproduction.mutation]` (tol's), `[reproduction.operators]` (yours)"),
+    ("crossover", "tol.evolution.reproduction:CROSSOVERS",
+     "a function: `f(a, b, rng)` returning a genome",
+     "`reproduction.recombination`, `reproduction.crossover`"),
+    ("execution engine", "tol.execution.base:ENGINES", "a function: `f(execution)` giving "
+     "an executor (`map_unordered`, `close`)", "`execution.engine`, `--executor`"),
+)
+
+
+def _parts() -> str:
+    import importlib
+
+    import tol.execution.engines  # noqa: F401  (registers the engines)
+
+    rows = []
+    for part, where, yours, configured in _REPLACEABLE:
+        module, _, name = where.partition(":")
+        registry = getattr(importlib.import_module(module), name)
+        rows.append([part, ", ".join(f"`{n}`" for n in registry.names()), yours, configured])
+    return _table(["part", "built in", "yours", "configured by"], rows)
+
+
+PARTS = {"parts": _parts, "cli": _cli, "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
          "bench": _bench, "fidelity_learned": _fidelity_learned,

@@ -26,8 +26,8 @@ from tol.config import (
 from tol.configfiles import load_learning
 from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, load_experiment
-from tol.learn.bo import BayesianOptimizer, BOConfig
 from tol.learn.config import RunConfig
+from tol.learn.learners.bo import BayesianOptimizer, BOConfig
 from tol.scenario.config import Settings
 
 NESTED = """

@@ -9,10 +9,10 @@ import pytest
 
 from tol.learn import BEA, BEAConfig, BOConfig, EAConfig, EvolutionStrategy, replay
 from tol.learn.base import LEARNERS
-from tol.learn.bea import gain_switch, transfer
-from tol.learn.bo import BayesianOptimizer
 from tol.learn.config import LearningConfig
-from tol.learn.ea import gain_step, reflect, stall_length
+from tol.learn.learners.bea import gain_switch, transfer
+from tol.learn.learners.bo import BayesianOptimizer
+from tol.learn.learners.ea import gain_step, reflect, stall_length
 from tol.learn.registry import PHASE_LENGTH, resolve
 
 D = 6
@@ -55,7 +55,7 @@ def test_ask_tell_contract(name):
 
 def test_every_learner_has_what_the_lists_and_tables_ask_of_it():
     """A built-in learner's class says how it is shown and built; its table is derived."""
-    for name, cls in LEARNERS.builtins().items():
+    for name, cls in LEARNERS.items():
         assert cls.name == name and isinstance(cls.colour, str) and cls.cost >= 0
         assert isinstance(getattr(LearningConfig(), name), cls.settings) and cls.about
         assert set(cls.uses) <= set(LEARNERS.names())

@@ -67,6 +67,33 @@ def stored(db: Path, sql: str) -> list[tuple]:
         return con.execute(sql).fetchall()
 
 
+# -- the registry ------------------------------------------------------------------------
+
+
+def test_a_registry_over_a_package_finds_a_new_built_in_from_its_file_alone(tmp_path,
+                                                                            monkeypatch):
+    """A new built-in part is one new file in the registry's package, named nowhere else:
+    the registry imports the package's modules on its first lookup."""
+    from tol.plugins import Registry
+
+    package = f"parts_{uuid.uuid4().hex[:8]}"
+    (tmp_path / package).mkdir()
+    (tmp_path / package / "__init__.py").write_text("")
+    registry_module = tmp_path / f"{package}_registry.py"
+    registry_module.write_text(f"from tol.plugins import Registry\n"
+                               f"PARTS = Registry('part', package={package!r})\n")
+    for name in ("zeta", "alpha"):
+        (tmp_path / package / f"{name}.py").write_text(
+            f"from {package}_registry import PARTS\n\n@PARTS.register({name!r})\n"
+            f"def {name}():\n    return {name!r}\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    parts = __import__(f"{package}_registry").PARTS
+    assert isinstance(parts, Registry)
+    assert parts.names() == ("alpha", "zeta")  # the package's modules, by name
+    assert parts["zeta"]() == "zeta" and parts.resolve("alpha")[1].to_dict() == {"name": "alpha"}
+    assert "omega" not in parts and len(parts) == 2
+
+
 # -- learners ---------------------------------------------------------------------------
 
 
@@ -306,6 +333,60 @@ def test_a_task_that_takes_the_record_sees_every_hinge_and_costs_the_others_noth
         assert r.value == pytest.approx(r.displacement / (1 + r.score["energy"]), rel=1e-12)
 
 
+def test_a_task_that_takes_the_ground_contacts_sees_each_module_and_changes_no_physics(
+        tmp_path, seed_bodies):
+    name = module(tmp_path, """
+        import numpy as np
+
+        def grounded(trial):
+            touching = trial.contacts > 0
+            assert trial.contacts.shape == (len(trial.times), len(trial.modules))
+            assert trial.ground_forces.shape == (*trial.contacts.shape, 3)
+            # the ground pushes only where there is contact, and never pulls down
+            assert (trial.ground_forces[~touching] == 0).all()
+            assert (trial.ground_forces[..., 2] >= -1e-9).all()
+            return {"fitness": float(np.hypot(*trial.position[-1, :2])),
+                    "core_on_ground": float(touching[:, 0].mean())}
+
+        grounded.takes_contacts = True
+    """)
+    run = tol("learn", "gecko7", "--set", f"world.task={name}:grounded", "--db", "g.db",
+              *SMALL, cwd=tmp_path)
+    assert run.code == 0, run.err
+    parts = [json.loads(p) for (p,) in stored(tmp_path / "g.db", "SELECT parts FROM trials")]
+    assert parts and all(0 <= p["core_on_ground"] <= 1 for p in parts)
+
+    seen = []
+
+    def weight(trial):
+        seen.append(trial)
+        return float(np.hypot(*trial.position[-1, :2]))
+
+    weight.takes_contacts = True
+    from tol.plugins import builtin
+    from tol.trial.config import TrialConfig
+    from tol.trial.task import Task
+
+    TASKS.register("t_weight")(Task("t_weight", weight, builtin("t_weight"),
+                                    takes_contacts=True))
+    try:
+        params, trial = np.random.default_rng(1).random((2, 13)), TrialConfig(duration=10.0)
+        body = seed_bodies["gecko7"]
+        plain = Evaluator(body, trial, world=WorldConfig(task="distance")).evaluate(params)
+        sensed = Evaluator(body, trial, world=WorldConfig(task="t_weight")).evaluate(params)
+    finally:
+        TASKS.unregister("t_weight")
+    assert [r.value for r in sensed] == [r.value for r in plain]  # sensors change nothing
+    mass = sum(box.mass for box in body.boxes)
+    for record in seen:
+        assert record.modules == tuple(dict.fromkeys(b.module for b in body.boxes))
+        assert record.contacts[0].sum() == 0  # it starts just above the floor
+        # over 10 s the ground carries the robot's weight on average (its vertical
+        # momentum starts and ends near zero); sampled at the control rate, within 15 %
+        mean_lift = record.ground_forces[:, :, 2].sum(axis=1).mean()
+        assert mean_lift == pytest.approx(mass * 9.81, rel=0.15)
+
+
 @pytest.mark.parametrize("returned", ["float('nan')", "'fast'", "{'speed': 1.0}", "10**400",
                                       "1e308", "{'fitness': 1.0, 'displacement': 2.0}",
                                       "{'fitness': 1.0, 'genome': 2.0}"])
@@ -330,7 +411,7 @@ def test_unknown_task_and_terrain_names_list_the_known_ones(tmp_path):
 # -- terrains ------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("terrain", [n for n, t in TERRAINS.builtins().items()
+@pytest.mark.parametrize("terrain", [n for n, t in TERRAINS.items()
                                      if not t.flat])
 @pytest.mark.slow
 def test_terrains_change_trials_and_robots_start_resting_on_them(seed_bodies, terrain):
@@ -508,7 +589,7 @@ def test_a_kind_defined_here_is_built_mutated_and_stored(tmp_path):
         assert (bricks, hinges) == (1, 1)  # a long brick is passive: counted with bricks
         db.close()
     finally:
-        KINDS.pop(long.name)
+        KINDS.unregister(long.name)
 
 
 def test_an_experiment_whose_newborns_all_fail_is_one_line_and_stored_as_failed(tmp_path):

@@ -340,7 +340,7 @@ def test_a_module_kind_named_in_a_file_is_recorded_read_by_every_command_and_che
                    cwd=tmp_path)
         assert_refused(more, f"{name}:HEAVY is not the code", "has changed since")
     finally:
-        KINDS.pop(kind, None)
+        KINDS.unregister(kind)
         NEW_PARTS.pop(f"{kind}_part", None)
 
 

@@ -35,10 +35,15 @@ def members(db: Path, sql: str) -> list[tuple]:
 
 
 def test_the_built_in_parts_are_listed_by_the_registries():
+    from tol.evolution.reproduction import CROSSOVERS, OPERATORS, MutationConfig
     from tol.evolution.selection import PARENTS, SURVIVORS
 
     assert PARENTS.names() == ("tournament", "roulette", "uniform")
     assert SURVIVORS.names() == ("generational", "steady-state")
+    assert CROSSOVERS.names() == ("subtree",)
+    # each registered mutation brings its probability setting, in the order children draw
+    assert OPERATORS.names() == ("add", "remove", "orientation", "swap")
+    assert MutationConfig() == MutationConfig(add=0.3, remove=0.15, orientation=0.2, swap=0.15)
 
 
 @pytest.mark.parametrize("parents", ["roulette", "uniform"])
@@ -132,6 +137,13 @@ OPERATOR = """
 
     def broken(genome, rng):
         return None
+
+    def first_parent_with_a_tail(a, b, rng):
+        # the first parent, and a brick on the core's front when it is free
+        return double_tail(a.copy(), rng)
+
+    def no_child(a, b, rng):
+        return "child"
     """
 
 
@@ -155,6 +167,38 @@ def test_an_operator_that_returns_no_genome_is_one_line(tmp_path):
     bad = experiment(tmp_path, f'[reproduction.operators]\n"{name}:broken" = 1.5\n', "bad")
     assert_refused(tol("evolve", bad, "--db", "q.db", cwd=tmp_path),
                    "a probability from 0 to 1")
+
+
+def test_a_crossover_of_ones_own_makes_the_crossed_children_and_is_recorded(tmp_path):
+    name = module(tmp_path, OPERATOR)
+    fn = f"{name}:first_parent_with_a_tail"
+    file = experiment(tmp_path, f'[reproduction]\ncrossover = 1.0\nrecombination = "{fn}"\n'
+                      '[reproduction.mutation]\nadd = 0.0\nremove = 0.0\norientation = 0.0\n'
+                      'swap = 0.0\n')
+    run = tol("evolve", file, "--db", "x.db", "--quiet", cwd=tmp_path)
+    assert run.code == 0, run.err
+    ((sources,),) = members(tmp_path / "x.db", "SELECT sources FROM experiments")
+    assert json.loads(sources)["crossover"]["name"] == fn
+    from tol.genome.graph import children_by_slot, root_of
+    from tol.genome.io import genome_from_dict
+
+    children = members(tmp_path / "x.db", "SELECT g.graph FROM individuals i JOIN genomes g "
+                       "ON g.id = i.genome_id WHERE i.born > 0")
+    def front_of_core(graph: str) -> bool:
+        g = genome_from_dict(json.loads(graph))
+        return 1 in children_by_slot(g, root_of(g))
+
+    assert children and all(front_of_core(graph) for (graph,) in children)
+    bad = experiment(tmp_path, f'[reproduction]\ncrossover = 1.0\nrecombination = '
+                     f'"{name}:no_child"\n', "bad")
+    assert_refused(tol("evolve", bad, "--db", "y.db", "--quiet", cwd=tmp_path),
+                   f"crossover {name}:no_child returned str, not a genome")
+
+
+def test_tols_own_operators_are_set_in_their_table_not_among_the_users(tmp_path):
+    file = experiment(tmp_path, '[reproduction.operators]\nadd = 0.5\n')
+    assert_refused(tol("evolve", file, "--db", "o.db", cwd=tmp_path),
+                   "tol's own operator: its probability is mutation.add")
 
 
 def test_the_default_tournament_draws_as_it_always_did():

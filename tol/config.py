@@ -72,14 +72,25 @@ def tables_after(after: str, tables: Iterable[tuple[str, type, str]]
     the class as a frozen dataclass. A registry's parts bring their settings this way (the
     learners' ``[learning.X]``, the terrains' ``[world.X]``), so a new part's table is
     never typed into the tree by hand."""
+    return fields_after(after, ((table, node, setting(node, help_text))
+                                for table, node, help_text in tables))
+
+
+def fields_after(after: str | None, extra: Iterable[tuple[str, Any, Any]]
+                 ) -> Callable[[type[N]], type[N]]:
+    """``@fields_after(name, ((field, type hint, setting(...)), ...))`` on a node class:
+    its own fields, with ``extra`` after the field ``after`` (at the end: None); then the
+    class as a frozen dataclass (see :func:`tables_after`)."""
     def make(cls: type[N]) -> type[N]:
+        own = inspect.get_annotations(cls)
         fields_in_order: dict[str, Any] = {}
-        for name, hint in inspect.get_annotations(cls).items():
-            fields_in_order[name] = hint
+        for name in [*own, None]:
+            if name is not None:
+                fields_in_order[name] = own[name]
             if name == after:
-                for table, node, help_text in tables:
-                    fields_in_order[table] = node
-                    setattr(cls, table, setting(node, help_text))
+                for extra_name, hint, value in extra:
+                    fields_in_order[extra_name] = hint
+                    setattr(cls, extra_name, value)
         cls.__annotations__ = fields_in_order
         return dataclass(frozen=True)(cls)
     return make

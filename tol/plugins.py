@@ -15,11 +15,12 @@ from __future__ import annotations
 import hashlib
 import importlib
 import os
+import pkgutil
 import re
 import site
 import sys
 import sysconfig
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import asdict, dataclass
@@ -80,16 +81,41 @@ def builtin(name: str) -> Source:
     return Source(name)
 
 
-class Registry:
+class Registry(Mapping[str, Any]):
     """Where the parts of one kind are found by name: tol's own, registered by a decorator
     in the part's own module, and any ``module:name`` of the user's, loaded and recorded
     the one way every part is (:func:`load_user`) and held to the kind's ``contract``
-    (a function naming what a loaded object lacks, or None; by default: callable)."""
+    (a function naming what a loaded object lacks, or None; by default: callable).
 
-    def __init__(self, kind: str, contract: Callable[[Any], str | None] | None = None) -> None:
+    As a mapping it holds the registered parts by name, in the order they were
+    registered. With ``package``, those are the parts registered by the modules of that
+    package, each imported on the registry's first lookup: a new built-in is one new file
+    there, listed nowhere else."""
+
+    def __init__(self, kind: str, contract: Callable[[Any], str | None] | None = None,
+                 package: str | None = None) -> None:
         self.kind = kind
         self._builtin: dict[str, Any] = {}
         self._contract = contract or _callable
+        self._package = package
+
+    def _found(self) -> dict[str, Any]:
+        """The registered parts, after importing the package's modules (once)."""
+        if self._package is not None:
+            package, self._package = self._package, None
+            root = importlib.import_module(package)
+            for info in sorted(pkgutil.iter_modules(root.__path__), key=lambda m: m.name):
+                importlib.import_module(f"{package}.{info.name}")
+        return self._builtin
+
+    def __getitem__(self, name: str) -> Any:
+        return self._found()[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._found())
+
+    def __len__(self) -> int:
+        return len(self._found())
 
     def register(self, name: str) -> Callable[[Any], Any]:
         """``@REGISTRY.register("name")`` on a built-in part."""
@@ -100,17 +126,13 @@ class Registry:
             return obj
         return add
 
+    def unregister(self, name: str) -> None:
+        """Forget a registered part (a notebook or a test that tried one out)."""
+        self._found().pop(name, None)
+
     def names(self) -> tuple[str, ...]:
-        """The built-in names, in the order they were registered."""
-        return tuple(self._builtin)
-
-    def builtins(self) -> dict[str, Any]:
-        """The built-in parts by name, in the order they were registered."""
-        return dict(self._builtin)
-
-    def get(self, name: str) -> Any | None:
-        """The built-in part of this name, or None (a name of the user's, or unknown)."""
-        return self._builtin.get(name)
+        """The registered names, in the order they were registered."""
+        return tuple(self._found())
 
     def check(self, name: str) -> None:
         """A known built-in or a well-formed ``module:name``, else one line naming both."""
@@ -120,7 +142,7 @@ class Registry:
         """The part ``name`` means and its record; one line if it is unknown, does not
         load or breaks the kind's contract."""
         self.check(name)
-        if name in self._builtin:
+        if name in self._found():
             return self._builtin[name], builtin(name)
         obj, source = load_user(name, self.kind)
         if problem := self._contract(obj):

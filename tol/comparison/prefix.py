@@ -3,7 +3,7 @@
 with the same seed and settings, so a comparison that holds that run already has the
 first phase. The learner's ``prefix`` decides, on the stored run's trials and measured
 costs, how many of them are its own (the BEA: its switch point,
-:func:`tol.learn.bea.switch_point`) and what it has recorded then; those trials are copied
+:func:`tol.learn.learners.bea.switch_point`) and what it has recorded then; those trials are copied
 into the new run with that record, and only the rest is simulated. Exact for the BEA's
 fixed rule; for its timed gain rule it decides as the BEA would have with the stored
 run's timings."""

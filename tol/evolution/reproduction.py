@@ -13,14 +13,15 @@ by another attempt (see :func:`make_child`).
 from __future__ import annotations
 
 from collections import Counter
-from dataclasses import dataclass, field, fields
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import networkx as nx
 import numpy as np
 
 from tol.body.layout import build_body
-from tol.config import ConfigError, Node, setting
+from tol.config import ConfigError, Node, fields_after, setting
 from tol.errors import InputError
 from tol.genome.graph import children_by_slot, kind_of, root_of
 from tol.genome.modules import (
@@ -33,20 +34,6 @@ from tol.genome.modules import (
 from tol.genome.random import free_slots, pick_kind, random_module
 from tol.genome.validate import GenomeError, validate
 from tol.plugins import Registry, call_user
-
-
-@dataclass(frozen=True)
-class MutationConfig(Node):
-    """Probability of each mutation operator per child (applied independently)."""
-
-    add: float = setting(0.3, "add a limb (hinge and brick) or a module at a free slot",
-                         low=0.0, high=1.0)
-    remove: float = setting(0.15, "remove a subtree", low=0.0, high=1.0)
-    orientation: float = setting(0.2, "turn a hinge", low=0.0, high=1.0)
-    swap: float = setting(0.15, "swap a brick for a hinge or back", low=0.0, high=1.0)
-
-
-OPERATORS = tuple(f.name for f in fields(MutationConfig))
 
 
 @dataclass(frozen=True)
@@ -71,6 +58,121 @@ class GrowthConfig(Node):
             raise ConfigError("kinds", "leaves no kind to grow")
 
 
+@dataclass(frozen=True)
+class Mutation:
+    """One of tol's mutation operators: its default probability per child, what it does,
+    and ``apply(genome, rng, growth)``, which changes the genome in place and says whether
+    it applied (a bare core has nothing to remove)."""
+
+    name: str
+    probability: float
+    about: str
+    apply: Callable[[nx.DiGraph, np.random.Generator, GrowthConfig], bool]
+
+
+# Every reproduction operator, found by name: tol's mutations, registered below in the
+# order a child draws them, and any ``module:function`` of the user's
+# (``[reproduction] operators``).
+OPERATORS = Registry("reproduction operator")
+
+
+def mutation(name: str, probability: float, about: str
+             ) -> Callable[[Callable[..., bool]], Callable[..., bool]]:
+    """``@mutation("add", 0.3, "...")`` on a built-in operator: registered, and given its
+    probability setting in ``[reproduction.mutation]``."""
+    def add(fn: Callable[..., bool]) -> Callable[..., bool]:
+        OPERATORS.register(name)(Mutation(name, probability, about, fn))
+        return fn
+    return add
+
+
+def _fresh(g: nx.DiGraph, stem: str = "n") -> str:
+    i = g.number_of_nodes()
+    while f"{stem}{i}" in g:
+        i += 1
+    return f"{stem}{i}"
+
+
+def _hanging(g: nx.DiGraph) -> list[str]:
+    """Every module that hangs from a parent (all but the core): what can be cut or grafted."""
+    return [n for n in g if kind_of(g, n).attach_slots]
+
+
+def _swapped(g: nx.DiGraph, node: str) -> ModuleKind:
+    """The kind the swap mutation turns ``node`` into."""
+    return KINDS[kind_of(g, node).swap]
+
+
+@mutation("add", 0.3, "add a limb (hinge and brick) or a module at a free slot")
+def _add(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
+    slots = free_slots(g)
+    if not slots:
+        return False
+    parent, slot = slots[int(rng.integers(len(slots)))]
+    kinds = grown_kinds(growth.kinds)
+    jointed = [k for k in kinds if k.joint is not None and FRONT_SLOT in k.child_slots]
+    ends = [k for k in kinds if k.passive]
+    if jointed and ends and rng.random() < growth.limb:  # a limb: a joint, a passive end
+        joint = pick_kind(rng, jointed, growth.kinds)
+        h = _fresh(g, "h")
+        g.add_node(h, type=joint.name, orientation=int(rng.choice(joint.grown_orientations)))
+        g.add_edge(parent, h, slot=slot)
+        b = _fresh(g, "b")
+        g.add_node(b, type=pick_kind(rng, ends, growth.kinds).name, orientation=0)
+        g.add_edge(h, b, slot=FRONT_SLOT)
+    else:
+        kind, orientation = random_module(rng, growth.kinds)
+        n = _fresh(g)
+        g.add_node(n, type=kind, orientation=orientation)
+        g.add_edge(parent, n, slot=slot)
+    return True
+
+
+@mutation("remove", 0.15, "remove a subtree")
+def _remove(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
+    nodes = _hanging(g)
+    if not nodes:
+        return False
+    cut = nodes[int(rng.integers(len(nodes)))]
+    g.remove_nodes_from(nx.descendants(g, cut) | {cut})
+    return True
+
+
+@mutation("orientation", 0.2, "turn a hinge")
+def _orientation(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
+    hinges = [n for n in g if kind_of(g, n).joint is not None]  # turning one turns its axis
+    if not hinges:
+        return False
+    h = hinges[int(rng.integers(len(hinges)))]
+    current = g.nodes[h]["orientation"]
+    turns = [o for o in kind_of(g, h).orientations if o != current]
+    g.nodes[h]["orientation"] = int(rng.choice(turns))
+    return True
+
+
+@mutation("swap", 0.15, "swap a brick for a hinge or back")
+def _swap(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
+    """A brick becomes a hinge (only if its children hang from its front) or back."""
+    options = [n for n in g if kind_of(g, n).swap is not None
+               and set(children_by_slot(g, n)) <= set(_swapped(g, n).child_slots)]
+    if not options:
+        return False
+    n = options[int(rng.integers(len(options)))]
+    new = _swapped(g, n)
+    g.nodes[n]["type"] = new.name
+    if new.joint is not None:  # a new joint starts unturned; a new brick keeps the turn
+        g.nodes[n]["orientation"] = 0
+    g.nodes[n].pop("reversed", None)
+    return True
+
+
+@fields_after(None, ((m.name, float, setting(m.probability, m.about, low=0.0, high=1.0))
+                    for m in OPERATORS.values()))
+class MutationConfig(Node):
+    """Probability of each mutation operator per child (applied independently, in this
+    order): one setting per operator registered above."""
+
+
 MAX_ATTEMPTS = 10_000  # each try builds a body: more would take minutes per child
 
 
@@ -80,6 +182,10 @@ class ReproductionConfig(Node):
 
     crossover: float = setting(0.7, "probability of crossover when there are two parents",
                                low=0.0, high=1.0)
+    recombination: str = setting(
+        "subtree", "how crossover makes a child of two parents: 'subtree' (a subtree of the "
+        "second replaces one of the first) or module:function f(a, b, rng) returning a "
+        "genome, checked by tol like every child")
     max_modules: int = setting(25, "largest body a child may have", low=1,
                                high=DEFAULT_MAX_MODULES)
     attempts: int = setting(50, "tries at a buildable child before cloning the first parent",
@@ -99,9 +205,16 @@ class ReproductionConfig(Node):
         "by tol (an invalid child is tried again)")
 
     def check(self) -> None:
+        try:
+            CROSSOVERS.check(self.recombination)
+        except InputError as e:
+            raise ConfigError("recombination", str(e)) from None
         for name, p in self.operators.items():
+            if name in OPERATORS:
+                raise ConfigError(f"operators.{name}", f"tol's own operator: its probability "
+                                  f"is mutation.{name}")
             try:
-                OWN_OPERATORS.check(name)
+                OPERATORS.check(name)
             except InputError as e:
                 raise ConfigError(f"operators.{name}", str(e)) from None
             if isinstance(p, bool) or not isinstance(p, int | float) or not 0 <= p <= 1:
@@ -163,6 +276,11 @@ def subtree(g: nx.DiGraph, node: str) -> nx.DiGraph:
     return out
 
 
+# Every way of crossing two parents, found by name: tol's and any ``module:function``.
+CROSSOVERS = Registry("crossover")
+
+
+@CROSSOVERS.register("subtree")
 def crossover(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator) -> nx.DiGraph:
     """A's body with one of its subtrees replaced by one of B's, at A's attachment point.
 
@@ -193,98 +311,37 @@ def mutate(g: nx.DiGraph, rng: np.random.Generator, config: MutationConfig,
     g = g.copy()
     growth = growth or GrowthConfig()
     done = []
-    for op in OPERATORS:
-        if rng.random() < getattr(config, op) and _OPS[op](g, rng, growth):
-            done.append(op)
+    for op in OPERATORS.values():
+        if rng.random() < getattr(config, op.name) and op.apply(g, rng, growth):
+            done.append(op.name)
     return g, done
 
 
-def _fresh(g: nx.DiGraph, stem: str = "n") -> str:
-    i = g.number_of_nodes()
-    while f"{stem}{i}" in g:
-        i += 1
-    return f"{stem}{i}"
-
-
-def _hanging(g: nx.DiGraph) -> list[str]:
-    """Every module that hangs from a parent (all but the core): what can be cut or grafted."""
-    return [n for n in g if kind_of(g, n).attach_slots]
-
-
-def _swapped(g: nx.DiGraph, node: str) -> ModuleKind:
-    """The kind the swap mutation turns ``node`` into."""
-    return KINDS[kind_of(g, node).swap]
-
-
-def _add(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
-    slots = free_slots(g)
-    if not slots:
-        return False
-    parent, slot = slots[int(rng.integers(len(slots)))]
-    kinds = grown_kinds(growth.kinds)
-    jointed = [k for k in kinds if k.joint is not None and FRONT_SLOT in k.child_slots]
-    ends = [k for k in kinds if k.passive]
-    if jointed and ends and rng.random() < growth.limb:  # a limb: a joint, a passive end
-        joint = pick_kind(rng, jointed, growth.kinds)
-        h = _fresh(g, "h")
-        g.add_node(h, type=joint.name, orientation=int(rng.choice(joint.grown_orientations)))
-        g.add_edge(parent, h, slot=slot)
-        b = _fresh(g, "b")
-        g.add_node(b, type=pick_kind(rng, ends, growth.kinds).name, orientation=0)
-        g.add_edge(h, b, slot=FRONT_SLOT)
-    else:
-        kind, orientation = random_module(rng, growth.kinds)
-        n = _fresh(g)
-        g.add_node(n, type=kind, orientation=orientation)
-        g.add_edge(parent, n, slot=slot)
-    return True
-
-
-def _remove(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
-    nodes = _hanging(g)
-    if not nodes:
-        return False
-    cut = nodes[int(rng.integers(len(nodes)))]
-    g.remove_nodes_from(nx.descendants(g, cut) | {cut})
-    return True
-
-
-def _orientation(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
-    hinges = [n for n in g if kind_of(g, n).joint is not None]  # turning one turns its axis
-    if not hinges:
-        return False
-    h = hinges[int(rng.integers(len(hinges)))]
-    current = g.nodes[h]["orientation"]
-    turns = [o for o in kind_of(g, h).orientations if o != current]
-    g.nodes[h]["orientation"] = int(rng.choice(turns))
-    return True
-
-
-def _swap(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
-    """A brick becomes a hinge (only if its children hang from its front) or back."""
-    options = [n for n in g if kind_of(g, n).swap is not None
-               and set(children_by_slot(g, n)) <= set(_swapped(g, n).child_slots)]
-    if not options:
-        return False
-    n = options[int(rng.integers(len(options)))]
-    new = _swapped(g, n)
-    g.nodes[n]["type"] = new.name
-    if new.joint is not None:  # a new joint starts unturned; a new brick keeps the turn
-        g.nodes[n]["orientation"] = 0
-    g.nodes[n].pop("reversed", None)
-    return True
-
-
-_OPS = {"add": _add, "remove": _remove, "orientation": _orientation, "swap": _swap}
-
-
-OWN_OPERATORS = Registry("reproduction operator")  # the user's: module:function only
-
-
 def operator_sources(config: ReproductionConfig) -> dict[str, dict[str, Any]]:
-    """The record of each operator of the user's, by ``operator NAME``."""
-    return {f"operator {name}": OWN_OPERATORS.resolve(name)[1].to_dict()
-            for name in sorted(config.operators)}
+    """The record of the crossover and of each operator of the user's, by ``crossover``
+    and ``operator NAME``."""
+    return {"crossover": CROSSOVERS.resolve(config.recombination)[1].to_dict(),
+            **{f"operator {name}": OPERATORS.resolve(name)[1].to_dict()
+               for name in sorted(config.operators)}}
+
+
+def _genome(out: Any, what: str) -> nx.DiGraph:
+    """What a part of the user's made, if it is a genome; else one line naming the part."""
+    if not isinstance(out, nx.DiGraph):
+        raise InputError(f"{what} returned {type(out).__name__}, not a genome (a "
+                         "networkx.DiGraph)")
+    return out
+
+
+def cross(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator,
+          config: ReproductionConfig) -> nx.DiGraph:
+    """The child of ``a`` and ``b`` by the configured recombination (the user's is given
+    copies and checked to return a genome)."""
+    fn, source = CROSSOVERS.resolve(config.recombination)
+    if source.module is None:
+        return fn(a, b, rng)
+    what = f"crossover {config.recombination}"
+    return _genome(call_user(what, fn, a.copy(), b.copy(), rng), what)
 
 
 def apply_operators(g: nx.DiGraph, rng: np.random.Generator, config: ReproductionConfig
@@ -295,12 +352,8 @@ def apply_operators(g: nx.DiGraph, rng: np.random.Generator, config: Reproductio
     for name in sorted(config.operators):
         if rng.random() >= config.operators[name]:
             continue
-        operator = OWN_OPERATORS.resolve(name)[0]
-        out = call_user(f"reproduction operator {name}", operator, g.copy(), rng)
-        if not isinstance(out, nx.DiGraph):
-            raise InputError(f"reproduction operator {name} returned "
-                             f"{type(out).__name__}, not a genome (a networkx.DiGraph)")
-        g = out
+        what = f"reproduction operator {name}"
+        g = _genome(call_user(what, OPERATORS.resolve(name)[0], g.copy(), rng), what)
         done.append(name)
     return g, done
 
@@ -316,7 +369,7 @@ def make_child(a: nx.DiGraph, b: nx.DiGraph | None, rng: np.random.Generator,
     failures: Counter = Counter()
     for _ in range(config.attempts):
         crossed = b is not None and rng.random() < config.crossover
-        child = crossover(a, b, rng) if crossed else a.copy()
+        child = cross(a, b, rng, config) if crossed else a.copy()
         child, ops = mutate(child, rng, config.mutation, config.growth)
         child, own = apply_operators(child, rng, config) if config.operators else (child, [])
         reason = _unbuildable(child, config.max_modules)

@@ -15,8 +15,8 @@ from typing import Any
 
 from tol.config import ConfigError, Node, setting
 from tol.errors import InputError
-from tol.genome.modules import ModuleKind, register_kind
-from tol.plugins import USER_NAME, load_user
+from tol.genome.modules import KINDS, ModuleKind, register_kind
+from tol.plugins import USER_NAME
 
 
 @dataclass(frozen=True)
@@ -39,9 +39,7 @@ class BodyConfig(Node):
 def load_kind(name: str) -> tuple[ModuleKind, dict[str, Any]]:
     """The kind ``module:NAME`` points at, registered, and its record: where its code came
     from and its numbers."""
-    kind, source = load_user(name, "module kind")
-    if not isinstance(kind, ModuleKind):
-        raise InputError(f"module kind {name}: {type(kind).__name__} is not a ModuleKind")
+    kind, source = KINDS.resolve(name)
     register_kind(kind)
     return kind, {**source.to_dict(), "numbers": _plain(asdict(kind))}
 

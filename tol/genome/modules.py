@@ -6,9 +6,11 @@ attach at the others it has; the core hangs from nothing and has all four. Every
 that checks, grows, places, simulates, imports or counts modules reads :data:`KINDS`
 rather than asking which kind a module is, so a rule changes here or nowhere.
 
-A new kind is one :class:`ModuleKind` given to :func:`register_kind` (its parts' sizes and
-masses with it, where the hardware does not know them): validation, random genomes,
-mutation, bodies, models and the stored counts take it from there.
+:data:`KINDS` is the registry of kinds (a :class:`tol.plugins.Registry`, like the
+learners', tasks' and terrains'). A new kind is one :class:`ModuleKind` given to
+:func:`register_kind` (its parts' sizes and masses with it, where the hardware does not
+know them), or named ``module:NAME`` in a file (:mod:`tol.genome.kinds`): validation,
+random genomes, mutation, bodies, models and the stored counts take it from there.
 """
 
 from __future__ import annotations
@@ -16,6 +18,10 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from typing import Any
+
+from tol.errors import InputError
+from tol.plugins import Registry
 
 BACK_SLOT, FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT = 0, 1, 2, 3
 SLOTS = (BACK_SLOT, FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT)
@@ -65,19 +71,31 @@ HINGE = ModuleKind("hinge", parts=("frame", "servo"), child_slots=(FRONT_SLOT,),
                    attach_slots=(BACK_SLOT, FRONT_SLOT), orientations=ORIENTATIONS,
                    grown_orientations=(0, 90), joint="servo", reversible=True, swap="brick",
                    grow_weight=0.5, revolve=("ActiveHinge",))
+
+
+def _kind_contract(obj: Any) -> str | None:
+    return None if isinstance(obj, ModuleKind) else \
+        f"is a {type(obj).__name__}, not a ModuleKind"
+
+
+KINDS = Registry("module kind", _kind_contract)
 # Random growth draws in this order (hinge first), so that a uniform draw below the
 # hinge's share is a hinge, as it always was.
-KINDS: dict[str, ModuleKind] = {kind.name: kind for kind in (CORE, HINGE, BRICK)}
+for _kind in (CORE, HINGE, BRICK):
+    KINDS.register(_kind.name)(_kind)
 NEW_PARTS: dict[str, tuple[tuple[float, float, float], float]] = {}
 
 
 def register_kind(kind: ModuleKind) -> ModuleKind:
     """Add a kind of module to the alphabet (a test's long brick, a new sensor): genomes
-    may then use its name. Checked here, so a kind that cannot work is refused now."""
-    from tol.errors import InputError
-
-    if kind.name in KINDS and KINDS[kind.name] != kind:
-        raise InputError(f"module kind {kind.name!r} is already defined differently")
+    may then use its name. Checked here, so a kind that cannot work is refused now; the
+    same kind registered again is no change."""
+    if not isinstance(kind, ModuleKind):
+        raise InputError(f"module kind: {_kind_contract(kind)}")
+    if kind.name in KINDS:
+        if KINDS[kind.name] != kind:
+            raise InputError(f"module kind {kind.name!r} is already defined differently")
+        return kind
     if not isinstance(kind.name, str) or not KIND_NAME.fullmatch(kind.name):
         raise InputError(f"module kind name {kind.name!r}: letters, digits, '_' or '-', "
                          "starting with a letter")
@@ -102,8 +120,7 @@ def register_kind(kind: ModuleKind) -> ModuleKind:
         raise InputError(f"module kind {kind.name!r}: {'; '.join(problems)}")
     for name, size, mass in kind.new_parts:
         NEW_PARTS[name] = (tuple(float(v) for v in size), float(mass))
-    KINDS[kind.name] = kind
-    return kind
+    return KINDS.register(kind.name)(kind)
 
 
 def _part_problems(kind: ModuleKind) -> list[str]:

@@ -9,11 +9,12 @@ from __future__ import annotations
 from tol.lazy import exports
 
 _EXPORTS = {
-    "Optimizer": "tol.learn.base", "replay": "tol.learn.base", "BEA": "tol.learn.bea",
-    "BEAConfig": "tol.learn.bea", "BayesianOptimizer": "tol.learn.bo",
-    "BOConfig": "tol.learn.bo", "CMAES": "tol.learn.cmaes", "CMAESConfig": "tol.learn.cmaes",
+    "Optimizer": "tol.learn.base", "replay": "tol.learn.base",
+    "BEA": "tol.learn.learners.bea", "BEAConfig": "tol.learn.learners.bea",
+    "BayesianOptimizer": "tol.learn.learners.bo", "BOConfig": "tol.learn.learners.bo",
+    "CMAES": "tol.learn.learners.cmaes", "CMAESConfig": "tol.learn.learners.cmaes",
+    "EAConfig": "tol.learn.learners.ea", "EvolutionStrategy": "tol.learn.learners.ea",
     "LearningConfig": "tol.learn.config", "RunConfig": "tol.learn.config",
-    "EAConfig": "tol.learn.ea", "EvolutionStrategy": "tol.learn.ea",
     "LEARNERS": "tol.learn.registry", "Outcome": "tol.learn.loop", "learn": "tol.learn.loop",
 }
 __all__ = sorted(_EXPORTS)

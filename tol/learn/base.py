@@ -52,15 +52,15 @@ def _learner_contract(obj: Any) -> str | None:
     return None
 
 
-# Every learner, found by name. A built-in is a class registered in its own module with
-# ``@LEARNERS.register(name)``; its class attributes say what every list of learners shows
-# and how it is built: ``colour`` (figures), ``cost`` (relative cost per evaluation:
-# comparisons start the costliest runs first), ``settings`` (its node, the
+# Every learner, found by name. A built-in is a class in a module of tol.learn.learners,
+# registered there with ``@LEARNERS.register(name)``; its class attributes say what every
+# list of learners shows and how it is built: ``colour`` (figures), ``cost`` (relative
+# cost per evaluation: comparisons start the costliest runs first), ``settings`` (its node, the
 # ``[learning.NAME]`` table) with ``about`` (that table's help line), ``uses`` (other
 # learners whose tables it is built with too) and
 # ``from_settings(dim, seed, settings, initial, record)``, ``settings`` holding exactly
 # those tables by name.
-LEARNERS = Registry("learner", _learner_contract)
+LEARNERS = Registry("learner", _learner_contract, package="tol.learn.learners")
 
 
 class ReplayMismatch(InputError):

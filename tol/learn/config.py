@@ -24,7 +24,7 @@ from tol.trial.task import resolve_task
 
 
 @tables_after("trial", ((name, cls.settings, cls.about)
-                        for name, cls in LEARNERS.builtins().items()))
+                        for name, cls in LEARNERS.items()))
 class LearningConfig(Node):
     """Infancy: how a body learns its controller. Besides these keys, one table per
     built-in learner (``[learning.bo]``, ...), derived from the learner registry: a new

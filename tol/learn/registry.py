@@ -1,8 +1,8 @@
 """The learners, found by name: tol's own and any class of the user's.
 
-The registry is :data:`tol.learn.base.LEARNERS`; importing this module imports every
-built-in learner's module, each of which registers its class (its attributes are listed
-there). Every choice list (the configuration's ``[learning.NAME]`` tables, the CLI's
+The registry is :data:`tol.learn.base.LEARNERS`; its first lookup imports every module
+of :mod:`tol.learn.learners`, each of which registers its class (its attributes are
+listed there). Every choice list (the configuration's ``[learning.NAME]`` tables, the CLI's
 choices, a comparison's columns) is derived from it, and code that treats learners
 differently asks their attributes (``starts_as``, ``describe``), never their names.
 
@@ -26,11 +26,6 @@ from typing import Any
 
 import numpy as np
 
-# The built-in learners' modules register their classes when imported.
-import tol.learn.bea
-import tol.learn.bo
-import tol.learn.cmaes
-import tol.learn.ea  # noqa: F401
 from tol.errors import InputError
 from tol.learn.base import LEARNERS, Optimizer
 from tol.plugins import Source, builtin, call_user

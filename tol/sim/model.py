@@ -77,9 +77,11 @@ def spawn_height(body: Body, xy: tuple[float, float], yaw: float,
 
 def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
               xy: tuple[float, float] = (0.0, 0.0), heading: float = math.pi / 2,
-              ground: Ground | None = None) -> str:
+              ground: Ground | None = None, contacts: bool = False) -> str:
     """Add a robot to a world spec; its camera faces ``heading`` (radians, from +x). On a
-    ``ground`` other than the flat floor it starts resting on the surface under it.
+    ``ground`` other than the flat floor it starts resting on the surface under it. With
+    ``contacts``, each of its boxes gets a contact sensor against the ground
+    (:func:`add_ground_sensors`).
 
     Returns the name of its core body. Every name the robot adds starts with ``prefix``.
     """
@@ -120,6 +122,8 @@ def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
                       type=mujoco.mjtGeom.mjGEOM_BOX, size=(box.size / 2).tolist(),
                       pos=(box.center - origin).tolist(), quat=quat.tolist(), mass=box.mass,
                       rgba=[*color, 1.0], friction=[hw.friction, *FLOOR_FRICTION[1:]])
+        if contacts:
+            add_ground_sensor(spec, f"{prefix}{box.module}/{box.part}/{i}")
     # On the core's camera face, which looks North (+y).
     half = next(b for b in body.boxes if b.module == body.core).extents()[1]
     root.add_camera(name=f"{prefix}{CAMERA}", pos=[0, half + 0.001, 0],
@@ -133,6 +137,22 @@ def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
         act.forcerange = [-hw.servo_effort, hw.servo_effort]
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
     return f"{prefix}core"
+
+
+# A ground sensor's data: how many contacts, then the ground's net force on the box
+GROUND_DATA = (mujoco.mjtConDataField.mjCONDATA_FOUND, mujoco.mjtConDataField.mjCONDATA_FORCE)
+GROUND_SUFFIX = "/ground"
+
+
+def add_ground_sensor(spec: mujoco.MjSpec, geom: str) -> None:
+    """A contact sensor between the world body (the floor and the terrain: every geom of
+    the world itself) and one box: the number of contact points and the net force the
+    ground exerts on the box, in the world frame (MuJoCo's ``netforce`` reduction), so z
+    is positive where the box bears weight. Sensors do not change the physics."""
+    spec.add_sensor(name=f"{geom}{GROUND_SUFFIX}", type=mujoco.mjtSensor.mjSENS_CONTACT,
+                    objtype=mujoco.mjtObj.mjOBJ_BODY, objname="world",
+                    reftype=mujoco.mjtObj.mjOBJ_GEOM, refname=geom,
+                    intprm=[sum(1 << int(f) for f in GROUND_DATA), 3, 1])  # 3: netforce; 1 slot
 
 
 def compile_world(spec: mujoco.MjSpec, robots: list[tuple[str, Body]]) -> SimModel:
@@ -154,9 +174,9 @@ def compile_world(spec: mujoco.MjSpec, robots: list[tuple[str, Body]]) -> SimMod
 
 
 def build_model(body: Body, physics: Physics = DEFAULT_PHYSICS,
-                world: TerrainSettings | None = None) -> SimModel:
+                world: TerrainSettings | None = None, contacts: bool = False) -> SimModel:
     """A world (its terrain from ``world``) with one robot at the origin, its camera facing
-    North (+y), resting on the ground."""
+    North (+y), resting on the ground; with ``contacts``, sensing its ground contacts."""
     spec = new_world(physics, world)
-    add_robot(spec, body, ground=ground_of(world))
+    add_robot(spec, body, ground=ground_of(world), contacts=contacts)
     return compile_world(spec, [("", body)])

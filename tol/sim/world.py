@@ -132,7 +132,7 @@ def terrain(name: str, settings: type[Node], about: str
 
 def terrain_tables() -> dict[str, Terrain]:
     """The built-in terrains that have a ``[world.NAME]`` table, by name."""
-    return {n: t for n, t in TERRAINS.builtins().items() if t.settings is not None}
+    return {n: t for n, t in TERRAINS.items() if t.settings is not None}
 
 
 # -- the built-in terrains ---------------------------------------------------------------

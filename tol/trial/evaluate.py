@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -19,7 +20,7 @@ from mujoco import rollout
 from tol.body.layout import Body
 from tol.brain.brains import resolve_brain
 from tol.errors import InputError
-from tol.sim.model import SimModel, build_model
+from tol.sim.model import GROUND_SUFFIX, SimModel, build_model
 from tol.sim.world import Ground, ground_of
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.result import MAX_HEIGHT, TrialResult, divergence, heading_from_quat
@@ -81,7 +82,8 @@ class Evaluator:
             if len(self._scenes) >= SCENES_KEPT:
                 self._scenes.pop(next(iter(self._scenes)))
             world = replace(self.world, terrain_seed=terrain_seed)
-            sim = build_model(self.body, self.config.physics, world)
+            sim = build_model(self.body, self.config.physics, world,
+                              contacts=self.task.takes_contacts)
             datas = [mujoco.MjData(sim.model) for _ in range(self.threads)]
             mujoco.mj_resetData(sim.model, datas[0])
             mujoco.mj_forward(sim.model, datas[0])
@@ -117,28 +119,31 @@ class Evaluator:
             scene = self.scene(seed)
             t = time.perf_counter()
             controls = per_step if len(rows) == len(p) else per_step[rows]
-            states, _ = rollout.rollout(scene.sim.model, scene.datas, scene.initial, controls,
-                                        persistent_pool=self.threads > 1)
+            states, sensed = rollout.rollout(scene.sim.model, scene.datas, scene.initial,
+                                             controls, persistent_pool=self.threads > 1)
             physics += time.perf_counter() - t
             for k, i in enumerate(rows):
-                results[i] = self._result(scene, states[k], seed, controls[k])
+                results[i] = self._result(scene, states[k], sensed[k], seed, controls[k])
         self.last_physics_seconds = physics
         wall = (time.perf_counter() - start) / len(p)
         for r in results:
             r.wall_seconds = wall
         return results  # type: ignore[return-value]
 
-    def _result(self, scene: Scene, states: np.ndarray, seed: int,
+    def _result(self, scene: Scene, states: np.ndarray, sensed: np.ndarray, seed: int,
                 controls: np.ndarray) -> TrialResult:
         spc = self.config.steps_per_control
         h = scene.sim.robot
         # state columns: time, then qpos; sample at every controller step, t = 0 included
         samples = np.vstack([scene.initial[None, :], states[spc - 1::spc]])
         qpos = samples[:, 1 + h.qpos: 1 + h.qpos + 7]
-        hinges = hinge_record(scene.sim, samples, controls[::spc]) if self.task.takes_record \
+        record = hinge_record(scene.sim, samples, controls[::spc]) if self.task.takes_record \
             else {}
+        if self.task.takes_contacts:
+            record |= contact_record(scene.sim, sensed[::spc],
+                                     final_sensors(scene, states[-1]))
         result = finish(samples[:, 0], qpos, self.task, self.world, scene.ground, 0.0,
-                        hinges=hinges)
+                        recorded=record)
         result.world_seed = None if scene.ground.flat else seed
         return result
 
@@ -162,11 +167,45 @@ def hinge_record(sim: SimModel, samples: np.ndarray, periods: np.ndarray
     return {"joints": q, "joint_velocities": qd, "targets": target, "forces": force}
 
 
+def final_sensors(scene: Scene, state: np.ndarray) -> np.ndarray:
+    """The sensors of the last sampled state. A rollout's sensor rows are computed at the
+    start of each physics step (from the state before it), so the samples at t = 0, one
+    control period, ... take the rows of the steps that start there, and the end of the
+    trial, where no step starts, is computed here from its state."""
+    data = scene.datas[0]
+    mujoco.mj_setState(scene.sim.model, data, state, _STATE)
+    mujoco.mj_forward(scene.sim.model, data)
+    return data.sensordata.copy()
+
+
+def contact_record(sim: SimModel, rows: np.ndarray, last: np.ndarray
+                   ) -> dict[str, Any]:
+    """The ground-contact part of a trial record from the ground sensors' rows at the
+    samples (all but the last) and at the last: per module, in the order of its first box
+    (``modules``), the number of contact points (``contacts``, (T, m)) and the ground's
+    net force on it in the world frame (``ground_forces``, (T, m, 3) N)."""
+    model, prefix = sim.model, sim.robot.prefix
+    data = np.vstack([rows, last[None, :]])
+    modules = tuple(dict.fromkeys(box.module for box in sim.robot.body.boxes))
+    column = {m: j for j, m in enumerate(modules)}
+    contacts = np.zeros((len(data), len(modules)))
+    forces = np.zeros((len(data), len(modules), 3))
+    for i in range(model.nsensor):
+        name = model.sensor(i).name
+        if not (name.startswith(prefix) and name.endswith(GROUND_SUFFIX)):
+            continue
+        j, adr = column[name[len(prefix):].split("/")[0]], model.sensor_adr[i]
+        contacts[:, j] += data[:, adr]
+        forces[:, j] += data[:, adr + 1: adr + 4]
+    return {"modules": modules, "contacts": contacts.astype(int), "ground_forces": forces}
+
+
 def finish(times: np.ndarray, qpos: np.ndarray, task: Task, world: WorldConfig,
            ground: Ground, wall: float, failure: str | None = None,
-           hinges: dict[str, np.ndarray] | None = None) -> TrialResult:
+           recorded: dict[str, Any] | None = None) -> TrialResult:
     """Turn sampled free-joint states into a trial scored by ``task`` (or failed);
-    ``hinges``: the hinges' record, for a task that takes it (:func:`hinge_record`)."""
+    ``recorded``: what the task asked for beyond the core's path (the hinges,
+    :func:`hinge_record`; the ground contacts, :func:`contact_record`)."""
     xy, z = qpos[:, :2].copy(), qpos[:, 2].copy()
     heading = heading_from_quat(qpos[:, 3:7])
     failure = failure or divergence(times, xy, z, _ground_under(ground, xy, z))
@@ -175,7 +214,7 @@ def finish(times: np.ndarray, qpos: np.ndarray, task: Task, world: WorldConfig,
     if not failure:
         record = TrialRecord(times.copy(), np.column_stack([xy, z]) - np.array([*xy[0], z[0]]),
                              qpos[:, 3:7].copy(), heading.copy(), world.target_angle,
-                             **(hinges or {}))
+                             **(recorded or {}))
         try:
             score = task(record)
         except TaskError as e:

@@ -16,8 +16,9 @@ speed, target and servo torque. It returns the fitness and its named parts. Buil
 
 A task of the user's own is ``task = "module:function"``: ``function(trajectory)`` given
 the core's path, or ``function(trial)`` given the whole record when the function says
-``function.takes_record = True``; it returns a number, or a dict with ``fitness`` and
-other named numbers, all finite and at most :data:`MAX_FITNESS` in size. What every
+``function.takes_record = True`` (the hinges) or ``function.takes_contacts = True`` (the
+ground contacts, which add sensors to the model); it returns a number, or a dict with
+``fitness`` and other named numbers, all finite and at most :data:`MAX_FITNESS` in size. What every
 trial has whatever the task (``displacement``, ``path_length``, ``final_position``, ...:
 the :data:`~tol.trial.result.SUMMARY_KEYS`) is measured by the trial itself, so no part
 may take one of those names. The hinges' record comes from the states the C rollout
@@ -66,6 +67,12 @@ class TrialRecord:
     servo's torque as MuJoCo computes it from the state and the target (gain, bias and
     force range); None otherwise. They come from the state the C rollout records anyway,
     so asking costs no simulation time.
+    For a task that asks for the ground (``takes_contacts``), in open-loop trials: per
+    module (``modules``, genome ids, in the order of the body's boxes) ``contacts`` (T, m),
+    the number of points where it touches the ground (the floor or the terrain), and
+    ``ground_forces`` (T, m, 3) N, the ground's net force on it in the world frame (z
+    positive where it bears weight), from MuJoCo contact sensors that the model gets only
+    then (they change no physics).
     """
 
     times: np.ndarray
@@ -77,6 +84,9 @@ class TrialRecord:
     joint_velocities: np.ndarray | None = None
     targets: np.ndarray | None = None
     forces: np.ndarray | None = None
+    modules: tuple[str, ...] | None = None
+    contacts: np.ndarray | None = None
+    ground_forces: np.ndarray | None = None
 
     @property
     def trajectory(self) -> np.ndarray:
@@ -92,11 +102,15 @@ class Task:
     score: Callable[[TrialRecord], Any]  # the record -> a number or parts
     source: Source
     takes_record: bool = False  # it needs the hinges' record (joints, forces)
+    takes_contacts: bool = False  # it needs the ground contacts (sensors in the model)
 
     def __call__(self, record: TrialRecord) -> Score:
         """The fitness and parts, checked; raises :class:`TaskError` naming the task."""
         if self.takes_record and record.joints is None:
             raise TaskError(f"task {self.name} needs the hinges' record, which only "
+                            "open-loop trials keep")
+        if self.takes_contacts and record.contacts is None:
+            raise TaskError(f"task {self.name} needs the ground contacts, which only "
                             "open-loop trials keep")
         value = self.score(record) if self.source.module is None else \
             call_user(f"task {self.name}", self.score, record, error=TaskError)
@@ -109,12 +123,13 @@ class Task:
 TASKS = Registry("task")
 
 
-def task(name: str, takes_record: bool = False
+def task(name: str, takes_record: bool = False, takes_contacts: bool = False
          ) -> Callable[[Callable[[TrialRecord], Score]], Callable[[TrialRecord], Score]]:
     """``@task("directed")`` on ``f(record) -> parts``: registers it as built-in task
-    ``name`` (``takes_record``: it needs the hinges' record)."""
+    ``name`` (``takes_record``: it needs the hinges' record; ``takes_contacts``: the
+    ground contacts)."""
     def add(fn: Callable[[TrialRecord], Score]) -> Callable[[TrialRecord], Score]:
-        TASKS.register(name)(Task(name, fn, builtin(name), takes_record))
+        TASKS.register(name)(Task(name, fn, builtin(name), takes_record, takes_contacts))
         return fn
     return add
 
@@ -162,8 +177,10 @@ def resolve_task(name: str) -> Task:
                         f"(trajectory): {e}") from None
     except ValueError:  # no signature to read (a builtin): found at the first call
         pass
-    if getattr(fn, "takes_record", False) is True:
-        return Task(name, fn, source, takes_record=True)
+    hinges = getattr(fn, "takes_record", False) is True
+    ground = getattr(fn, "takes_contacts", False) is True
+    if hinges or ground:
+        return Task(name, fn, source, takes_record=hinges, takes_contacts=ground)
     return Task(name, lambda record: fn(record.trajectory.copy()), source)
 
 

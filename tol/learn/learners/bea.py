@@ -1,6 +1,6 @@
 """The Bayesian-Evolutionary Algorithm: BO, a switch, a K-means transfer, then the ES.
 
-1. BO (:mod:`tol.learn.bo`) from the start.
+1. BO (:mod:`tol.learn.learners.bo`) from the start.
 2. The switch. ``switch="evaluations"`` (the default, as in the paper) switches after
    ``switch_after`` = 300 evaluations. ``switch="gain"`` switches earlier when BO stops
    paying for its time: over the last ``window`` evaluations BO's gain per second (best
@@ -13,7 +13,7 @@
 3. The transfer: K-means (scikit-learn, K = the EA's population) over the top 50 % of the
    BO samples; the best sample of each cluster enters the EA's initial population with
    its known fitness (no re-evaluation), so the population is good and diverse.
-4. The ES (:mod:`tol.learn.ea`) to the end of the budget.
+4. The ES (:mod:`tol.learn.learners.ea`) to the end of the budget.
 """
 
 from __future__ import annotations
@@ -28,8 +28,8 @@ import numpy as np
 
 from tol.config import Node, setting
 from tol.learn.base import LEARNERS, MAX_BUDGET
-from tol.learn.bo import BayesianOptimizer, BOConfig
-from tol.learn.ea import EAConfig, EvolutionStrategy
+from tol.learn.learners.bo import BayesianOptimizer, BOConfig
+from tol.learn.learners.ea import EAConfig, EvolutionStrategy
 
 
 @dataclass(frozen=True)
