@@ -17,7 +17,7 @@ import numpy as np
 from sklearn.gaussian_process import GaussianProcessRegressor
 from sklearn.gaussian_process.kernels import Matern
 
-from tol.learn.bo import BayesianOptimizer
+from tol.learn.learners.bo import BayesianOptimizer
 
 D = 18
 rng = np.random.default_rng(0)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from tol.learn.ea import EAConfig, EvolutionStrategy
+from tol.learn.learners.ea import EAConfig, EvolutionStrategy
 
 D = 18
 

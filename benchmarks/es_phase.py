@@ -18,8 +18,8 @@ from threadpoolctl import threadpool_limits
 from tol.body import build_body
 from tol.config import override
 from tol.genome.io import load_genome
-from tol.learn.bea import BEA
 from tol.learn.config import RunConfig
+from tol.learn.learners.bea import BEA
 from tol.learn.loop import make_optimizer
 from tol.trial.evaluate import Evaluator
 
