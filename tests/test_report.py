@@ -9,6 +9,7 @@ import subprocess
 import cv2
 import pytest
 
+from tests.browser import page_check
 from tests.cli import assert_refused, one_generation, tol
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
@@ -21,7 +22,7 @@ def report(tmp_path_factory):
     exp.write_text(one_generation("r", seed=2))
     db = tmp / "r.db"
     assert tol("evolve", exp, "--db", db, "--quiet").code == 0
-    run = tol("report", db, "-o", tmp / "out", "-n", "3")
+    run = tol("report", db, "-o", tmp / "out", "-n", "3", "--video")
     assert run.code == 0, run.err
     return tmp / "out", run
 
@@ -39,6 +40,10 @@ def test_the_report_has_every_part(report):
         assert part in page, part
     assert len(list((out / "bodies").glob("*.png"))) == 3
     assert len(list((out / "best").glob("*.weights.json"))) == 3
+    views = sorted((out / "best").glob("*.view.html"))  # each best body in 3-D
+    assert len(views) == 3
+    for view in views:
+        assert f'href="best/{view.name}">watch it in 3-D' in page
     video = cv2.VideoCapture(str(out / "gait.webm"))
     assert video.read()[0] and video.get(cv2.CAP_PROP_FRAME_WIDTH) == 480
 
@@ -71,6 +76,21 @@ def test_a_browser_loads_every_picture_and_the_video(report, tmp_path):
     image = cv2.imread(str(shot))
     assert image is not None and image.shape[:2] == (2400, 1200)
     assert image.std() > 10  # a page with pictures, not a blank one
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="no chromium (.ci/run installs it)")
+@pytest.mark.slow
+def test_without_video_the_report_is_pictures_and_3d_replays(report, tmp_path):
+    db = report[0].parent / "r.db"
+    run = tol("report", db, "-o", tmp_path / "plain", "-n", "2")
+    assert run.code == 0, run.err
+    assert not (tmp_path / "plain" / "gait.webm").exists()
+    assert "report 6/6" in run.err.splitlines()[-1]
+    # 2 figures per generation, 2 bodies, the ancestry and the learning curve
+    assert media_check(tmp_path / "plain" / "index.html", tmp_path) == "all 6 pictures loaded"
+    (view,) = sorted((tmp_path / "plain" / "best").glob("*.view.html"))[:1]
+    check = page_check(view, tmp_path)
+    assert check["errors"] == [] and check["std"] > 5
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no chromium (.ci/run installs it)")

@@ -8,6 +8,9 @@ import shlex
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
+from tol.body import build_body
 from tol.brain.weights import save_weights
 from tol.config import from_dict
 from tol.db.queries import BEST_N, best, experiment_id
@@ -17,6 +20,10 @@ from tol.genome.io import genome_from_dict, save_genome
 from tol.learn.config import RunConfig, upgrade_stored
 from tol.learn.replay_file import replay_command, scoring_config, write_replay
 from tol.places import EXPORT_FOLDER
+from tol.view.page import write_page
+from tol.view.record import record_trial
+from tol.view.show import PAGE_SUFFIX
+from tol.view.stored import Watched
 
 
 def export_folder(db: Database, experiment: int) -> Path:
@@ -31,12 +38,13 @@ def export_folder(db: Database, experiment: int) -> Path:
 
 
 def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
-                folder: str | Path | None = None) -> list[dict[str, Any]]:
+                folder: str | Path | None = None, view: bool = False) -> list[dict[str, Any]]:
     """Write the ``n`` best individuals' replay files (genome, weights, the settings of
     the trial that scored, the code that made them: :mod:`tol.learn.replay_file`) and genome
-    files to ``folder`` (default :func:`export_folder`); return them as
-    :func:`tol.db.queries.best` does, with the files and the ``tol simulate`` and ``tol
-    render`` commands in place of the genome."""
+    files to ``folder`` (default :func:`export_folder`), with ``view`` each one's 3-D
+    replay page too (``KEY.view.html``); return them as :func:`tol.db.queries.best` does,
+    with the files and the ``tol simulate`` and ``tol render`` commands in place of the
+    genome (and the page as ``view``)."""
     exp = experiment_id(db, experiment)
     folder = Path(folder or export_folder(db, exp))
     rows = best(db, n, exp)
@@ -61,6 +69,13 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
                 files = f"{shlex.quote(str(gfile))} --weights {shlex.quote(str(wfile))}"
             r["genome_file"], r["weights_file"] = str(gfile), str(wfile)
             r["simulate"] = replay_command("simulate", files, sources)
+            if view and run is not None:  # the page of the trial the stored fitness came from
+                page = folder / f"{stem}{PAGE_SUFFIX}"
+                watched = Watched(build_body(genome), np.array(r["weights"], dtype=float),
+                                  run, float(r["fitness"]), r["key"])
+                write_page(tmp / page.name, record_trial(watched.body, watched.params, run),
+                           run, watched.stored, r["simulate"])
+                r["view"] = str(page)
             r["render"] = replay_command("render", f"{files} -o {shlex.quote(stem + '.webm')}",
                                          sources)
     return rows

@@ -1,13 +1,14 @@
 """An experiment as a static web page (``tol report DB -o DIR``): nothing to serve.
 
 ``DIR/index.html`` and its files: the experiment's settings, best, mean and median
-fitness per generation, diversity per generation, pictures of the best bodies, the
-champion's ancestry, learning curve and gait (a VP9 WebM video, which browsers play), and
-the table of the best individuals with the commands that replay them (their files are
-under ``DIR/best/``). The folder appears whole or not at all.
+fitness per generation, diversity per generation, pictures of the best bodies each with
+its 3-D replay page (:mod:`tol.view`), the champion's ancestry, learning curve and, when
+asked, its gait filmed (a VP9 WebM video, which browsers play), and the table of the best
+individuals with the commands that replay them (their files are under ``DIR/best/``). The
+folder appears whole or not at all.
 
-A small script in the page checks, once it has loaded, that every picture and the video
-loaded, and says so at the bottom of the page (the test reads that line in Chromium).
+A small script in the page checks, once it has loaded, that every picture (and the
+video) loaded, and says so at the bottom of the page (the test reads that line in Chromium).
 """
 
 from __future__ import annotations
@@ -62,8 +63,11 @@ def _figure(path: Path, draw: Callable[[Any], None], xlabel: str, ylabel: str) -
 
 
 def write_report(db: Database, out: str | Path, experiment: int | None = None,
-                 n_best: int = BEST_N, log: Callable[[str], None] = print) -> Path:
-    """Write the report of an experiment (default: the latest) into ``out``."""
+                 n_best: int = BEST_N, log: Callable[[str], None] = print,
+                 video: bool = False) -> Path:
+    """Write the report of an experiment (default: the latest) into ``out``: each best
+    body with its 3-D replay page, and with ``video`` the champion's gait filmed too (a
+    60-s film takes minutes)."""
     out = Path(out)
     exp_id = experiment_id(db, experiment)
     if not best(db, 1, exp_id):
@@ -74,7 +78,7 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
     with db.session() as s:
         stored = s.get(Experiment, exp_id).config
     settings = to_toml(from_dict(ExperimentConfig, upgrade_stored(stored)), skip=WHERE)
-    steps = 5 + n_best
+    steps = 4 + video + n_best
     with atomic_folder(out) as tmp:
         log(f"report 1/{steps}: fitness and diversity per generation")
         g = [r["generation"] for r in gens]
@@ -91,15 +95,16 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
         archive = archive_grid(db, exp_id)
         if archive is not None:
             _archive_figure(tmp / "archive.png", *archive)
-        log(f"report 2/{steps}: the best individuals' files and commands")
-        rows = export_best(db, n_best, exp_id, tmp / "best")
+        log(f"report 2/{steps}: the best individuals' files, 3-D replays and commands")
+        rows = export_best(db, n_best, exp_id, tmp / "best", view=True)
         for r in rows:  # the champions are filmed and pictured with the code that made them
             replay = read_replay(r["weights_file"])
             if replay.run is not None:
                 check_replay_code(replay, replay.run)
         for r in rows:  # the commands name the files where they end up, from DIR
-            for k in ("simulate", "render"):
-                r[k] = r[k].replace(str(tmp / "best"), "best")
+            for k in ("simulate", "render", "view"):
+                if k in r:
+                    r[k] = r[k].replace(str(tmp / "best"), "best")
         (tmp / "bodies").mkdir()
         for k, r in enumerate(rows, 1):
             log(f"report {2 + k}/{steps}: picture of {r['key']}")
@@ -123,15 +128,16 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
             ax.legend()
 
         _figure(tmp / "learning.png", learning_curve, "evaluation", "fitness")
-        log(f"report {4 + n_best}/{steps}: filming {champion['key']}'s gait")
-        run = read_replay(champion["weights_file"]).run or from_dict(
-            RunConfig, upgrade_run(learned_with))  # the trial that scored, its terrain seed
-        film_trial(build_body(load_genome(champion["genome_file"])),
-                   np.array(champion["weights"], dtype=float), run.learning.trial,
-                   tmp / "gait.webm", *VIDEO, world=run.world)
-        log(f"report {5 + n_best}/{steps}: the page")
+        if video:
+            log(f"report {4 + n_best}/{steps}: filming {champion['key']}'s gait")
+            run = read_replay(champion["weights_file"]).run or from_dict(
+                RunConfig, upgrade_run(learned_with))  # the trial that scored, its seed
+            film_trial(build_body(load_genome(champion["genome_file"])),
+                       np.array(champion["weights"], dtype=float), run.learning.trial,
+                       tmp / "gait.webm", *VIDEO, world=run.world)
+        log(f"report {steps}/{steps}: the page")
         (tmp / "index.html").write_text(_page(info, settings, rows, champion,
-                                              stored_replays(db, exp_id), archive))
+                                              stored_replays(db, exp_id), archive, video))
     return out / "index.html"
 
 
@@ -159,7 +165,8 @@ def _archive_figure(path: Path, grid: dict[str, Any], fitness: np.ndarray) -> No
 
 def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
           champion: dict[str, Any], replays: dict[str, dict[str, float]],
-          archive: tuple[dict[str, Any], np.ndarray] | None = None) -> str:
+          archive: tuple[dict[str, Any], np.ndarray] | None = None,
+          video: bool = False) -> str:
     e = html.escape
     head, cells = generation_table(info)
     summary_head = "".join(f"<th>{e(h)}</th>" for h in head)
@@ -175,8 +182,9 @@ def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
             + "</tr>" for k, per in replays.items()) + "</table>")
     bodies = "".join(
         f"<figure><img src=\"bodies/{e(file_stem(r['key']))}.png\" alt=\"{e(r['key'])}\">"
-        f"<figcaption>{e(r['key'])}: {r['fitness']:.3f}, {r['modules']} modules</figcaption>"
-        "</figure>" for r in rows)
+        f"<figcaption>{e(r['key'])}: {r['fitness']:.3f}, {r['modules']} modules"
+        + (f"<br><a class=\"view\" href=\"{e(r['view'])}\">watch it in 3-D</a>"
+           if "view" in r else "") + "</figcaption></figure>" for r in rows)
     best_rows = "".join(
         f"<tr><td>{e(r['key'])}</td><td>{r['fitness']:.3f}</td><td>{r['generation']}</td>"
         f"<td>{r['modules']}</td><td>{r['hinges']}</td><td>{e(r['origin'])}</td>"
@@ -195,5 +203,9 @@ def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
         title=e(title), seed=info["seed"], status=e(info["status"]),
         generations=info["generations_completed"], failed=info["failed_individuals"],
         summary_head=summary_head, summary_rows=summary_rows, bodies=bodies,
-        champion=e(champion["key"]), video_width=VIDEO[0], video_height=VIDEO[1],
+        champion=e(champion["key"]),
+        video=(f"<video src=\"gait.webm\" controls loop muted preload=\"auto\" "
+               f"width=\"{VIDEO[0]}\" height=\"{VIDEO[1]}\"></video>" if video else
+               "<p>Watch it in 3-D from its picture above (<code>tol report --video</code> "
+               "films it too).</p>"),
         best_rows=best_rows, replay_table=replay_table, settings=e(settings))

@@ -45,6 +45,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--worlds", metavar="TERRAINS", default=None,
                    help="also replay each on these terrains (flat,hills,rough), print and "
                         "store the fitness on each")
+    q.add_argument("--view", action="store_true",
+                   help="also write each one's 3-D replay page (KEY.view.html: open it in a "
+                        "browser, no network needed)")
     q.add_argument("--json", action="store_true")
     add_accept_option(q)
     q.set_defaults(func=best_command)
@@ -126,7 +129,7 @@ def best_command(args: argparse.Namespace) -> None:
         from tol.analysis.worlds import format_worlds, replay_on_worlds
 
         replays = replay_on_worlds(db, terrains, args.n, args.experiment)
-    rows = export_best(db, args.n, args.experiment, args.export)
+    rows = export_best(db, args.n, args.experiment, args.export, view=args.view)
     if replays:
         for r, w in zip(rows, replays, strict=True):
             r["worlds"] = w["worlds"]
@@ -140,3 +143,5 @@ def best_command(args: argparse.Namespace) -> None:
               f"{r['hinges']} hinges, born in generation {r['generation']} ({r['origin']})")
         print(f"  {r['simulate']}")
         print(f"  {r['render']}")
+        if "view" in r:
+            print(f"  3-D replay: {r['view']}")

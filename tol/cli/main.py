@@ -20,14 +20,15 @@ from tol.cli import (
     scenario,
     study,
     trial,
+    view,
     vision,
 )
 from tol.cli.common import Parser
 from tol.errors import InputError, MachineError
 from tol.text import Redacting, printable_output
 
-COMMANDS = [body, trial, learn, compare, evolve, study, config, db, report, scenario, vision,
-            bench]
+COMMANDS = [body, trial, view, learn, compare, evolve, study, config, db, report, scenario,
+            vision, bench]
 
 
 def build_parser() -> Parser:

@@ -12,14 +12,18 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("report", help="an experiment as a web page (index.html and its files)",
                        description="Write DIR/index.html and its files for an experiment: "
                                    "settings, fitness and diversity per generation, the best "
-                                   "bodies, the champion's ancestry, learning curve and gait "
-                                   "video, and the commands that replay the best. Open it in "
-                                   "a browser; no server needed.")
+                                   "bodies with their 3-D replays, the champion's ancestry, "
+                                   "learning curve and (--video) gait video, and the "
+                                   "commands that replay the best. Open it in a browser; no "
+                                   "server needed.")
     p.add_argument("db", metavar="DB")
     p.add_argument("-o", "--output", metavar="DIR", required=True)
     p.add_argument("--experiment", type=int, default=None, help="default: the latest")
     p.add_argument("-n", type=int, default=BEST_N, help=f"best individuals shown "
                                                         f"(default {BEST_N})")
+    p.add_argument("--video", action="store_true",
+                   help="film the champion's gait too (gait.webm: minutes for a 60-s trial; "
+                        "every best body has its 3-D replay page without it)")
     p.set_defaults(func=report_command)
 
 
@@ -35,5 +39,6 @@ def report_command(args: argparse.Namespace) -> None:
         sys.stderr.write(message + "\n")
         sys.stderr.flush()
 
-    page = write_report(open_results(args.db), args.output, args.experiment, args.n, log)
+    page = write_report(open_results(args.db), args.output, args.experiment, args.n, log,
+                        video=args.video)
     print(f"wrote {page}")

@@ -26,7 +26,7 @@ from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.result import MAX_HEIGHT, TrialResult, divergence, heading_from_quat
 from tol.trial.task import Task, TaskError, TrialRecord, resolve_task
 
-_STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
+STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS  # what rollouts record and restore
 
 
 class ParameterError(InputError):
@@ -60,6 +60,27 @@ class Scene:
 SCENES_KEPT = 4  # compiled worlds an evaluator keeps (terrains resampled per trial)
 
 
+@dataclass(frozen=True)
+class Sampled:
+    """A trial at the controller's rate, t = 0 first: the times, the core's free-joint
+    state (x, y, z, qw, qx, qy, qz) and what the task asked for beyond it."""
+
+    times: np.ndarray
+    qpos: np.ndarray
+    recorded: dict[str, Any]
+
+
+@dataclass(frozen=True)
+class Replayed:
+    """One trial replayed: its scene, the full physics state after every step
+    (``mjSTATE_FULLPHYSICS``: time first), its samples and its result."""
+
+    scene: Scene
+    states: np.ndarray
+    sampled: Sampled
+    result: TrialResult
+
+
 class Evaluator:
     """Scores controllers of one body; reuse it for every batch of that body."""
 
@@ -87,8 +108,8 @@ class Evaluator:
             datas = [mujoco.MjData(sim.model) for _ in range(self.threads)]
             mujoco.mj_resetData(sim.model, datas[0])
             mujoco.mj_forward(sim.model, datas[0])
-            initial = np.empty(mujoco.mj_stateSize(sim.model, _STATE))
-            mujoco.mj_getState(sim.model, datas[0], initial, _STATE)
+            initial = np.empty(mujoco.mj_stateSize(sim.model, STATE))
+            mujoco.mj_getState(sim.model, datas[0], initial, STATE)
             self._scenes[terrain_seed] = Scene(sim, ground_of(world), datas, initial)
         return self._scenes[terrain_seed]
 
@@ -123,15 +144,32 @@ class Evaluator:
                                              controls, persistent_pool=self.threads > 1)
             physics += time.perf_counter() - t
             for k, i in enumerate(rows):
-                results[i] = self._result(scene, states[k], sensed[k], seed, controls[k])
+                sampled = self._sampled(scene, states[k], sensed[k], controls[k])
+                results[i] = self._result(scene, sampled, seed)
         self.last_physics_seconds = physics
         wall = (time.perf_counter() - start) / len(p)
         for r in results:
             r.wall_seconds = wall
         return results  # type: ignore[return-value]
 
-    def _result(self, scene: Scene, states: np.ndarray, sensed: np.ndarray, seed: int,
-                controls: np.ndarray) -> TrialResult:
+    def replay(self, params: np.ndarray) -> Replayed:
+        """One trial of one controller on the world's terrain, with the full physics state
+        after every step: what a 3-D replay draws is the trial that was scored (the same
+        rollout as :meth:`evaluate`, so the same fitness to the last digit)."""
+        start = time.perf_counter()
+        p = check_params(params, self.n_params)[:1]
+        seed = self.world.terrain_seed
+        scene = self.scene(seed)
+        controls = np.repeat(self.controls(p), self.config.steps_per_control, axis=1)
+        states, sensed = rollout.rollout(scene.sim.model, scene.datas[:1], scene.initial,
+                                         controls)
+        sampled = self._sampled(scene, states[0], sensed[0], controls[0])
+        result = self._result(scene, sampled, seed)
+        result.wall_seconds = time.perf_counter() - start
+        return Replayed(scene, states[0], sampled, result)
+
+    def _sampled(self, scene: Scene, states: np.ndarray, sensed: np.ndarray,
+                 controls: np.ndarray) -> Sampled:
         spc = self.config.steps_per_control
         h = scene.sim.robot
         # state columns: time, then qpos; sample at every controller step, t = 0 included
@@ -142,8 +180,18 @@ class Evaluator:
         if self.task.takes_contacts:
             record |= contact_record(scene.sim, sensed[::spc],
                                      final_sensors(scene, states[-1]))
-        result = finish(samples[:, 0], qpos, self.task, self.world, scene.ground, 0.0,
-                        recorded=record)
+        return Sampled(samples[:, 0], qpos, record)
+
+    def score(self, sampled: Sampled, ground: Ground, upto: int | None = None) -> TrialResult:
+        """The trial of these samples scored by the task; with ``upto``, only its first
+        ``upto`` samples (the fitness so far, for a replay's running fitness)."""
+        end = len(sampled.times) if upto is None else upto
+        cut = {k: v if isinstance(v, tuple) else v[:end] for k, v in sampled.recorded.items()}
+        return finish(sampled.times[:end], sampled.qpos[:end], self.task, self.world, ground,
+                      0.0, recorded=cut)
+
+    def _result(self, scene: Scene, sampled: Sampled, seed: int) -> TrialResult:
+        result = self.score(sampled, scene.ground)
         result.world_seed = None if scene.ground.flat else seed
         return result
 
@@ -173,7 +221,7 @@ def final_sensors(scene: Scene, state: np.ndarray) -> np.ndarray:
     control period, ... take the rows of the steps that start there, and the end of the
     trial, where no step starts, is computed here from its state."""
     data = scene.datas[0]
-    mujoco.mj_setState(scene.sim.model, data, state, _STATE)
+    mujoco.mj_setState(scene.sim.model, data, state, STATE)
     mujoco.mj_forward(scene.sim.model, data)
     return data.sensordata.copy()
 
