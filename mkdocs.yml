@@ -19,6 +19,7 @@ nav:
   - How-to guides:
       - Run a study: how-to/study.md
       - Run a comparison: how-to/comparison.md
+      - Watch a gait in 3-D: how-to/view.md
       - Use PostgreSQL: how-to/postgresql.md
       - Run on a Ray cluster: how-to/ray.md
       - Extend tol: how-to/extending.md
