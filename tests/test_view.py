@@ -72,13 +72,13 @@ def test_a_terrain_is_drawn_as_its_height_field(tmp_path):
 def test_pages_of_the_seed_robots_hold_a_minute_at_30_frames_in_2_mb(seed_bodies, tmp_path):
     from tol.brain.brains import resolve_brain
     from tol.learn.config import RunConfig
-    from tol.view.page import write_page
+    from tol.view.page import trial_settings, write_page
     from tol.view.record import record_trial
 
     for name, body in seed_bodies.items():
         params = np.random.default_rng(0).random(resolve_brain("cpg").n_params(body))
         rec = record_trial(body, params, RunConfig())
-        path = write_page(tmp_path / f"{name}.html", rec, RunConfig())
+        path = write_page(tmp_path / f"{name}.html", rec, trial_settings(RunConfig()))
         assert rec.frames == 60 * 400 // 13 + 1
         assert path.stat().st_size <= 2 * 10**6, (name, path.stat().st_size)
 
@@ -102,6 +102,23 @@ def test_a_stored_run_and_an_individual_are_watched_from_their_database(tmp_path
     (page,) = (tmp_path / "b").glob("*.view.html")
     assert f"3-D replay: {Path('b') / page.name}" in best.out
     assert payload(page)["replayed"] == payload(page)["stored"]
+
+
+def test_a_scenario_is_watched_with_its_target_and_second_robot(tmp_path, seed_bodies):
+    run = tol("scenario", "double", "--robot", "gecko7", "--weights", "gecko7", "--reps", "1",
+              "--duration", "4", "--db", "s.db", "--view", "d.html", cwd=tmp_path)
+    assert run.code == 0, run.err
+    assert run.out.strip().endswith("wrote d.html: the first repetition in 3-D; open it in "
+                                    "a browser")
+    data = payload(tmp_path / "d.html")
+    assert data["frames"] == 4 * 20 + 1 and data["fps"] == 20  # the controller's rate
+    types = [g["type"] for g in data["geoms"]]
+    # robot A's and robot B's boxes, the floor and the target (a cylinder that moves)
+    assert types.count("box") == 2 * len(seed_bodies["gecko7"].boxes)
+    assert types.count("cylinder") == 1 and types.count("plane") == 1
+    target = next(g for g in data["geoms"] if g["type"] == "cylinder")
+    assert target["body"] >= 0  # drawn where the scenario moves it, frame by frame
+    assert data["replayed"] is None and data["running"] == [] and data["target_angle"] is None
 
 
 def test_without_a_display_the_page_is_written_and_said_so(tmp_path, monkeypatch):

@@ -20,7 +20,7 @@ from tol.genome.io import genome_from_dict, save_genome
 from tol.learn.config import RunConfig, upgrade_stored
 from tol.learn.replay_file import replay_command, scoring_config, write_replay
 from tol.places import EXPORT_FOLDER
-from tol.view.page import write_page
+from tol.view.page import trial_settings, write_page
 from tol.view.record import record_trial
 from tol.view.show import PAGE_SUFFIX
 from tol.view.stored import Watched
@@ -74,7 +74,7 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
                 watched = Watched(build_body(genome), np.array(r["weights"], dtype=float),
                                   run, float(r["fitness"]), r["key"])
                 write_page(tmp / page.name, record_trial(watched.body, watched.params, run),
-                           run, watched.stored, r["simulate"])
+                           trial_settings(run), watched.stored, r["simulate"])
                 r["view"] = str(page)
             r["render"] = replay_command("render", f"{files} -o {shlex.quote(stem + '.webm')}",
                                          sources)

@@ -51,6 +51,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--plot", metavar="OUT.png", default=None, type=output_file(*FIGURE_SUFFIXES))
     p.add_argument("--video", metavar="OUT.webm", default=None, help="film the first repetition",
                    type=output_file(*VIDEO_SUFFIXES))
+    p.add_argument("--view", metavar="OUT.html", default=None, type=output_file(".html"),
+                   help="write the first repetition's 3-D replay page (the target and a "
+                        "second robot included; open it in a browser)")
     p.add_argument("--json", action="store_true")
     add_world_options(p)
     p.set_defaults(func=scenario_command)
@@ -101,9 +104,12 @@ def scenario_command(args: argparse.Namespace) -> None:
         sys.stderr.write(message + "\n")
 
     result = run_study(open_database(args.db), settings, robots, args.run, args.plot,
-                       args.video, log)
+                       args.video, log, view=args.view)
     if args.json:
         print_json(result)
     else:
         for label, g in result["groups"].items():
             print(f"{label}: {brief(g['summary'])}")
+        if "view" in result:
+            print(f"wrote {result['view']}: the first repetition in 3-D; open it in a "
+                  "browser")

@@ -7,7 +7,10 @@ ends when the fixed target is reached (core within ``reach`` of it) or at ``dura
 
 from __future__ import annotations
 
+import contextlib
+import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
@@ -24,6 +27,8 @@ from tol.sim.render import TrialFilm
 from tol.sim.world import add_target, new_world
 from tol.trial.closed_loop import Mover, OracleSensor, SlowSensor, make_agent, run_closed_loop
 from tol.trial.config import TrialConfig
+from tol.view.page import write_page
+from tol.view.record import Poses
 
 SAMPLE_HZ = 10.0  # stored trajectories
 
@@ -80,10 +85,13 @@ def _start(rng: np.random.Generator, settings: Settings, xy: tuple[float, float]
 
 
 def run_repetition(settings: Settings, robots: list[Controller], index: int,
-                   config: TrialConfig | None = None, video: str | None = None) -> Repetition:
+                   config: TrialConfig | None = None, video: str | None = None,
+                   view: str | None = None) -> Repetition:
     """One repetition of a scenario; ``robots`` = [the robot] or [robot A, robot B].
 
-    With ``video`` the run is filmed from a camera that follows the first robot.
+    With ``video`` the run is filmed from a camera that follows the first robot; with
+    ``view`` it is recorded at the controller's rate into a 3-D replay page there
+    (:mod:`tol.view`), the target and the second robot included.
     """
     config = replace(config or TrialConfig(), duration=settings.duration)
     rng = np.random.default_rng([settings.seed, index])
@@ -125,14 +133,30 @@ def run_repetition(settings: Settings, robots: list[Controller], index: int,
         def until(data: mujoco.MjData) -> bool:
             return bool(np.linalg.norm(data.xpos[root, :2] - target_xy) <= settings.reach)
 
-    if video is None:
+    poses = Poses(model) if view is not None else None
+    with contextlib.ExitStack() as stack:
+        steps: list[Callable[[mujoco.MjData, int], None]] = []
+        if video is not None:
+            steps.append(stack.enter_context(TrialFilm(
+                model, sim.robots[0].root, video, config.control_hz, distance=1.6,
+                elevation=-50.0)).capture)
+        if poses is not None:
+            steps.append(poses.capture)
+
+        def each_step(data: mujoco.MjData, k: int) -> None:
+            for capture in steps:
+                capture(data, k)
+
         rec = run_closed_loop(sim, agents, config.steps_per_control, config.control_hz,
-                              movers, until=until)
-    else:
-        with TrialFilm(model, sim.robots[0].root, video, config.control_hz, distance=1.6,
-                       elevation=-50.0) as film:
-            rec = run_closed_loop(sim, agents, config.steps_per_control, config.control_hz,
-                                  movers, on_step=film.capture, until=until)
+                              movers, until=until, on_step=each_step if steps else None,
+                              on_start=None if poses is None else poses.capture)
+    if poses is not None:
+        names = " and ".join(dict.fromkeys(c.body.name for c in followers))
+        write_page(view, poses.recording(
+            poses.last, f"{names}: the {settings.scenario} scenario, repetition {index}",
+            config.control_hz, config.steps_per_control, sim.robots[0].root,
+            f"scenario {settings.scenario}"), "[scenario]\n" + "\n".join(
+                f"{k} = {json.dumps(v)}" for k, v in settings.to_dict().items()))
     step = max(1, round(config.control_hz / SAMPLE_HZ))
     keep = slice(0, None, step)
     rep = Repetition(index, rec.times[keep], [q[keep, :2].copy() for q in rec.qpos],

@@ -37,13 +37,15 @@ def brief(metrics: dict[str, Any]) -> str:
 def run_study(db: Database, settings: list[Settings], robots: list[Controller],
               learning_run: int | None = None, plot: str | Path | None = None,
               video: str | Path | None = None,
-              log: Callable[[str], None] = lambda message: None) -> dict[str, Any]:
+              log: Callable[[str], None] = lambda message: None,
+              view: str | Path | None = None) -> dict[str, Any]:
     """Run ``settings`` (one scenario and sensing; a fixed target: one per side) with
     ``robots`` ([the robot] or, for "double", [robot A, robot B]).
 
     Each repetition is stored as it ends, so an interrupted study keeps what it ran; one
     that fails is logged and the others go on (:mod:`tol.execution.grid`).
-    ``plot`` draws the paper's figure, ``video`` films the first repetition. Returns,
+    ``plot`` draws the paper's figure, ``video`` films the first repetition and ``view``
+    writes its 3-D replay page (:mod:`tol.view`). Returns,
     per group (the target's side, or the scenario's name), the settings, each
     repetition's metrics and their summary.
     """
@@ -58,10 +60,15 @@ def run_study(db: Database, settings: list[Settings], robots: list[Controller],
     jobs = [Job(" ".join(w for w in (scenario, side(s), f"repetition {i}") if w), (s, i))
             for s in settings for i in range(s.reps)]
 
+    viewed = []
+
     def work(task: tuple[Settings, int]) -> Repetition:
         s, i = task
         first = s is settings[0] and i == 0
-        rep = run_repetition(s, robots, i, video=str(video) if video and first else None)
+        rep = run_repetition(s, robots, i, video=str(video) if video and first else None,
+                             view=str(view) if view and first else None)
+        if view and first:
+            viewed.append(str(view))
         store_repetition(db, s, robots[0], rep, learning_run)
         return rep
 
@@ -79,4 +86,6 @@ def run_study(db: Database, settings: list[Settings], robots: list[Controller],
         result["plot"] = str(plot)
     if video:
         result["video"] = str(video)
+    if viewed:  # the first repetition ran to its end: its page is written
+        result["view"] = viewed[0]
     return result

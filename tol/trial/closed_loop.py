@@ -147,10 +147,13 @@ class Recording:
 def run_closed_loop(sim: SimModel, agents: list[Agent], steps_per_control: int,
                     control_hz: float, movers: list[Mover] | None = None,
                     on_step: Callable[[mujoco.MjData, int], None] | None = None,
-                    until: Callable[[mujoco.MjData], bool] | None = None) -> Recording:
+                    until: Callable[[mujoco.MjData], bool] | None = None,
+                    on_start: Callable[[mujoco.MjData], None] | None = None) -> Recording:
     """Run all agents for as many controller steps as their outputs have.
 
-    ``until(data)`` ends the run early (a target reached, say); the recording stops there.
+    ``on_start(data)`` sees the start (t = 0), ``on_step(data, k)`` the state after each
+    controller step; ``until(data)`` ends the run early (a target reached, say); the
+    recording stops there.
     """
     start = time.perf_counter()
     model = sim.model
@@ -160,6 +163,8 @@ def run_closed_loop(sim: SimModel, agents: list[Agent], steps_per_control: int,
     for mover in movers:
         _place(model, data, mover, 0.0)
     mujoco.mj_forward(model, data)
+    if on_start is not None:
+        on_start(data)
     n = min(len(a.outputs) for a in agents)
     times = np.arange(n + 1) / control_hz
     qpos = [np.empty((n + 1, 7)) for _ in agents]

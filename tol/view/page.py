@@ -13,6 +13,7 @@ which the tests read in headless Chromium.
 from __future__ import annotations
 
 import base64
+import html
 import json
 import math
 from dataclasses import replace
@@ -44,12 +45,18 @@ def _encoded(value: Any) -> Any:
     return value
 
 
-def payload(rec: Recording, run: RunConfig, stored: float | None,
+def trial_settings(run: RunConfig) -> str:
+    """A trial's settings as the page lists them: its ``[learning.trial]`` and ``[world]``
+    tables."""
+    return ("[learning.trial]\n" + to_toml(run.learning.trial).strip() + "\n\n[world]\n"
+            + to_toml(run.world).strip())
+
+
+def payload(rec: Recording, settings: str, stored: float | None,
             command: str | None) -> dict[str, Any]:
     """What the page is given, as JSON."""
-    result = rec.result
     return {
-        "robot": rec.robot, "fps": rec.fps, "frames": rec.frames, "stride": rec.stride,
+        "robot": rec.title, "fps": rec.fps, "frames": rec.frames, "stride": rec.stride,
         "timestep": rec.timestep, "bodies": rec.positions.shape[1], "core": rec.core,
         "positions": _b64(rec.positions.astype("<f4")),
         "quats": _b64(np.round(rec.quats * QUAT_SCALE).astype("<i2")),
@@ -58,32 +65,31 @@ def payload(rec: Recording, run: RunConfig, stored: float | None,
                    "pos": g.pos, "quat": g.quat,
                    **{k: _encoded(v) for k, v in g.extra.items()}} for g in rec.geoms],
         "running": rec.running, "task": rec.task, "target_angle": rec.target_angle,
-        "replayed": None if result.failed else result.value, "failure": result.failure,
-        "stored": stored, "command": command, "duration": result.sim_seconds,
-        "settings": to_toml(run.learning.trial).strip() + "\n\n[world]\n"
-                    + to_toml(run.world).strip(),
+        "replayed": rec.fitness, "failure": rec.failure, "stored": stored,
+        "command": command, "duration": rec.duration, "settings": settings,
     }
 
 
-def page_text(rec: Recording, run: RunConfig, stored: float | None = None,
+def page_text(rec: Recording, settings: str, stored: float | None = None,
               command: str | None = None) -> str:
     """The replay page of a recording, as one HTML document."""
-    data = json.dumps(payload(rec, run, stored, command), separators=(",", ":"),
+    data = json.dumps(payload(rec, settings, stored, command), separators=(",", ":"),
                       allow_nan=False).replace("</", "<\\/")
     template = (HERE / "replay.html").read_text(encoding="utf-8")
     three = (HERE / "three.min.js").read_text(encoding="utf-8").replace("</script", "<\\/script")
-    return (template.replace("@@TITLE@@", f"{rec.robot}: 3-D replay")
+    return (template.replace("@@TITLE@@", html.escape(f"{rec.title}: 3-D replay"))
             .replace("@@THREE@@", three).replace("@@DATA@@", data))
 
 
-def write_page(path: str | Path, rec: Recording, run: RunConfig, stored: float | None = None,
+def write_page(path: str | Path, rec: Recording, settings: str, stored: float | None = None,
                command: str | None = None) -> Path:
-    """Write the replay page to ``path`` (atomically); one line, nothing written, if it
-    would be larger than :data:`MAX_PAGE_BYTES`, with the frame rate that would fit."""
-    text = page_text(rec, run, stored, command)
+    """Write the replay page to ``path`` (atomically); ``settings`` is the text the page
+    lists as the run's settings. One line, nothing written, if it would be larger than
+    :data:`MAX_PAGE_BYTES`, with the frame rate that would fit."""
+    text = page_text(rec, settings, stored, command)
     size = len(text.encode("utf-8"))
     if size > MAX_PAGE_BYTES:
-        fixed = len(page_text(_one_frame(rec), run, stored, command).encode("utf-8"))
+        fixed = len(page_text(_one_frame(rec), settings, stored, command).encode("utf-8"))
         fits = rec.fps * (MAX_PAGE_BYTES - fixed) / max(size - fixed, 1)
         raise InputError(f"the replay page would be {size / 2**20:.1f} MB, more than the "
                          f"{MAX_PAGE_BYTES / 2**20:.0f} MB a page may have: record fewer "

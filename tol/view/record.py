@@ -20,7 +20,6 @@ from tol.body.layout import Body
 from tol.errors import InputError
 from tol.learn.config import RunConfig
 from tol.trial.evaluate import Evaluator, Replayed
-from tol.trial.result import TrialResult
 from tol.view import DEFAULT_FPS, MAX_FPS
 
 RUNNING_POINTS = 120  # moments at which the fitness so far is scored
@@ -45,11 +44,12 @@ class Geom:
 
 @dataclass(frozen=True)
 class Recording:
-    """A trial ready to draw: ``positions`` (F, B, 3) and ``quats`` (F, B, 4, w first)
+    """A run ready to draw: ``positions`` (F, B, 3) and ``quats`` (F, B, 4, w first)
     of the B moving bodies at F frames ``1 / fps`` s apart from t = 0; ``core`` is the
-    index of the robot's core among them; ``running`` the (time, fitness so far) pairs."""
+    index of the (first) robot's core among them; ``running`` the (time, fitness so far)
+    pairs; ``fitness`` the replayed fitness (None: failed, or a run without one)."""
 
-    robot: str
+    title: str
     fps: float
     stride: int
     timestep: float
@@ -58,13 +58,18 @@ class Recording:
     core: int
     geoms: tuple[Geom, ...]
     running: tuple[tuple[float, float], ...]
-    result: TrialResult
-    target_angle: float
+    fitness: float | None
+    failure: str | None
+    target_angle: float | None
     task: str
 
     @property
     def frames(self) -> int:
         return len(self.positions)
+
+    @property
+    def duration(self) -> float:
+        return (self.frames - 1) / self.fps
 
 
 def check_fps(fps: float) -> float:
@@ -72,6 +77,40 @@ def check_fps(fps: float) -> float:
     if not (isinstance(fps, int | float) and math.isfinite(fps) and 0 < fps <= MAX_FPS):
         raise InputError(f"--fps: a frame rate above 0 and at most {MAX_FPS:g}, got {fps!r}")
     return float(fps)
+
+
+class Poses:
+    """The poses of a model's moving bodies (those with a joint above them, and mocap
+    bodies such as a target that scripts move), captured frame by frame."""
+
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self.model = model
+        self.bodies = [b for b in range(1, model.nbody)
+                       if model.body_weldid[b] != 0 or model.body_mocapid[b] >= 0]
+        self.index = {b: i for i, b in enumerate(self.bodies)}
+        self.positions: list[np.ndarray] = []
+        self.quats: list[np.ndarray] = []
+        self.last: mujoco.MjData | None = None  # the data last captured
+
+    def capture(self, data: mujoco.MjData, step: int | None = None) -> None:
+        """The poses in ``data`` now (its kinematics computed)."""
+        self.last = data
+        self.positions.append(data.xpos[self.bodies].copy())
+        self.quats.append(data.xquat[self.bodies].copy())
+
+    def geoms(self, data: mujoco.MjData) -> tuple[Geom, ...]:
+        """The visible geoms, static ones where ``data`` has them."""
+        return tuple(g for g in (_geom(self.model, data, i, self.index)
+                                 for i in range(self.model.ngeom)) if g is not None)
+
+    def recording(self, data: mujoco.MjData, title: str, fps: float, stride: int,
+                  core_body: int, task: str, fitness: float | None = None,
+                  failure: str | None = None, target_angle: float | None = None,
+                  running: tuple[tuple[float, float], ...] = ()) -> Recording:
+        return Recording(title, fps, stride, float(self.model.opt.timestep),
+                         np.array(self.positions), np.array(self.quats),
+                         self.index[core_body], self.geoms(data), running, fitness, failure,
+                         target_angle, task)
 
 
 def record_trial(body: Body, params: np.ndarray, run: RunConfig,
@@ -85,24 +124,20 @@ def record_trial(body: Body, params: np.ndarray, run: RunConfig,
     dt = float(model.opt.timestep)
     stride = max(1, round(1.0 / (fps * dt)))
     states = np.vstack([replayed.scene.initial[None, :], replayed.states[stride - 1::stride]])
-    moving = [b for b in range(1, model.nbody) if model.body_weldid[b] != 0]
-    index = {b: i for i, b in enumerate(moving)}
     data = mujoco.MjData(model)
-    positions = np.empty((len(states), len(moving), 3))
-    quats = np.empty((len(states), len(moving), 4))
-    for f, state in enumerate(states):
+    poses = Poses(model)
+    for state in states:
         data.qpos[:] = state[1: 1 + model.nq]
         mujoco.mj_kinematics(model, data)
-        positions[f] = data.xpos[moving]
-        quats[f] = data.xquat[moving]
+        poses.capture(data)
     data.qpos[:] = replayed.scene.initial[1: 1 + model.nq]
     mujoco.mj_kinematics(model, data)
-    geoms = tuple(g for g in (_geom(model, data, i, index) for i in range(model.ngeom))
-                  if g is not None)
-    return Recording(body.name, 1.0 / (stride * dt), stride, dt, positions, quats,
-                     index[replayed.scene.sim.robot.root], geoms,
-                     running_fitness(evaluator, replayed), replayed.result,
-                     float(run.world.target_angle), run.world.task)
+    result = replayed.result
+    return poses.recording(data, body.name, 1.0 / (stride * dt), stride,
+                           replayed.scene.sim.robot.root, run.world.task,
+                           None if result.failed else result.value, result.failure,
+                           float(run.world.target_angle),
+                           running_fitness(evaluator, replayed))
 
 
 def running_fitness(evaluator: Evaluator, replayed: Replayed

@@ -9,7 +9,7 @@ from pathlib import Path
 from tol.files import file_stem, writable_output
 from tol.view import DEFAULT_FPS
 from tol.view.native import has_display, watch_live
-from tol.view.page import write_page
+from tol.view.page import trial_settings, write_page
 from tol.view.record import check_fps, record_trial
 from tol.view.stored import Watched
 
@@ -41,7 +41,5 @@ def view(watched: Watched, page: str | Path | None = None, fps: float = DEFAULT_
         return Shown(None, watch_live(watched), watched.stored)
     path = writable_output(page or default_page(watched))
     rec = record_trial(watched.body, watched.params, watched.run, fps)
-    write_page(path, rec, watched.run, watched.stored, command)
-    result = rec.result
-    return Shown(path, None if result.failed else result.value, watched.stored,
-                 result.failure)
+    write_page(path, rec, trial_settings(watched.run), watched.stored, command)
+    return Shown(path, rec.fitness, watched.stored, rec.failure)
