@@ -90,3 +90,43 @@ def test_help_imports_nothing_heavy():
                          cwd=Path(ROOT), timeout=120)
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip() == "[]"
+
+
+def _leaves(parser, prefix=()):
+    """Every command of the parser (``db best``, ...) and its parser."""
+    import argparse
+
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                nested = any(isinstance(a, argparse._SubParsersAction) for a in sub._actions)
+                if nested:
+                    yield from _leaves(sub, (*prefix, name))
+                else:
+                    yield " ".join((*prefix, name)), sub
+
+
+def test_every_command_says_what_it_does_and_every_option_what_it_means():
+    import argparse
+
+    from tol.cli.main import build_parser
+
+    missing = []
+    for name, sub in _leaves(build_parser()):
+        if not sub.description:
+            missing.append(f"{name}: no description")
+        missing += [f"{name} {a.option_strings or a.dest}: no help" for a in sub._actions
+                    if a.help is None and not isinstance(a, argparse._HelpAction)]
+    assert missing == []
+    assert len(list(_leaves(build_parser()))) > 20  # the walk reaches the commands
+
+
+def test_a_set_key_outside_the_commands_scope_is_refused_naming_the_scope(tmp_path):
+    from tests.cli import assert_refused, tol
+
+    assert_refused(tol("simulate", "gecko7", "--set", "learning.bo.kappa=2.0", cwd=tmp_path),
+                   "learning.bo.kappa is not a key this command uses",
+                   "learning.trial.*, world.*")
+    assert_refused(tol("body", "picture", "gecko7", "-o", "x.png", "--set",
+                       "learning.trial.duration=5", cwd=tmp_path), "world.*")
+    assert not list(tmp_path.iterdir())

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from tol.bench import REPS
-from tol.cli.common import add_setting, configured, print_json, read_genome
+from tol.cli.common import add_json_option, add_setting, configured, print_json, read_genome
 from tol.errors import InputError
 from tol.genome.io import SEED_ROBOTS
 from tol.trial.config import TrialConfig
@@ -29,7 +29,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="also rank the gaits the learning runs of this database found "
                         "(five trials of each run, over its range of fitness) against the "
                         "reference: the fidelity that matters for learning")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(p)
     p.set_defaults(func=bench)
 
 

@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 
 from tol.body import build_body, frame_of_reference
-from tol.cli.common import add_set_option, configured, print_json, read_genome
+from tol.cli.common import add_json_option, add_set_option, configured, print_json, read_genome
 from tol.errors import InputError
 from tol.files import PICTURE_SUFFIXES, output_file, write_atomic
 from tol.genome.io import revolve_genome, save_genome
 from tol.sim.render import PICTURE_SIZE, check_size
+
+GENOME_HELP = "genome file (.json or Revolve .yaml) or a shipped genome's name (spider9)"
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -20,32 +22,34 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = cmds.add_parser("info", help="counts, frame of reference and CPG size of a genome",
                         description="Print a genome's modules, joints (with their place in "
                                     "the frame of reference) and the number of CPG weights.")
-    p.add_argument("genome", metavar="GENOME", help="genome file (.json or Revolve .yaml) "
-                                                   "or a shipped genome's name (spider9)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("genome", metavar="GENOME", help=GENOME_HELP)
+    add_json_option(p)
     p.set_defaults(func=info)
 
     p = cmds.add_parser("import-revolve", help="convert a Revolve robot YAML file",
                         description="Convert a Revolve robot YAML file into a tol genome.")
-    p.add_argument("yaml", metavar="FILE.yaml")
+    p.add_argument("yaml", metavar="FILE.yaml", help="a Revolve robot file (body: core, children)")
     p.add_argument("-o", "--output", required=True, metavar="FILE.json",
-                   type=output_file(".json"))
+                   type=output_file(".json"), help="the tol genome file to write")
     p.set_defaults(func=import_revolve)
 
     p = cmds.add_parser("export", help="write the MuJoCo model of a genome",
                         description="Write a genome's MuJoCo model (world and robot) as MJCF.")
-    p.add_argument("genome", metavar="GENOME")
-    p.add_argument("--mjcf", required=True, metavar="OUT.xml", type=output_file())
+    p.add_argument("genome", metavar="GENOME", help=GENOME_HELP)
+    p.add_argument("--mjcf", required=True, metavar="OUT.xml", type=output_file(),
+                   help="the MJCF file to write (checked to compile back to the same model)")
     add_world_options(p)
     p.set_defaults(func=export)
 
     p = cmds.add_parser("picture", help="render a genome's body to PNG (offscreen)",
                         description="Render the robot offscreen to a PNG file.")
-    p.add_argument("genome", metavar="GENOME")
+    p.add_argument("genome", metavar="GENOME", help=GENOME_HELP)
     p.add_argument("-o", "--output", required=True, metavar="OUT.png",
-                   type=output_file(*PICTURE_SUFFIXES))
-    p.add_argument("--width", type=int, default=PICTURE_SIZE[0])
-    p.add_argument("--height", type=int, default=PICTURE_SIZE[1])
+                   type=output_file(*PICTURE_SUFFIXES), help="the picture to write")
+    p.add_argument("--width", type=int, default=PICTURE_SIZE[0],
+                   help=f"in pixels (default {PICTURE_SIZE[0]})")
+    p.add_argument("--height", type=int, default=PICTURE_SIZE[1],
+                   help=f"in pixels (default {PICTURE_SIZE[1]})")
     add_world_options(p)
     p.set_defaults(func=picture)
 
@@ -55,7 +59,7 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", metavar="FILE.toml", default=None,
                    help="take the [world] table of an experiment, comparison or exported "
                         "trial file (its terrain); --set overrides it")
-    add_set_option(p, "world (world.*)")
+    add_set_option(p, "world", ("world.",), "world.terrain=hills")
 
 
 def world_of(args: argparse.Namespace):

@@ -97,9 +97,19 @@ def add_execution_options(p: argparse.ArgumentParser, root: type) -> None:
                     **({"metavar": "ADDRESS"} if flag == "--address" else {}))
 
 
-def add_set_option(p: argparse.ArgumentParser, what: str) -> None:
+def add_set_option(p: argparse.ArgumentParser, what: str, scope: tuple[str, ...] = (),
+                   example: str = "learning.bo.kappa=2.0") -> None:
+    """``--set KEY=VALUE``: any key of ``what``; with ``scope`` (key prefixes such as
+    ``world.``) a key outside it is refused, since the command would ignore it."""
+    within = f" ({_keys(scope)})" if scope else ""
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help=f"set any key of the {what} (e.g. learning.bo.kappa=2.0); repeatable")
+                   help=f"set any key of the {what}{within} (e.g. {example}); repeatable")
+    p.set_defaults(set_scope=scope)
+
+
+def _keys(scope: tuple[str, ...]) -> str:
+    """Key prefixes as help shows them: ``world.*``, or a single key as it is."""
+    return ", ".join(k + "*" if k.endswith(".") else k for k in scope)
 
 
 def settings_given(args: argparse.Namespace, flags: dict[str, str],
@@ -111,10 +121,14 @@ def settings_given(args: argparse.Namespace, flags: dict[str, str],
         value = getattr(args, flag.lstrip("-").replace("-", "_"))
         if value is not None:
             out[key] = value
+    scope = getattr(args, "set_scope", ())
     for item in getattr(args, "set", []) if sets else []:
         key, sep, text = item.partition("=")
         if not sep or not key.strip():
             raise ConfigError("--set", f"expected KEY=VALUE, got {item!r}")
+        if scope and not key.strip().startswith(scope):
+            raise ConfigError("--set", f"{key.strip()} is not a key this command uses (it "
+                              f"takes {_keys(scope)})")
         out[key.strip()] = parse_value(text.strip())
     return out
 
@@ -131,6 +145,23 @@ def configured(node: N, args: argparse.Namespace, flags: dict[str, str],
         if named:
             raise ConfigError(named[0], e.message) from None
         raise
+
+
+def add_database(p: argparse.ArgumentParser) -> None:
+    """DB, the one positional every command that reads stored results takes."""
+    p.add_argument("db", metavar="DB", help="the database: a SQLite file (database/quick.db) "
+                                            "or a URL (postgresql://user@host/name)")
+
+
+def add_experiment_option(p: argparse.ArgumentParser) -> None:
+    """``--experiment ID``: which experiment of a database (default: the latest)."""
+    p.add_argument("--experiment", type=int, default=None, metavar="ID",
+                   help="the experiment's id in the database (default: the latest)")
+
+
+def add_json_option(p: argparse.ArgumentParser, what: str = "one JSON object") -> None:
+    """``--json``: print ``what`` instead of text, for scripts."""
+    p.add_argument("--json", action="store_true", help=f"print {what} instead of text")
 
 
 def add_accept_option(p: argparse.ArgumentParser) -> None:

@@ -9,6 +9,7 @@ from tol.cli.common import (
     EXECUTION_FLAGS,
     add_accept_option,
     add_execution_options,
+    add_json_option,
     add_power_option,
     add_set_option,
     configured,
@@ -27,12 +28,13 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Run (or continue) the BEA vs BO vs EA comparison of a "
                                    "comparison file and write its table (Markdown, CSV) and "
                                    "one figure per robot.")
-    p.add_argument("experiment", metavar="COMPARISON.toml")
+    p.add_argument("experiment", metavar="COMPARISON.toml",
+                   help="a comparison file, or a shipped one's name (bea_vs_bo_vs_ea)")
     add_execution_options(p, ComparisonConfig)
-    add_set_option(p, "comparison (compare.*, learning.*, world.*, execution.*)")
+    add_set_option(p, "comparison", ("compare.", "learning.", "world.", "execution."))
     p.add_argument("--report-only", action="store_true",
                    help="only write the report from the runs already stored")
-    p.add_argument("--json", action="store_true", help="print the table as JSON")
+    add_json_option(p, "the table")
     add_accept_option(p)
     add_power_option(p)
     p.set_defaults(func=compare)

@@ -13,7 +13,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "--defaults the default experiment with a comment on each "
                                    "key.")
     what = p.add_mutually_exclusive_group(required=True)
-    what.add_argument("experiment", nargs="?", metavar="EXPERIMENT.toml")
+    what.add_argument("experiment", nargs="?", metavar="EXPERIMENT.toml",
+                      help="the file to check and print with every default filled in")
     what.add_argument("--defaults", action="store_true",
                       help="the default experiment, commented: the template to copy")
     p.set_defaults(func=config_command)

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from tol.cli.common import add_accept_option, print_json
+from tol.cli.common import (
+    add_accept_option,
+    add_database,
+    add_experiment_option,
+    add_json_option,
+    print_json,
+)
 from tol.db.queries import BEST_N
 from tol.db.tables import FORMATS
 from tol.errors import InputError
@@ -19,25 +25,36 @@ def register(sub: argparse._SubParsersAction) -> None:
     cmds = p.add_subparsers(dest="db_command", required=True, metavar="COMMAND")
 
     q = cmds.add_parser("summary", help="size, best, mean, median fitness and diversity per "
-                                        "generation")
-    q.add_argument("db", metavar="DB")
-    q.add_argument("--experiment", type=int, default=None, help="default: the latest")
-    q.add_argument("--json", action="store_true")
+                                        "generation",
+                        description="Print an experiment's table by generation: population, "
+                                    "newborns, best, mean and median fitness, morphological "
+                                    "diversity and what its mode adds (coverage and QD-score "
+                                    "under MAP-Elites).")
+    add_database(q)
+    add_experiment_option(q)
+    add_json_option(q)
     q.set_defaults(func=summary_command)
 
-    q = cmds.add_parser("lineage", help="an individual's ancestors back to generation 0")
-    q.add_argument("db", metavar="DB")
+    q = cmds.add_parser("lineage", help="an individual's ancestors back to generation 0",
+                        description="Print an individual's ancestry as a tree: each ancestor "
+                                    "with its fitness, body and how it was born, back to "
+                                    "generation 0.")
+    add_database(q)
     q.add_argument("individual", metavar="INDIVIDUAL", help="database id or key (g3-i2)")
-    q.add_argument("--experiment", type=int, default=None)
+    add_experiment_option(q)
     q.add_argument("--plot", metavar="OUT.png", default=None, type=output_file(*FIGURE_SUFFIXES),
                    help="also draw the ancestry, one row per generation")
-    q.add_argument("--json", action="store_true")
+    add_json_option(q)
     q.set_defaults(func=lineage_command)
 
-    q = cmds.add_parser("best", help="the best individuals, with files to replay them")
-    q.add_argument("db", metavar="DB")
+    q = cmds.add_parser("best", help="the best individuals, with files to replay them",
+                        description="List an experiment's best individuals and write each "
+                                    "one's replay file and genome, with the tol simulate and "
+                                    "tol render commands that replay them (and with --view a "
+                                    "3-D replay page).")
+    add_database(q)
     q.add_argument("-n", type=int, default=BEST_N, help=f"how many (default {BEST_N})")
-    q.add_argument("--experiment", type=int, default=None)
+    add_experiment_option(q)
     q.add_argument("--export", metavar="DIR", default=None,
                    help="write each one's replay and genome files here (default: "
                         f"{EXPORT_FOLDER.format(db='<database>-<hash>', id='<id>')}, in the "
@@ -48,25 +65,28 @@ def register(sub: argparse._SubParsersAction) -> None:
     q.add_argument("--view", action="store_true",
                    help="also write each one's 3-D replay page (KEY.view.html: open it in a "
                         "browser, no network needed)")
-    q.add_argument("--json", action="store_true")
+    add_json_option(q)
     add_accept_option(q)
     q.set_defaults(func=best_command)
 
+    from tol.db.models import Base
+
+    tables = [t.name for t in Base.metadata.sorted_tables]
     q = cmds.add_parser("export", help="every table as CSV or Parquet files, for pandas",
-                        description="Write every table of the database (experiments, "
-                                    "individuals, population, learning runs, trials, genomes, "
-                                    "scenario runs) as DIR/TABLE.csv or DIR/TABLE.parquet.")
-    q.add_argument("db", metavar="DB")
+                        description=f"Write every table of the database ({', '.join(tables)}) "
+                                    "as DIR/TABLE.csv or DIR/TABLE.parquet.")
+    add_database(q)
     q.add_argument("--format", choices=FORMATS, default=FORMATS[0],
                    help=f"(default: {FORMATS[0]}; parquet needs pip install 'tol[parquet]')")
-    q.add_argument("-o", "--output", metavar="DIR", required=True)
-    q.add_argument("--json", action="store_true", help="print the rows per table as JSON")
+    q.add_argument("-o", "--output", metavar="DIR", required=True,
+                   help="the folder to write the tables into")
+    add_json_option(q, "the rows per table")
     q.set_defaults(func=export_command)
 
     q = cmds.add_parser("upgrade", help="migrate a database written by an older tol",
                         description="Bring a database to this tol's schema version, in one "
                                     "transaction; a database already at it is left alone.")
-    q.add_argument("db", metavar="DB")
+    add_database(q)
     q.set_defaults(func=upgrade_command)
 
 

@@ -9,6 +9,7 @@ from tol.cli.common import (
     EXECUTION_FLAGS,
     add_accept_option,
     add_execution_options,
+    add_json_option,
     add_set_option,
     add_setting,
     configured,
@@ -27,7 +28,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Evolve bodies and brains: every newborn learns to walk "
                                    "(BEA by default), the fittest mate. Everything goes to "
                                    "the lineage database; --resume continues a killed run.")
-    p.add_argument("experiment", metavar="EXPERIMENT.toml")
+    p.add_argument("experiment", metavar="EXPERIMENT.toml",
+                   help="an experiment file, or a shipped one's name (quick)")
     add_setting(p, "--population", ExperimentConfig, "population.size", from_file=True,
                 type=int, help="population size and newborns per generation")
     for flag, key in FLAGS.items():
@@ -42,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="with --resume: refuse if this machine's package versions (tol, "
                         "MuJoCo, NumPy, SciPy, scikit-learn, pycma) differ from the run's")
     p.add_argument("--quiet", action="store_true", help="only the final summary")
-    p.add_argument("--json", action="store_true", help="print the summary as JSON")
+    add_json_option(p, "the summary")
     add_accept_option(p)
     p.set_defaults(func=evolve_command)
 

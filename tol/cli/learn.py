@@ -9,6 +9,7 @@ import sys
 
 from tol.cli.common import (
     add_accept_option,
+    add_json_option,
     add_set_option,
     add_setting,
     configured,
@@ -48,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "comparison file; options given here override them")
     for flag, key in RUN_FLAGS.items():
         add_setting(p, flag, RunConfig, key, metavar=_METAVARS.get(flag))
-    add_set_option(p, "learning run (learning.*, world.*)")
+    add_set_option(p, "learning run", ("learning.", "world.", "seed", "body."))
     p.add_argument("--db", metavar="URL", default=None,
                    help=f"database URL or SQLite file (default {DEFAULT_FILE}, in the "
                         "working directory)")
@@ -64,7 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="also write the best controller as a replay file (genome, weights, the "
                         "trial's settings: tol simulate FILE scores it again)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--json", action="store_true", help="print one JSON object at the end")
+    add_json_option(p, "one JSON object at the end")
     add_accept_option(p)
     p.set_defaults(func=learn_command)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from tol.cli.common import add_database, add_experiment_option
 from tol.db.queries import BEST_N
 
 
@@ -16,9 +17,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "learning curve and (--video) gait video, and the "
                                    "commands that replay the best. Open it in a browser; no "
                                    "server needed.")
-    p.add_argument("db", metavar="DB")
-    p.add_argument("-o", "--output", metavar="DIR", required=True)
-    p.add_argument("--experiment", type=int, default=None, help="default: the latest")
+    add_database(p)
+    p.add_argument("-o", "--output", metavar="DIR", required=True,
+                   help="the folder to write (replaced whole; a file of yours in it is never "
+                        "lost)")
+    add_experiment_option(p)
     p.add_argument("-n", type=int, default=BEST_N, help=f"best individuals shown "
                                                         f"(default {BEST_N})")
     p.add_argument("--video", action="store_true",

@@ -8,7 +8,7 @@ import sys
 
 from tol.brain.steering import BETA_DEG
 from tol.cli.body import add_world_options, world_of
-from tol.cli.common import add_setting, configured, print_json, read_genome
+from tol.cli.common import add_json_option, add_setting, configured, print_json, read_genome
 from tol.config import choices
 from tol.db.session import DEFAULT_FILE
 from tol.errors import InputError
@@ -28,8 +28,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "left), 'double' (robot A follows a moving target, robot B "
                                    "follows robot A). Prints per-repetition metrics and their "
                                    "summary, stores the runs, and draws the paper's figure.")
-    p.add_argument("scenario", choices=choices(Settings, "scenario"))
-    p.add_argument("--robot", required=True, metavar="GENOME")
+    p.add_argument("scenario", choices=choices(Settings, "scenario"), help="which scenario")
+    p.add_argument("--robot", required=True, metavar="GENOME",
+                   help="the robot (robot A of double): a genome file or a seed robot's name")
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--weights", metavar="FILE", help="controller file (e.g. from tol learn -o)")
     src.add_argument("--run", type=int, metavar="RUN_ID", help="a stored learning run's best")
@@ -42,19 +43,21 @@ def register(sub: argparse._SubParsersAction) -> None:
                         f"+-{BETA_DEG})")
     p.add_argument("--follower", metavar="GENOME", default=None,
                    help="double: robot B (default: the same robot)")
-    p.add_argument("--follower-weights", metavar="FILE", default=None)
+    p.add_argument("--follower-weights", metavar="FILE", default=None,
+                   help="double: robot B's controller file")
     for flag in ("--reps", "--duration", "--seed", "--sensing", "--camera-hz"):
         add_setting(p, flag, Settings, FLAGS[flag])
     p.add_argument("--db", metavar="URL", default=None,
                    help=f"where runs are stored (default {DEFAULT_FILE}, in the working "
                         "directory)")
-    p.add_argument("--plot", metavar="OUT.png", default=None, type=output_file(*FIGURE_SUFFIXES))
+    p.add_argument("--plot", metavar="OUT.png", default=None, type=output_file(*FIGURE_SUFFIXES),
+                   help="draw the paper's figure of the runs")
     p.add_argument("--video", metavar="OUT.webm", default=None, help="film the first repetition",
                    type=output_file(*VIDEO_SUFFIXES))
     p.add_argument("--view", metavar="OUT.html", default=None, type=output_file(".html"),
                    help="write the first repetition's 3-D replay page (the target and a "
                         "second robot included; open it in a browser)")
-    p.add_argument("--json", action="store_true")
+    add_json_option(p)
     add_world_options(p)
     p.set_defaults(func=scenario_command)
 

@@ -9,6 +9,7 @@ from tol.cli.common import (
     EXECUTION_FLAGS,
     add_accept_option,
     add_execution_options,
+    add_json_option,
     add_power_option,
     configured,
     interrupted,
@@ -26,11 +27,12 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "for every seed, then write a table and figures per "
                                    "generation: best and mean fitness, the learning delta, "
                                    "body traits, with bands over the seeds.")
-    p.add_argument("study", metavar="STUDY.toml")
+    p.add_argument("study", metavar="STUDY.toml",
+                   help="a study file, or a shipped one's name (terrain)")
     add_execution_options(p, StudyConfig)
     p.add_argument("--report-only", action="store_true",
                    help="only write the report from the repetitions already stored")
-    p.add_argument("--json", action="store_true", help="print the rows as JSON")
+    add_json_option(p, "the rows")
     add_accept_option(p)
     add_power_option(p)
     p.set_defaults(func=study_command)

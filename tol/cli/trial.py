@@ -11,6 +11,7 @@ from tol.body import build_body
 from tol.brain.brains import resolve_brain
 from tol.cli.common import (
     add_accept_option,
+    add_json_option,
     add_set_option,
     add_setting,
     configured,
@@ -42,7 +43,8 @@ def add_controller_args(p: argparse.ArgumentParser) -> None:
                    help="take the [learning.trial] and [world] tables of an experiment, "
                         "comparison or exported trial file; options given here override them")
     add_setting(p, "--duration", RunConfig, TRIAL_FLAGS["--duration"], metavar="S")
-    add_set_option(p, "trial and its world (learning.trial.*, world.*)")
+    add_set_option(p, "trial and its world", ("learning.trial.", "world."),
+                   "world.terrain=hills")
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -51,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    "with the directed-locomotion fitness.")
     add_controller_args(p)
     add_setting(p, "--target-angle", RunConfig, TRIAL_FLAGS["--target-angle"], metavar="DEG")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(p)
     add_accept_option(p)
     p.set_defaults(func=simulate)
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from tol.cli.common import print_json
+from tol.cli.common import add_json_option, print_json
 from tol.config import check_seed
 from tol.errors import InputError
 from tol.files import writable_output
@@ -37,7 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     out.add_argument("-o", "--output", metavar="FILE.npz", help="where to write the model")
     out.add_argument("--install", action="store_true",
                      help="overwrite the model shipped with the package")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(p)
     p.set_defaults(func=train)
 
     p = cmds.add_parser(
@@ -52,7 +52,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help=f"held-out scenes per kind (default {EVAL_SCENES})")
     p.add_argument("--kind", choices=KINDS, action="append",
                    help="evaluate only this kind (repeatable; default both)")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
+    add_json_option(p)
     p.set_defaults(func=evaluate)
 
 
