@@ -258,6 +258,8 @@ def from_dict(cls: type[N], data: Any, where: str = "") -> N:
         if key not in known:
             raise ConfigError(path, f"unknown key (known here: {', '.join(sorted(known))})")
         hint = hints(cls)[key]
+        if is_node(hint) and isinstance(value, str) and hasattr(hint, "named"):
+            value = to_dict(hint.named(value, path))  # a named profile: its whole table
         kwargs[key] = from_dict(hint, value, path) if is_node(hint) else value
     try:
         return cls(**kwargs)
@@ -295,8 +297,9 @@ def override(node: N, changes: dict[str, Any]) -> N:
             table = table[part]
             if not isinstance(table, dict):
                 raise ConfigError(path, "is a value, not a table")
-        if isinstance(table.get(last), dict):
-            raise ConfigError(dotted, "is a table: set its keys one by one")
+        if isinstance(table.get(last), dict) and not isinstance(value, str):
+            raise ConfigError(dotted, "is a table: set its keys one by one (or name a "
+                              "profile, where the table has them)")
         table[last] = value
     return from_dict(type(node), data)
 

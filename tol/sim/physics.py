@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
-from tol.config import Node, setting
+from tol.config import ConfigError, Node, setting
 
 if TYPE_CHECKING:
     import mujoco
@@ -18,7 +18,7 @@ if TYPE_CHECKING:
 
 @dataclass(frozen=True)
 class Physics(Node):
-    """How MuJoCo advances the world."""
+    """How MuJoCo advances the world; or name a profile in its place (physics = "fast")."""
 
     timestep: float = setting(0.0025, "seconds per physics step", positive=True,
                               low=1e-5, high=0.1)
@@ -40,6 +40,15 @@ class Physics(Node):
     islands: bool = setting(False, "constraint island discovery")
     # a link has at most a few boxes: its BVH costs more than it saves
     midphase: bool = setting(False, "midphase collision pruning (BVH)")
+
+    @classmethod
+    def named(cls, name: str, key: str = "physics") -> Physics:
+        """The profile ``name`` (``physics = "fast"`` in a file, ``--set
+        learning.trial.physics=fast``): its whole table, stored as such with every run."""
+        if name not in PHYSICS_PROFILES:
+            raise ConfigError(key, f"unknown physics profile {name!r} (known: "
+                              f"{', '.join(PHYSICS_PROFILES)}; or a table of settings)")
+        return PHYSICS_PROFILES[name]
 
     def apply(self, spec: mujoco.MjSpec) -> None:
         """Write these settings into a spec's options."""
@@ -65,3 +74,5 @@ class Physics(Node):
 
 DEFAULT_PHYSICS = Physics()
 REFERENCE_PHYSICS = Physics(timestep=0.001, integrator="RK4")
+# The profiles a file may name instead of a table.
+PHYSICS_PROFILES = {"default": DEFAULT_PHYSICS, "reference": REFERENCE_PHYSICS}

@@ -12,7 +12,7 @@ from tol.brain.cpg import CPGUpdate
 from tol.config import MAX_SEED, ConfigError, Node, flatten, override, setting, tables_after
 from tol.errors import InputError
 from tol.plugins import is_user_name
-from tol.sim.physics import Physics
+from tol.sim.physics import PHYSICS_PROFILES, Physics
 from tol.sim.world import TERRAINS, check_builder, check_terrain_name, ground_of, terrain_tables
 from tol.trial.task import TASKS, check_task_name, resolve_task
 
@@ -38,7 +38,8 @@ class TrialConfig(Node):
     brain: str = setting(DEFAULT_BRAIN, "the controller: "
                          f"{', '.join(map(repr, BRAINS.names()))} or 'module:Name' for your "
                          "own (see tol.brain.brains)")
-    physics: Physics = setting(Physics, "how MuJoCo advances the world")
+    physics: Physics = setting(Physics, "how MuJoCo advances the world: this table, or a "
+                               f"profile's name ({', '.join(PHYSICS_PROFILES)})")
 
     def check(self) -> None:
         try:
