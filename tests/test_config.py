@@ -292,3 +292,16 @@ def test_names_never_become_paths_outside_their_folders(tmp_path):
     cmp = tmp_path / "c.toml"
     cmp.write_text('[compare]\nname = "../up"\nrobots = ["gecko7"]\n')
     assert str(load_comparison(cmp).output) == "experiments/results/_up"
+
+
+def test_a_physics_profile_is_named_in_place_of_its_table(tmp_path):
+    from tol.sim.physics import PHYSICS_PROFILES
+
+    file = tmp_path / "p.toml"
+    file.write_text('[learning.trial]\nphysics = "reference"\n')
+    run = load_learning(file)
+    assert run.learning.trial.physics == PHYSICS_PROFILES["reference"]  # stored whole
+    assert to_dict(run)["learning"]["trial"]["physics"]["integrator"] == "RK4"
+    file.write_text('[learning.trial]\nphysics = "quick"\n')
+    assert_refused(tol("config", file), "learning.trial.physics: unknown physics profile "
+                   "'quick' (known: " + ", ".join(PHYSICS_PROFILES))
