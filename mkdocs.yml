@@ -57,5 +57,10 @@ plugins:
           options:
             show_source: false
             members_order: source
+            show_root_heading: true
+            show_root_full_path: true
+            show_signature_annotations: true
+            separate_signature: true
+            heading_level: 3
 hooks:
   - docs/hooks.py

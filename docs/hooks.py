@@ -329,6 +329,15 @@ PARTS = {"parts": _parts, "cli": _cli, "settings": _settings, "schema": _schema,
 SERVED = (".png", ".svg", ".webm")
 
 
+SPHINX_ROLE = re.compile(r":(?:func|mod|data|class|meth|attr|exc):(<code>)")
+
+
+def on_page_content(html, page, **_):
+    """The docstrings' Sphinx roles (``:func:`x```) as plain code, which is what
+    mkdocstrings renders them as, with the role left in front."""
+    return SPHINX_ROLE.sub(r"\1", html)
+
+
 def on_files(files, config, **_):
     """The results' figures as files of the site, at ``experiments/results/...``: a page
     links them as ``../experiments/results/NAME/FIGURE.png`` from a page one folder deep."""
