@@ -45,9 +45,65 @@ def _commands(parser: argparse.ArgumentParser, prefix: str = ""):
 
 
 def _settings() -> str:
-    from tol.evolution.experiment import experiment_template
+    """One anchored entry per key of every kind of file: type, default, bounds, meaning
+    and the files that take it, by table; then the template ``tol config --defaults``
+    prints."""
+    from dataclasses import fields
 
-    return "```toml\n" + experiment_template() + "```"
+    from tol.comparison.config import ComparisonConfig
+    from tol.config import describe, hints, is_node, to_dict, toml_value
+    from tol.configfiles import template
+    from tol.evolution.experiment import ExperimentConfig
+    from tol.study.config import StudyConfig
+
+    roots = {"experiment": ExperimentConfig, "comparison": ComparisonConfig,
+             "study": StudyConfig}
+    tables: dict[str, tuple[str, list]] = {}  # table -> (its meaning, its keys)
+    files: dict[str, list[str]] = {}
+
+    def walk(cls, where: str, kind: str, about: str) -> None:
+        entry = tables.setdefault(where, (about, []))
+        defaults = to_dict(cls())
+        for f in fields(cls):
+            key = f"{where}.{f.name}" if where else f.name
+            hint = hints(cls)[f.name]
+            if is_node(hint):
+                walk(hint, key, kind, f.metadata.get("help", ""))
+                continue
+            files.setdefault(key, [])
+            if kind not in files[key]:
+                files[key].append(kind)
+            if all(k != key for k, *_ in entry[1]):
+                entry[1].append((key, hint, defaults[f.name], f.metadata))
+
+    for kind, cls in roots.items():
+        walk(cls, "", kind, cls.__doc__.strip().splitlines()[0])
+
+    def number(v) -> str:
+        return str(v) if isinstance(v, int) else f"{v:g}"
+
+    def bounds(meta) -> str:
+        lo, hi = meta.get("low"), meta.get("high")
+        parts = (["above 0"] if meta.get("positive") else []) + \
+            ([f"at least {number(lo)}"] if lo is not None else []) + \
+            ([f"at most {number(hi)}"] if hi is not None else [])
+        return ", ".join(parts)
+
+    out = []
+    for table, (about, keys) in tables.items():
+        if not keys:
+            continue
+        out += ["", f"## [{table}]" if table else "## Top level", "", about, "",
+                "| key | type | default | bounds | meaning | in |", "|---|---|---|---|---|---|"]
+        for key, hint, default, meta in keys:
+            value = "" if default is None else toml_value(default)
+            cells = [f'<a id="{key}"></a>`{key.rsplit(".", 1)[-1]}`', describe(hint),
+                     f"`{value}`" if value else "", bounds(meta), meta.get("help", ""),
+                     ", ".join(files[key])]
+            out.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return ("\n".join(out).strip() + "\n\n## The template\n\n`tol config --defaults` "
+            "prints an experiment's (`--defaults comparison` and `--defaults study` the "
+            "others'):\n\n```toml\n" + template() + "```")
 
 
 def _schema() -> str:
@@ -321,7 +377,8 @@ def _parts() -> str:
     return _table(["part", "built in", "yours", "configured by"], rows)
 
 
-PARTS = {"parts": _parts, "cli": _cli, "settings": _settings, "schema": _schema, "learned": _learned,
+PARTS = {"parts": _parts, "cli": _cli, "settings": _settings, "schema": _schema,
+         "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
          "bench": _bench, "fidelity_learned": _fidelity_learned,

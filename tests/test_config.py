@@ -305,3 +305,27 @@ def test_a_physics_profile_is_named_in_place_of_its_table(tmp_path):
     file.write_text('[learning.trial]\nphysics = "quick"\n')
     assert_refused(tol("config", file), "learning.trial.physics: unknown physics profile "
                    "'quick' (known: " + ", ".join(PHYSICS_PROFILES))
+
+
+def test_config_reads_and_templates_every_kind_of_file(tmp_path):
+    from tol.cli.config import FILE_KINDS as NAMED
+    from tol.comparison.config import load_comparison
+    from tol.configfiles import FILE_KINDS
+    from tol.study.config import StudyConfig
+
+    assert tuple(FILE_KINDS) == NAMED  # the command line's choices are the library's kinds
+    for name, load in (("bea_vs_bo_vs_ea", load_comparison), ("quick", load_experiment)):
+        first = tol("config", name)
+        assert first.code == 0, first.err
+        (tmp_path / f"{name}.toml").write_text(first.out)
+        assert load(tmp_path / f"{name}.toml") == load(name)
+    study = tol("config", ROOT / "experiments" / "terrain.toml")
+    assert study.code == 0 and study.out.startswith("[study]\nname = \"terrain\"")
+    for kind, cls in (("comparison", ComparisonConfig), ("study", StudyConfig)):
+        template = tol("config", "--defaults", kind)
+        assert template.code == 0 and template.out.startswith(f"# A {kind} file")
+        import tomllib
+
+        assert from_dict(cls, tomllib.loads(template.out)) == cls()
+    assert_refused(tol("config", "--defaults", "scenario"), "invalid choice: 'scenario'",
+                   "'experiment', 'comparison', 'study'")

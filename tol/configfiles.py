@@ -1,7 +1,8 @@
 """The configuration files of every kind tol reads, told apart by what they hold.
 
-An experiment file (:mod:`tol.evolution.experiment`) and a comparison file
-(:mod:`tol.comparison.config`, the one with a ``[compare]`` table) both carry the
+An experiment file (:mod:`tol.evolution.experiment`), a comparison file
+(:mod:`tol.comparison.config`, the one with a ``[compare]`` table) and a study file
+(:mod:`tol.study.config`, with a ``[study]`` table). The first two both carry the
 ``[learning]`` and ``[world]`` tables; the commands that learn, simulate or draw one body
 (``tol learn``, ``tol simulate``, ``tol body``, ``tol report``) take them from either.
 """
@@ -10,11 +11,41 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tol.comparison.config import load_comparison
-from tol.config import load_toml
-from tol.evolution.experiment import load_experiment
+from tol.comparison.config import ComparisonConfig, load_comparison
+from tol.config import load_toml, to_toml
+from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.learn.config import RunConfig
 from tol.shipped import find_experiment
+from tol.study.config import StudyConfig, load_study
+
+# Every kind of file, by the table that tells it apart (an experiment has none of them).
+FILE_KINDS = {"experiment": (ExperimentConfig, None), "comparison": (ComparisonConfig, "compare"),
+              "study": (StudyConfig, "study")}
+
+
+def kind_of_file(data: dict) -> str:
+    """Which kind a file's data is: the kind whose own table it has, else an experiment."""
+    return next((kind for kind, (_, table) in FILE_KINDS.items() if table and table in data),
+                "experiment")
+
+
+def resolved(path: str | Path) -> str:
+    """A file of any kind as TOML with every default filled in, checked as its command
+    checks it (a study with the experiment files it names)."""
+    path = find_experiment(path)
+    kind = kind_of_file(load_toml(path, "configuration"))
+    if kind == "comparison":
+        return to_toml(load_comparison(path))
+    if kind == "study":
+        return to_toml(load_study(path)[0])
+    return to_toml(load_experiment(path))
+
+
+def template(kind: str = "experiment") -> str:
+    """The default file of a kind, a comment on every key: what users copy."""
+    return (f"# A {kind} file with every key at its default (tol config --defaults {kind}).\n"
+            "# Keys left out of a file take these values.\n\n"
+            + to_toml(FILE_KINDS[kind][0](), comments=True))
 
 
 def load_learning(path: str | Path | None) -> RunConfig:
@@ -25,5 +56,6 @@ def load_learning(path: str | Path | None) -> RunConfig:
         return RunConfig()
     path = find_experiment(path)
     data = load_toml(path, "configuration")
-    whole = load_comparison(path) if "compare" in data else load_experiment(path)
+    whole = load_comparison(path) if kind_of_file(data) == "comparison" else \
+        load_experiment(path)
     return RunConfig(whole.learning, whole.world, body=whole.body)

@@ -5,24 +5,27 @@ from __future__ import annotations
 import argparse
 import sys
 
+FILE_KINDS = ("experiment", "comparison", "study")  # tol.configfiles.FILE_KINDS, by name
+
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("config", help="print an experiment file resolved, or the template",
-                       description="Print the experiment as TOML with every default filled "
-                                   "in (feeding the output back in prints the same), or with "
-                                   "--defaults the default experiment with a comment on each "
-                                   "key.")
+    p = sub.add_parser("config", help="print a file resolved, or the template of one",
+                       description="Print an experiment, comparison or study file as TOML "
+                                   "with every default filled in (feeding the output back in "
+                                   "prints the same), or with --defaults the default file of "
+                                   "a kind with a comment on each key.")
     what = p.add_mutually_exclusive_group(required=True)
-    what.add_argument("experiment", nargs="?", metavar="EXPERIMENT.toml",
-                      help="the file to check and print with every default filled in")
-    what.add_argument("--defaults", action="store_true",
-                      help="the default experiment, commented: the template to copy")
+    what.add_argument("file", nargs="?", metavar="FILE.toml",
+                      help="the file to check and print with every default filled in (its "
+                           "kind from its tables: [compare] a comparison, [study] a study, "
+                           "else an experiment)")
+    what.add_argument("--defaults", nargs="?", const=FILE_KINDS[0], choices=FILE_KINDS,
+                      metavar="KIND", help="the default file of a kind, commented: the "
+                      f"template to copy ({', '.join(FILE_KINDS)}; default {FILE_KINDS[0]})")
     p.set_defaults(func=config_command)
 
 
 def config_command(args: argparse.Namespace) -> None:
-    from tol.config import to_toml
-    from tol.evolution.experiment import experiment_template, load_experiment
+    from tol.configfiles import resolved, template
 
-    text = experiment_template() if args.defaults else to_toml(load_experiment(args.experiment))
-    sys.stdout.write(text)
+    sys.stdout.write(template(args.defaults) if args.defaults else resolved(args.file))

@@ -29,7 +29,6 @@ from tol.config import (
     load_toml,
     setting,
     to_dict,
-    to_toml,
 )
 from tol.evolution.reproduction import ReproductionConfig, operator_sources
 from tol.evolution.selection import PARENTS, SURVIVORS, SelectionConfig
@@ -161,9 +160,3 @@ def load_experiment(path: str | Path) -> ExperimentConfig:
     data.setdefault("name", path.stem)
     return in_file(path, ExperimentConfig, data)
 
-
-def experiment_template() -> str:
-    """The default experiment as a commented TOML file: the template users copy."""
-    return ("# An experiment file with every key at its default (tol config --defaults).\n"
-            "# Keys left out of a file take these values.\n\n"
-            + to_toml(ExperimentConfig(), comments=True))

@@ -95,38 +95,6 @@ class ArchiveConfig(Node):
         return int(np.prod(self.bins))
 
 
-@dataclass(frozen=True)
-class SelectionConfig(Node):
-    """Mature life: who mates, who survives."""
-
-    mode: Literal["generational", "asynchronous", "map_elites"] = setting(
-        "generational", "'generational', 'asynchronous' (a child whenever a worker is free, "
-        "joining at once: steady state; survivors and elitism do not apply) or 'map_elites' "
-        "(the population is the archive: the best of each cell of [selection.archive]; "
-        "needs pip install 'tol[qd]')")
-    parents: str = setting("tournament", "parent selection: "
-                           f"{', '.join(map(repr, PARENTS.names()))} or 'module:function' "
-                           "for your own: f(population, rng, selection) -> one member")
-    tournament: int = setting(2, "entrants per parent tournament", low=1)
-    survivors: str = setting(
-        "generational", "'generational' (elitism parents + the best offspring), "
-        "'steady-state' (the best of parents and offspring, mu + lambda) or "
-        "'module:function' for your own: f(parents, children, size, selection) -> members")
-    elitism: int = setting(1, "parents that survive a generational replacement", low=0)
-    archive: ArchiveConfig = setting(ArchiveConfig, "mode 'map_elites': the grid")
-    world_change: Literal["rescore", "keep"] = setting(
-        "rescore", "when [[world.changes]] changes the world: 'rescore' replays every "
-        "survivor's learned controller in the new world before selection (no new learning), "
-        "or 'keep' the fitness from the world it learned in")
-
-    def check(self) -> None:
-        for key, registry in (("parents", PARENTS), ("survivors", SURVIVORS)):
-            try:
-                registry.check(getattr(self, key))
-            except InputError as e:
-                raise ConfigError(key, str(e)) from None
-
-
 # -- parent selection: one member of ``pool`` ----------------------------------------------
 
 
@@ -194,6 +162,43 @@ def steady_state(parents: Sequence[Member], children: Sequence[Member], size: in
                  selection: SelectionConfig) -> list[Member]:
     """The best ``size`` of parents and children together (mu + lambda)."""
     return sorted([*parents, *children], key=rank_key, reverse=True)[:size]
+
+
+# -- the settings: after the built-ins above, whose names they list ------------------
+
+
+@dataclass(frozen=True)
+class SelectionConfig(Node):
+    """Mature life: who mates, who survives."""
+
+    mode: Literal["generational", "asynchronous", "map_elites"] = setting(
+        "generational", "'generational', 'asynchronous' (a child whenever a worker is free, "
+        "joining at once: steady state; survivors and elitism do not apply) or 'map_elites' "
+        "(the population is the archive: the best of each cell of [selection.archive]; "
+        "needs pip install 'tol[qd]')")
+    parents: str = setting("tournament", "parent selection: "
+                           f"{', '.join(map(repr, PARENTS.names()))} or 'module:function' "
+                           "for your own: f(population, rng, selection) -> one member")
+    tournament: int = setting(2, "entrants per parent tournament", low=1)
+    survivors: str = setting(
+        "generational", "survivor selection: "
+        f"{', '.join(map(repr, SURVIVORS.names()))} (generational: the elitism best parents "
+        "and the best offspring; steady-state: the best of parents and offspring, mu + "
+        "lambda) or 'module:function' for your own: f(parents, children, size, selection) "
+        "-> members")
+    elitism: int = setting(1, "parents that survive a generational replacement", low=0)
+    archive: ArchiveConfig = setting(ArchiveConfig, "mode 'map_elites': the grid")
+    world_change: Literal["rescore", "keep"] = setting(
+        "rescore", "when [[world.changes]] changes the world: 'rescore' replays every "
+        "survivor's learned controller in the new world before selection (no new learning), "
+        "or 'keep' the fitness from the world it learned in")
+
+    def check(self) -> None:
+        for key, registry in (("parents", PARENTS), ("survivors", SURVIVORS)):
+            try:
+                registry.check(getattr(self, key))
+            except InputError as e:
+                raise ConfigError(key, str(e)) from None
 
 
 def pick_survivors(selection: SelectionConfig, parents: Sequence[Member],
