@@ -12,6 +12,7 @@ theme:
     - content.code.copy
 nav:
   - Home: index.md
+  - Install: install.md
   - Tutorials:
       - Your first experiment: tutorials/first-experiment.md
       - A robot of your own: tutorials/your-own-robot.md

@@ -2,7 +2,8 @@
 cannot drift from it, and the committed results (under ``experiments/results/``) are
 served or tabulated as they are, never copied into the docs. A page asks for a part with
 a marker line, ``<!-- generated: NAME -->``: ``parts`` (every replaceable part, with
-the built-in names its registry holds), ``cli`` (every command's help, from the
+the built-in names its registry holds), ``extras`` (``pyproject.toml``'s), ``debian``
+(the packages ``.ci/run`` installs), ``cli`` (every command's help, from the
 argparse parsers), ``settings`` (the configuration tree, as ``tol config --defaults``
 prints it), ``schema`` (the database tables, from the SQLAlchemy models), and tables made
 from committed results files: ``learned`` (the shipped controllers' files),
@@ -377,7 +378,21 @@ def _parts() -> str:
     return _table(["part", "built in", "yours", "configured by"], rows)
 
 
-PARTS = {"parts": _parts, "cli": _cli, "settings": _settings, "schema": _schema,
+def _extras() -> str:
+    import tomllib
+
+    extras = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"]
+    return _table(["extra", "brings"], [[f"`{name}`", ", ".join(f"`{p}`" for p in packages)]
+                                        for name, packages in extras.items()])
+
+
+def _debian() -> str:
+    packages = re.findall(r"need\+=\(([\w.+-]+)\)", (ROOT / ".ci" / "run").read_text())
+    return "```bash\nsudo apt-get install " + " ".join(packages) + "\n```"
+
+
+PARTS = {"parts": _parts, "extras": _extras, "debian": _debian, "cli": _cli, "settings": _settings, "schema": _schema,
          "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
