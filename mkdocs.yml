@@ -63,5 +63,7 @@ plugins:
             show_signature_annotations: true
             separate_signature: true
             heading_level: 3
+extra_css:
+  - css/tables.css
 hooks:
   - docs/hooks.py

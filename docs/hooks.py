@@ -392,8 +392,8 @@ def _debian() -> str:
     return "```bash\nsudo apt-get install " + " ".join(packages) + "\n```"
 
 
-PARTS = {"parts": _parts, "extras": _extras, "debian": _debian, "cli": _cli, "settings": _settings, "schema": _schema,
-         "learned": _learned,
+PARTS = {"parts": _parts, "extras": _extras, "debian": _debian, "cli": _cli,
+         "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
          "bench": _bench, "fidelity_learned": _fidelity_learned,
@@ -423,5 +423,28 @@ def on_files(files, config, **_):
     return files
 
 
+INCLUDE = re.compile(r'^--8<-- "(experiments/results/[^"]+\.md)"$')
+HEADING = re.compile(r"^(#{1,6}) ")
+
+
+def _nested(markdown: str) -> str:
+    """Committed results files included under a section (``--8<-- "...table.md"``), their
+    headings moved below that section's, so that a table's own ``# title`` does not
+    break the page's contents; other includes are left to pymdownx.snippets."""
+    out, level, fenced = [], 0, False
+    for line in markdown.splitlines():
+        if line.startswith("```"):
+            fenced = not fenced
+        elif not fenced and (m := HEADING.match(line)):
+            level = len(m.group(1))
+        elif not fenced and (m := INCLUDE.match(line)):
+            text = (ROOT / m.group(1)).read_text(encoding="utf-8")
+            out += [("#" * level + row) if HEADING.match(row) else row
+                    for row in text.splitlines()]
+            continue
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
 def on_page_markdown(markdown: str, **_) -> str:
-    return MARKER.sub(lambda m: PARTS[m.group(1)](), markdown)
+    return _nested(MARKER.sub(lambda m: PARTS[m.group(1)](), markdown))
