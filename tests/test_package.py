@@ -26,7 +26,17 @@ def test_the_wheel_ships_every_data_file_and_the_licence(tmp_path):
                for p in package.glob(pattern) if p.is_file()}
     assert {"tol/data/genomes/spider9.json", "tol/data/experiments/quick.toml",
             "tol/data/experiments/study/terrain_hills.toml", "tol/data/learned/gecko7.json",
-            "tol/data/vision_model.npz", "tol/analysis/report.html"} <= shipped
+            "tol/data/vision_model.npz", "tol/analysis/report.html",
+            "tol/view/replay.html", "tol/view/three.min.js", "tol/view/THREE-LICENSE"} <= shipped
     assert shipped <= names, shipped - names
     assert any(n.endswith(".dist-info/licenses/LICENSE") or n.endswith("/LICENSE")
                for n in names)
+
+
+def test_the_citation_gives_the_package_version():
+    import re
+
+    import tol
+
+    cff = (ROOT / "CITATION.cff").read_text()
+    assert re.search(r"^version: (\S+)$", cff, re.M).group(1) == tol.__version__

@@ -7,7 +7,8 @@ from typing import Any, Literal
 
 from tol.body.camera import BETA_DEG, IMAGE_SIZE
 from tol.config import MAX_SEED, ConfigError, Node, setting, to_dict
-from tol.sim.render import MAX_SIZE
+from tol.errors import InputError
+from tol.sim.render import MAX_SIZE, MIN_SIZE, check_size
 from tol.trial.config import MAX_DURATION
 
 Scenario = Literal["fixed", "moving", "double"]
@@ -46,9 +47,15 @@ class Settings(Node):
     start_noise: tuple[float, float] = setting((0.01, 2.0), "start pose noise: metres and "
                                                "degrees", low=0.0, high=180.0)
     camera_size: tuple[int, int] = setting(IMAGE_SIZE, "camera image width and height in "
-                                           "pixels", low=8, high=min(MAX_SIZE))
+                                           f"pixels (from {MIN_SIZE[0]}x{MIN_SIZE[1]} to "
+                                           f"{MAX_SIZE[0]}x{MAX_SIZE[1]}, as any picture)",
+                                           low=min(MIN_SIZE), high=max(MAX_SIZE))
 
     def check(self) -> None:
+        try:
+            check_size(*self.camera_size, "the camera image")
+        except InputError as e:
+            raise ConfigError("camera_size", str(e)) from None
         if self.scenario == "fixed":
             if abs(self.angle) > BETA_DEG:
                 raise ConfigError("target_angle", f"the fixed target at {self.angle:g} "

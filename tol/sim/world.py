@@ -38,6 +38,7 @@ from tol.config import Node, setting, to_dict
 from tol.errors import InputError
 from tol.plugins import Registry, Source, builtin, call_user, is_user_name
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
+from tol.sim.render import MAX_SIZE
 
 if TYPE_CHECKING:
     import mujoco
@@ -240,8 +241,7 @@ def new_world(physics: Physics = DEFAULT_PHYSICS,
     spec.visual.headlight.ambient = [0.35, 0.35, 0.35]
     spec.visual.headlight.diffuse = [0.5, 0.5, 0.5]
     spec.visual.quality.shadowsize = 1024
-    spec.visual.global_.offwidth = 1920
-    spec.visual.global_.offheight = 1080
+    spec.visual.global_.offwidth, spec.visual.global_.offheight = MAX_SIZE  # pictures' limit
     spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=256, height=256,
                      rgb1=[0.55, 0.56, 0.58], rgb2=[0.62, 0.63, 0.65])

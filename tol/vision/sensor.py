@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 
 from tol.sim.model import RobotHandle
+from tol.sim.render import check_size
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH, RobotCamera, subtree_geoms
 from tol.vision.detect import KINDS, Detection, VisionModel, detect
 from tol.vision.train import load_model
@@ -55,8 +56,7 @@ class CameraSensor:
             raise ValueError(f"kind must be one of {KINDS}, not {self.kind!r}")
         if self.exclude not in EXCLUDE:
             raise ValueError(f"exclude must be 'self' or None, not {self.exclude!r}")
-        if not (16 <= self.width <= 1920 and 12 <= self.height <= 1080):
-            raise ValueError(f"image size {self.width}x{self.height} is out of range")
+        check_size(self.width, self.height, "the camera image")
         if self.model is None:
             self.model = load_model()
         if self.kind not in self.model.classifiers:
