@@ -329,3 +329,28 @@ def test_config_reads_and_templates_every_kind_of_file(tmp_path):
         assert from_dict(cls, tomllib.loads(template.out)) == cls()
     assert_refused(tol("config", "--defaults", "scenario"), "invalid choice: 'scenario'",
                    "'experiment', 'comparison', 'study'")
+
+
+def test_genomes_beside_a_file_are_found_from_any_folder(tmp_path, seed_genomes):
+    """A genomes/ folder next to an experiment or comparison file, as the tutorial says:
+    found wherever the command runs; from the file's own folder the name is kept."""
+    import shutil
+
+    from tol.genome.io import find_genome
+
+    folder = tmp_path / "project"
+    (folder / "genomes").mkdir(parents=True)
+    shutil.copy(find_genome("gecko7"), folder / "genomes" / "crawler.json")
+    (folder / "exp.toml").write_text('[population]\nsize = 2\noffspring = 2\n'
+                                     'initial = ["genomes/crawler.json", "spider9"]\n')
+    (folder / "cmp.toml").write_text('[compare]\nrobots = ["genomes/crawler.json"]\n'
+                                     'algorithms = ["bo"]\n')
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    run = tol("config", folder / "exp.toml", cwd=elsewhere)
+    assert run.code == 0, run.err
+    assert 'initial = ["../project/genomes/crawler.json", "spider9"]' in run.out
+    run = tol("config", folder / "cmp.toml", cwd=elsewhere)
+    assert run.code == 0 and 'robots = ["../project/genomes/crawler.json"]' in run.out
+    run = tol("config", "exp.toml", cwd=folder)  # from its own folder: as written
+    assert run.code == 0 and 'initial = ["genomes/crawler.json", "spider9"]' in run.out

@@ -15,7 +15,7 @@ from pathlib import Path
 from tol.config import MAX_SEED, ConfigError, Node, in_file, load_with_table, setting
 from tol.errors import InputError
 from tol.execution.base import ExecutionConfig
-from tol.genome.io import SEED_ROBOTS, load_genome
+from tol.genome.io import SEED_ROBOTS, beside, load_genome
 from tol.genome.kinds import BodyConfig
 from tol.learn.config import LearningConfig, RunConfig
 from tol.learn.registry import check_learner_name
@@ -31,7 +31,8 @@ class CompareConfig(Node):
 
     name: str = setting("", "the comparison's name (empty: the file's name)")
     robots: tuple[str, ...] = setting(SEED_ROBOTS,
-                                      "genomes (names or files)")
+                                      "genomes: files (beside this file first, then in "
+                                      "the working folder) or shipped names")
     algorithms: tuple[str, ...] = setting(("bea", "bo", "ea"), "learners to compare (the "
                                           "first is set against the others in the table)")
     seeds: tuple[int, ...] = setting(REPETITION_SEEDS, "one run per robot, learner and seed", low=0,
@@ -92,4 +93,8 @@ class ComparisonConfig(Node):
 def load_comparison(path: str | Path) -> ComparisonConfig:
     """Read and check a comparison file; errors name the file and the key path."""
     path = find_experiment(path)
-    return in_file(path, ComparisonConfig, load_with_table(path, "compare", "comparison"))
+    data = load_with_table(path, "compare", "comparison")
+    table = data["compare"]
+    if isinstance(table, dict) and isinstance(table.get("robots"), list):
+        table["robots"] = [beside(g, path) for g in table["robots"]]  # beside the file first
+    return in_file(path, ComparisonConfig, data)

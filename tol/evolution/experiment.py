@@ -33,7 +33,7 @@ from tol.config import (
 from tol.evolution.reproduction import ReproductionConfig, operator_sources
 from tol.evolution.selection import PARENTS, SURVIVORS, SelectionConfig
 from tol.execution.base import ExecutionConfig
-from tol.genome.io import SEED_ROBOTS
+from tol.genome.io import SEED_ROBOTS, beside
 from tol.genome.kinds import BodyConfig
 from tol.learn.config import IMPLIED, LearningConfig, RunConfig, sources_of
 from tol.places import database_of
@@ -57,7 +57,9 @@ class PopulationConfig(Node):
     size: int = setting(8, "individuals alive in every generation", low=1, high=MAX_POPULATION)
     offspring: int = setting(8, "newborns per generation", low=1, high=MAX_POPULATION)
     initial: tuple[str, ...] = setting(SEED_ROBOTS,
-                                       "seed genomes (names or files); random ones fill the rest")
+                                       "seed genomes: files (beside this file first, then "
+                                       "in the working folder) or shipped names; random "
+                                       "ones fill the rest")
     random_modules: tuple[int, int] = setting((6, 16), "[min, max] modules of a random genome",
                                               low=1)
 
@@ -158,5 +160,8 @@ def load_experiment(path: str | Path) -> ExperimentConfig:
     path = find_experiment(path)
     data = load_toml(path)
     data.setdefault("name", path.stem)
+    population = data.get("population")
+    if isinstance(population, dict) and isinstance(population.get("initial"), list):
+        population["initial"] = [beside(g, path) for g in population["initial"]]
     return in_file(path, ExperimentConfig, data)
 

@@ -8,6 +8,7 @@ graph's own order, so a genome round-trips unchanged.
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -105,6 +106,20 @@ def find_genome(name_or_path: str | Path) -> Path:
         raise GenomeError(f"{name_or_path}: no such genome file (shipped: "
                           f"{', '.join(names(GENOMES, '.json'))})")
     return found
+
+
+def beside(name: str, file: str | Path) -> str:
+    """A genome a file names, as the working folder reaches it: a path beside ``file``
+    first (a ``genomes/`` folder next to an experiment file), then the working folder, then
+    the shipped genomes (:func:`find_genome`). A name that means the same file from both
+    is kept as written, so a file run from its own folder stores what it says."""
+    near = Path(file).parent / name
+    if not isinstance(name, str) or Path(name).is_absolute() or not near.is_file():
+        return name
+    here = Path(name)
+    if here.is_file() and here.resolve() == near.resolve():
+        return name
+    return os.path.relpath(near)
 
 
 def load_genome(name_or_path: str | Path) -> nx.DiGraph:
