@@ -246,3 +246,28 @@ def test_a_comparison_reuses_stored_runs_of_the_same_body_only(tmp_path):
     edited = tol("compare", path)
     assert edited.code == 0, edited.err
     assert "0 runs stored, 1 to run" in edited.err
+
+
+def test_committed_results_are_not_replaced_unasked(tmp_path):
+    """Inside a clone, a shipped comparison's default output holds committed files: a run
+    refuses to write over them before any work, unless --replace-results."""
+    import subprocess
+
+    results = tmp_path / "results" / "mine"
+    results.mkdir(parents=True)
+    (results / "table.md").write_text("the committed table\n")
+    git = ["git", "-C", str(tmp_path), "-c", "user.name=t", "-c", "user.email=t@t"]
+    subprocess.run([*git, "init", "-q"], check=True)
+    subprocess.run([*git, "add", "."], check=True)
+    subprocess.run([*git, "commit", "-qm", "results"], check=True)
+    (tmp_path / "mine.toml").write_text('[compare]\nrobots = ["gecko7"]\nalgorithms = ["bo"]\n'
+                                        'seeds = [1]\noutput = "results/mine"\n'
+                                        'db = "mine.db"\n')
+    assert_refused(tol("compare", "mine.toml", cwd=tmp_path),
+                   "results/mine holds committed results (1 files in git)",
+                   "--replace-results")
+    assert (results / "table.md").read_text() == "the committed table\n"
+    assert not (tmp_path / "mine.db").exists()
+    # asked: it goes on (here to the missing database of --report-only)
+    assert_refused(tol("compare", "mine.toml", "--report-only", "--replace-results",
+                       cwd=tmp_path), "mine.db does not exist")

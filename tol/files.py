@@ -94,6 +94,37 @@ def writable_output(path: str | Path, folder: bool = False) -> Path:
     return path
 
 
+def committed(folder: str | Path) -> list[str]:
+    """The files under ``folder`` that a git checkout holding it tracks (none outside a
+    checkout, or without git): committed results a run must not replace unasked."""
+    import subprocess
+
+    path = Path(folder).resolve()
+    root = next((p for p in (path, *path.parents) if (p / ".git").exists()), None)
+    if root is None or not path.is_dir():
+        return []
+    try:
+        listed = subprocess.run(["git", "-C", str(root), "ls-files", "-z", "--",
+                                 str(path.relative_to(root))], capture_output=True,
+                                timeout=60, check=True).stdout
+    except (OSError, subprocess.SubprocessError):
+        return []
+    return [name for name in listed.decode(errors="replace").split("\0") if name]
+
+
+def writable_results(folder: str | Path, replace: bool = False,
+                     elsewhere: str = "--set compare.output=DIR") -> Path:
+    """A results folder a comparison or study may write: as :func:`writable_output`, and
+    not one holding committed results unless ``replace`` (``--replace-results``);
+    ``elsewhere`` says how to name another."""
+    path = writable_output(folder, folder=True)
+    if not replace and (tracked := committed(path)):
+        raise InputError(f"{path} holds committed results ({len(tracked)} files in git): "
+                         f"name another output folder ({elsewhere}), or pass "
+                         "--replace-results to update them")
+    return path
+
+
 def _shortened(path: Path) -> str:
     """A path for a message, its middle left out when it is long."""
     text = str(path)

@@ -164,6 +164,13 @@ def add_json_option(p: argparse.ArgumentParser, what: str = "one JSON object") -
     p.add_argument("--json", action="store_true", help=f"print {what} instead of text")
 
 
+def add_replace_results_option(p: argparse.ArgumentParser) -> None:
+    """``--replace-results``: write over a results folder that a git checkout tracks."""
+    p.add_argument("--replace-results", action="store_true",
+                   help="write the report although its folder holds committed results (the "
+                        "shipped files' default inside a clone); without it that is refused")
+
+
 def add_accept_option(p: argparse.ArgumentParser) -> None:
     """``--accept-changed-code``: go on with stored runs or a replay file whose user code
     changed since, recording the new code beside the old, instead of being refused."""

@@ -11,6 +11,7 @@ from tol.cli.common import (
     add_execution_options,
     add_json_option,
     add_power_option,
+    add_replace_results_option,
     add_set_option,
     configured,
     interrupted,
@@ -18,16 +19,17 @@ from tol.cli.common import (
     print_json,
 )
 from tol.comparison.config import ComparisonConfig
-from tol.files import writable_output
+from tol.files import writable_results
 
 FLAGS = EXECUTION_FLAGS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("compare", help="compare BEA, BO and EA over robots and seeds",
-                       description="Run (or continue) the BEA vs BO vs EA comparison of a "
-                                   "comparison file and write its table (Markdown, CSV) and "
-                                   "one figure per robot.")
+    p = sub.add_parser("compare", help="compare learners over robots and seeds",
+                       description="Run (or continue) the comparison of learners a comparison "
+                                   "file names (the paper's: the BEA, BO, the ES and CMA-ES) "
+                                   "and write its table (Markdown, CSV), rank tests and one "
+                                   "figure per robot.")
     p.add_argument("experiment", metavar="COMPARISON.toml",
                    help="a comparison file, or a shipped one's name (bea_vs_bo_vs_ea)")
     add_execution_options(p, ComparisonConfig)
@@ -36,6 +38,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="only write the report from the runs already stored")
     add_json_option(p, "the table")
     add_accept_option(p)
+    add_replace_results_option(p)
     add_power_option(p)
     p.set_defaults(func=compare)
 
@@ -50,7 +53,7 @@ def compare(args: argparse.Namespace) -> int | None:
         print(power_line(args.power))
         return None
     cmp = configured(load_comparison(args.experiment), args, FLAGS)
-    writable_output(cmp.output, folder=True)  # the report's folder, before hours of work
+    writable_results(cmp.output, args.replace_results)  # before hours of work
 
     def log(message: str) -> None:
         sys.stderr.write(message + "\n")

@@ -11,11 +11,13 @@ from tol.cli.common import (
     add_execution_options,
     add_json_option,
     add_power_option,
+    add_replace_results_option,
     configured,
     interrupted,
     power_line,
     print_json,
 )
+from tol.files import writable_results
 from tol.study.config import StudyConfig
 
 FLAGS = EXECUTION_FLAGS
@@ -34,6 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="only write the report from the repetitions already stored")
     add_json_option(p, "the rows")
     add_accept_option(p)
+    add_replace_results_option(p)
     add_power_option(p)
     p.set_defaults(func=study_command)
 
@@ -49,6 +52,8 @@ def study_command(args: argparse.Namespace) -> int | None:
         return None
     cfg, arms = load_study(args.study)
     cfg = configured(cfg, args, FLAGS)
+    writable_results(cfg.output, args.replace_results,
+                     "study.output in the study file")  # before hours of work
 
     def log(message: str) -> None:
         sys.stderr.write(message + "\n")
