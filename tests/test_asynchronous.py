@@ -10,7 +10,7 @@ import pytest
 
 from tests import faults
 from tests.cli import tol
-from tests.test_evolution import experiment_file, final_population, individuals
+from tests.helpers import experiment_file, final_population, individuals
 
 SMALL = ("--budget", "6")  # every run here: fewer trials per newborn than the TINY file
 

@@ -15,7 +15,7 @@ import pytest
 
 from tests import faults
 from tests.cli import ROOT, assert_refused, one_generation, tol
-from tests.test_evolution import experiment_file, final_population, individuals
+from tests.helpers import experiment_file, final_population, individuals
 
 ROOT_ONLY = pytest.mark.skipif(os.geteuid() != 0 or shutil.which("mount") is None,
                                reason="mounting a tmpfs needs root")

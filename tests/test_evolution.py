@@ -13,39 +13,13 @@ import time
 import pytest
 
 from tests import faults
-from tests.cli import assert_refused, tiny_experiment, tol
+from tests.cli import assert_refused, tol
+from tests.helpers import TINY, experiment_file, final_population, individuals
 from tol.config import override
 from tol.db.session import open_database
 from tol.evolution.experiment import load_experiment
 from tol.evolution.loop import evolve, survivors
 from tol.execution.local import ProcessExecutor, SerialExecutor
-
-TINY = tiny_experiment("tiny", seed=5, generations=2, size=4, initial=("spider9", "gecko7"),
-                       random_modules=(5, 9), budget=10, switch_after=6)
-
-
-def experiment_file(tmp_path, workers=1, extra="", name="tiny.toml"):
-    path = tmp_path / name
-    path.write_text(TINY.replace("workers = 1", f"workers = {workers}") + extra)
-    return path
-
-
-def individuals(db_path):
-    """Everything about each individual, by key (database ids follow arrival order)."""
-    with sqlite3.connect(db_path) as con:
-        return con.execute(
-            "SELECT i.key, i.fitness, i.weights, g.hash, p1.key, p2.key, i.born, i.died,"
-            " i.status FROM individuals i JOIN genomes g ON g.id = i.genome_id"
-            " LEFT JOIN individuals p1 ON p1.id = i.parent1_id"
-            " LEFT JOIN individuals p2 ON p2.id = i.parent2_id ORDER BY i.key").fetchall()
-
-
-def final_population(db_path):
-    with sqlite3.connect(db_path) as con:
-        return con.execute(
-            "SELECT i.key, i.fitness FROM population p JOIN individuals i ON"
-            " i.id = p.individual_id WHERE p.generation = (SELECT MAX(generation) FROM"
-            " population) ORDER BY i.key").fetchall()
 
 
 @pytest.fixture(scope="module")

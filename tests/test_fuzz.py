@@ -27,7 +27,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from tests.cli import ROOT, tol
-from tests.test_robustness import renamed_hinge
+from tests.helpers import renamed_hinge
 from tol.config import toml_value
 from tol.shipped import GENOMES
 
@@ -296,7 +296,7 @@ def test_databases_of_other_programs_are_left_byte_for_byte(tmp_path_factory, re
 
 def numeric_settings() -> list[tuple[str, object]]:
     """Every numeric key of an experiment file, with its field (its bounds)."""
-    from tests.test_robustness import numeric_keys
+    from tests.helpers import numeric_keys
     from tol.config import field_of
     from tol.evolution.experiment import ExperimentConfig
 

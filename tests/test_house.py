@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ast
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -130,3 +131,14 @@ def test_a_set_key_outside_the_commands_scope_is_refused_naming_the_scope(tmp_pa
     assert_refused(tol("body", "picture", "gecko7", "-o", "x.png", "--set",
                        "learning.trial.duration=5", cwd=tmp_path), "world.*")
     assert not list(tmp_path.iterdir())
+
+
+def test_no_test_module_imports_another():
+    """Shared helpers live in tests/helpers.py, tests/cli.py, tests/faults.py and the
+    other helper modules, so that a test module can be read, run or moved on its own."""
+    modules = sorted(Path(ROOT, "tests").glob("test_*.py"))
+    assert len(modules) > 30
+    offenders = [f"{m.name}: {line.strip()}" for m in modules
+                 for line in m.read_text().splitlines()
+                 if re.match(r"\s*(from tests\.test_\w+ import|import tests\.test_)", line)]
+    assert offenders == []

@@ -15,6 +15,7 @@ import pytest
 
 from tests import faults
 from tests.cli import ROOT, assert_refused, tol
+from tests.helpers import genome_added_twice
 from tol.db.migrations import SCHEMA_VERSION
 from tol.learn.base import LEARNERS
 
@@ -197,28 +198,7 @@ def test_weights_file_from_learn_replays_with_simulate(tmp_path):
     assert sim["fitness"] == out["best_fitness"]
 
 
-def genome_added_twice(url) -> tuple[int, int, int]:
-    """A genome that two sessions both found missing: each adds it; the ids each got and
-    the rows there are."""
-    from sqlalchemy import func, select
 
-    from tol.db.models import GenomeRecord
-    from tol.db.session import open_database
-    from tol.genome.io import load_genome
-
-    db = open_database(url)
-    g = load_genome("gecko7")
-    try:
-        with db.session() as first:
-            a = db.add_genome(first, g)
-            first.commit()
-        with db.session() as second:  # came second: its insert finds the row there
-            b = db.add_genome(second, g)
-            second.commit()
-            rows = second.scalar(select(func.count()).select_from(GenomeRecord))
-    finally:
-        db.close()
-    return a, b, rows
 
 
 def test_a_genome_two_processes_add_at_once_is_one_row_on_sqlite(tmp_path):

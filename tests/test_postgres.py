@@ -41,7 +41,7 @@ def test_learn_and_evolve_on_postgres_match_sqlite(pg, tmp_path):
 
 
 def test_a_genome_two_processes_add_at_once_is_one_row_on_postgres(pg):
-    from tests.test_learn_storage import genome_added_twice
+    from tests.helpers import genome_added_twice
 
     a, b, rows = genome_added_twice(pg)
     assert a == b and rows == 1

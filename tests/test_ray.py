@@ -14,8 +14,8 @@ import pytest
 
 from tests import faults
 from tests.cli import empty_postgres, tol_process
+from tests.helpers import experiment_file, final_population, individuals
 from tests.ray_cluster import ray_cluster, wait_for_nodes
-from tests.test_evolution import experiment_file, final_population, individuals
 from tol.config import override
 from tol.db.session import open_database
 from tol.evolution.experiment import load_experiment

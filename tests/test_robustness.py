@@ -28,6 +28,7 @@ import pytest
 
 from tests import faults
 from tests.cli import ROOT, assert_refused, empty_postgres, one_generation, tol
+from tests.helpers import numeric_keys, renamed_hinge
 from tol.shipped import GENOMES
 
 AS_ROOT = pytest.mark.skipif(os.geteuid() != 0, reason="needs root (mknod, mount, setuid)")
@@ -316,23 +317,7 @@ def test_a_read_only_wal_database_is_read_by_another_user_without_a_file_made(ev
 
 # -- 3. settings that would exhaust the machine: a range for every number ------------------
 
-def numeric_keys(cls: type, where: str = "") -> list[tuple[str, type]]:
-    """Every numeric key of a configuration tree (numbers, lists of numbers), dotted."""
-    from dataclasses import fields
 
-    from tol.config import hints, is_node
-
-    out = []
-    for f in fields(cls):
-        hint = hints(cls)[f.name]
-        key = f"{where}.{f.name}" if where else f.name
-        if is_node(hint):
-            out += numeric_keys(hint, key)
-            continue
-        numbers = [h for h in (hint, *getattr(hint, "__args__", ())) if h in (int, float)]
-        if numbers:
-            out.append((key, numbers[0]))
-    return out
 
 
 def trees() -> list[type]:
@@ -403,15 +388,7 @@ def genome_with(path: Path, change) -> Path:
     return path
 
 
-def renamed_hinge(new: str):
-    def change(doc: dict) -> None:
-        old = next(m["id"] for m in doc["modules"] if m["type"] == "hinge")
-        for m in doc["modules"]:
-            m["id"] = new if m["id"] == old else m["id"]
-        for c in doc["connections"]:
-            for end in ("parent", "child"):
-                c[end] = new if c[end] == old else c[end]
-    return change
+
 
 
 @pytest.mark.slow
