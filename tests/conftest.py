@@ -51,3 +51,13 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     if len(kept) != len(items):
         config.hook.pytest_deselected(items=[i for i in items if i not in kept])
         items[:] = kept
+
+
+@pytest.fixture()
+def tmpfs(tmp_path):
+    """A small file system of the test's own (8 MB), unmounted afterwards: a disk that
+    fills, a medium made read-only (tests marked ``faults.AS_ROOT``)."""
+    from tests import faults
+
+    with faults.tmpfs(tmp_path, "8m") as mnt:
+        yield mnt

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import signal
 import subprocess
 import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
+
+import pytest
 
 from tests.cli import ROOT
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
@@ -163,6 +166,11 @@ def hold_then_learn(folder: str, job: InfancyJob) -> InfancyResult:
         while not (Path(folder) / "go").exists() and time.monotonic() < deadline:
             time.sleep(0.05)
     return learn_newborn(job)
+
+
+# mounting, mknod and setuid need root (and mount itself)
+AS_ROOT = pytest.mark.skipif(os.geteuid() != 0 or shutil.which("mount") is None,
+                             reason="needs root and mount (a tmpfs, mknod, setuid)")
 
 
 @contextlib.contextmanager

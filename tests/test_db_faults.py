@@ -17,9 +17,6 @@ from tests import faults
 from tests.cli import ROOT, assert_refused, one_generation, tol
 from tests.helpers import experiment_file, final_population, individuals
 
-ROOT_ONLY = pytest.mark.skipif(os.geteuid() != 0 or shutil.which("mount") is None,
-                               reason="mounting a tmpfs needs root")
-
 
 def start(*args: object) -> subprocess.Popen:
     env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
@@ -76,14 +73,7 @@ def test_a_second_resume_of_a_live_run_is_refused_and_a_dead_holder_is_not(tmp_p
         learner.wait()
 
 
-@pytest.fixture()
-def tmpfs(tmp_path):
-    """A small file system of the test's own, unmounted afterwards."""
-    with faults.tmpfs(tmp_path, "8m") as mnt:
-        yield mnt
-
-
-@ROOT_ONLY
+@faults.AS_ROOT
 def test_reading_commands_work_on_a_read_only_medium(tmp_path, tmpfs):
     exp = tmp_path / "ro.toml"
     exp.write_text(one_generation("ro", seed=6))
@@ -106,7 +96,7 @@ def test_reading_commands_work_on_a_read_only_medium(tmp_path, tmpfs):
     assert db.read_bytes() == before and sorted(p.name for p in tmpfs.iterdir()) == ["ro.db"]
 
 
-@ROOT_ONLY
+@faults.AS_ROOT
 @pytest.mark.slow
 def test_a_full_disk_stops_a_run_in_one_line_and_it_resumes_exactly(tmp_path, tmpfs):
     path = experiment_file(tmp_path, workers=1)

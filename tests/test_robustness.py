@@ -31,7 +31,6 @@ from tests.cli import ROOT, assert_refused, empty_postgres, one_generation, tol
 from tests.helpers import numeric_keys, renamed_hinge
 from tol.shipped import GENOMES
 
-AS_ROOT = pytest.mark.skipif(os.geteuid() != 0, reason="needs root (mknod, mount, setuid)")
 PG = os.environ.get("TOL_TEST_POSTGRES_URL")
 NOBODY = 65534
 
@@ -111,7 +110,7 @@ def writers(out: Path, evolved: Path, db: Path) -> list[list[object]]:
     ]
 
 
-@AS_ROOT
+@faults.AS_ROOT
 @pytest.mark.slow
 def test_special_files_named_as_outputs_are_refused_before_any_work(tmp_path, evolved):
     db = tmp_path / "never.db"
@@ -283,7 +282,7 @@ def as_user(uid: int) -> Iterator[None]:
         os.setresgid(0, 0, 0)
 
 
-@AS_ROOT
+@faults.AS_ROOT
 def test_a_read_only_wal_database_is_read_by_another_user_without_a_file_made(evolved):
     folder = Path(tempfile.mkdtemp(prefix="tol-ro-", dir="/tmp"))  # others may enter it
     try:
@@ -572,7 +571,7 @@ def test_ctrl_c_while_tol_starts_is_one_line_and_exit_130(module, command):
     assert run.stderr.strip().splitlines() == ["tol: interrupted"], run.stderr
 
 
-@AS_ROOT
+@faults.AS_ROOT
 def test_a_full_shared_memory_is_one_line_before_any_database_is_made(tmp_path):
     """In a mount namespace of its own, /dev/shm is a tiny file system filled to the brim:
     worker processes cannot start, said as such (not as a full disk), and nothing made."""
@@ -594,14 +593,7 @@ def test_a_full_shared_memory_is_one_line_before_any_database_is_made(tmp_path):
 
 # -- 8. silent accepts and wrong exits -------------------------------------------------------
 
-@pytest.fixture()
-def tmpfs(tmp_path):
-    """A small file system of the test's own, unmounted afterwards."""
-    with faults.tmpfs(tmp_path, "1m") as mnt:
-        yield mnt
-
-
-@AS_ROOT
+@faults.AS_ROOT
 def test_a_full_disk_at_creation_is_the_machines_fault_and_leaves_no_file(tmpfs):
     with open(tmpfs / "filler", "wb", buffering=0) as f:  # every free byte
         for chunk in (4096, 1):
