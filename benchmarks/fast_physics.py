@@ -8,9 +8,12 @@ whose reference fitness under 0.001-s RK4 is reused, not recomputed) against tha
 reference: Spearman's rho and the largest change of rank. A candidate qualifies if it is
 at least ``SPEEDUP`` times faster on every robot with rho at least ``RHO`` on every robot.
 
-Resumable: each finished candidate is one JSON line of OUT; a rerun skips those.
+Resumable: each finished candidate is one JSON line of OUT; a rerun skips those. With
+``--retime``, the candidates whose ranking holds on every robot are timed again against
+the default (``RETIME_REPS`` alternations, best of each) on a machine left alone, and
+their speed-ups in OUT replaced by those.
 
-    python benchmarks/fast_physics.py COMPARE.db OUT.jsonl
+    python benchmarks/fast_physics.py COMPARE.db OUT.jsonl [--retime]
 """
 
 from __future__ import annotations
@@ -39,28 +42,27 @@ REFERENCE = ROOT / "experiments" / "results" / "fidelity_learned" / "bench.json"
 SPEEDUP, RHO = 1.5, 0.95  # what the issue asks of a fast profile
 TIMED = 8  # controllers timed per robot and candidate
 REPS = 2
+RETIME_REPS = 3
+RETIME_FROM = 1.2  # a first speed-up below this cannot be 1.5 once measured quietly
 
 # Time steps that divide the 0.05-s control period, then the solver's effort at each.
 CANDIDATES = [
     *(replace(DEFAULT_PHYSICS, timestep=dt) for dt in (0.003125, 0.005, 0.00625, 0.01)),
     *(replace(DEFAULT_PHYSICS, iterations=i, ls_iterations=ls)
       for i, ls in ((10, 10), (5, 5), (3, 3), (2, 2), (1, 3))),
-    replace(DEFAULT_PHYSICS, tolerance=1e-5),
-    replace(DEFAULT_PHYSICS, tolerance=1e-3),
-    replace(DEFAULT_PHYSICS, solver="CG"),
-    replace(DEFAULT_PHYSICS, solver="PGS"),
-    replace(DEFAULT_PHYSICS, cone="elliptic"),
-    *(replace(DEFAULT_PHYSICS, timestep=0.005, iterations=i, ls_iterations=ls)
-      for i, ls in ((10, 10), (5, 5), (3, 3))),
-    replace(DEFAULT_PHYSICS, timestep=0.005, tolerance=1e-5),
-    replace(DEFAULT_PHYSICS, timestep=0.00625, iterations=5, ls_iterations=5),
     # 12 steps per control period: between 0.003125 (16) and 0.005 (10)
     replace(DEFAULT_PHYSICS, timestep=1 / 240),
     *(replace(DEFAULT_PHYSICS, timestep=1 / 240, iterations=i, ls_iterations=ls)
-      for i, ls in ((10, 10), (5, 5), (3, 3))),
-    replace(DEFAULT_PHYSICS, timestep=1 / 240, tolerance=1e-5),
+      for i, ls in ((5, 5), (3, 3))),
+    *(replace(DEFAULT_PHYSICS, timestep=0.005, iterations=i, ls_iterations=ls)
+      for i, ls in ((5, 5), (3, 3))),
     *(replace(DEFAULT_PHYSICS, timestep=0.003125, iterations=i, ls_iterations=ls)
-      for i, ls in ((5, 5), (3, 3), (2, 2))),
+      for i, ls in ((5, 5), (3, 3))),
+    replace(DEFAULT_PHYSICS, timestep=1 / 240, tolerance=1e-5),
+    replace(DEFAULT_PHYSICS, tolerance=1e-5),
+    replace(DEFAULT_PHYSICS, solver="CG"),
+    replace(DEFAULT_PHYSICS, solver="PGS"),
+    replace(DEFAULT_PHYSICS, cone="elliptic"),
 ]
 
 
@@ -118,5 +120,32 @@ def main(db_path: str, out_path: str) -> None:
               flush=True)
 
 
+def retime(db_path: str, out_path: str) -> None:
+    db = open_database(db_path, create=False)
+    bodies = {name: build_body(load_genome(name)) for name in SEED_ROBOTS}
+    timed = {name: learned_controllers(db, body)[:TIMED] for name, body in bodies.items()}
+    out = Path(out_path)
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    for row in rows:
+        robots = row["robots"].values()
+        if not all(r["spearman"] >= RHO and r["failed"] == 0 for r in robots) or \
+                min(r["speedup"] for r in robots) < RETIME_FROM:
+            continue
+        physics = Physics(**row["physics"])
+        for name, body in bodies.items():
+            default = min(seconds_per_trial(body, DEFAULT_PHYSICS, timed[name])
+                          for _ in range(RETIME_REPS))
+            candidate = min(seconds_per_trial(body, physics, timed[name])
+                            for _ in range(RETIME_REPS))
+            row["robots"][name].update(seconds_default=default, seconds=candidate,
+                                       speedup=default / candidate, retimed=True)
+        row["qualifies"] = all(r["speedup"] >= SPEEDUP and r["spearman"] >= RHO
+                               and r["failed"] == 0 for r in row["robots"].values())
+        row["load_at_retime"] = Path("/proc/loadavg").read_text().split()[0]
+        print(row["physics"]["timestep"], row["physics"]["iterations"],
+              {n: round(r["speedup"], 2) for n, r in row["robots"].items()}, flush=True)
+    out.write_text("".join(json.dumps(r) + "\n" for r in rows))
+
+
 if __name__ == "__main__":
-    main(*sys.argv[1:3])
+    (retime if "--retime" in sys.argv else main)(*sys.argv[1:3])

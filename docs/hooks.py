@@ -332,6 +332,35 @@ def _fidelity_learned() -> str:
                    "random controllers' Spearman", "largest rank change"], rows)
 
 
+def _fast_physics() -> str:
+    """The search for a faster physics profile (``benchmarks/fast_physics.py``'s committed
+    lines): per candidate and robot, the speed-up over the default and the ranking of the
+    learned gaits against the reference; the default's own ranking first."""
+    from tol.config import to_dict
+    from tol.sim.physics import DEFAULT_PHYSICS
+
+    default = to_dict(DEFAULT_PHYSICS)
+    lines = (ROOT / RESULTS / "fast_physics" / "search.jsonl").read_text().splitlines()
+    rows = [json.loads(line) for line in lines]
+    robots = list(rows[0]["robots"])
+    fidelity = json.loads((ROOT / RESULTS / "fidelity_learned" / "bench.json").read_text())
+    body = [["the default"] + [
+        f"1 / {fidelity['robots'][r]['fidelity_learned']['spearman']:.3f}" for r in robots]
+        + [""]]
+    for row in rows:
+        label = ", ".join(f"{k} {v:.6g}" if isinstance(v, float) else f"{k} {v}"
+                          for k, v in row["physics"].items() if v != default[k])
+        body.append([label or "the default"]
+                    + [f"{row['robots'][r]['speedup']:.2f}"
+                       f"{'*' if row['robots'][r].get('retimed') else ''} / "
+                       f"{row['robots'][r]['spearman']:.3f}" for r in robots]
+                    + ["yes" if row["qualifies"] else "no"])
+    return _table(["candidate (what differs from the default)",
+                   *(f"{r}: speed-up / Spearman" for r in robots), "qualifies"], body) + (
+        "\n\n\\* timed again with nothing else of ours running (the ten-seed comparison "
+        "on the other core); the other speed-ups are the first pass's, rough.")
+
+
 def _vision_timing() -> str:
     d = json.loads((ROOT / RESULTS / "vision" / "eval.json").read_text())
     return _table(["kind", "detection, median (ms per image)"],
@@ -397,7 +426,7 @@ PARTS = {"parts": _parts, "extras": _extras, "debian": _debian, "cli": _cli,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
          "bench": _bench, "fidelity_learned": _fidelity_learned,
-         "vision_timing": _vision_timing}
+         "vision_timing": _vision_timing, "fast_physics": _fast_physics}
 SERVED = (".png", ".svg", ".webm")
 
 

@@ -74,5 +74,11 @@ class Physics(Node):
 
 DEFAULT_PHYSICS = Physics()
 REFERENCE_PHYSICS = Physics(timestep=0.001, integrator="RK4")
+# "fast": 12 steps per 0.05-s control period and 3 solver (and line-search) iterations, the
+# candidate of benchmarks/fast_physics.py that kept Spearman >= 0.95 on the learned gaits of
+# every seed robot at >= 1.5 times the speed (experiments/results/fast_physics/); the
+# default and every shipped result stay as they are.
+FAST_PHYSICS = Physics(timestep=1 / 240, iterations=3, ls_iterations=3)
 # The profiles a file may name instead of a table.
-PHYSICS_PROFILES = {"default": DEFAULT_PHYSICS, "reference": REFERENCE_PHYSICS}
+PHYSICS_PROFILES = {"default": DEFAULT_PHYSICS, "fast": FAST_PHYSICS,
+                    "reference": REFERENCE_PHYSICS}
