@@ -354,3 +354,14 @@ def test_genomes_beside_a_file_are_found_from_any_folder(tmp_path, seed_genomes)
     assert run.code == 0 and 'robots = ["../project/genomes/crawler.json"]' in run.out
     run = tol("config", "exp.toml", cwd=folder)  # from its own folder: as written
     assert run.code == 0 and 'initial = ["genomes/crawler.json", "spider9"]' in run.out
+
+
+def test_the_fast_profile_is_the_one_its_committed_search_qualified():
+    from tol.sim.physics import DEFAULT_PHYSICS, PHYSICS_PROFILES
+
+    rows = [json.loads(line) for line in
+            (ROOT / "experiments/results/fast_physics/search.jsonl").read_text().splitlines()]
+    (row,) = [r for r in rows if r["physics"] == to_dict(PHYSICS_PROFILES["fast"])]
+    assert row["qualifies"] and all(r["speedup"] >= 1.5 and r["spearman"] >= 0.95
+                                    and r.get("retimed") for r in row["robots"].values())
+    assert PHYSICS_PROFILES["default"] == DEFAULT_PHYSICS  # the default is not the fast one
