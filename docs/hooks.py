@@ -361,6 +361,33 @@ def _fast_physics() -> str:
         "on the other core); the other speed-ups are the first pass's, rough.")
 
 
+def _fast_learning() -> str:
+    """``benchmarks/fast_physics_learning.py``'s committed lines: short BEA runs under the
+    default and under the fast profile, each best controller scored under the default,
+    with the rank test tol's tables use."""
+    from tol.statistics import pairwise
+
+    rows = [json.loads(line) for line in
+            (ROOT / RESULTS / "fast_physics" / "learning.jsonl").read_text().splitlines()]
+    out = []
+    for robot in dict.fromkeys(r["robot"] for r in rows):
+        arms = {p: [r["fitness_under_default"] for r in rows
+                    if r["robot"] == robot and r["physics_profile"] == p]
+                for p in ("default", "fast")}
+        walls = {p: [r["wall_seconds"] for r in rows
+                     if r["robot"] == robot and r["physics_profile"] == p] for p in arms}
+        (test,) = pairwise(arms, paired=True) if all(arms.values()) else [None]
+        out.append([robot, str(len(arms["default"])),
+                    f"{test['median_a']:.3f}" if test else "", f"{test['median_b']:.3f}"
+                    if test else "", f"{test['a12']:.2f}" if test else "",
+                    f"{test['p_mannwhitney']:.2f}" if test else "",
+                    f"{sum(walls['default']) / max(sum(walls['fast']), 1e-9):.2f}"
+                    if walls["fast"] else ""])
+    return _table(["robot", "seeds", "median, learned under default", "median, learned "
+                   "under fast", "A12 (default vs fast)", "Mann-Whitney p",
+                   "learning time, default / fast"], out)
+
+
 def _vision_timing() -> str:
     d = json.loads((ROOT / RESULTS / "vision" / "eval.json").read_text())
     return _table(["kind", "detection, median (ms per image)"],
@@ -426,7 +453,8 @@ PARTS = {"parts": _parts, "extras": _extras, "debian": _debian, "cli": _cli,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
          "bench": _bench, "fidelity_learned": _fidelity_learned,
-         "vision_timing": _vision_timing, "fast_physics": _fast_physics}
+         "vision_timing": _vision_timing, "fast_physics": _fast_physics,
+         "fast_learning": _fast_learning}
 SERVED = (".png", ".svg", ".webm")
 
 
