@@ -65,7 +65,8 @@ def compare(args: argparse.Namespace) -> int | None:
             runs = run_comparison(cmp, log)
         except KeyboardInterrupt:
             return interrupted()
-    out = report(cmp, runs, "tol compare --report-only" if args.report_only else "tol compare")
+    out = report(cmp, runs, "tol compare" + (" --report-only" if args.report_only else "")
+                   + (" --replace-results" if args.replace_results else ""))
     if args.json:
         print_json(out)
     else:

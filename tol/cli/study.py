@@ -66,7 +66,8 @@ def study_command(args: argparse.Namespace) -> int | None:
         except KeyboardInterrupt:
             return interrupted()
     out = write_report(cfg, arms, reps,
-                       "tol study --report-only" if args.report_only else "tol study")
+                       "tol study" + (" --report-only" if args.report_only else "")
+                       + (" --replace-results" if args.replace_results else ""))
     if args.json:
         print_json(out)
     else:
