@@ -108,19 +108,61 @@ def _settings() -> str:
 
 
 def _schema() -> str:
+    """Every table from the models: each column's type, nullability, key and meaning (the
+    comment beside it, or just above it, in ``tol/db/models.py``), then the table's
+    unique constraints and indexes."""
+    from sqlalchemy import UniqueConstraint
+
     from tol.db import models
     from tol.db.migrations import SCHEMA_VERSION
 
+    meanings = _column_comments(Path(models.__file__))
     out = [f"Schema version {SCHEMA_VERSION} (`meta.schema_version`).", "",
            "```text", models.__doc__.strip(), "```"]
     for table in models.Base.metadata.sorted_tables:
-        out += ["", f"## {table.name}", "", "| column | type | null | key |",
-                "|---|---|---|---|"]
+        out += ["", f"## {table.name}", "", "| column | type | null | key | meaning |",
+                "|---|---|---|---|---|"]
         for c in table.columns:
             key = "primary" if c.primary_key else (
                 f"-> {next(iter(c.foreign_keys)).target_fullname}" if c.foreign_keys else "")
-            out.append(f"| `{c.name}` | {c.type} | {'yes' if c.nullable else 'no'} | {key} |")
+            meaning = meanings.get((table.name, c.name)) or (
+                "the row's id" if c.primary_key and c.name == "id" else
+                f"its row in {next(iter(c.foreign_keys)).column.table.name}"
+                if c.foreign_keys else
+                {"created_at": "when the row was made (UTC)",
+                 "finished_at": "when it ended (UTC)"}.get(c.name, ""))
+            meaning = meaning.replace("|", "\\|")
+            out.append(f"| `{c.name}` | {c.type} | {'yes' if c.nullable else 'no'} | {key} "
+                       f"| {meaning} |")
+        unique = [", ".join(f"`{c.name}`" for c in u.columns) for u in table.constraints
+                  if isinstance(u, UniqueConstraint)]
+        unique += [f"`{c.name}`" for c in table.columns if c.unique]
+        indexes = [", ".join(f"`{c.name}`" for c in ix.columns) for ix in table.indexes]
+        if unique:
+            out += ["", "Unique: " + "; ".join(unique) + "."]
+        if indexes:
+            out += ["", "Indexed: " + "; ".join(sorted(indexes)) + "."]
     return "\n".join(out)
+
+
+def _column_comments(path: Path) -> dict[tuple[str, str], str]:
+    """(table, column) -> the comment on a model attribute's line, or the comment lines
+    right above it."""
+    out: dict[tuple[str, str], str] = {}
+    table, above = None, []
+    for line in path.read_text().splitlines():
+        stripped = line.strip()
+        if m := re.match(r'__tablename__ = "(\w+)"', stripped):
+            table, above = m.group(1), []
+        elif stripped.startswith("#"):
+            above.append(stripped.lstrip("# "))
+        elif (m := re.match(r"(\w+): Mapped\[", stripped)) and table:
+            inline = line.split("  # ", 1)[1].strip() if "  # " in line else ""
+            out[(table, m.group(1))] = inline or " ".join(above)
+            above = []
+        else:
+            above = [] if stripped else above
+    return out
 
 
 RESULTS = "experiments/results"

@@ -60,17 +60,21 @@ class Base(DeclarativeBase):
 
 class Meta(Base):
     __tablename__ = "meta"
+    # a fact about the database (schema_version)
     key: Mapped[str] = mapped_column(String(64), primary_key=True)
-    value: Mapped[str] = mapped_column(Text)
+    value: Mapped[str] = mapped_column(Text)  # its value
 
 
 class GenomeRecord(Base):
     __tablename__ = "genomes"
     id: Mapped[int] = mapped_column(primary_key=True)
+    # SHA-256 of the canonical genome: one row per body
     hash: Mapped[str] = mapped_column(String(64), unique=True)
+    # the name it was first stored under
     name: Mapped[str] = mapped_column(String(255))
+    # the genome document (modules and connections)
     graph: Mapped[dict[str, Any]] = mapped_column(JSON)
-    modules: Mapped[int] = mapped_column(Integer)
+    modules: Mapped[int] = mapped_column(Integer)  # modules in the body
     hinges: Mapped[int] = mapped_column(Integer)  # modules with a joint
     bricks: Mapped[int] = mapped_column(Integer)  # passive modules other than the core
     counts: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)  # per kind
@@ -79,18 +83,22 @@ class GenomeRecord(Base):
 class Experiment(Base):
     __tablename__ = "experiments"
     id: Mapped[int] = mapped_column(primary_key=True)
-    name: Mapped[str] = mapped_column(String(255))
+    name: Mapped[str] = mapped_column(String(255))  # the experiment file's name
+    # its whole settings tree, as run (compared on resume)
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
     seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
+    # running, done, failed or interrupted
     status: Mapped[str] = mapped_column(String(16), default=Status.RUNNING)
     generation: Mapped[int] = mapped_column(Integer, default=-1)  # last completed generation
     created_at: Mapped[datetime] = mapped_column(default=now)
     finished_at: Mapped[datetime | None] = mapped_column(default=None)
+    # why it failed or stopped, in one line
     error: Mapped[str | None] = mapped_column(Text, default=None)
     lease: Mapped[str | None] = mapped_column(String(255), default=None)  # "host:pid" running it
     heartbeat: Mapped[datetime | None] = mapped_column(default=None)  # the holder's last sign
     # the code of its learner, task and terrain: {"learner": {"name": ...}, ...}
     sources: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
+    # package versions and tol's commit it ran under
     versions: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
 
 
@@ -106,16 +114,19 @@ class Individual(Base):
     parent1_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), default=None)
     parent2_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), default=None)
     origin: Mapped[str] = mapped_column(String(255))  # seed:..., random, crossover+add+...
-    modules: Mapped[int] = mapped_column(Integer)
-    hinges: Mapped[int] = mapped_column(Integer)
-    bricks: Mapped[int] = mapped_column(Integer)
-    limbs: Mapped[int] = mapped_column(Integer)
+    modules: Mapped[int] = mapped_column(Integer)  # modules in its body
+    hinges: Mapped[int] = mapped_column(Integer)  # modules with a joint
+    bricks: Mapped[int] = mapped_column(Integer)  # passive modules other than the core
+    limbs: Mapped[int] = mapped_column(Integer)  # modules attached to the core, each a limb
     counts: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)  # per kind
+    # its learned best, in the world it lives in now (None: failed)
     fitness: Mapped[float | None] = mapped_column(Float, default=None)
+    # the learned controller (unit cube)
     weights: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
     inherited: Mapped[int] = mapped_column(Integer, default=0)  # weights taken from parents
+    # learned, failed, or conceived (asynchronous, not yet learned)
     status: Mapped[str] = mapped_column(String(16), default=Status.LEARNED)
-    failure: Mapped[str | None] = mapped_column(Text, default=None)
+    failure: Mapped[str | None] = mapped_column(Text, default=None)  # why it could not learn
     # what its learning started from, inherited from the parents: a list of points (the
     # learned weights, then the parents' best trials); one point in rows stored before
     # schema 4; None: learned from scratch
@@ -131,6 +142,7 @@ class Individual(Base):
 class PopulationMember(Base):
     __tablename__ = "population"
     experiment_id: Mapped[int] = mapped_column(ForeignKey("experiments.id"), primary_key=True)
+    # the generation the individual is alive in
     generation: Mapped[int] = mapped_column(Integer, primary_key=True)
     individual_id: Mapped[int] = mapped_column(ForeignKey("individuals.id"), primary_key=True)
     # its fitness in this generation's world where that differs from the one it learned in
@@ -146,25 +158,34 @@ class LearningRun(Base):
     genome_id: Mapped[int] = mapped_column(ForeignKey("genomes.id"))
     individual_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), index=True,
                                                       default=None)
-    robot: Mapped[str] = mapped_column(String(255))
+    robot: Mapped[str] = mapped_column(String(255))  # the genome's name
     algorithm: Mapped[str] = mapped_column(String(255))  # a name or module:Class
+    # the run's settings tree (learning, world, seed, body)
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
     seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
-    budget: Mapped[int] = mapped_column(Integer)
+    budget: Mapped[int] = mapped_column(Integer)  # evaluations asked for
+    # running, done, failed or interrupted
     status: Mapped[str] = mapped_column(String(16), default=Status.RUNNING)
     created_at: Mapped[datetime] = mapped_column(default=now)
     finished_at: Mapped[datetime | None] = mapped_column(default=None)
-    evaluations: Mapped[int] = mapped_column(Integer, default=0)
+    evaluations: Mapped[int] = mapped_column(Integer, default=0)  # trials stored so far
+    # the best trial's fitness
     best_fitness: Mapped[float | None] = mapped_column(Float, default=None)
+    # the best trial's parameters (unit cube)
     best_weights: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
+    # what the learner records of itself (the BEA's switch)
     record: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
-    wall_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    wall_seconds: Mapped[float] = mapped_column(Float, default=0.0)  # wall time of the whole run
+    # time spent asking and telling the learner
     optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)
-    simulation_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    simulation_seconds: Mapped[float] = mapped_column(Float, default=0.0)  # time spent in trials
+    # why it failed or stopped, in one line
     error: Mapped[str | None] = mapped_column(Text, default=None)
     lease: Mapped[str | None] = mapped_column(String(255), default=None)  # "host:pid" running it
     heartbeat: Mapped[datetime | None] = mapped_column(default=None)  # the holder's last sign
+    # the code of each part of the user's, by hash
     sources: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
+    # package versions and tol's commit it ran under
     versions: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
     genome: Mapped[GenomeRecord] = relationship()
 
@@ -174,18 +195,24 @@ class TrialRecord(Base):
     __table_args__ = (UniqueConstraint("run_id", "index"),)
     id: Mapped[int] = mapped_column(primary_key=True)
     run_id: Mapped[int] = mapped_column(ForeignKey("learning_runs.id"))
-    index: Mapped[int] = mapped_column(Integer)
+    index: Mapped[int] = mapped_column(Integer)  # its place in the run, from 0
+    # the learner's label when it was asked (BO, EA, ...)
     phase: Mapped[str] = mapped_column(String(8))
-    params: Mapped[list[Any]] = mapped_column(JSON)
+    params: Mapped[list[Any]] = mapped_column(JSON)  # the parameters tried (unit cube)
     # the task's fitness; NULL for a failed trial (its learner was told FAILED_FITNESS)
     fitness: Mapped[float | None] = mapped_column(Float, nullable=True)
+    # metres between the core's first and last position
     displacement: Mapped[float | None] = mapped_column(Float, default=None)
+    # metres the core travelled
     path_length: Mapped[float | None] = mapped_column(Float, default=None)
     parts: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)  # the task's
     world_seed: Mapped[int | None] = mapped_column(BigInteger, default=None)  # the terrain's
-    sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)  # simulated seconds
+    # wall time of its simulation
     wall_sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    # wall time the learner took for it
     wall_optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    # why the trial failed (None: it scored)
     failure: Mapped[str | None] = mapped_column(Text, default=None)
 
 
@@ -197,25 +224,27 @@ class WorldReplay(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     experiment_id: Mapped[int] = mapped_column(ForeignKey("experiments.id"), index=True)
     individual_id: Mapped[int] = mapped_column(ForeignKey("individuals.id"))
-    terrain: Mapped[str] = mapped_column(String(255))
+    terrain: Mapped[str] = mapped_column(String(255))  # the terrain it was replayed on
     world: Mapped[dict[str, Any]] = mapped_column(JSON)  # the whole [world] it ran in
-    fitness: Mapped[float] = mapped_column(Float)
-    failure: Mapped[str | None] = mapped_column(Text, default=None)
+    fitness: Mapped[float] = mapped_column(Float)  # its fitness there (None: failed)
+    failure: Mapped[str | None] = mapped_column(Text, default=None)  # why the replay failed
     created_at: Mapped[datetime] = mapped_column(default=now)
 
 
 class ScenarioRun(Base):
     __tablename__ = "scenario_runs"
     id: Mapped[int] = mapped_column(primary_key=True)
-    scenario: Mapped[str] = mapped_column(String(16))
-    robot: Mapped[str] = mapped_column(String(255))
+    scenario: Mapped[str] = mapped_column(String(16))  # fixed, moving or double
+    robot: Mapped[str] = mapped_column(String(255))  # the genome's name
     genome_id: Mapped[int] = mapped_column(ForeignKey("genomes.id"))
     learning_run_id: Mapped[int | None] = mapped_column(ForeignKey("learning_runs.id"),
                                                         default=None)
-    weights: Mapped[list[Any]] = mapped_column(JSON)
-    sensing: Mapped[str] = mapped_column(String(16))
-    settings: Mapped[dict[str, Any]] = mapped_column(JSON)
-    repetition: Mapped[int] = mapped_column(Integer)
+    weights: Mapped[list[Any]] = mapped_column(JSON)  # the controller run (unit cube)
+    sensing: Mapped[str] = mapped_column(String(16))  # camera, oracle or none
+    settings: Mapped[dict[str, Any]] = mapped_column(JSON)  # the scenario's settings
+    repetition: Mapped[int] = mapped_column(Integer)  # its index among the repetitions
+    # what the repetition measured (distances, times)
     metrics: Mapped[dict[str, Any]] = mapped_column(JSON)
+    # sampled paths of the robots and the target
     trajectories: Mapped[dict[str, Any]] = mapped_column(JSON)
     created_at: Mapped[datetime] = mapped_column(default=now)
