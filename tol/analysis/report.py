@@ -1,7 +1,8 @@
 """An experiment as a static web page (``tol report DB -o DIR``): nothing to serve.
 
-``DIR/index.html`` and its files: the experiment's settings, best, mean and median
-fitness per generation, diversity per generation, pictures of the best bodies each with
+``DIR/index.html`` and its files: the experiment's settings and the versions it ran
+under, best, mean and median fitness per generation with the distribution of the
+members' fitness, diversity per generation, pictures of the best bodies each with
 its 3-D replay page (:mod:`tol.view`), the champion's ancestry, learning curve and, when
 asked, its gait filmed (a VP9 WebM video, which browsers play), and the table of the best
 individuals with the commands that replay them (their files are under ``DIR/best/``). The
@@ -31,7 +32,15 @@ from tol.analysis.worlds import stored_replays
 from tol.body.layout import build_body
 from tol.config import from_dict, to_toml
 from tol.db.models import Experiment, LearningRun, TrialRecord
-from tol.db.queries import BEST_N, archive_grid, best, experiment_id, lineage, summary
+from tol.db.queries import (
+    BEST_N,
+    archive_grid,
+    best,
+    experiment_id,
+    fitness_by_generation,
+    lineage,
+    summary,
+)
 from tol.db.session import Database
 from tol.errors import InputError
 from tol.evolution.experiment import WHERE, ExperimentConfig, upgrade_stored
@@ -76,7 +85,8 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
     info = summary(db, exp_id)
     gens = info["generations"]
     with db.session() as s:
-        stored = s.get(Experiment, exp_id).config
+        row = s.get(Experiment, exp_id)
+        stored, made_with = row.config, row.versions or {}
     settings = to_toml(from_dict(ExperimentConfig, upgrade_stored(stored)), skip=WHERE)
     steps = 4 + video + n_best
     with atomic_folder(out) as tmp:
@@ -89,6 +99,13 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
             ax.legend()
 
         _figure(tmp / "fitness.png", fitness_curves, "generation", "learned fitness")
+        spread = fitness_by_generation(db, exp_id)
+
+        def distributions(ax) -> None:
+            ax.boxplot(list(spread.values()), positions=list(spread), widths=0.6)
+
+        _figure(tmp / "distribution.png", distributions, "generation",
+                "fitness of the members alive")
         _figure(tmp / "diversity.png",
                 lambda ax: ax.plot(g, [r["diversity"] for r in gens], marker="o"),
                 "generation", "morphological diversity")
@@ -137,7 +154,8 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
                        tmp / "gait.webm", *VIDEO, world=run.world)
         log(f"report {steps}/{steps}: the page")
         (tmp / "index.html").write_text(_page(info, settings, rows, champion,
-                                              stored_replays(db, exp_id), archive, video))
+                                              stored_replays(db, exp_id), archive, video,
+                                              made_with))
     return out / "index.html"
 
 
@@ -166,7 +184,7 @@ def _archive_figure(path: Path, grid: dict[str, Any], fitness: np.ndarray) -> No
 def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
           champion: dict[str, Any], replays: dict[str, dict[str, float]],
           archive: tuple[dict[str, Any], np.ndarray] | None = None,
-          video: bool = False) -> str:
+          video: bool = False, made_with: dict[str, Any] | None = None) -> str:
     e = html.escape
     head, cells = generation_table(info)
     summary_head = "".join(f"<th>{e(h)}</th>" for h in head)
@@ -198,7 +216,12 @@ def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
         f"of {archive[1].size} cells filled in the last generation (coverage and QD-score "
         "per generation in the table above).</p>"
         "<img src=\"archive.png\" alt=\"the archive's elites by cell\">")
+    versions = ", ".join(f"{k} {v}" for k, v in (made_with or {}).items())
+    provenance = (f"<p>Made by <code>tol evolve</code> (experiment {e(info['name'])}, seed "
+                  f"{info['seed']}) under {e(versions) or 'versions not recorded'}; "
+                  "the settings are at the end of this page.</p>")
     return PAGE.substitute(
+        provenance=provenance,
         world_note=f"<p>{e(note[0].upper() + note[1:])}.</p>" if note else "", archive=filled,
         title=e(title), seed=info["seed"], status=e(info["status"]),
         generations=info["generations_completed"], failed=info["failed_individuals"],

@@ -270,6 +270,23 @@ def learning_delta(db: Database, experiment: int) -> dict[int, float]:
     return {g: float(np.mean(v)) for g, v in sorted(per.items())}
 
 
+def fitness_by_generation(db: Database, experiment: int) -> dict[int, list[float]]:
+    """Per generation: the fitness of every member alive in it, in that generation's
+    world (a re-scored survivor's re-scored fitness), for distributions."""
+    with db.session() as s:
+        rows = s.execute(
+            select(PopulationMember.generation, PopulationMember.fitness, Individual.fitness)
+            .join(Individual, Individual.id == PopulationMember.individual_id)
+            .where(PopulationMember.experiment_id == experiment)
+            .order_by(PopulationMember.generation, Individual.id)).all()
+    out: dict[int, list[float]] = {}
+    for generation, rescored, learned in rows:
+        value = learned if rescored is None else rescored
+        if value is not None:
+            out.setdefault(generation, []).append(float(value))
+    return out
+
+
 COUNTS = ("modules", "hinges", "bricks", "limbs")  # stored with every individual
 SIZES = ("extent", "height")  # metres, from the body at rest
 TRAITS = (*COUNTS, *SIZES)
