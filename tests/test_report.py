@@ -35,6 +35,7 @@ def test_the_report_has_every_part(report):
     assert len(steps) == 8 and steps[-1].startswith("report 8/8")  # progress, step by step
     page = (out / "index.html").read_text()
     for part in ("Fitness per generation", "distribution.png", "Made by <code>tol evolve</code>",
+                 "delta.png", "traits.png",
                  "mujoco 4.", "Diversity per generation", "The best bodies",
                  "gait.webm", "ancestry.png", "learning.png", "[learning.trial]",
                  "tol simulate best/"):
@@ -67,8 +68,8 @@ def media_check(page, tmp_path) -> str:
 @pytest.mark.slow
 def test_a_browser_loads_every_picture_and_the_video(report, tmp_path):
     out, _ = report
-    # 3 figures per generation, 3 bodies, the ancestry and the learning curve
-    assert media_check(out / "index.html", tmp_path) == "all 8 pictures and the video loaded"
+    # 5 figures per generation, 3 bodies, the ancestry and the learning curve
+    assert media_check(out / "index.html", tmp_path) == "all 10 pictures and the video loaded"
     args = browser(tmp_path)
     url = (out / "index.html").as_uri()
     shot = tmp_path / "page.png"
@@ -87,8 +88,8 @@ def test_without_video_the_report_is_pictures_and_3d_replays(report, tmp_path):
     assert run.code == 0, run.err
     assert not (tmp_path / "plain" / "gait.webm").exists()
     assert "report 6/6" in run.err.splitlines()[-1]
-    # 3 figures per generation, 2 bodies, the ancestry and the learning curve
-    assert media_check(tmp_path / "plain" / "index.html", tmp_path) == "all 7 pictures loaded"
+    # 5 figures per generation, 2 bodies, the ancestry and the learning curve
+    assert media_check(tmp_path / "plain" / "index.html", tmp_path) == "all 9 pictures loaded"
     (view,) = sorted((tmp_path / "plain" / "best").glob("*.view.html"))[:1]
     check = page_check(view, tmp_path)
     assert check["errors"] == [] and check["std"] > 5

@@ -2,7 +2,8 @@
 
 ``DIR/index.html`` and its files: the experiment's settings and the versions it ran
 under, best, mean and median fitness per generation with the distribution of the
-members' fitness, diversity per generation, pictures of the best bodies each with
+members' fitness, the learning delta by generation of birth, the body traits and the
+diversity per generation, pictures of the best bodies each with
 its 3-D replay page (:mod:`tol.view`), the champion's ancestry, learning curve and, when
 asked, its gait filmed (a VP9 WebM video, which browsers play), and the table of the best
 individuals with the commands that replay them (their files are under ``DIR/best/``). The
@@ -34,10 +35,13 @@ from tol.config import from_dict, to_toml
 from tol.db.models import Experiment, LearningRun, TrialRecord
 from tol.db.queries import (
     BEST_N,
+    COUNTS,
     archive_grid,
     best,
+    body_traits,
     experiment_id,
     fitness_by_generation,
+    learning_delta,
     lineage,
     summary,
 )
@@ -106,6 +110,19 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
 
         _figure(tmp / "distribution.png", distributions, "generation",
                 "fitness of the members alive")
+        delta = learning_delta(db, exp_id)
+        _figure(tmp / "delta.png",
+                lambda ax: ax.plot(list(delta), list(delta.values()), marker="o"),
+                "generation of birth", "learning delta (learned - first trial)")
+        traits = body_traits(db, exp_id)
+
+        def trait_curves(ax) -> None:
+            for trait in COUNTS:
+                ax.plot(list(traits), [t[trait] for t in traits.values()], marker="o",
+                        label=trait)
+            ax.legend()
+
+        _figure(tmp / "traits.png", trait_curves, "generation", "population mean")
         _figure(tmp / "diversity.png",
                 lambda ax: ax.plot(g, [r["diversity"] for r in gens], marker="o"),
                 "generation", "morphological diversity")
