@@ -6,7 +6,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import signal
 import struct
 import subprocess
 import sys
@@ -187,7 +186,7 @@ def test_the_native_viewer_shows_the_trial_under_a_display(tmp_path):
         assert not list(tmp_path.iterdir())  # a display: the viewer, no page written
     finally:
         if viewer is not None and viewer.poll() is None:
-            viewer.send_signal(signal.SIGTERM)
+            viewer.kill()  # the window is checked; end it at once (its GL thread may linger)
             viewer.wait(timeout=30)
         server.terminate()
         server.wait(timeout=30)
