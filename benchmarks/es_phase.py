@@ -16,7 +16,7 @@ from dataclasses import replace
 from threadpoolctl import threadpool_limits
 
 from tol.body import build_body
-from tol.config import override
+from tol.core.settings import override
 from tol.genome.io import load_genome
 from tol.learn.config import RunConfig
 from tol.learn.learners.bea import BEA
@@ -46,7 +46,7 @@ def main() -> None:
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
     p.add_argument("--every", type=int, default=5, help="print every N generations")
     args = p.parse_args()
-    from tol.config import parse_value
+    from tol.core.settings import parse_value
 
     base = override(RunConfig(seed=args.seed), {
         "learning.budget": args.budget, "learning.bea.switch_after": args.switch_after,

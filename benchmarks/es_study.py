@@ -25,10 +25,10 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from tol.body import build_body
-from tol.config import from_dict, override, to_dict
+from tol.core.settings import from_dict, override, to_dict
+from tol.core.writing import write_atomic
 from tol.execution.base import ExecutionConfig
 from tol.execution.engines import make_executor
-from tol.files import write_atomic
 from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.learn.config import RunConfig
 from tol.learn.loop import learn

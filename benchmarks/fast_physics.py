@@ -27,12 +27,12 @@ from pathlib import Path
 import numpy as np
 from scipy.stats import rankdata, spearmanr
 
-from tol.bench import learned_controllers
 from tol.body import build_body
-from tol.config import to_dict
+from tol.core.settings import to_dict
 from tol.db.session import open_database
 from tol.genome import load_genome
 from tol.genome.io import SEED_ROBOTS
+from tol.lab.bench import learned_controllers
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 from tol.trial.config import TrialConfig
 from tol.trial.evaluate import Evaluator

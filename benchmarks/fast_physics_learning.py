@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 
 from tol.body import build_body
-from tol.config import override, to_dict
+from tol.core.settings import override, to_dict
 from tol.genome import load_genome
 from tol.genome.io import SEED_ROBOTS
 from tol.learn import RunConfig, learn

@@ -24,7 +24,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from tol.config import from_dict, override
+from tol.core.settings import from_dict, override
 from tol.db.session import open_database
 from tol.evolution.births import initial_newborns, job_of
 from tol.evolution.experiment import ExperimentConfig

@@ -51,11 +51,11 @@ def _settings() -> str:
     prints."""
     from dataclasses import fields
 
-    from tol.comparison.config import ComparisonConfig
-    from tol.config import describe, hints, is_node, to_dict, toml_value
-    from tol.configfiles import template
+    from tol.core.settings import describe, hints, is_node, to_dict, toml_value
     from tol.evolution.experiment import ExperimentConfig
-    from tol.study.config import StudyConfig
+    from tol.lab.comparison.config import ComparisonConfig
+    from tol.lab.settings_files import template
+    from tol.lab.study.config import StudyConfig
 
     roots = {"experiment": ExperimentConfig, "comparison": ComparisonConfig,
              "study": StudyConfig}
@@ -172,7 +172,7 @@ ROOT = Path(__file__).resolve().parent.parent
 @functools.cache
 def _paper_comparison():
     """The robots and learners of the paper-budget comparison, as its file names them."""
-    from tol.comparison.config import load_comparison
+    from tol.lab.comparison.config import load_comparison
 
     return load_comparison(ROOT / "experiments" / "bea_vs_bo_vs_ea.toml").compare
 
@@ -378,7 +378,7 @@ def _fast_physics() -> str:
     """The search for a faster physics profile (``benchmarks/fast_physics.py``'s committed
     lines): per candidate and robot, the speed-up over the default and the ranking of the
     learned gaits against the reference; the default's own ranking first."""
-    from tol.config import to_dict
+    from tol.core.settings import to_dict
     from tol.sim.physics import DEFAULT_PHYSICS
 
     default = to_dict(DEFAULT_PHYSICS)
@@ -407,7 +407,7 @@ def _fast_learning() -> str:
     """``benchmarks/fast_physics_learning.py``'s committed lines: short BEA runs under the
     default and under the fast profile, each best controller scored under the default,
     with the rank test tol's tables use."""
-    from tol.statistics import pairwise
+    from tol.lab.analysis.statistics import pairwise
 
     rows = [json.loads(line) for line in
             (ROOT / RESULTS / "fast_physics" / "learning.jsonl").read_text().splitlines()]

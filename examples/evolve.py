@@ -8,7 +8,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from tol.config import override
+from tol.core.settings import override
 from tol.db import best, lineage, summary
 from tol.evolution import load_experiment, run_experiment
 

@@ -5,7 +5,7 @@ evaluations of 60 s), without a database.
 """
 
 from tol.body import build_body
-from tol.config import override
+from tol.core.settings import override
 from tol.genome import load_genome
 from tol.learn import RunConfig, learn
 

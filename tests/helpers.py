@@ -64,7 +64,7 @@ def numeric_keys(cls: type, where: str = "") -> list[tuple[str, type]]:
     """Every numeric key of a configuration tree (numbers, lists of numbers), dotted."""
     from dataclasses import fields
 
-    from tol.config import hints, is_node
+    from tol.core.settings import hints, is_node
 
     out = []
     for f in fields(cls):

@@ -133,7 +133,7 @@ def test_a_brain_without_keys_cannot_be_inherited_and_says_so(seed_bodies, tmp_p
     monkeypatch.chdir(tmp_path)
     name = module(tmp_path, SQUARE.replace("def param_keys", "def _keys"))
     brain = resolve_brain(f"{name}:Square")
-    from tol.errors import InputError
+    from tol.core.errors import InputError
     from tol.evolution.inheritance import inherit
 
     with pytest.raises(InputError, match="cannot be inherited: it has no param_keys"):

@@ -11,8 +11,8 @@ import pytest
 
 from tests.cli import ROOT, assert_refused, tol
 from tol.cli.main import build_parser
-from tol.comparison.config import ComparisonConfig, load_comparison
-from tol.config import (
+from tol.core.errors import InputError
+from tol.core.settings import (
     ConfigError,
     default_of,
     differences,
@@ -23,9 +23,9 @@ from tol.config import (
     to_toml,
     toml_value,
 )
-from tol.configfiles import load_learning
-from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, load_experiment
+from tol.lab.comparison.config import ComparisonConfig, load_comparison
+from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
 from tol.learn.learners.bo import BayesianOptimizer, BOConfig
 from tol.scenario.config import Settings
@@ -228,14 +228,14 @@ def test_every_cli_default_is_the_trees():
 
 
 def _flat_keys(node) -> list[str]:
-    from tol.config import flatten
+    from tol.core.settings import flatten
 
     return list(flatten(to_dict(node)))
 
 
 def test_the_shipped_experiment_files_load(tmp_path):
-    from tol.shipped import EXPERIMENTS
-    from tol.study.config import load_study
+    from tol.core.shipped import EXPERIMENTS
+    from tol.lab.study.config import load_study
 
     files = sorted(EXPERIMENTS.glob("**/*.toml"))
     assert {p.stem for p in files} >= {"quick", "bea_vs_bo_vs_ea", "lamarck_vs_darwin"}
@@ -283,8 +283,8 @@ def test_errors_name_the_flag_only_when_it_was_typed(tmp_path):
 
 
 def test_names_never_become_paths_outside_their_folders(tmp_path):
-    from tol.comparison.config import load_comparison
     from tol.evolution.experiment import load_experiment
+    from tol.lab.comparison.config import load_comparison
 
     exp = tmp_path / "e.toml"
     exp.write_text('name = "../../escaped"\n')
@@ -309,9 +309,9 @@ def test_a_physics_profile_is_named_in_place_of_its_table(tmp_path):
 
 def test_config_reads_and_templates_every_kind_of_file(tmp_path):
     from tol.cli.config import FILE_KINDS as NAMED
-    from tol.comparison.config import load_comparison
-    from tol.configfiles import FILE_KINDS
-    from tol.study.config import StudyConfig
+    from tol.lab.comparison.config import load_comparison
+    from tol.lab.settings_files import FILE_KINDS
+    from tol.lab.study.config import StudyConfig
 
     assert tuple(FILE_KINDS) == NAMED  # the command line's choices are the library's kinds
     for name, load in (("bea_vs_bo_vs_ea", load_comparison), ("quick", load_experiment)):

@@ -12,7 +12,7 @@ from tol.body import build_body, frame_of_reference
 from tol.body.random import random_genome
 from tol.brain.cpg import CPG, INITIAL_STATE, CPGNetwork, weights_from_unit
 from tol.brain.steering import BETA_DEG, steering_gain, steering_scale
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.genome.io import load_genome
 from tol.trial.config import TrialConfig
 

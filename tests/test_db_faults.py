@@ -157,9 +157,9 @@ def test_a_lock_held_past_the_busy_timeout_is_one_line(tmp_path):
 
 def test_a_row_no_back_end_could_store_is_refused_before_it_is_written(tmp_path):
     """The limits PostgreSQL keeps hold on SQLite too, checked as a session writes."""
+    from tol.core.errors import InputError
     from tol.db.models import Experiment
     from tol.db.session import open_database
-    from tol.errors import InputError
 
     db = open_database(tmp_path / "limits.db")
     for row, needle in ((Experiment(name="x" * 256, config={}), "experiments.name: 256"),

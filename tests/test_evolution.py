@@ -15,7 +15,7 @@ import pytest
 from tests import faults
 from tests.cli import assert_refused, tol
 from tests.helpers import TINY, experiment_file, final_population, individuals
-from tol.config import override
+from tol.core.settings import override
 from tol.db.session import open_database
 from tol.evolution.experiment import load_experiment
 from tol.evolution.loop import evolve, survivors

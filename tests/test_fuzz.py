@@ -28,8 +28,8 @@ from hypothesis import strategies as st
 
 from tests.cli import ROOT, tol
 from tests.helpers import renamed_hinge
-from tol.config import toml_value
-from tol.shipped import GENOMES
+from tol.core.settings import toml_value
+from tol.core.shipped import GENOMES
 
 # A fixed count keeps the suite inside its time budget; TOL_FUZZ_EXAMPLES=2000 (say) runs
 # the long profile on demand.
@@ -297,7 +297,7 @@ def test_databases_of_other_programs_are_left_byte_for_byte(tmp_path_factory, re
 def numeric_settings() -> list[tuple[str, object]]:
     """Every numeric key of an experiment file, with its field (its bounds)."""
     from tests.helpers import numeric_keys
-    from tol.config import field_of
+    from tol.core.settings import field_of
     from tol.evolution.experiment import ExperimentConfig
 
     return [(key, field_of(ExperimentConfig, key)[1])
@@ -313,7 +313,7 @@ extremes = st.one_of(st.integers(-10**30, 10**30), st.sampled_from([2**63, 2**63
 @given(setting=st.sampled_from(numeric_settings()), value=extremes)
 def test_accepted_settings_lie_in_their_declared_range(tmp_path_factory, repo_state, setting,
                                                        value):
-    from tol.config import default_of, from_dict, override, to_dict
+    from tol.core.settings import default_of, from_dict, override, to_dict
     from tol.evolution.experiment import ExperimentConfig
 
     key, field = setting

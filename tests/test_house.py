@@ -76,6 +76,15 @@ def test_no_import_cycle_between_packages():
     assert cycles(edges) == []
 
 
+def test_the_kernel_imports_no_domain_package_and_the_top_level_is_the_face():
+    """``tol.core`` stands below every stage: it imports only itself (and the standard
+    library or third-party packages); ``tol/`` holds packages and its face alone."""
+    above = {m: sorted(t for t in targets if not t.startswith("tol.core"))
+             for m, targets in imports().items() if m.startswith("tol.core")}
+    assert {m: t for m, t in above.items() if t} == {}
+    assert sorted(f.name for f in PACKAGE.glob("*.py")) == ["__init__.py"]
+
+
 def test_help_imports_nothing_heavy():
     """``tol --help`` and every command's help load none of the simulation, learning,
     vision or plotting libraries: start-up is the parser alone."""

@@ -10,7 +10,7 @@ import zipfile
 import pytest
 
 from tests.cli import ROOT
-from tol.shipped import DATA
+from tol.core.shipped import DATA
 
 
 @pytest.mark.slow
@@ -26,7 +26,7 @@ def test_the_wheel_ships_every_data_file_and_the_licence(tmp_path):
                for p in package.glob(pattern) if p.is_file()}
     assert {"tol/data/genomes/spider9.json", "tol/data/experiments/quick.toml",
             "tol/data/experiments/study/terrain_hills.toml", "tol/data/learned/gecko7.json",
-            "tol/data/vision_model.npz", "tol/analysis/report.html",
+            "tol/data/vision_model.npz", "tol/lab/analysis/report.html",
             "tol/view/replay.html", "tol/view/three.min.js", "tol/view/THREE-LICENSE"} <= shipped
     assert shipped <= names, shipped - names
     assert any(n.endswith(".dist-info/licenses/LICENSE") or n.endswith("/LICENSE")

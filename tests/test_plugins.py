@@ -17,7 +17,7 @@ import pytest
 
 from tests.cli import assert_refused, tol
 from tol.body import build_body
-from tol.config import override
+from tol.core.settings import override
 from tol.learn import RunConfig, learn
 from tol.learn.registry import LEARNERS
 from tol.sim.model import build_model
@@ -74,13 +74,13 @@ def test_a_registry_over_a_package_finds_a_new_built_in_from_its_file_alone(tmp_
                                                                             monkeypatch):
     """A new built-in part is one new file in the registry's package, named nowhere else:
     the registry imports the package's modules on its first lookup."""
-    from tol.plugins import Registry
+    from tol.core.registry import Registry
 
     package = f"parts_{uuid.uuid4().hex[:8]}"
     (tmp_path / package).mkdir()
     (tmp_path / package / "__init__.py").write_text("")
     registry_module = tmp_path / f"{package}_registry.py"
-    registry_module.write_text(f"from tol.plugins import Registry\n"
+    registry_module.write_text(f"from tol.core.registry import Registry\n"
                                f"PARTS = Registry('part', package={package!r})\n")
     for name in ("zeta", "alpha"):
         (tmp_path / package / f"{name}.py").write_text(
@@ -105,7 +105,7 @@ def test_every_list_of_learners_comes_from_the_registry(tmp_path):
     assert not (tmp_path / "x.db").exists()
     shown = " ".join(tol("learn", "--help").out.split())
     assert all(f"'{n}'" in shown for n in names)
-    from tol.comparison.config import CompareConfig
+    from tol.lab.comparison.config import CompareConfig
 
     assert set(CompareConfig(algorithms=names).algorithms) == set(names)
 
@@ -363,7 +363,7 @@ def test_a_task_that_takes_the_ground_contacts_sees_each_module_and_changes_no_p
         return float(np.hypot(*trial.position[-1, :2]))
 
     weight.takes_contacts = True
-    from tol.plugins import builtin
+    from tol.core.provenance import builtin
     from tol.trial.config import TrialConfig
     from tol.trial.task import Task
 
@@ -534,7 +534,7 @@ def test_scenarios_refuse_a_terrain_in_one_line():
 def test_a_kind_no_body_can_be_built_from_is_refused_naming_the_problem(change, needle):
     from dataclasses import replace
 
-    from tol.errors import InputError
+    from tol.core.errors import InputError
     from tol.genome.modules import KINDS, SLOTS, ModuleKind, register_kind
 
     good = ModuleKind("t_kind", parts=("t_part",), child_slots=(1,), attach_slots=SLOTS,

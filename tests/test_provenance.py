@@ -199,8 +199,8 @@ def test_a_malformed_replay_file_is_one_line(tmp_path, change, needle):
 
 
 def test_the_exports_of_two_databases_never_share_a_folder(tmp_path):
-    from tol.analysis.best import export_folder
     from tol.db.session import open_database
+    from tol.lab.analysis.best import export_folder
 
     for folder in ("a", "b"):
         (tmp_path / folder).mkdir()
@@ -211,12 +211,12 @@ def test_the_exports_of_two_databases_never_share_a_folder(tmp_path):
 
 
 def test_made_md_names_tols_own_commit_wherever_it_runs(tmp_path):
-    from tol.versions import COMMIT, provenance, versions
+    from tol.core.provenance import COMMIT, made_by, versions
 
     here = Path.cwd()
     try:
         os.chdir(tmp_path)  # a folder outside any git checkout
-        line = provenance("tol compare x")
+        line = made_by("tol compare x")
     finally:
         os.chdir(here)
     assert "no git checkout" not in line
@@ -225,7 +225,7 @@ def test_made_md_names_tols_own_commit_wherever_it_runs(tmp_path):
 
 
 def test_tables_show_the_sample_sd_and_say_so(tmp_path):
-    from tol.statistics import SD, sample_sd
+    from tol.lab.analysis.statistics import SD, sample_sd
 
     assert sample_sd([1.0, 2.0, 3.0]) == pytest.approx(1.0)  # ddof 0 would give 0.816
     assert np.isnan(sample_sd([1.0])) and np.isnan(sample_sd([]))
@@ -428,7 +428,7 @@ def test_changed_code_accepted_on_request_is_said_recorded_and_tabled(tmp_path):
 
 
 def test_no_output_of_tol_holds_a_database_password(tmp_path):
-    from tol.text import redacted
+    from tol.core.streams import redacted
 
     url = "postgresql+psycopg2://tol:SECRET@127.0.0.1:1/none"
     run = tol("db", "summary", url)

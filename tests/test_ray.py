@@ -16,7 +16,7 @@ from tests import faults
 from tests.cli import empty_postgres, tol_process
 from tests.helpers import experiment_file, final_population, individuals
 from tests.ray_cluster import ray_cluster, wait_for_nodes
-from tol.config import override
+from tol.core.settings import override
 from tol.db.session import open_database
 from tol.evolution.experiment import load_experiment
 from tol.evolution.loop import evolve

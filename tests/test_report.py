@@ -127,7 +127,7 @@ def test_a_second_report_into_the_same_folder_replaces_the_first(report, tmp_pat
 
 def test_a_report_of_an_experiment_with_nobody_learned_is_one_line(tmp_path):
     db = tmp_path / "empty.db"
-    from tol.config import override
+    from tol.core.settings import override
     from tol.db.session import open_database
     from tol.evolution.experiment import ExperimentConfig
     from tol.evolution.store import start_experiment

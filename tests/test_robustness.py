@@ -29,7 +29,7 @@ import pytest
 from tests import faults
 from tests.cli import ROOT, assert_refused, empty_postgres, one_generation, tol
 from tests.helpers import numeric_keys, renamed_hinge
-from tol.shipped import GENOMES
+from tol.core.shipped import GENOMES
 
 PG = os.environ.get("TOL_TEST_POSTGRES_URL")
 NOBODY = 65534
@@ -320,17 +320,17 @@ def test_a_read_only_wal_database_is_read_by_another_user_without_a_file_made(ev
 
 
 def trees() -> list[type]:
-    from tol.comparison.config import ComparisonConfig
     from tol.evolution.experiment import ExperimentConfig
+    from tol.lab.comparison.config import ComparisonConfig
+    from tol.lab.study.config import StudyConfig
     from tol.learn.config import RunConfig
     from tol.scenario.run import Settings
-    from tol.study.config import StudyConfig
 
     return [ExperimentConfig, ComparisonConfig, StudyConfig, RunConfig, Settings]
 
 
 def test_every_numeric_setting_refuses_values_no_run_can_use():
-    from tol.config import ConfigError, default_of, override
+    from tol.core.settings import ConfigError, default_of, override
 
     for root in trees():
         for key, kind in numeric_keys(root):
@@ -367,7 +367,7 @@ def test_the_settings_that_exhausted_the_machine_are_refused_before_a_row_is_wri
 
 
 def test_tournaments_larger_than_their_population_are_refused():
-    from tol.config import ConfigError, override
+    from tol.core.settings import ConfigError, override
     from tol.evolution.experiment import ExperimentConfig
     from tol.learn.learners.ea import EAConfig
 
@@ -454,9 +454,9 @@ def test_ids_beyond_64_bits_name_nothing_in_every_command(tmp_path, evolved):
         run = tol(*args)
         assert_refused(run)
         assert "no " in run.err or "beyond the integers" in run.err, run.err
+    from tol.core.errors import InputError
     from tol.db.queries import best, experiment_id, find_individual
     from tol.db.session import open_database
-    from tol.errors import InputError
 
     db = open_database(str(evolved), create=False)
     for call in (lambda: experiment_id(db, 2**63), lambda: find_individual(db, beyond),

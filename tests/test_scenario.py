@@ -12,11 +12,11 @@ import pytest
 from tests.cli import assert_refused, tol
 from tol.body import build_body
 from tol.brain.weights import load_weights
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.shipped import GENOMES, LEARNED
 from tol.genome.io import load_genome
 from tol.scenario.config import Settings
 from tol.scenario.run import Controller, measure, run_repetition
-from tol.shipped import GENOMES, LEARNED
 
 
 def controller(name: str) -> Controller:

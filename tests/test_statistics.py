@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 
 from tests.cli import tol
-from tol.statistics import a12, coinciding, holm, markdown, pairwise, seeds_needed
+from tol.lab.analysis.statistics import a12, coinciding, holm, markdown, pairwise, seeds_needed
 
 
 def test_holm_corrects_step_down_and_keeps_the_order():

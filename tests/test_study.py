@@ -9,7 +9,7 @@ import cv2
 import pytest
 
 from tests.cli import assert_refused, tiny_experiment, tol
-from tol.versions import versions
+from tol.core.provenance import versions
 
 
 def arm(name: str, inherit: str, budget: int) -> str:

@@ -10,7 +10,7 @@ import pytest
 from tests.conftest import SEEDS
 from tol.body import Hardware, build_body
 from tol.brain.cpg import CPG, CPGNetwork
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.sim.model import build_model
 from tol.sim.physics import Physics
 from tol.sim.world import ground_of

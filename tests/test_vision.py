@@ -12,7 +12,7 @@ import pytest
 from tests.cli import assert_refused, tol
 from tol.brain.cpg import CPG, CPGNetwork
 from tol.brain.steering import BETA_DEG
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.sim.model import add_robot, compile_world, new_world
 from tol.sim.world import add_target
 from tol.trial.closed_loop import Agent, OracleSensor, SteeringMemory, run_closed_loop

@@ -7,6 +7,6 @@ with vision, scenario and db beside it.
 
 __version__ = "0.1.0"
 
-from tol import gl as _gl
+from tol.sim import gl as _gl
 
 _gl.install()  # MUJOCO_GL, before MuJoCo is first imported

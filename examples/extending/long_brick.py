@@ -12,7 +12,7 @@ import tempfile
 from pathlib import Path
 
 from tol.body import build_body
-from tol.config import override
+from tol.core.settings import override
 from tol.db import summary
 from tol.evolution import load_experiment, run_experiment
 from tol.genome import add_module, new_genome

@@ -27,7 +27,7 @@ def ramps(spec: mujoco.MjSpec, seed: int, count: int = 3, height: float = 0.03) 
 
 if __name__ == "__main__":
     from tol.body import build_body
-    from tol.config import override
+    from tol.core.settings import override
     from tol.genome import load_genome
     from tol.learn import RunConfig, learn
 

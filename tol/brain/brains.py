@@ -36,8 +36,9 @@ import numpy as np
 from tol.body.frame import couplings
 from tol.body.layout import Body
 from tol.brain.cpg import CPG, CPGNetwork
-from tol.errors import InputError
-from tol.plugins import Registry, Source, builtin, call_user
+from tol.core.errors import InputError
+from tol.core.provenance import Source, builtin
+from tol.core.registry import Registry, call_user
 
 DEFAULT_BRAIN = "cpg"  # the paper's, and every run stored before brains were parts
 BOUND_SLACK = 1e-9  # outputs this far beyond [-1, 1] are rounding, clipped, not refused

@@ -14,10 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from tol.errors import InputError
-from tol.files import write_atomic
-from tol.shipped import LEARNED, find, names
-from tol.text import parse_problem
+from tol.core.errors import InputError
+from tol.core.shipped import LEARNED, find, names
+from tol.core.text import parse_problem
+from tol.core.writing import write_atomic
 
 
 def load_weights(path: str | Path, n: int | None = None) -> np.ndarray:

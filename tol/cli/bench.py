@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import argparse
 
-from tol.bench import REPS
 from tol.cli.common import add_json_option, add_setting, configured, print_json, read_genome
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.genome.io import SEED_ROBOTS
+from tol.lab.bench import REPS
 from tol.trial.config import TrialConfig
 
 
@@ -34,8 +34,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def bench(args: argparse.Namespace) -> None:
-    from tol.bench import run_bench
     from tol.body import build_body
+    from tol.lab.bench import run_bench
 
     if args.reps < 1:
         raise InputError("--reps must be positive")

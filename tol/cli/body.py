@@ -6,8 +6,8 @@ import argparse
 
 from tol.body import build_body, frame_of_reference
 from tol.cli.common import add_json_option, add_set_option, configured, print_json, read_genome
-from tol.errors import InputError
-from tol.files import PICTURE_SUFFIXES, output_file, write_atomic
+from tol.core.errors import InputError
+from tol.core.writing import PICTURE_SUFFIXES, output_file, write_atomic
 from tol.genome.io import revolve_genome, save_genome
 from tol.sim.render import PICTURE_SIZE, check_size
 
@@ -64,7 +64,7 @@ def add_world_options(p: argparse.ArgumentParser) -> None:
 
 def world_of(args: argparse.Namespace):
     """The world the arguments name (the flat floor by default)."""
-    from tol.configfiles import load_learning
+    from tol.lab.settings_files import load_learning
 
     return configured(load_learning(args.config), args, {}).world
 

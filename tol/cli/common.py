@@ -12,7 +12,8 @@ from typing import Any
 
 import networkx as nx
 
-from tol.config import (
+from tol.core.errors import InputError
+from tol.core.settings import (
     MAX_INTEGER,
     ConfigError,
     N,
@@ -24,9 +25,8 @@ from tol.config import (
     parse_value,
     toml_value,
 )
-from tol.errors import InputError
+from tol.core.text import parse_problem
 from tol.genome.io import load_genome
-from tol.text import parse_problem
 
 
 class Parser(argparse.ArgumentParser):
@@ -193,7 +193,7 @@ def effect_size(text: str) -> float:
 
 def add_power_option(p: argparse.ArgumentParser) -> None:
     """``--power A12``: how many seeds per arm a rank test needs to decide that effect."""
-    from tol.statistics import ALPHA, POWER
+    from tol.lab.analysis.statistics import ALPHA, POWER
 
     p.add_argument("--power", type=effect_size, metavar="A12", default=None,
                    help="only say how many seeds per arm a two-sided Mann-Whitney test at "
@@ -203,7 +203,7 @@ def add_power_option(p: argparse.ArgumentParser) -> None:
 
 def power_line(effect_a12: float) -> str:
     """What ``--power`` prints."""
-    from tol.statistics import ALPHA, POWER, seeds_needed
+    from tol.lab.analysis.statistics import ALPHA, POWER, seeds_needed
 
     n = seeds_needed(effect_a12)
     need = f"{n} seeds per arm" if n is not None else "more than 100 seeds per arm"

@@ -18,8 +18,8 @@ from tol.cli.common import (
     power_line,
     print_json,
 )
-from tol.comparison.config import ComparisonConfig
-from tol.files import writable_results
+from tol.core.places import writable_results
+from tol.lab.comparison.config import ComparisonConfig
 
 FLAGS = EXECUTION_FLAGS
 
@@ -44,10 +44,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def compare(args: argparse.Namespace) -> int | None:
-    from tol.comparison.config import load_comparison
-    from tol.comparison.report import report
-    from tol.comparison.run import completed_runs, run_comparison
     from tol.db.session import open_database
+    from tol.lab.comparison.config import load_comparison
+    from tol.lab.comparison.report import report
+    from tol.lab.comparison.run import completed_runs, run_comparison
 
     if args.power is not None:
         print(power_line(args.power))

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-FILE_KINDS = ("experiment", "comparison", "study")  # tol.configfiles.FILE_KINDS, by name
+FILE_KINDS = ("experiment", "comparison", "study")  # tol.lab.settings_files.FILE_KINDS, by name
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -26,6 +26,6 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def config_command(args: argparse.Namespace) -> None:
-    from tol.configfiles import resolved, template
+    from tol.lab.settings_files import resolved, template
 
     sys.stdout.write(template(args.defaults) if args.defaults else resolved(args.file))

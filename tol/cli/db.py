@@ -11,11 +11,11 @@ from tol.cli.common import (
     add_json_option,
     print_json,
 )
+from tol.core.errors import InputError
+from tol.core.places import EXPORT_FOLDER
+from tol.core.writing import FIGURE_SUFFIXES, output_file
+from tol.db.export import FORMATS
 from tol.db.queries import BEST_N
-from tol.db.tables import FORMATS
-from tol.errors import InputError
-from tol.files import FIGURE_SUFFIXES, output_file
-from tol.places import EXPORT_FOLDER
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -99,7 +99,7 @@ def upgrade_command(args: argparse.Namespace) -> None:
 
 
 def export_command(args: argparse.Namespace) -> None:
-    from tol.db.tables import export_tables
+    from tol.db.export import export_tables
 
     counts = export_tables(_open(args.db), args.format, args.output)
     if args.json:
@@ -116,16 +116,16 @@ def _open(arg: str, writes: bool = False):
 
 
 def summary_command(args: argparse.Namespace) -> None:
-    from tol.analysis.tables import format_summary
     from tol.db.queries import summary
+    from tol.lab.analysis.generations import format_summary
 
     result = summary(_open(args.db), args.experiment)
     print_json(result) if args.json else print(format_summary(result))
 
 
 def lineage_command(args: argparse.Namespace) -> None:
-    from tol.analysis.lineage import draw_lineage
     from tol.db.queries import lineage, render_tree
+    from tol.lab.analysis.lineage import draw_lineage
 
     tree = lineage(_open(args.db), args.individual, args.experiment)
     if args.plot:
@@ -134,19 +134,19 @@ def lineage_command(args: argparse.Namespace) -> None:
 
 
 def best_command(args: argparse.Namespace) -> None:
-    from tol.analysis.best import export_best
+    from tol.lab.analysis.best import export_best
 
     if args.n < 1:
         raise InputError("-n must be at least 1")
     terrains = None
     if args.worlds is not None:
-        from tol.analysis.worlds import parse_worlds
+        from tol.lab.analysis.terrain_swap import parse_worlds
 
         terrains = parse_worlds(args.worlds)
     db = _open(args.db, writes=bool(terrains))  # replays are stored
     replays = []
     if terrains:  # first: a replay refused (changed code) leaves no files behind
-        from tol.analysis.worlds import format_worlds, replay_on_worlds
+        from tol.lab.analysis.terrain_swap import format_worlds, replay_on_worlds
 
         replays = replay_on_worlds(db, terrains, args.n, args.experiment)
     rows = export_best(db, args.n, args.experiment, args.export, view=args.view)

@@ -17,11 +17,11 @@ from tol.cli.common import (
     read_genome,
     settings_given,
 )
-from tol.configfiles import load_learning
+from tol.core.errors import InputError
+from tol.core.writing import writable_output
 from tol.db.session import DEFAULT_FILE
-from tol.errors import InputError
 from tol.execution.base import ExecutionConfig
-from tol.files import writable_output
+from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
 from tol.learn.registry import learner_names
 
@@ -75,8 +75,8 @@ _METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N",
 
 
 def learn_command(args: argparse.Namespace) -> int | None:
+    from tol.core.progress import Progress
     from tol.learn.store import new_run, run_to_budget, stored_run
-    from tol.progress import Progress
 
     workers = configured(ExecutionConfig(), args, {"--workers": "workers"},
                          sets=False).processes

@@ -24,8 +24,8 @@ from tol.cli import (
     vision,
 )
 from tol.cli.common import Parser
-from tol.errors import InputError, MachineError
-from tol.text import Redacting, printable_output
+from tol.core.errors import InputError, MachineError
+from tol.core.streams import Redacting, printable_output
 
 COMMANDS = [body, trial, view, learn, compare, evolve, study, config, db, report, scenario,
             vision, bench]
@@ -102,7 +102,7 @@ def _command(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
     try:
         if getattr(args, "accept_changed_code", False):
-            from tol.plugins import accepting_changed_code
+            from tol.core.provenance import accepting_changed_code
 
             with accepting_changed_code():
                 code = args.func(args)

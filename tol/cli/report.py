@@ -31,8 +31,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def report_command(args: argparse.Namespace) -> None:
-    from tol.analysis.report import write_report
-    from tol.errors import InputError
+    from tol.core.errors import InputError
+    from tol.lab.analysis.report import write_report
     from tol.learn.store import open_results
 
     if args.n < 1:

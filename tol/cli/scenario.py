@@ -9,10 +9,10 @@ import sys
 from tol.brain.steering import BETA_DEG
 from tol.cli.body import add_world_options, world_of
 from tol.cli.common import add_json_option, add_setting, configured, print_json, read_genome
-from tol.config import choices
+from tol.core.errors import InputError
+from tol.core.settings import choices
+from tol.core.writing import FIGURE_SUFFIXES, VIDEO_SUFFIXES, output_file
 from tol.db.session import DEFAULT_FILE
-from tol.errors import InputError
-from tol.files import FIGURE_SUFFIXES, VIDEO_SUFFIXES, output_file
 from tol.scenario.config import Settings
 
 # Options that set a scenario setting, and the settings they set.
@@ -81,8 +81,8 @@ def _controller(genome_arg: str, weights: str | None, run: int | None, db_url: s
 
 def scenario_command(args: argparse.Namespace) -> None:
     from tol.db.session import open_database
+    from tol.scenario.batch import brief, run_study
     from tol.scenario.config import SIDES
-    from tol.scenario.study import brief, run_study
     from tol.sim.world import check_flat
 
     check_flat(world_of(args), "a scenario")

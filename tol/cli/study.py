@@ -17,8 +17,8 @@ from tol.cli.common import (
     power_line,
     print_json,
 )
-from tol.files import writable_results
-from tol.study.config import StudyConfig
+from tol.core.places import writable_results
+from tol.lab.study.config import StudyConfig
 
 FLAGS = EXECUTION_FLAGS
 
@@ -43,9 +43,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def study_command(args: argparse.Namespace) -> int | None:
     from tol.db.session import open_database
-    from tol.study.config import load_study
-    from tol.study.report import write_report
-    from tol.study.run import repetitions, run_study
+    from tol.lab.study.config import load_study
+    from tol.lab.study.report import write_report
+    from tol.lab.study.run import repetitions, run_study
 
     if args.power is not None:
         print(power_line(args.power))

@@ -18,10 +18,10 @@ from tol.cli.common import (
     print_json,
     read_genome,
 )
-from tol.config import check_seed
-from tol.configfiles import load_learning
-from tol.errors import InputError
-from tol.files import VIDEO_SUFFIXES, output_file
+from tol.core.errors import InputError
+from tol.core.settings import check_seed
+from tol.core.writing import VIDEO_SUFFIXES, output_file
+from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
 from tol.learn.replay_file import Replay, check_replay_code, replay_of
 from tol.sim.render import MAX_STRIP, STRIP_FRAMES, VIDEO_SIZE, check_size

@@ -8,8 +8,8 @@ import sys
 
 from tol.cli.common import add_accept_option
 from tol.cli.trial import add_controller_args, controller
-from tol.errors import InputError
-from tol.files import output_file
+from tol.core.errors import InputError
+from tol.core.writing import output_file
 from tol.view import DEFAULT_FPS, MAX_FPS
 
 

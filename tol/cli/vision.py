@@ -5,9 +5,9 @@ from __future__ import annotations
 import argparse
 
 from tol.cli.common import add_json_option, print_json
-from tol.config import check_seed
-from tol.errors import InputError
-from tol.files import writable_output
+from tol.core.errors import InputError
+from tol.core.settings import check_seed
+from tol.core.writing import writable_output
 from tol.vision.detect import KINDS
 
 MAX_SCENES = 100_000
@@ -74,7 +74,7 @@ def train(args: argparse.Namespace) -> None:
     if path.suffix != ".npz":
         raise InputError(f"{path}: the model file must end in .npz")
     writable_output(path)
-    from tol.progress import Progress
+    from tol.core.progress import Progress
 
     model = fit(args.seed, args.n, kinds,
                 progress=Progress(args.n * len(kinds), "rendering scenes", enabled=not args.json))

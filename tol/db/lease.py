@@ -19,9 +19,9 @@ from collections.abc import Iterator
 
 from sqlalchemy import update
 
+from tol.core.errors import InputError
 from tol.db.models import Experiment, LearningRun, now
 from tol.db.session import Database
-from tol.errors import InputError
 
 HEARTBEAT_SECONDS = 10.0
 LEASE_SECONDS = 60.0  # a heartbeat older than this is a dead holder's

@@ -14,7 +14,7 @@ from typing import Any
 from sqlalchemy import JSON, Column, String, Table, event, inspect
 from sqlalchemy.orm import Session, sessionmaker
 
-from tol.errors import InputError
+from tol.core.errors import InputError
 
 SHOWN = 40  # characters of a refused value the message shows
 

@@ -11,7 +11,9 @@ import numpy as np
 from sqlalchemy import func, select
 
 from tol.body.morphology import diversity, size
-from tol.config import MAX_INTEGER, ConfigError, from_dict, to_dict
+from tol.core.errors import InputError
+from tol.core.settings import MAX_INTEGER, ConfigError, from_dict, to_dict
+from tol.core.streams import can_show
 from tol.db.models import (
     Experiment,
     GenomeRecord,
@@ -22,9 +24,7 @@ from tol.db.models import (
     TrialRecord,
 )
 from tol.db.session import Database
-from tol.errors import InputError
 from tol.sim.world import terrain_tables
-from tol.text import can_show
 from tol.trial.config import WorldConfig
 from tol.trial.result import FAILED_FITNESS
 

@@ -29,6 +29,9 @@ from sqlalchemy.dialects.sqlite import insert as sqlite_insert
 from sqlalchemy.exc import ArgumentError, OperationalError, SQLAlchemyError
 from sqlalchemy.orm import Session, sessionmaker
 
+from tol.core.errors import InputError
+from tol.core.places import database_of
+from tol.core.writing import check_file_name, writable_output
 from tol.db.limits import check_values, checked_sessions
 from tol.db.migrations import SCHEMA_VERSION, migrate
 from tol.db.models import (
@@ -42,11 +45,8 @@ from tol.db.models import (
     ScenarioRun,
     TrialRecord,
 )
-from tol.errors import InputError
-from tol.files import check_name, writable_output
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_to_dict
-from tol.places import database_of
 
 DEFAULT_FILE = database_of("tol")  # relative to the working directory
 DEFAULT_URL = f"sqlite:///{DEFAULT_FILE}"
@@ -231,7 +231,7 @@ SIDE_FILES = ("-wal", "-shm", "-journal")  # what SQLite makes beside a database
 def _check_file(path: Path, create: bool) -> None:
     """A database file is written in place: it must be a regular file (or, to create one,
     nothing yet), never a device, a FIFO or a folder."""
-    check_name(path)
+    check_file_name(path)
     try:
         info = path.stat()
     except FileNotFoundError:

@@ -6,7 +6,7 @@ package (the experiment's settings, say, as every command line does) stays cheap
 
 from __future__ import annotations
 
-from tol.lazy import exports
+from tol.core.lazy import exports
 
 _EXPORTS = {
     "ExperimentConfig": "tol.evolution.experiment",

@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.evolution.selection import ArchiveConfig, Member, birth_order
 from tol.trial.result import FAILED_FITNESS
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from tol.body.random import random_genome
 from tol.brain.brains import resolve_brain
-from tol.config import to_dict
+from tol.core.settings import to_dict
 from tol.db.models import Individual
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.infancy import InfancyJob

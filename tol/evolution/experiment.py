@@ -19,7 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tol.config import (
+from tol.core.places import database_of
+from tol.core.settings import (
     MAX_SEED,
     ConfigError,
     Node,
@@ -30,14 +31,13 @@ from tol.config import (
     setting,
     to_dict,
 )
+from tol.core.shipped import find_experiment
 from tol.evolution.reproduction import ReproductionConfig, operator_sources
 from tol.evolution.selection import PARENTS, SURVIVORS, SelectionConfig
 from tol.execution.base import ExecutionConfig
 from tol.genome.io import SEED_ROBOTS, beside
 from tol.genome.kinds import BodyConfig
 from tol.learn.config import IMPLIED, LearningConfig, RunConfig, sources_of
-from tol.places import database_of
-from tol.shipped import find_experiment
 from tol.sim.names import check_genome
 from tol.trial.config import WorldConfig
 

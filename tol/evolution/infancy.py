@@ -14,7 +14,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from tol.body.layout import build_body
-from tol.config import from_dict
+from tol.core.settings import from_dict
 from tol.execution.base import JOB_THREADS
 from tol.genome.io import genome_from_dict
 from tol.learn.config import RunConfig

@@ -22,10 +22,10 @@ from functools import partial
 
 from sqlalchemy.exc import SQLAlchemyError
 
+from tol.core.errors import InputError
 from tol.db.lease import kept
 from tol.db.models import Experiment, Individual, Status
 from tol.db.session import Database, genome_hash, open_database
-from tol.errors import InputError
 from tol.evolution.archive import elites
 from tol.evolution.asynchronous import evolve_asynchronously
 from tol.evolution.births import Newborn, initial_newborns, job_of, offspring

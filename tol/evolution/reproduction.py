@@ -21,8 +21,9 @@ import networkx as nx
 import numpy as np
 
 from tol.body.layout import build_body
-from tol.config import ConfigError, Node, fields_after, setting
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.registry import Registry, call_user
+from tol.core.settings import ConfigError, Node, fields_after, setting
 from tol.genome.graph import children_by_slot, kind_of, root_of
 from tol.genome.modules import (
     DEFAULT_MAX_MODULES,
@@ -33,7 +34,6 @@ from tol.genome.modules import (
 )
 from tol.genome.random import free_slots, pick_kind, random_module
 from tol.genome.validate import GenomeError, validate
-from tol.plugins import Registry, call_user
 
 
 @dataclass(frozen=True)

@@ -11,11 +11,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from tol.core.progress import clock, time_left
 from tol.db.models import Individual
 from tol.evolution.births import Newborn
 from tol.evolution.infancy import InfancyResult
 from tol.execution.base import WorkerLost
-from tol.progress import clock, time_left
 
 RETRIES = 1  # a newborn whose learning raised is tried once more, then marked failed
 # A dead worker (a local one breaks its whole pool: every job in flight fails with it, the

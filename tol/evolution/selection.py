@@ -3,7 +3,7 @@
 Parent selection picks one member of the population it is given (tol asks twice per
 child, the second time without the first parent); survivor selection picks the next
 population from the parents and the children that learned. Each is a function found by
-name on a :class:`~tol.plugins.Registry`: tol's own (``tournament``, ``roulette``,
+name on a :class:`~tol.core.registry.Registry`: tol's own (``tournament``, ``roulette``,
 ``uniform``; ``generational``, ``steady-state``) or ``module:name`` of the user's, recorded
 and checked like every other part. They see the population as :class:`Member` views
 (fitness, body traits, age, lineage), never the stored rows, and draw every random
@@ -19,9 +19,9 @@ from typing import Any, Literal
 
 import numpy as np
 
-from tol.config import ConfigError, Node, setting
-from tol.errors import InputError
-from tol.plugins import Registry, call_user
+from tol.core.errors import InputError
+from tol.core.registry import Registry, call_user
+from tol.core.settings import ConfigError, Node, setting
 
 PARENTS = Registry("parent selection")
 SURVIVORS = Registry("survivor selection")

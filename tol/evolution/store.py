@@ -10,7 +10,9 @@ import networkx as nx
 import numpy as np
 from sqlalchemy import select
 
-from tol.config import differences, from_dict
+from tol.core.errors import InputError
+from tol.core.provenance import check_versions, versions
+from tol.core.settings import differences, from_dict
 from tol.db.lease import claim, holder
 from tol.db.models import (
     Experiment,
@@ -22,13 +24,11 @@ from tol.db.models import (
     now,
 )
 from tol.db.session import Database
-from tol.errors import InputError
 from tol.evolution.experiment import ExperimentConfig, upgrade_stored
 from tol.genome.graph import module_stats
 from tol.genome.io import genome_from_dict
 from tol.learn.config import RunConfig, accepted_sources, check_sources
 from tol.learn.store import apply_outcome
-from tol.versions import check_versions, versions
 
 
 def check_code(db: Database, exp: ExperimentConfig) -> None:

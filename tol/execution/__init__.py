@@ -6,7 +6,7 @@ are imported on first use.
 
 from __future__ import annotations
 
-from tol.lazy import exports
+from tol.core.lazy import exports
 
 _EXPORTS = {
     "JOB_THREADS": "tol.execution.base", "ExecutionConfig": "tol.execution.base",

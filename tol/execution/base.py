@@ -19,8 +19,8 @@ from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any, Protocol
 
-from tol.config import ConfigError, Node, setting
-from tol.plugins import Registry
+from tol.core.registry import Registry
+from tol.core.settings import ConfigError, Node, setting
 
 JOB_THREADS = 1  # BLAS threads (and so CPUs) a job uses
 MAX_WORKERS = 100_000  # jobs in flight on the largest Ray cluster tol is meant for

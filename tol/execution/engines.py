@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.registry import call_user
 from tol.execution.base import ENGINES, ExecutionConfig, Executor
 from tol.execution.local import ProcessExecutor, SerialExecutor
-from tol.plugins import call_user
 
 
 @ENGINES.register("local")

@@ -15,9 +15,9 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
+from tol.core.progress import clock, time_left
 from tol.execution.base import Executor
 from tol.execution.local import SerialExecutor
-from tol.progress import clock, time_left
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from concurrent.futures import (
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any
 
-from tol.errors import MachineError
+from tol.core.errors import MachineError
 from tol.execution.base import WorkerLost
 
 

@@ -21,7 +21,7 @@ from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.execution.base import JOB_THREADS, WorkerLost
 
 

@@ -14,10 +14,10 @@ from typing import Any
 
 import networkx as nx
 
-from tol.files import write_atomic
+from tol.core.shipped import GENOMES, find, names
+from tol.core.text import parse_problem
+from tol.core.writing import write_atomic
 from tol.genome.validate import GenomeError, validate
-from tol.shipped import GENOMES, find, names
-from tol.text import parse_problem
 
 FORMAT = "tol-genome"
 VERSION = 1

@@ -13,10 +13,10 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from tol.config import ConfigError, Node, setting
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.registry import USER_NAME
+from tol.core.settings import ConfigError, Node, setting
 from tol.genome.modules import KINDS, ModuleKind, register_kind
-from tol.plugins import USER_NAME
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ attach at the others it has; the core hangs from nothing and has all four. Every
 that checks, grows, places, simulates, imports or counts modules reads :data:`KINDS`
 rather than asking which kind a module is, so a rule changes here or nowhere.
 
-:data:`KINDS` is the registry of kinds (a :class:`tol.plugins.Registry`, like the
+:data:`KINDS` is the registry of kinds (a :class:`tol.core.registry.Registry`, like the
 learners', tasks' and terrains'). A new kind is one :class:`ModuleKind` given to
 :func:`register_kind` (its parts' sizes and masses with it, where the hardware does not
 know them), or named ``module:NAME`` in a file (:mod:`tol.genome.kinds`): validation,
@@ -20,8 +20,8 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
-from tol.errors import InputError
-from tol.plugins import Registry
+from tol.core.errors import InputError
+from tol.core.registry import Registry
 
 BACK_SLOT, FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT = 0, 1, 2, 3
 SLOTS = (BACK_SLOT, FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT)

@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import networkx as nx
 
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.text import check_text
 from tol.genome.graph import kind_of
 from tol.genome.lattice import lattice
 from tol.genome.modules import CORE, DEFAULT_CAMERA_SLOT, DEFAULT_MAX_MODULES, KINDS, ORIENTATIONS
-from tol.text import check_text
 
 
 class GenomeError(InputError):

@@ -6,7 +6,7 @@ The names below are imported on first use (the loop loads MuJoCo).
 
 from __future__ import annotations
 
-from tol.lazy import exports
+from tol.core.lazy import exports
 
 _EXPORTS = {
     "Optimizer": "tol.learn.base", "replay": "tol.learn.base",

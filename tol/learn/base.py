@@ -15,8 +15,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from tol.errors import InputError
-from tol.plugins import Registry
+from tol.core.errors import InputError
+from tol.core.registry import Registry
 
 MAX_BUDGET = 100_000  # evaluations of one run; BO's exact GP would need tens of GB beyond
 

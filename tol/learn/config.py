@@ -12,12 +12,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from tol.brain.brains import resolve_brain
-from tol.config import MAX_SEED, ConfigError, Node, fill_absent, setting, tables_after
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.provenance import check_same, source_from
+from tol.core.registry import USER_NAME, is_user_name
+from tol.core.settings import MAX_SEED, ConfigError, Node, fill_absent, setting, tables_after
 from tol.genome.kinds import BodyConfig, kind_sources
 from tol.learn.base import LEARNERS, MAX_BUDGET
 from tol.learn.registry import check_learner_name, learner_names, resolve
-from tol.plugins import USER_NAME, check_same, is_user_name, source_from
 from tol.sim.world import resolve_terrain
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.task import resolve_task
@@ -127,7 +128,8 @@ def world_sources(world: WorldConfig) -> dict[str, dict[str, Any]]:
 def check_sources(stored: dict[str, Any] | None, now: dict[str, dict[str, Any]],
                   what: str) -> bool:
     """A resume or replay runs the code that made the run (user code by its hash); True
-    if code changed and the change was accepted (:func:`tol.plugins.accepting_changed_code`)."""
+    if code changed and the change was accepted
+    (:func:`tol.core.provenance.accepting_changed_code`)."""
     changed = [check_same((stored or {}).get(part), source_from(source), what)
                for part, source in now.items()]
     return any(changed)

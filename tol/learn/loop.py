@@ -18,10 +18,10 @@ import numpy as np
 
 from tol.body.layout import Body
 from tol.brain.brains import resolve_brain
+from tol.core.progress import Progress
 from tol.learn.base import Optimizer, ReplayMismatch, replay
 from tol.learn.config import RunConfig
 from tol.learn.registry import check_options, resolve
-from tol.progress import Progress
 from tol.trial.evaluate import Evaluator
 from tol.trial.result import TrialResult
 from tol.trial.task import TaskError

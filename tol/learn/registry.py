@@ -26,9 +26,10 @@ from typing import Any
 
 import numpy as np
 
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.provenance import Source, builtin
+from tol.core.registry import call_user
 from tol.learn.base import LEARNERS, Optimizer
-from tol.plugins import Source, builtin, call_user
 
 USER_COLOURS = ("tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
 PHASE_LENGTH = 8  # characters of a phase label the trials table keeps

@@ -23,14 +23,14 @@ import numpy as np
 from sqlalchemy import select
 
 from tol.brain.weights import load_weights, save_weights
-from tol.config import ConfigError, from_dict, to_dict
+from tol.core.errors import InputError
+from tol.core.provenance import versions
+from tol.core.settings import ConfigError, from_dict, to_dict
 from tol.db.models import TrialRecord
 from tol.db.session import Database
-from tol.errors import InputError
 from tol.genome.io import genome_from_dict, genome_to_dict
 from tol.learn.config import RunConfig, check_sources, trial_sources, upgrade_stored
 from tol.sim.names import check_builder_names
-from tol.versions import versions
 
 REPLAY = "replay"  # the key of a controller file's replay fields
 

@@ -10,20 +10,20 @@ from sqlalchemy import select
 from sqlalchemy.exc import SQLAlchemyError
 
 from tol.body.layout import build_body
-from tol.config import ConfigError, from_dict, to_dict
+from tol.core.errors import InputError
+from tol.core.progress import Progress
+from tol.core.provenance import check_versions, versions
+from tol.core.settings import ConfigError, from_dict, to_dict
 from tol.db.lease import leased
 from tol.db.models import LearningRun, Status, TrialRecord, now
 from tol.db.queries import stored_id
 from tol.db.session import Database, genome_hash, open_database
-from tol.errors import InputError
 from tol.genome.io import genome_from_dict
 from tol.genome.kinds import load_kind
 from tol.learn.base import Optimizer
 from tol.learn.config import RunConfig, accepted_sources, check_sources, upgrade_stored
 from tol.learn.loop import Outcome, TrialRow, check_buildable, learn, learner_record
-from tol.progress import Progress
 from tol.trial.result import seen_fitness
-from tol.versions import check_versions, versions
 
 
 def new_run(url: str | None, genome: nx.DiGraph, cfg: RunConfig) -> tuple[Database, int]:

@@ -6,8 +6,8 @@ from dataclasses import dataclass
 from typing import Any, Literal
 
 from tol.body.camera import BETA_DEG, IMAGE_SIZE
-from tol.config import MAX_SEED, ConfigError, Node, setting, to_dict
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.settings import MAX_SEED, ConfigError, Node, setting, to_dict
 from tol.sim.render import MAX_SIZE, MIN_SIZE, check_size
 from tol.trial.config import MAX_DURATION
 

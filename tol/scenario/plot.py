@@ -15,7 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-from tol.files import atomic_path
+from tol.core.writing import atomic_path
 from tol.scenario.run import Repetition
 
 SIDE_COLOURS = {"left": "tab:orange", "ahead": "tab:blue", "right": "tab:green"}

@@ -19,9 +19,9 @@ import numpy as np
 
 from tol.body.layout import Body
 from tol.brain.brains import DEFAULT_BRAIN, resolve_brain
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.scenario.config import Settings
-from tol.scenario.worlds import FixedTarget, Path, add_wheeled_robot, s_curve, standing
+from tol.scenario.props import FixedTarget, Path, add_wheeled_robot, s_curve, standing
 from tol.sim.model import add_robot, compile_world
 from tol.sim.render import TrialFilm
 from tol.sim.world import add_target, new_world

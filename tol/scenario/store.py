@@ -7,10 +7,10 @@ import numpy as np
 
 from tol.body.layout import Body
 from tol.brain.brains import resolve_brain
+from tol.core.errors import InputError
 from tol.db.models import ScenarioRun
 from tol.db.queries import stored_id
 from tol.db.session import Database
-from tol.errors import InputError
 from tol.learn.store import load_run
 from tol.scenario.config import Settings
 from tol.scenario.run import Controller, Repetition

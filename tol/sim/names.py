@@ -17,12 +17,12 @@ from functools import cache
 import networkx as nx
 
 from tol.body.layout import build_body
-from tol.config import ConfigError
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.settings import ConfigError
+from tol.core.shipped import GENOMES
 from tol.genome.graph import root_of
 from tol.genome.io import find_genome, load_genome
 from tol.genome.validate import GenomeError
-from tol.shipped import GENOMES
 
 
 @cache

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
-from tol.config import ConfigError, Node, setting
+from tol.core.settings import ConfigError, Node, setting
 
 if TYPE_CHECKING:
     import mujoco

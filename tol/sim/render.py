@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tol.errors import InputError
-from tol.files import VIDEO_CODECS, atomic_path
+from tol.core.errors import InputError
+from tol.core.writing import VIDEO_CODECS, atomic_path
 
 if TYPE_CHECKING:
     import mujoco
@@ -80,7 +80,7 @@ def renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
     render call it, so that a broken or unknown MUJOCO_GL stops nothing else."""
     import mujoco
 
-    from tol import gl
+    from tol.sim import gl
 
     hint = "offscreen: MUJOCO_GL=egl with libegl1, or MUJOCO_GL=osmesa with libosmesa6"
     if gl.problem:

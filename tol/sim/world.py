@@ -34,9 +34,10 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from tol.config import Node, setting, to_dict
-from tol.errors import InputError
-from tol.plugins import Registry, Source, builtin, call_user, is_user_name
+from tol.core.errors import InputError
+from tol.core.provenance import Source, builtin
+from tol.core.registry import Registry, call_user, is_user_name
+from tol.core.settings import Node, setting, to_dict
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 from tol.sim.render import MAX_SIZE
 

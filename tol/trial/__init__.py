@@ -6,7 +6,7 @@ line, the evaluator (and MuJoCo with it) only where trials run.
 
 from __future__ import annotations
 
-from tol.lazy import exports
+from tol.core.lazy import exports
 
 _EXPORTS = {"TrialConfig": "tol.trial.config", "WorldConfig": "tol.trial.config",
             "Evaluator": "tol.trial.evaluate"}

@@ -9,9 +9,9 @@ import numpy as np
 
 from tol.brain.brains import BRAINS, DEFAULT_BRAIN, check_brain_name
 from tol.brain.cpg import CPGUpdate
-from tol.config import MAX_SEED, ConfigError, Node, flatten, override, setting, tables_after
-from tol.errors import InputError
-from tol.plugins import is_user_name
+from tol.core.errors import InputError
+from tol.core.registry import is_user_name
+from tol.core.settings import MAX_SEED, ConfigError, Node, flatten, override, setting, tables_after
 from tol.sim.physics import PHYSICS_PROFILES, Physics
 from tol.sim.world import TERRAINS, check_builder, check_terrain_name, ground_of, terrain_tables
 from tol.trial.task import TASKS, check_task_name, resolve_task

@@ -19,7 +19,7 @@ from mujoco import rollout
 
 from tol.body.layout import Body
 from tol.brain.brains import resolve_brain
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.sim.model import GROUND_SUFFIX, SimModel, build_model
 from tol.sim.world import Ground, ground_of
 from tol.trial.config import TrialConfig, WorldConfig

@@ -37,8 +37,9 @@ from typing import Any
 
 import numpy as np
 
-from tol.errors import InputError
-from tol.plugins import Registry, Source, builtin, call_user
+from tol.core.errors import InputError
+from tol.core.provenance import Source, builtin
+from tol.core.registry import Registry, call_user
 from tol.trial.fitness import directed_locomotion
 from tol.trial.result import SUMMARY_KEYS
 

@@ -14,7 +14,7 @@ import time
 import mujoco
 import numpy as np
 
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.trial.evaluate import STATE, Evaluator
 from tol.view.record import running_fitness
 from tol.view.stored import Watched

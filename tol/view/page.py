@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from tol.config import to_toml
-from tol.errors import InputError
-from tol.files import write_atomic
+from tol.core.errors import InputError
+from tol.core.settings import to_toml
+from tol.core.writing import write_atomic
 from tol.learn.config import RunConfig
 from tol.view.record import Recording
 

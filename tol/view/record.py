@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from tol.body.layout import Body
-from tol.errors import InputError
+from tol.core.errors import InputError
 from tol.learn.config import RunConfig
 from tol.trial.evaluate import Evaluator, Replayed
 from tol.view import DEFAULT_FPS, MAX_FPS

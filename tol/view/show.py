@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from tol.files import file_stem, writable_output
+from tol.core.writing import file_stem, writable_output
 from tol.view import DEFAULT_FPS
 from tol.view.native import has_display, watch_live
 from tol.view.page import trial_settings, write_page

@@ -12,10 +12,10 @@ from sqlalchemy import select
 
 from tol.body import build_body
 from tol.body.layout import Body
+from tol.core.errors import InputError
 from tol.db.models import LearningRun
 from tol.db.queries import find_individual
 from tol.db.session import Database
-from tol.errors import InputError
 from tol.learn.config import RunConfig, check_sources, trial_sources
 from tol.learn.replay_file import scoring_config
 from tol.learn.store import load_run

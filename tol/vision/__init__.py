@@ -12,7 +12,7 @@ kind of object, and the angle from the detection's pixel columns.
 
 from __future__ import annotations
 
-from tol.lazy import exports
+from tol.core.lazy import exports
 
 # imported on first use, so that the command line (which needs only the kinds) stays cheap
 _EXPORTS = {

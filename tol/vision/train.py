@@ -27,9 +27,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from tol.errors import InputError
-from tol.files import atomic_path
-from tol.progress import Progress
+from tol.core.errors import InputError
+from tol.core.progress import Progress
+from tol.core.writing import atomic_path
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH
 from tol.vision.detect import (
     KINDS,

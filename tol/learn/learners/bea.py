@@ -26,7 +26,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from tol.config import Node, setting
+from tol.core.settings import Node, setting
 from tol.learn.base import LEARNERS, MAX_BUDGET
 from tol.learn.learners.bo import BayesianOptimizer, BOConfig
 from tol.learn.learners.ea import EAConfig, EvolutionStrategy

@@ -25,7 +25,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from tol.config import Node, setting
+from tol.core.settings import Node, setting
 from tol.learn.base import LEARNERS
 from tol.learn.gp import GaussianProcess
 

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from tol.config import Node, setting
+from tol.core.settings import Node, setting
 from tol.learn.base import LEARNERS
 
 

@@ -38,7 +38,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from tol.config import ConfigError, Node, setting
+from tol.core.settings import ConfigError, Node, setting
 from tol.learn.base import LEARNERS
 
 

@@ -16,7 +16,7 @@ import stat
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-from tol.errors import InputError
+from tol.core.errors import InputError
 
 NAME_MAX = 255  # bytes in a file name, where the file system does not say
 
@@ -49,7 +49,7 @@ def name_max(folder: Path) -> int:
         return NAME_MAX
 
 
-def check_name(path: str | Path) -> Path:
+def check_file_name(path: str | Path) -> Path:
     """``path`` if its file system can hold its name (no NUL byte, no lone surrogate, no
     part longer than the file system takes), else one line saying why not."""
     path = Path(path)
@@ -75,7 +75,7 @@ def writable_output(path: str | Path, folder: bool = False) -> Path:
 
     The one check of every writer (:func:`atomic_path` and :func:`atomic_folder` make it
     again just before they replace anything); returns ``path`` as a Path."""
-    path = check_name(path)
+    path = check_file_name(path)
     parent = _existing_folder(path)
     try:
         info = os.lstat(path)
@@ -91,37 +91,6 @@ def writable_output(path: str | Path, folder: bool = False) -> Path:
     if not parent.is_dir() or not os.access(parent, os.W_OK):
         raise InputError(f"cannot write {path}: {parent} is not a folder this process may "
                          "write")
-    return path
-
-
-def committed(folder: str | Path) -> list[str]:
-    """The files under ``folder`` that a git checkout holding it tracks (none outside a
-    checkout, or without git): committed results a run must not replace unasked."""
-    import subprocess
-
-    path = Path(folder).resolve()
-    root = next((p for p in (path, *path.parents) if (p / ".git").exists()), None)
-    if root is None or not path.is_dir():
-        return []
-    try:
-        listed = subprocess.run(["git", "-C", str(root), "ls-files", "-z", "--",
-                                 str(path.relative_to(root))], capture_output=True,
-                                timeout=60, check=True).stdout
-    except (OSError, subprocess.SubprocessError):
-        return []
-    return [name for name in listed.decode(errors="replace").split("\0") if name]
-
-
-def writable_results(folder: str | Path, replace: bool = False,
-                     elsewhere: str = "--set compare.output=DIR") -> Path:
-    """A results folder a comparison or study may write: as :func:`writable_output`, and
-    not one holding committed results unless ``replace`` (``--replace-results``);
-    ``elsewhere`` says how to name another."""
-    path = writable_output(folder, folder=True)
-    if not replace and (tracked := committed(path)):
-        raise InputError(f"{path} holds committed results ({len(tracked)} files in git): "
-                         f"name another output folder ({elsewhere}), or pass "
-                         "--replace-results to update them")
     return path
 
 
@@ -252,10 +221,16 @@ def file_stem(name: str) -> str:
 
 
 FIGURE_SUFFIXES = (".png", ".pdf", ".svg", ".jpg")  # what matplotlib writes here
+
+
 PICTURE_SUFFIXES = (".png", ".jpg", ".jpeg")  # what OpenCV writes
+
+
 # OpenCV's codec per video suffix: VP9 WebM plays in every browser; MPEG-4 Part 2 (mp4v)
 # in players such as VLC but not in Chrome or Firefox (OpenCV here has no H.264).
 VIDEO_CODECS = {".webm": "VP90", ".mp4": "mp4v"}
+
+
 VIDEO_SUFFIXES = tuple(VIDEO_CODECS)
 
 

@@ -14,7 +14,7 @@ from dataclasses import replace
 
 from sqlalchemy import select
 
-from tol.analysis.worlds import replay_on_worlds, stored_replays
+from tol.core.writing import writable_output
 from tol.db.models import Experiment, Status
 from tol.db.queries import best
 from tol.db.session import Database, open_database
@@ -23,8 +23,8 @@ from tol.evolution.loop import evolve
 from tol.evolution.store import check_code
 from tol.execution.engines import make_executor
 from tol.execution.grid import Job, run_grid
-from tol.files import writable_output
-from tol.study.config import Arm, StudyConfig
+from tol.lab.analysis.terrain_swap import replay_on_worlds, stored_replays
+from tol.lab.study.config import Arm, StudyConfig
 
 RepKey = tuple[str, int]  # (arm, seed)
 

@@ -19,8 +19,9 @@ import numpy as np
 from matplotlib.figure import Figure
 from sqlalchemy import select
 
-from tol.analysis.worlds import stored_replays
-from tol.config import to_dict
+from tol.core.provenance import made_by
+from tol.core.settings import to_dict
+from tol.core.writing import atomic_path, write_atomic
 from tol.db.models import Experiment, Individual
 from tol.db.queries import (
     SIZES,
@@ -34,12 +35,11 @@ from tol.db.queries import (
 from tol.db.session import Database, open_database
 from tol.evolution.archive import elites
 from tol.evolution.selection import Member
-from tol.files import atomic_path, write_atomic
-from tol.statistics import SD, markdown, pairwise, sample_sd
-from tol.study.config import Arm, StudyConfig
-from tol.study.run import RepKey
+from tol.lab.analysis.statistics import SD, markdown, pairwise, sample_sd
+from tol.lab.analysis.terrain_swap import stored_replays
+from tol.lab.study.config import Arm, StudyConfig
+from tol.lab.study.run import RepKey
 from tol.trial.result import FAILED_FITNESS
-from tol.versions import provenance
 
 MEASURES = ("best", "mean", "delta", *TRAITS)
 
@@ -95,7 +95,7 @@ def write_report(cfg: StudyConfig, arms: list[Arm], reps: dict[RepKey, int],
     write_atomic(out / "table.md", _markdown(cfg, rows, tests, champions, arms)
                  + _diversity_markdown(diversity))
     stored = stored_versions(db, Experiment, list(reps.values()))
-    write_atomic(out / "made.md", provenance(f"{command} {cfg.study.name}", stored=stored,
+    write_atomic(out / "made.md", made_by(f"{command} {cfg.study.name}", stored=stored,
                                              what="experiments"))
     for name, measures, label in (("fitness", ("best", "mean"), "fitness"),
                                   ("delta", ("delta",), "learned - inherited fitness"),

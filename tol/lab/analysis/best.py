@@ -12,14 +12,14 @@ import numpy as np
 
 from tol.body import build_body
 from tol.brain.weights import save_weights
-from tol.config import from_dict
+from tol.core.places import EXPORT_FOLDER
+from tol.core.settings import from_dict
+from tol.core.writing import atomic_folder, file_stem
 from tol.db.queries import BEST_N, best, experiment_id
 from tol.db.session import Database, absolute_url, sqlite_path
-from tol.files import atomic_folder, file_stem
 from tol.genome.io import genome_from_dict, save_genome
 from tol.learn.config import RunConfig, upgrade_stored
 from tol.learn.replay_file import replay_command, scoring_config, write_replay
-from tol.places import EXPORT_FOLDER
 from tol.view.page import trial_settings, write_page
 from tol.view.record import record_trial
 from tol.view.show import PAGE_SUFFIX

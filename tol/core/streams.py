@@ -1,9 +1,8 @@
-"""Text that enters from files and the command line, checked where it enters.
+"""What tol prints: shown on any terminal, and never a password.
 
-A name or an id travels far: into MuJoCo (C strings, where a NUL byte ends the name),
-into SQLite and PostgreSQL (UTF-8 text; PostgreSQL refuses NUL), into file names and
-into one-line messages. So text that any of them cannot hold is refused when it is
-read, not when the stage that cannot hold it is reached, after work has been done.
+Names come from users and files, so stdout must take any character (written as an
+escape where its encoding cannot); what tol prints may be pasted, logged or shared, so
+every URL's password is replaced before it reaches a stream.
 """
 
 from __future__ import annotations
@@ -13,26 +12,6 @@ import locale
 import re
 import sys
 from typing import TextIO
-
-from tol.errors import InputError
-
-
-def check_text(value: object, what: str, empty: bool = False) -> str:
-    """``value`` if it is a string that every stage can hold (UTF-8, no control
-    characters such as NUL or a line break, a tab aside; not empty unless ``empty``), else raise
-    :class:`InputError` naming ``what``."""
-    if not isinstance(value, str):
-        raise InputError(f"{what} must be a string, got {value!r}")
-    if not value and not empty:
-        raise InputError(f"{what} must not be empty")
-    try:
-        value.encode("utf-8")
-    except UnicodeEncodeError:  # a lone surrogate, as JSON's \ud800 gives
-        raise InputError(f"{what} {value!r} is not valid Unicode (a lone surrogate)") from None
-    bad = next((c for c in value if (ord(c) < 0x20 and c != "\t") or ord(c) == 0x7F), None)
-    if bad is not None:
-        raise InputError(f"{what} {value!r} holds the control character {bad!r}")
-    return value
 
 
 def can_show(text: str, stream: TextIO | None = None) -> bool:
@@ -57,16 +36,6 @@ def printable_output() -> None:
     if isinstance(stream, io.TextIOWrapper) and \
             stream.encoding.lower().replace("-", "") != "utf8":
         stream.reconfigure(errors="backslashreplace")
-
-
-def parse_problem(e: ValueError) -> str:
-    """What a parser's ValueError says, for one line: Python's refusal of integers with
-    more digits than :func:`sys.get_int_max_str_digits` ends by telling how to lift the
-    limit, which is not the user's to do."""
-    text = str(e)
-    if "integer string conversion" in text:
-        return f"an integer of more than {sys.get_int_max_str_digits()} digits"
-    return text.splitlines()[0] if text else type(e).__name__
 
 
 CREDENTIALS = re.compile(r"(\b[A-Za-z][\w+.-]*://[^:/@\s]*):[^@\s]*@")  # scheme://user:password@

@@ -10,12 +10,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from tol.comparison.config import ComparisonConfig, load_comparison
-from tol.comparison.run import RunKey, completed_runs
-from tol.comparison.stats import statistics
 from tol.db.session import open_database
+from tol.lab.analysis.statistics import SD, markdown, pairwise
+from tol.lab.comparison.config import ComparisonConfig, load_comparison
+from tol.lab.comparison.run import RunKey, completed_runs
+from tol.lab.comparison.stats import statistics
 from tol.learn.registry import describe
-from tol.statistics import SD, markdown, pairwise
 
 
 def against(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:

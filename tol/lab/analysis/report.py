@@ -26,12 +26,10 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 from sqlalchemy import select
 
-from tol.analysis.best import export_best
-from tol.analysis.lineage import draw_lineage
-from tol.analysis.tables import generation_table, world_change_note
-from tol.analysis.worlds import stored_replays
 from tol.body.layout import build_body
-from tol.config import from_dict, to_toml
+from tol.core.errors import InputError
+from tol.core.settings import from_dict, to_toml
+from tol.core.writing import atomic_folder, atomic_path, file_stem
 from tol.db.models import Experiment, LearningRun, TrialRecord
 from tol.db.queries import (
     BEST_N,
@@ -46,10 +44,12 @@ from tol.db.queries import (
     summary,
 )
 from tol.db.session import Database
-from tol.errors import InputError
 from tol.evolution.experiment import WHERE, ExperimentConfig, upgrade_stored
-from tol.files import atomic_folder, atomic_path, file_stem
 from tol.genome.io import load_genome
+from tol.lab.analysis.best import export_best
+from tol.lab.analysis.generations import generation_table, world_change_note
+from tol.lab.analysis.lineage import draw_lineage
+from tol.lab.analysis.terrain_swap import stored_replays
 from tol.learn.config import RunConfig
 from tol.learn.config import upgrade_stored as upgrade_run
 from tol.learn.replay_file import check_replay_code, read_replay

@@ -1,8 +1,8 @@
 """The configuration files of every kind tol reads, told apart by what they hold.
 
 An experiment file (:mod:`tol.evolution.experiment`), a comparison file
-(:mod:`tol.comparison.config`, the one with a ``[compare]`` table) and a study file
-(:mod:`tol.study.config`, with a ``[study]`` table). The first two both carry the
+(:mod:`tol.lab.comparison.config`, the one with a ``[compare]`` table) and a study file
+(:mod:`tol.lab.study.config`, with a ``[study]`` table). The first two both carry the
 ``[learning]`` and ``[world]`` tables; the commands that learn, simulate or draw one body
 (``tol learn``, ``tol simulate``, ``tol body``, ``tol report``) take them from either.
 """
@@ -11,12 +11,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tol.comparison.config import ComparisonConfig, load_comparison
-from tol.config import load_toml, to_toml
+from tol.core.settings import load_toml, to_toml
+from tol.core.shipped import find_experiment
 from tol.evolution.experiment import ExperimentConfig, load_experiment
+from tol.lab.comparison.config import ComparisonConfig, load_comparison
+from tol.lab.study.config import StudyConfig, load_study
 from tol.learn.config import RunConfig
-from tol.shipped import find_experiment
-from tol.study.config import StudyConfig, load_study
 
 # Every kind of file, by the table that tells it apart (an experiment has none of them).
 FILE_KINDS = {"experiment": (ExperimentConfig, None), "comparison": (ComparisonConfig, "compare"),

@@ -17,10 +17,10 @@ from typing import Any, Literal, get_args
 
 from sqlalchemy import JSON, Table, select
 
+from tol.core.errors import InputError
+from tol.core.writing import atomic_folder
 from tol.db.models import Base
 from tol.db.session import Database
-from tol.errors import InputError
-from tol.files import atomic_folder
 
 Format = Literal["csv", "parquet"]
 FORMATS: tuple[str, ...] = get_args(Format)

@@ -14,7 +14,7 @@ import networkx as nx
 import numpy as np
 from matplotlib.figure import Figure
 
-from tol.files import atomic_path
+from tol.core.writing import atomic_path
 
 
 def lineage_figure(tree: dict[str, Any]) -> Figure:

@@ -1,7 +1,7 @@
 """Running a comparison: one learning run per (robot, algorithm, seed), resumable.
 
 A BEA run whose BO phase a stored BO run already made starts from that run's trials
-(:mod:`tol.comparison.prefix`), so only its ES phase is simulated.
+(:mod:`tol.lab.comparison.prefix`), so only its ES phase is simulated.
 
 Every run is stored; runs already done with the same configuration are reused and
 unfinished ones continue from their trials, so an interrupted comparison goes on where it
@@ -17,15 +17,15 @@ from collections.abc import Callable
 from sqlalchemy import select
 from threadpoolctl import threadpool_limits
 
-from tol.comparison.config import ComparisonConfig
-from tol.comparison.prefix import from_prefix
+from tol.core.errors import InputError
 from tol.db.models import LearningRun, Status
 from tol.db.session import Database, absolute_url, genome_hash, open_database
-from tol.errors import InputError
 from tol.execution.base import JOB_THREADS, Executor
 from tol.execution.engines import make_executor
 from tol.execution.grid import Job, run_grid
 from tol.genome.io import load_genome
+from tol.lab.comparison.config import ComparisonConfig
+from tol.lab.comparison.prefix import from_prefix
 from tol.learn.config import RunConfig, accepted_sources, check_sources
 from tol.learn.registry import cost
 from tol.learn.store import continue_run, create_run, stored_config

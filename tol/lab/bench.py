@@ -6,8 +6,6 @@ learning found.
 
 from __future__ import annotations
 
-import os
-import platform
 import statistics
 import time
 from dataclasses import replace
@@ -16,27 +14,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from tol.body.layout import Body
-from tol.config import to_dict
+from tol.core.provenance import machine
+from tol.core.settings import to_dict
 from tol.sim.physics import REFERENCE_PHYSICS, Physics
 from tol.trial.config import TrialConfig
 
 if TYPE_CHECKING:
     from tol.db.session import Database
-
-
-def machine() -> dict[str, Any]:
-    """What the figures were measured on."""
-    import mujoco
-
-    cpu = platform.processor() or "unknown"
-    try:
-        with open("/proc/cpuinfo") as f:
-            names = [line.split(":", 1)[1].strip() for line in f if line.startswith("model name")]
-        cpu = names[0] if names else cpu
-    except OSError:
-        pass
-    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
-            "mujoco": mujoco.__version__, "system": platform.platform()}
 
 
 REPS = 9  # trials timed per robot; the median is reported

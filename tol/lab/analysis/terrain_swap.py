@@ -12,11 +12,11 @@ import numpy as np
 from sqlalchemy import select
 
 from tol.body import build_body
-from tol.config import to_dict
+from tol.core.errors import InputError
+from tol.core.settings import to_dict
 from tol.db.models import Individual, WorldReplay
 from tol.db.queries import best, experiment_id
 from tol.db.session import Database
-from tol.errors import InputError
 from tol.genome.io import genome_from_dict
 from tol.learn.config import check_sources, trial_sources
 from tol.learn.store import stored_config

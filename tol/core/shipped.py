@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-DATA = Path(__file__).resolve().parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 GENOMES = DATA / "genomes"
 EXPERIMENTS = DATA / "experiments"
 LEARNED = DATA / "learned"

@@ -6,10 +6,10 @@ import csv
 import io
 from typing import Any
 
-from tol.comparison.config import ComparisonConfig
-from tol.comparison.stats import LATE
+from tol.lab.analysis.statistics import SD, markdown
+from tol.lab.comparison.config import ComparisonConfig
+from tol.lab.comparison.stats import LATE
 from tol.learn.registry import describe
-from tol.statistics import SD, markdown
 
 
 def csv_text(rows: list[dict[str, Any]]) -> str:

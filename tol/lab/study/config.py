@@ -9,7 +9,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from tol.config import (
+from tol.core.errors import InputError
+from tol.core.places import REPETITION_SEEDS, RESULTS, database_of, results_of
+from tol.core.settings import (
     MAX_SEED,
     ConfigError,
     Node,
@@ -20,11 +22,9 @@ from tol.config import (
     setting,
     to_dict,
 )
-from tol.errors import InputError
+from tol.core.shipped import find_experiment
 from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.execution.base import ExecutionConfig
-from tol.places import REPETITION_SEEDS, RESULTS, database_of, results_of
-from tol.shipped import find_experiment
 from tol.sim.world import check_terrain_name
 
 

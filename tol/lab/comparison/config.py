@@ -12,15 +12,15 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from tol.config import MAX_SEED, ConfigError, Node, in_file, load_with_table, setting
-from tol.errors import InputError
+from tol.core.errors import InputError
+from tol.core.places import REPETITION_SEEDS, RESULTS, database_of, results_of
+from tol.core.settings import MAX_SEED, ConfigError, Node, in_file, load_with_table, setting
+from tol.core.shipped import EXPERIMENTS, find, find_experiment
 from tol.execution.base import ExecutionConfig
 from tol.genome.io import SEED_ROBOTS, beside, load_genome
 from tol.genome.kinds import BodyConfig
 from tol.learn.config import LearningConfig, RunConfig
 from tol.learn.registry import check_learner_name
-from tol.places import REPETITION_SEEDS, RESULTS, database_of, results_of
-from tol.shipped import EXPERIMENTS, find, find_experiment
 from tol.sim.names import check_genome
 from tol.trial.config import WorldConfig
 

@@ -28,8 +28,8 @@ from functools import cache
 from pathlib import Path
 from typing import Any, Literal, TypeVar
 
-from tol.errors import InputError
-from tol.text import check_text, parse_problem
+from tol.core.errors import InputError
+from tol.core.text import check_text, parse_problem
 
 MAX_INTEGER = 2**63 - 1  # SQL's BIGINT and SQLite's INTEGER: the largest stored number or id
 MAX_SEED = MAX_INTEGER  # numpy's SeedSequence takes any non-negative integer; SQL stores it

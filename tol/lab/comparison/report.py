@@ -5,18 +5,17 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from tol.bench import machine
-from tol.comparison.against import against, against_markdown
-from tol.comparison.config import ComparisonConfig
-from tol.comparison.figures import curves_figure
-from tol.comparison.run import RunKey
-from tol.comparison.stats import robot_tests, statistics, table_rows
-from tol.comparison.table import csv_text, markdown_text
+from tol.core.provenance import machine, made_by
+from tol.core.writing import atomic_path, file_stem, write_atomic
 from tol.db.models import LearningRun
 from tol.db.queries import stored_versions
 from tol.db.session import open_database
-from tol.files import atomic_path, file_stem, write_atomic
-from tol.versions import provenance
+from tol.lab.comparison.against import against, against_markdown
+from tol.lab.comparison.config import ComparisonConfig
+from tol.lab.comparison.figures import curves_figure
+from tol.lab.comparison.run import RunKey
+from tol.lab.comparison.stats import robot_tests, statistics, table_rows
+from tol.lab.comparison.table import csv_text, markdown_text
 
 
 def report(cmp: ComparisonConfig, runs: dict[RunKey, int], command: str = "tol compare"
@@ -38,7 +37,7 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int], command: str = "tol c
     if others:
         write_atomic(out / "against.json", json.dumps(others, indent=1) + "\n")
     stored = stored_versions(db, LearningRun, list(runs.values()))
-    write_atomic(out / "made.md", provenance(f"{command} {c.name}", stored=stored))
+    write_atomic(out / "made.md", made_by(f"{command} {c.name}", stored=stored))
     for robot, per_algo in stats.items():
         with atomic_path(out / f"{file_stem(robot)}.png") as tmp:
             curves_figure(robot, per_algo, len(c.seeds)).savefig(tmp, dpi=120)

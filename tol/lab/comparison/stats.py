@@ -7,10 +7,10 @@ from typing import Any
 import numpy as np
 from sqlalchemy import select
 
-from tol.comparison.run import RunKey
 from tol.db.models import LearningRun, TrialRecord
 from tol.db.session import Database
-from tol.statistics import sample_sd
+from tol.lab.analysis.statistics import sample_sd
+from tol.lab.comparison.run import RunKey
 from tol.trial.result import seen_fitness
 
 
@@ -81,7 +81,7 @@ def _ratio(a: float, b: float) -> float | None:
 def robot_tests(stats: dict[str, dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
     """Per robot, rank tests and effect sizes between every pair of learners' best
     fitness (runs paired by seed for the Wilcoxon test)."""
-    from tol.statistics import pairwise
+    from tol.lab.analysis.statistics import pairwise
 
     return {robot: pairwise({a: st["best"] for a, st in per.items()},
                             paired=len({st["runs"] for st in per.values()}) == 1)
