@@ -9,8 +9,8 @@ import tempfile
 from pathlib import Path
 
 from tol.core.settings import override
-from tol.db import best, lineage, summary
 from tol.evolution import load_experiment, run_experiment
+from tol.lab.analysis import best, lineage, summary
 
 folder = tempfile.TemporaryDirectory()
 db_file = sys.argv[1] if len(sys.argv) > 1 else str(Path(folder.name) / "example.db")

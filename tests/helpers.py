@@ -43,16 +43,16 @@ def genome_added_twice(url) -> tuple[int, int, int]:
 
     from tol.db.models import GenomeRecord
     from tol.db.session import open_database
-    from tol.genome.io import load_genome
+    from tol.genome.io import genome_facts, load_genome
 
     db = open_database(url)
     g = load_genome("gecko7")
     try:
         with db.session() as first:
-            a = db.add_genome(first, g)
+            a = db.add_genome(first, genome_facts(g))
             first.commit()
         with db.session() as second:  # came second: its insert finds the row there
-            b = db.add_genome(second, g)
+            b = db.add_genome(second, genome_facts(g))
             second.commit()
             rows = second.scalar(select(func.count()).select_from(GenomeRecord))
     finally:

@@ -85,6 +85,15 @@ def test_the_kernel_imports_no_domain_package_and_the_top_level_is_the_face():
     assert sorted(f.name for f in PACKAGE.glob("*.py")) == ["__init__.py"]
 
 
+def test_the_records_know_no_domain_package():
+    """``tol.db`` stores what the stages hand it (a genome's facts, a run's values): it
+    imports the kernel and itself only, so the newborn's way into the database never runs
+    back down the house."""
+    outside = {m: sorted(t for t in targets if not t.startswith(("tol.core", "tol.db")))
+               for m, targets in imports().items() if m.startswith("tol.db")}
+    assert {m: t for m, t in outside.items() if t} == {}
+
+
 def test_help_imports_nothing_heavy():
     """``tol --help`` and every command's help load none of the simulation, learning,
     vision or plotting libraries: start-up is the parser alone."""

@@ -552,6 +552,7 @@ def test_a_kind_defined_here_is_built_mutated_and_stored(tmp_path):
     from tol.evolution.reproduction import ReproductionConfig, make_child
     from tol.genome import add_module, new_genome
     from tol.genome.graph import module_stats
+    from tol.genome.io import genome_facts
     from tol.genome.modules import (
         FRONT_SLOT,
         KINDS,
@@ -578,10 +579,11 @@ def test_a_kind_defined_here_is_built_mutated_and_stored(tmp_path):
         assert any(module_stats(x)["counts"].get(long.name) for x in grown)
         children = [make_child(grown[0], grown[1], rng, ReproductionConfig()).genome
                     for _ in range(5)]
-        assert all(build_body(c) for c in children)
+        for c in children:  # every module of every child has its boxes in the body
+            assert {b.module for b in build_body(c).boxes} == set(c.nodes)
         db = open_database(str(tmp_path / "k.db"))
         with db.session() as s:
-            db.genome_id(s, g)
+            db.genome_id(s, genome_facts(g))
             s.commit()
         ((counts, bricks, hinges),) = stored(tmp_path / "k.db",
                                              "SELECT counts, bricks, hinges FROM genomes")

@@ -455,8 +455,9 @@ def test_ids_beyond_64_bits_name_nothing_in_every_command(tmp_path, evolved):
         assert_refused(run)
         assert "no " in run.err or "beyond the integers" in run.err, run.err
     from tol.core.errors import InputError
-    from tol.db.queries import best, experiment_id, find_individual
+    from tol.db.rows import experiment_id, find_individual
     from tol.db.session import open_database
+    from tol.lab.analysis.queries import best
 
     db = open_database(str(evolved), create=False)
     for call in (lambda: experiment_id(db, 2**63), lambda: find_individual(db, beyond),

@@ -13,7 +13,6 @@ from pathlib import Path
 
 from tol.body import build_body
 from tol.core.settings import override
-from tol.db import summary
 from tol.evolution import load_experiment, run_experiment
 from tol.genome import add_module, new_genome
 from tol.genome.modules import (
@@ -25,6 +24,7 @@ from tol.genome.modules import (
     ModuleKind,
     register_kind,
 )
+from tol.lab.analysis import summary
 
 LONG_BRICK = register_kind(ModuleKind(
     "long_brick", parts=("long_brick",), child_slots=(FRONT_SLOT, LEFT_SLOT, RIGHT_SLOT),

@@ -15,7 +15,7 @@ from tol.core.errors import InputError
 from tol.core.places import EXPORT_FOLDER
 from tol.core.writing import FIGURE_SUFFIXES, output_file
 from tol.db.export import FORMATS
-from tol.db.queries import BEST_N
+from tol.lab.analysis.queries import BEST_N
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -116,16 +116,16 @@ def _open(arg: str, writes: bool = False):
 
 
 def summary_command(args: argparse.Namespace) -> None:
-    from tol.db.queries import summary
     from tol.lab.analysis.generations import format_summary
+    from tol.lab.analysis.queries import summary
 
     result = summary(_open(args.db), args.experiment)
     print_json(result) if args.json else print(format_summary(result))
 
 
 def lineage_command(args: argparse.Namespace) -> None:
-    from tol.db.queries import lineage, render_tree
     from tol.lab.analysis.lineage import draw_lineage
+    from tol.lab.analysis.queries import lineage, render_tree
 
     tree = lineage(_open(args.db), args.individual, args.experiment)
     if args.plot:

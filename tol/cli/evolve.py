@@ -50,10 +50,10 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def evolve_command(args: argparse.Namespace) -> int | None:
-    from tol.db.queries import summary
     from tol.evolution.experiment import load_experiment
     from tol.evolution.loop import run_experiment
     from tol.lab.analysis.generations import format_summary
+    from tol.lab.analysis.queries import summary
 
     offspring = {} if args.population is None else {"population.offspring": args.population}
     exp = configured(load_experiment(args.experiment), args,

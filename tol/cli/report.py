@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from tol.cli.common import add_database, add_experiment_option
-from tol.db.queries import BEST_N
+from tol.lab.analysis.queries import BEST_N
 
 
 def register(sub: argparse._SubParsersAction) -> None:

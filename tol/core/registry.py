@@ -51,8 +51,9 @@ class Registry(Mapping[str, Any]):
     there, listed nowhere else."""
 
     def __init__(self, kind: str, contract: Callable[[Any], str | None] | None = None,
-                 package: str | None = None) -> None:
+                 package: str | None = None, default: str | None = None) -> None:
         self.kind = kind
+        self.default = default  # the part a setting of this kind names unless told
         self._builtin: dict[str, Any] = {}
         self._contract = contract or _callable
         self._package = package

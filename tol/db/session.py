@@ -11,8 +11,6 @@ from __future__ import annotations
 import contextlib
 import errno
 import functools
-import hashlib
-import json
 import math
 import os
 import re
@@ -21,8 +19,8 @@ import stat
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
-import networkx as nx
 from sqlalchemy import Engine, create_engine, event, insert, inspect, make_url, select
 from sqlalchemy.dialects.postgresql import insert as postgresql_insert
 from sqlalchemy.dialects.sqlite import insert as sqlite_insert
@@ -45,20 +43,11 @@ from tol.db.models import (
     ScenarioRun,
     TrialRecord,
 )
-from tol.genome.graph import module_stats
-from tol.genome.io import genome_to_dict
 
 DEFAULT_FILE = database_of("tol")  # relative to the working directory
 DEFAULT_URL = f"sqlite:///{DEFAULT_FILE}"
 BUSY_SECONDS = 30.0  # how long SQLite waits for another writer; URL: ?timeout=SECONDS
 MAX_BUSY_SECONDS = 86_400.0  # a day: the longest wait a URL may ask for
-
-
-def genome_hash(g: nx.DiGraph) -> str:
-    """Identity of a body plan: its modules and connections, whatever its name."""
-    graph = genome_to_dict(g)
-    graph.pop("name", None)
-    return hashlib.sha256(json.dumps(graph, sort_keys=True).encode()).hexdigest()
 
 
 def normalise_url(url: str | Path | None) -> str:
@@ -119,13 +108,15 @@ class Database:
     def session(self) -> Session:
         return self.sessions()
 
-    def genome_id(self, session: Session, g: nx.DiGraph) -> int:
-        """The id of a genome's row, adding it on first sight (the first name is kept)."""
+    def genome_id(self, session: Session, facts: dict[str, Any]) -> int:
+        """The id of a genome's row, adding it on first sight (the first name is kept).
+        ``facts`` are the row's values as the genome package computes them
+        (:func:`tol.genome.io.genome_facts`): the records know no genome."""
         found = session.scalar(select(GenomeRecord.id).where(
-            GenomeRecord.hash == genome_hash(g)))
-        return found if found is not None else self.add_genome(session, g)
+            GenomeRecord.hash == facts["hash"]))
+        return found if found is not None else self.add_genome(session, facts)
 
-    def add_genome(self, session: Session, g: nx.DiGraph) -> int:
+    def add_genome(self, session: Session, facts: dict[str, Any]) -> int:
         """Insert a genome's row unless it is there; its id either way.
 
         Processes that meet a new genome at once (several runs starting on one new
@@ -133,11 +124,7 @@ class Database:
         first (``ON CONFLICT DO NOTHING`` on SQLite and PostgreSQL), so neither fails,
         and both read the one row.
         """
-        digest = genome_hash(g)
-        stats = module_stats(g)
-        values = dict(hash=digest, name=str(g.graph.get("name", "robot")),
-                      graph=genome_to_dict(g), modules=stats["modules"],
-                      hinges=stats["hinges"], bricks=stats["bricks"], counts=stats["counts"])
+        values = dict(facts)
         check_values(GenomeRecord.__table__, values)
         upsert = {"sqlite": sqlite_insert, "postgresql": postgresql_insert}.get(
             session.get_bind().dialect.name)
@@ -146,7 +133,7 @@ class Database:
         else:
             session.execute(upsert(GenomeRecord).values(**values)
                             .on_conflict_do_nothing(index_elements=["hash"]))
-        return session.scalar(select(GenomeRecord.id).where(GenomeRecord.hash == digest))
+        return session.scalar(select(GenomeRecord.id).where(GenomeRecord.hash == values["hash"]))
 
     def close(self) -> None:
         self.engine.dispose()

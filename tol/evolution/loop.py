@@ -25,7 +25,7 @@ from sqlalchemy.exc import SQLAlchemyError
 from tol.core.errors import InputError
 from tol.db.lease import kept
 from tol.db.models import Experiment, Individual, Status
-from tol.db.session import Database, genome_hash, open_database
+from tol.db.session import Database, open_database
 from tol.evolution.archive import elites
 from tol.evolution.asynchronous import evolve_asynchronously
 from tol.evolution.births import Newborn, initial_newborns, job_of, offspring
@@ -45,6 +45,7 @@ from tol.evolution.store import (
 )
 from tol.execution.base import Executor
 from tol.execution.engines import make_executor
+from tol.genome.io import genome_hash
 
 
 def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[Newborn],

@@ -26,7 +26,7 @@ from tol.db.models import (
 from tol.db.session import Database
 from tol.evolution.experiment import ExperimentConfig, upgrade_stored
 from tol.genome.graph import module_stats
-from tol.genome.io import genome_from_dict
+from tol.genome.io import genome_facts, genome_from_dict
 from tol.learn.config import RunConfig, accepted_sources, check_sources
 from tol.learn.store import apply_outcome
 
@@ -133,7 +133,8 @@ def store_arrival(db: Database, exp_id: int, newborn, result, learn_config: dict
 
 def _add_individual(s, db: Database, exp_id: int, newborn) -> Individual:
     ind = Individual(
-        experiment_id=exp_id, key=newborn.key, genome_id=db.genome_id(s, newborn.genome),
+        experiment_id=exp_id, key=newborn.key,
+        genome_id=db.genome_id(s, genome_facts(newborn.genome)),
         born=newborn.generation, parent1_id=newborn.parents[0],
         parent2_id=newborn.parents[1], origin=newborn.origin, inherited=newborn.inherited,
         initial=None if newborn.initial is None else newborn.initial.tolist(),

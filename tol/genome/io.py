@@ -7,6 +7,7 @@ graph's own order, so a genome round-trips unchanged.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 from pathlib import Path
@@ -17,6 +18,7 @@ import networkx as nx
 from tol.core.shipped import GENOMES, find, names
 from tol.core.text import parse_problem
 from tol.core.writing import write_atomic
+from tol.genome.graph import module_stats
 from tol.genome.validate import GenomeError, validate
 
 FORMAT = "tol-genome"
@@ -141,3 +143,20 @@ def load_genome(name_or_path: str | Path) -> nx.DiGraph:
         return genome_from_dict(data)
     except GenomeError as e:
         raise GenomeError(f"{path}: {e}") from None
+
+
+def genome_hash(g: nx.DiGraph) -> str:
+    """Identity of a body plan: its modules and connections, whatever its name."""
+    graph = genome_to_dict(g)
+    graph.pop("name", None)
+    return hashlib.sha256(json.dumps(graph, sort_keys=True).encode()).hexdigest()
+
+
+def genome_facts(g: nx.DiGraph) -> dict[str, Any]:
+    """What the store keeps of a genome (its identity, name, graph and module counts),
+    computed here and handed to :meth:`tol.db.session.Database.genome_id`, so that the
+    records need not know what a genome is."""
+    stats = module_stats(g)
+    return {"hash": genome_hash(g), "name": str(g.graph.get("name", "robot")),
+            "graph": genome_to_dict(g), "modules": stats["modules"], "hinges": stats["hinges"],
+            "bricks": stats["bricks"], "counts": stats["counts"]}

@@ -16,9 +16,9 @@ from tol.core.provenance import check_versions, versions
 from tol.core.settings import ConfigError, from_dict, to_dict
 from tol.db.lease import leased
 from tol.db.models import LearningRun, Status, TrialRecord, now
-from tol.db.queries import stored_id
-from tol.db.session import Database, genome_hash, open_database
-from tol.genome.io import genome_from_dict
+from tol.db.rows import stored_id
+from tol.db.session import Database, open_database
+from tol.genome.io import genome_facts, genome_from_dict, genome_hash
 from tol.genome.kinds import load_kind
 from tol.learn.base import Optimizer
 from tol.learn.config import RunConfig, accepted_sources, check_sources, upgrade_stored
@@ -54,7 +54,8 @@ def create_run(db: Database, genome: nx.DiGraph, cfg: RunConfig,
     if not checked:
         check_buildable(build_body(genome), cfg)
     with db.session() as s:
-        run = LearningRun(genome_id=db.genome_id(s, genome), individual_id=individual_id,
+        run = LearningRun(genome_id=db.genome_id(s, genome_facts(genome)),
+                          individual_id=individual_id,
                           robot=str(genome.graph.get("name", "robot")),
                           algorithm=cfg.learning.algorithm, config=to_dict(cfg), seed=cfg.seed,
                           budget=cfg.learning.budget, sources=cfg.sources(),

@@ -9,8 +9,9 @@ from tol.body.layout import Body
 from tol.brain.brains import resolve_brain
 from tol.core.errors import InputError
 from tol.db.models import ScenarioRun
-from tol.db.queries import stored_id
+from tol.db.rows import stored_id
 from tol.db.session import Database
+from tol.genome.io import genome_facts
 from tol.learn.store import load_run
 from tol.scenario.config import Settings
 from tol.scenario.run import Controller, Repetition
@@ -36,7 +37,8 @@ def store_repetition(db: Database, settings: Settings, robot: Controller, rep: R
     with db.session() as s:
         row = ScenarioRun(
             scenario=settings.scenario, robot=robot.body.name,
-            genome_id=db.genome_id(s, robot.body.genome), learning_run_id=learning_run,
+            genome_id=db.genome_id(s, genome_facts(robot.body.genome)),
+            learning_run_id=learning_run,
             weights=[float(v) for v in robot.weights], sensing=settings.sensing,
             settings=settings.to_dict(), repetition=rep.index, metrics=rep.metrics,
             trajectories={"times": rep.times.tolist(),

@@ -114,7 +114,7 @@ class Terrain:
 
 # Every terrain, found by name: tol's own registered by :func:`terrain` beside their
 # builders below, and a builder of the user's (a function; see the module's docstring).
-TERRAINS = Registry("terrain")
+TERRAINS = Registry("terrain", default="flat")
 TERRAINS.register("flat")(Terrain("flat", None, builtin("flat"), flat=True))
 
 

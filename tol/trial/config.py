@@ -77,10 +77,11 @@ class WorldConfig(Node):
 
     target_angle: float = setting(0.0, "direction to walk, degrees clockwise from the initial "
                                   "heading", low=-360.0, high=360.0)
-    task: str = setting("directed", f"the fitness: {', '.join(map(repr, TASKS.names()))} or "
+    task: str = setting(TASKS.default, f"the fitness: {', '.join(map(repr, TASKS.names()))} or "
                         "'module:function' for your own")
-    terrain: str = setting("flat", f"the ground: {', '.join(map(repr, TERRAINS.names()))} or "
-                           "'module:function' for your own builder")
+    terrain: str = setting(TERRAINS.default, "the ground: "
+                           f"{', '.join(map(repr, TERRAINS.names()))} or 'module:function' "
+                           "for your own builder")
     terrain_seed: int = setting(0, "the random terrains' seed", low=0, high=MAX_SEED)
     options: dict[str, Any] = setting(dict, "a terrain builder of your own: the keyword "
                                       "arguments it is called with")

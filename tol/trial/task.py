@@ -121,7 +121,7 @@ class Task:
 # Every task, found by name: tol's own registered by :func:`task` beside their functions
 # below, and a function of the user's: ``f(trajectory)``, or ``f(trial)`` given the whole
 # :class:`TrialRecord` when it says ``f.takes_record = True``.
-TASKS = Registry("task")
+TASKS = Registry("task", default="directed")
 
 
 def task(name: str, takes_record: bool = False, takes_contacts: bool = False

@@ -14,7 +14,7 @@ from tol.body import build_body
 from tol.body.layout import Body
 from tol.core.errors import InputError
 from tol.db.models import LearningRun
-from tol.db.queries import find_individual
+from tol.db.rows import find_individual
 from tol.db.session import Database
 from tol.learn.config import RunConfig, check_sources, trial_sources
 from tol.learn.replay_file import scoring_config

@@ -15,9 +15,10 @@ from tol.brain.weights import save_weights
 from tol.core.places import EXPORT_FOLDER
 from tol.core.settings import from_dict
 from tol.core.writing import atomic_folder, file_stem
-from tol.db.queries import BEST_N, best, experiment_id
+from tol.db.rows import experiment_id
 from tol.db.session import Database, absolute_url, sqlite_path
 from tol.genome.io import genome_from_dict, save_genome
+from tol.lab.analysis.queries import BEST_N, best
 from tol.learn.config import RunConfig, upgrade_stored
 from tol.learn.replay_file import replay_command, scoring_config, write_replay
 from tol.view.page import trial_settings, write_page
@@ -42,7 +43,7 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
     """Write the ``n`` best individuals' replay files (genome, weights, the settings of
     the trial that scored, the code that made them: :mod:`tol.learn.replay_file`) and genome
     files to ``folder`` (default :func:`export_folder`), with ``view`` each one's 3-D
-    replay page too (``KEY.view.html``); return them as :func:`tol.db.queries.best` does,
+    replay page too (``KEY.view.html``); return them as :func:`tol.lab.analysis.queries.best` does,
     with the files and the ``tol simulate`` and ``tol render`` commands in place of the
     genome (and the page as ``view``)."""
     exp = experiment_id(db, experiment)

@@ -5,6 +5,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from tol.sim.world import TERRAINS
+from tol.trial.task import TASKS
+
 # (heading, the summary row's key, its text form, its width in the printed table)
 COLUMNS = (("size", "size", "{}", 4), ("born", "born", "{}", 4), ("best", "best", "{:.3f}", 6),
            ("mean", "mean", "{:.3f}", 6), ("median", "median", "{:.3f}", 6),
@@ -24,7 +27,7 @@ def _world(g: dict[str, Any]) -> str:
 
 
 def world_spans(result: dict[str, Any]) -> str:
-    """The worlds of a :func:`tol.db.summary`'s generations as runs of generations, as in
+    """The worlds of a :func:`tol.lab.analysis.summary`'s generations as runs of generations, as in
     "flat (directed) in generations 0-4, hills (directed) in 5-10"."""
     spans: list[list[Any]] = []  # [world, first, last]
     for g in result["generations"]:
@@ -44,8 +47,8 @@ def generation_table(result: dict[str, Any]) -> tuple[list[str], list[list[str]]
     """Headings and cells of the per-generation table of a :func:`tol.db.summary`; the
     world column only where some generation is not the paper's flat ground and task."""
     blocks = result["mode"] == "asynchronous"  # populations after blocks of births
-    worlds = any(g["world"].get("terrain", "flat") != "flat"
-                 or g["world"].get("task", "directed") != "directed"
+    worlds = any(g["world"].get("terrain", TERRAINS.default) != TERRAINS.default
+                 or g["world"].get("task", TASKS.default) != TASKS.default
                  for g in result["generations"])
     columns = columns_of(result)
     head = ["block" if blocks else "generation", *(c[0] for c in columns)]

@@ -18,7 +18,7 @@ from tol.core.writing import atomic_path
 
 
 def lineage_figure(tree: dict[str, Any]) -> Figure:
-    """The ancestry of ``tree`` (as :func:`tol.db.queries.lineage` returns it)."""
+    """The ancestry of ``tree`` (as :func:`tol.lab.analysis.queries.lineage` returns it)."""
     g = nx.DiGraph()
 
     stack = [tree]

@@ -31,24 +31,24 @@ from tol.core.errors import InputError
 from tol.core.settings import from_dict, to_toml
 from tol.core.writing import atomic_folder, atomic_path, file_stem
 from tol.db.models import Experiment, LearningRun, TrialRecord
-from tol.db.queries import (
-    BEST_N,
-    COUNTS,
-    archive_grid,
-    best,
-    body_traits,
-    experiment_id,
-    fitness_by_generation,
-    learning_delta,
-    lineage,
-    summary,
-)
+from tol.db.rows import experiment_id
 from tol.db.session import Database
 from tol.evolution.experiment import WHERE, ExperimentConfig, upgrade_stored
 from tol.genome.io import load_genome
 from tol.lab.analysis.best import export_best
 from tol.lab.analysis.generations import generation_table, world_change_note
 from tol.lab.analysis.lineage import draw_lineage
+from tol.lab.analysis.queries import (
+    BEST_N,
+    COUNTS,
+    archive_grid,
+    best,
+    body_traits,
+    fitness_by_generation,
+    learning_delta,
+    lineage,
+    summary,
+)
 from tol.lab.analysis.terrain_swap import stored_replays
 from tol.learn.config import RunConfig
 from tol.learn.config import upgrade_stored as upgrade_run

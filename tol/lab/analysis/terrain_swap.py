@@ -15,9 +15,10 @@ from tol.body import build_body
 from tol.core.errors import InputError
 from tol.core.settings import to_dict
 from tol.db.models import Individual, WorldReplay
-from tol.db.queries import best, experiment_id
+from tol.db.rows import experiment_id
 from tol.db.session import Database
 from tol.genome.io import genome_from_dict
+from tol.lab.analysis.queries import best
 from tol.learn.config import check_sources, trial_sources
 from tol.learn.store import stored_config
 from tol.sim.world import check_terrain_name

@@ -8,7 +8,7 @@ from typing import Any
 from tol.core.provenance import machine, made_by
 from tol.core.writing import atomic_path, file_stem, write_atomic
 from tol.db.models import LearningRun
-from tol.db.queries import stored_versions
+from tol.db.rows import stored_versions
 from tol.db.session import open_database
 from tol.lab.comparison.against import against, against_markdown
 from tol.lab.comparison.config import ComparisonConfig

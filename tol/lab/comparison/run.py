@@ -19,11 +19,11 @@ from threadpoolctl import threadpool_limits
 
 from tol.core.errors import InputError
 from tol.db.models import LearningRun, Status
-from tol.db.session import Database, absolute_url, genome_hash, open_database
+from tol.db.session import Database, absolute_url, open_database
 from tol.execution.base import JOB_THREADS, Executor
 from tol.execution.engines import make_executor
 from tol.execution.grid import Job, run_grid
-from tol.genome.io import load_genome
+from tol.genome.io import genome_hash, load_genome
 from tol.lab.comparison.config import ComparisonConfig
 from tol.lab.comparison.prefix import from_prefix
 from tol.learn.config import RunConfig, accepted_sources, check_sources

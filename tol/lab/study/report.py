@@ -23,18 +23,11 @@ from tol.core.provenance import made_by
 from tol.core.settings import to_dict
 from tol.core.writing import atomic_path, write_atomic
 from tol.db.models import Experiment, Individual
-from tol.db.queries import (
-    SIZES,
-    TRAITS,
-    best,
-    body_traits,
-    learning_delta,
-    stored_versions,
-    summary,
-)
+from tol.db.rows import stored_versions
 from tol.db.session import Database, open_database
 from tol.evolution.archive import elites
 from tol.evolution.selection import Member
+from tol.lab.analysis.queries import SIZES, TRAITS, best, body_traits, learning_delta, summary
 from tol.lab.analysis.statistics import SD, markdown, pairwise, sample_sd
 from tol.lab.analysis.terrain_swap import stored_replays
 from tol.lab.study.config import Arm, StudyConfig

@@ -16,13 +16,13 @@ from sqlalchemy import select
 
 from tol.core.writing import writable_output
 from tol.db.models import Experiment, Status
-from tol.db.queries import best
 from tol.db.session import Database, open_database
 from tol.evolution.experiment import ExperimentConfig
 from tol.evolution.loop import evolve
 from tol.evolution.store import check_code
 from tol.execution.engines import make_executor
 from tol.execution.grid import Job, run_grid
+from tol.lab.analysis.queries import best
 from tol.lab.analysis.terrain_swap import replay_on_worlds, stored_replays
 from tol.lab.study.config import Arm, StudyConfig
 

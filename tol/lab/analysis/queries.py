@@ -1,10 +1,10 @@
 """Questions people ask of a lineage database, as plain functions (for commands and
-notebooks): per-generation summaries, an individual's ancestry, the best individuals.
+notebooks): per-generation summaries, an individual's ancestry, the best individuals,
+what learning added, the fitness distributions and body traits per generation.
 """
 
 from __future__ import annotations
 
-import re
 from typing import Any
 
 import numpy as np
@@ -12,7 +12,7 @@ from sqlalchemy import func, select
 
 from tol.body.morphology import diversity, size
 from tol.core.errors import InputError
-from tol.core.settings import MAX_INTEGER, ConfigError, from_dict, to_dict
+from tol.core.settings import ConfigError, from_dict, to_dict
 from tol.core.streams import can_show
 from tol.db.models import (
     Experiment,
@@ -23,30 +23,11 @@ from tol.db.models import (
     Status,
     TrialRecord,
 )
+from tol.db.rows import experiment_id, find_individual, stored_id
 from tol.db.session import Database
-from tol.sim.world import terrain_tables
+from tol.sim.world import TERRAINS, terrain_tables
 from tol.trial.config import WorldConfig
 from tol.trial.result import FAILED_FITNESS
-
-
-def stored_id(value: int) -> bool:
-    """Whether ``value`` can be the id of a stored row: SQL integers are 64-bit, and SQLite
-    cannot even look for a larger one."""
-    return isinstance(value, int) and not isinstance(value, bool) and (
-        -MAX_INTEGER <= value <= MAX_INTEGER)
-
-
-def experiment_id(db: Database, experiment: int | None = None) -> int:
-    """The given experiment, or the latest one."""
-    with db.session() as s:
-        if experiment is not None:
-            if not stored_id(experiment) or s.get(Experiment, experiment) is None:
-                raise InputError(f"there is no experiment {experiment} in {db.url}")
-            return experiment
-        latest = s.scalar(select(func.max(Experiment.id)))
-    if latest is None:
-        raise InputError(f"{db.url} holds no evolution experiment")
-    return latest
 
 
 def summary(db: Database, experiment: int | None = None) -> dict[str, Any]:
@@ -138,26 +119,11 @@ def world_of_generation(world: WorldConfig | None, generation: int) -> dict[str,
     out: dict[str, Any] = {"task": w.task, "terrain": w.terrain}
     if w.terrain in terrain_tables():
         out[w.terrain] = to_dict(getattr(w, w.terrain))
-    if w.terrain != "flat":
+    if w.terrain != TERRAINS.default:
         out.update(terrain_seed=w.terrain_seed, resample=w.resample)
     if w.options:
         out["options"] = w.options
     return out
-
-
-def find_individual(db: Database, ref: str, experiment: int | None = None) -> Individual:
-    """An individual by database id or by key ("g3-i2", in the latest experiment)."""
-    with db.session() as s:
-        if re.fullmatch(r"[0-9]+", ref):  # ASCII digits: "²" is a digit to str.isdigit
-            number = int(ref) if len(ref) <= len(str(MAX_INTEGER)) else None
-            ind = s.get(Individual, number) if number is not None and stored_id(number) else None
-        else:
-            ind = s.scalars(select(Individual).where(
-                Individual.key == ref,
-                Individual.experiment_id == experiment_id(db, experiment))).first()
-        if ind is None:
-            raise InputError(f"there is no individual {ref!r} in {db.url}")
-        return ind
 
 
 def lineage(db: Database, ref: str, experiment: int | None = None) -> dict[str, Any]:
@@ -288,7 +254,11 @@ def fitness_by_generation(db: Database, experiment: int) -> dict[int, list[float
 
 
 COUNTS = ("modules", "hinges", "bricks", "limbs")  # stored with every individual
+
+
 SIZES = ("extent", "height")  # metres, from the body at rest
+
+
 TRAITS = (*COUNTS, *SIZES)
 
 
@@ -309,11 +279,3 @@ def body_traits(db: Database, experiment: int) -> dict[int, dict[str, float]]:
         per.setdefault(gen, []).append([*counts, *(sizes[digest][k] for k in SIZES)])
     return {g: dict(zip(TRAITS, np.mean(v, axis=0).tolist(), strict=True))
             for g, v in sorted(per.items())}
-
-
-def stored_versions(db: Database, kind: type[Experiment] | type[LearningRun],
-                    ids: list[int]) -> list[dict[str, Any] | None]:
-    """The package versions each of these experiments or learning runs recorded (None
-    where it predates the record)."""
-    with db.session() as s:
-        return list(s.scalars(select(kind.versions).where(kind.id.in_(ids))))
