@@ -8,9 +8,7 @@ import shlex
 import sys
 import typing
 from pathlib import Path
-from typing import Any
-
-import networkx as nx
+from typing import TYPE_CHECKING, Any
 
 from tol.core.errors import InputError
 from tol.core.settings import (
@@ -26,7 +24,9 @@ from tol.core.settings import (
     toml_value,
 )
 from tol.core.text import parse_problem
-from tol.genome.io import load_genome
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 
 class Parser(argparse.ArgumentParser):
@@ -214,6 +214,7 @@ def power_line(effect_a12: float) -> str:
 def read_genome(arg: str | Path) -> nx.DiGraph:
     """Load a genome given as a path or a seed name, refusing ids the model builder
     takes (see :mod:`tol.sim.names`)."""
+    from tol.genome.io import load_genome
     from tol.sim.names import check_builder_names
 
     genome = load_genome(arg)

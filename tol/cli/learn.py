@@ -18,8 +18,8 @@ from tol.cli.common import (
     settings_given,
 )
 from tol.core.errors import InputError
+from tol.core.places import DEFAULT_DATABASE
 from tol.core.writing import writable_output
-from tol.db.session import DEFAULT_FILE
 from tol.execution.base import ExecutionConfig
 from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
@@ -51,7 +51,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         add_setting(p, flag, RunConfig, key, metavar=_METAVARS.get(flag))
     add_set_option(p, "learning run", ("learning.", "world.", "seed", "body."))
     p.add_argument("--db", metavar="URL", default=None,
-                   help=f"database URL or SQLite file (default {DEFAULT_FILE}, in the "
+                   help=f"database URL or SQLite file (default {DEFAULT_DATABASE}, in the "
                         "working directory)")
     add_setting(p, "--workers", ExecutionConfig, "workers",
                 help="threads that run a batch of trials (0: one per core)")

@@ -10,9 +10,9 @@ from tol.brain.steering import BETA_DEG
 from tol.cli.body import add_world_options, world_of
 from tol.cli.common import add_json_option, add_setting, configured, print_json, read_genome
 from tol.core.errors import InputError
+from tol.core.places import DEFAULT_DATABASE
 from tol.core.settings import choices
 from tol.core.writing import FIGURE_SUFFIXES, VIDEO_SUFFIXES, output_file
-from tol.db.session import DEFAULT_FILE
 from tol.scenario.config import Settings
 
 # Options that set a scenario setting, and the settings they set.
@@ -48,7 +48,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     for flag in ("--reps", "--duration", "--seed", "--sensing", "--camera-hz"):
         add_setting(p, flag, Settings, FLAGS[flag])
     p.add_argument("--db", metavar="URL", default=None,
-                   help=f"where runs are stored (default {DEFAULT_FILE}, in the working "
+                   help=f"where runs are stored (default {DEFAULT_DATABASE}, in the working "
                         "directory)")
     p.add_argument("--plot", metavar="OUT.png", default=None, type=output_file(*FIGURE_SUFFIXES),
                    help="draw the paper's figure of the runs")

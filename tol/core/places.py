@@ -20,6 +20,9 @@ def database_of(name: str) -> str:
     return str(DATABASES / f"{file_stem(name)}.db")
 
 
+DEFAULT_DATABASE = database_of("tol")  # where runs are stored unless told, from here
+
+
 def results_of(name: str) -> Path:
     """The default folder of a comparison's or a study's table and figures."""
     return RESULTS / file_stem(name)

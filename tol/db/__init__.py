@@ -4,17 +4,11 @@ The records know no robot: the schema, sessions, migrations, leases, the export 
 generic row helpers. The questions researchers ask of them (summaries, lineages, the
 best) are :mod:`tol.lab.analysis`'s."""
 
-from tol.db.models import (
-    Base,
-    Experiment,
-    GenomeRecord,
-    Individual,
-    LearningRun,
-    PopulationMember,
-    ScenarioRun,
-    TrialRecord,
-)
-from tol.db.session import DEFAULT_URL, Database, open_database
+from tol.core.lazy import exports
 
-__all__ = ["DEFAULT_URL", "Base", "Database", "Experiment", "GenomeRecord", "Individual",
-           "LearningRun", "PopulationMember", "ScenarioRun", "TrialRecord", "open_database"]
+_EXPORTS = {**{name: "tol.db.models" for name in (
+    "Base", "Experiment", "GenomeRecord", "Individual", "LearningRun", "PopulationMember",
+    "ScenarioRun", "TrialRecord")},
+    **{name: "tol.db.session" for name in ("DEFAULT_URL", "Database", "open_database")}}
+__all__ = sorted(_EXPORTS)
+__getattr__ = exports("tol.db", _EXPORTS)

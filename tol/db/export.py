@@ -13,14 +13,15 @@ import csv
 import json
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any, Literal, get_args
-
-from sqlalchemy import JSON, Table, select
+from typing import TYPE_CHECKING, Any, Literal, get_args
 
 from tol.core.errors import InputError
 from tol.core.writing import atomic_folder
-from tol.db.models import Base
-from tol.db.session import Database
+
+if TYPE_CHECKING:  # SQLAlchemy loads when a table is written: the formats are in --help
+    from sqlalchemy import Table
+
+    from tol.db.session import Database
 
 Format = Literal["csv", "parquet"]
 FORMATS: tuple[str, ...] = get_args(Format)
@@ -34,6 +35,8 @@ def export_tables(db: Database, fmt: Format, folder: str | Path) -> dict[str, in
             import pyarrow  # noqa: F401
         except ImportError:
             raise InputError("parquet needs pyarrow: pip install 'tol[parquet]'") from None
+    from tol.db.models import Base
+
     counts: dict[str, int] = {}
     with atomic_folder(folder) as tmp:
         for table in Base.metadata.sorted_tables:
@@ -44,6 +47,8 @@ def export_tables(db: Database, fmt: Format, folder: str | Path) -> dict[str, in
 
 
 def _chunks(db: Database, table: Table) -> Iterator[list[dict[str, Any]]]:
+    from sqlalchemy import select
+
     order = list(table.primary_key.columns)
     with db.engine.connect() as con:
         result = con.execution_options(stream_results=True).execute(
@@ -53,6 +58,8 @@ def _chunks(db: Database, table: Table) -> Iterator[list[dict[str, Any]]]:
 
 
 def _json_columns(table: Table) -> set[str]:
+    from sqlalchemy import JSON
+
     return {c.name for c in table.columns if isinstance(c.type, JSON)}
 
 
@@ -79,6 +86,7 @@ def _arrow_type(column: Any, values: list[Any]) -> Any:
     """The Parquet type of a column, from its SQL type (JSON: a list of numbers when every
     value of the first chunk is one, else JSON text)."""
     import pyarrow as pa
+    from sqlalchemy import JSON
 
     t = column.type.python_type if not isinstance(column.type, JSON) else None
     if t is None:

@@ -28,7 +28,7 @@ from sqlalchemy.exc import ArgumentError, OperationalError, SQLAlchemyError
 from sqlalchemy.orm import Session, sessionmaker
 
 from tol.core.errors import InputError
-from tol.core.places import database_of
+from tol.core.places import DEFAULT_DATABASE
 from tol.core.writing import check_file_name, writable_output
 from tol.db.limits import check_values, checked_sessions
 from tol.db.migrations import SCHEMA_VERSION, migrate
@@ -44,8 +44,7 @@ from tol.db.models import (
     TrialRecord,
 )
 
-DEFAULT_FILE = database_of("tol")  # relative to the working directory
-DEFAULT_URL = f"sqlite:///{DEFAULT_FILE}"
+DEFAULT_URL = f"sqlite:///{DEFAULT_DATABASE}"
 BUSY_SECONDS = 30.0  # how long SQLite waits for another writer; URL: ?timeout=SECONDS
 MAX_BUSY_SECONDS = 86_400.0  # a day: the longest wait a URL may ask for
 
