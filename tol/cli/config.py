@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-FILE_KINDS = ("experiment", "comparison", "study")  # tol.lab.settings_files.FILE_KINDS, by name
+from tol.lab.kinds import KIND_TABLES
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -19,9 +19,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                       help="the file to check and print with every default filled in (its "
                            "kind from its tables: [compare] a comparison, [study] a study, "
                            "else an experiment)")
-    what.add_argument("--defaults", nargs="?", const=FILE_KINDS[0], choices=FILE_KINDS,
+    kinds = tuple(KIND_TABLES)
+    what.add_argument("--defaults", nargs="?", const=kinds[0], choices=kinds,
                       metavar="KIND", help="the default file of a kind, commented: the "
-                      f"template to copy ({', '.join(FILE_KINDS)}; default {FILE_KINDS[0]})")
+                      f"template to copy ({', '.join(kinds)}; default {kinds[0]})")
     p.set_defaults(func=config_command)
 
 
