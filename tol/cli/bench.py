@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import argparse
 
-from tol.cli.common import add_json_option, add_setting, configured, print_json, read_genome
+from tol.cli.common import add_json_option, add_setting, configured, print_json
 from tol.core.errors import InputError
 from tol.genome.io import SEED_ROBOTS
 from tol.lab.bench import REPS
+from tol.sim.names import read_genome
 from tol.trial.config import TrialConfig
 
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 import argparse
 
 from tol.body import build_body, frame_of_reference
-from tol.cli.common import add_json_option, add_set_option, configured, print_json, read_genome
+from tol.cli.common import add_json_option, add_set_option, configured, print_json
 from tol.core.errors import InputError
 from tol.core.writing import PICTURE_SUFFIXES, output_file, write_atomic
 from tol.genome.io import revolve_genome, save_genome
+from tol.sim.names import read_genome
 from tol.sim.render import PICTURE_SIZE, check_size
 
 GENOME_HELP = "genome file (.json or Revolve .yaml) or a shipped genome's name (spider9)"

@@ -7,10 +7,8 @@ import json
 import shlex
 import sys
 import typing
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from tol.core.errors import InputError
 from tol.core.settings import (
     MAX_INTEGER,
     ConfigError,
@@ -26,7 +24,7 @@ from tol.core.settings import (
 from tol.core.text import parse_problem
 
 if TYPE_CHECKING:
-    import networkx as nx
+    pass
 
 
 class Parser(argparse.ArgumentParser):
@@ -209,19 +207,6 @@ def power_line(effect_a12: float) -> str:
     need = f"{n} seeds per arm" if n is not None else "more than 100 seeds per arm"
     return (f"an effect of A12 = {effect_a12:g} needs {need} (two-sided Mann-Whitney test "
             f"at {ALPHA:g}, power {POWER:g}; simulated with normal arms)")
-
-
-def read_genome(arg: str | Path) -> nx.DiGraph:
-    """Load a genome given as a path or a seed name, refusing ids the model builder
-    takes (see :mod:`tol.sim.names`)."""
-    from tol.genome.io import load_genome
-    from tol.sim.names import check_builder_names
-
-    genome = load_genome(arg)
-    try:
-        return check_builder_names(genome)
-    except InputError as e:
-        raise InputError(f"{arg}: {e}") from None
 
 
 def interrupted(*extra: str) -> int:

@@ -14,7 +14,6 @@ from tol.cli.common import (
     add_setting,
     configured,
     print_json,
-    read_genome,
     settings_given,
 )
 from tol.core.errors import InputError
@@ -24,6 +23,7 @@ from tol.execution.base import ExecutionConfig
 from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
 from tol.learn.registry import learner_names
+from tol.sim.names import read_genome
 
 # The options that set the learning run's configuration, and the keys they set.
 RUN_FLAGS = {"--algorithm": "learning.algorithm", "--budget": "learning.budget",

@@ -8,12 +8,13 @@ import sys
 
 from tol.brain.steering import BETA_DEG
 from tol.cli.body import add_world_options, world_of
-from tol.cli.common import add_json_option, add_setting, configured, print_json, read_genome
+from tol.cli.common import add_json_option, add_setting, configured, print_json
 from tol.core.errors import InputError
 from tol.core.places import DEFAULT_DATABASE
 from tol.core.settings import choices
 from tol.core.writing import FIGURE_SUFFIXES, VIDEO_SUFFIXES, output_file
 from tol.scenario.config import Settings
+from tol.sim.names import read_genome
 
 # Options that set a scenario setting, and the settings they set.
 FLAGS = {"--distance": "distance", "--reps": "reps", "--duration": "duration",

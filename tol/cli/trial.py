@@ -5,10 +5,6 @@ from __future__ import annotations
 import argparse
 import math
 
-import numpy as np
-
-from tol.body import build_body
-from tol.brain.brains import resolve_brain
 from tol.cli.common import (
     add_accept_option,
     add_json_option,
@@ -16,14 +12,13 @@ from tol.cli.common import (
     add_setting,
     configured,
     print_json,
-    read_genome,
 )
-from tol.core.errors import InputError
 from tol.core.settings import check_seed
 from tol.core.writing import VIDEO_SUFFIXES, output_file
 from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
-from tol.learn.replay_file import Replay, check_replay_code, replay_of
+from tol.learn.replay_file import Controller, Replay, replay_of
+from tol.learn.replay_file import controller as controller_of
 from tol.sim.render import MAX_STRIP, STRIP_FRAMES, VIDEO_SIZE, check_size
 
 
@@ -86,34 +81,21 @@ def trial_settings(args: argparse.Namespace, replay: Replay | None = None) -> Ru
     return configured(base or load_learning(args.config), args, flags)
 
 
-def controller(args: argparse.Namespace):
-    """The body, the parameter vector, the replay file (None without one) and the trial's
-    settings the arguments name; a replay whose user code changed since is refused."""
+def controller(args: argparse.Namespace) -> Controller:
+    """The controller the arguments name (:func:`tol.learn.replay_file.controller`)."""
     if args.seed is not None:
         check_seed("--seed", args.seed)
     held, replay = replay_of(args.genome, args.weights)
     run = trial_settings(args, replay)  # before the genome: [body] registers its kinds
-    body = build_body(read_genome(args.genome) if held is None else held)
-    n = resolve_brain(run.learning.trial.brain).n_params(body)
-    if replay is not None:
-        params = replay.weights
-        if len(params) != n:
-            raise InputError(f"{replay.path}: {len(params)} weights, but this body's brain "
-                             f"takes {n}")
-    else:
-        params = np.random.default_rng(0 if args.seed is None else args.seed).random(n)
-    if replay is not None:
-        check_replay_code(replay, run)
-    return body, params, replay, run
+    return controller_of(args.genome, held, replay, run, args.seed)
 
 
 def simulate(args: argparse.Namespace) -> None:
     from tol.trial.evaluate import Evaluator
 
-    body, params, replay, run = controller(args)
-    config, world = run.learning.trial, run.world
-    result = Evaluator(body, config, world=world).evaluate(params)[0]
-    stored = replay.fitness if replay is not None and replay.run == run else None
+    c = controller(args)
+    body, params, stored, world = c.body, c.params, c.stored, c.run.world
+    result = Evaluator(body, c.run.learning.trial, world=world).evaluate(params)[0]
     if args.json:
         print_json(result.summary(body.name, world.task, params, stored))
         return
@@ -137,7 +119,8 @@ def render(args: argparse.Namespace) -> None:
 
     check_size(args.width, args.height, "video")
     strip = str(args.output).lower().endswith(".png")
-    body, params, _, run = controller(args)
+    c = controller(args)
+    body, params, run = c.body, c.params, c.run
     config = run.learning.trial
     frames = film_trial(body, params, config, args.output, args.width, args.height, run.world,
                         strip=args.frames if strip else None)

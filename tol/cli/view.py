@@ -46,9 +46,8 @@ def watched_of(args: argparse.Namespace):
     from tol.view.stored import Watched, from_individual, from_run
 
     if args.run is None and args.individual is None:
-        body, params, replay, run = controller(args)
-        stored = replay.fitness if replay is not None and replay.run == run else None
-        return Watched(body, params, run, stored, body.name)
+        c = controller(args)
+        return Watched(c.body, c.params, c.run, c.stored, c.body.name)
     if args.weights is not None or args.seed is not None or args.config is not None:
         raise InputError("--run and --individual watch a stored controller: --weights, "
                          "--seed and --config do not apply")

@@ -122,7 +122,7 @@ def learned_controllers(db: Database, body: Body, per_run: int = 5) -> np.ndarra
     from sqlalchemy import select
 
     from tol.db.models import GenomeRecord, LearningRun, Status, TrialRecord
-    from tol.db.session import genome_hash
+    from tol.genome.io import genome_hash
 
     with db.session() as s:
         runs = s.scalars(select(LearningRun.id).join(GenomeRecord).where(

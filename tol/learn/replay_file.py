@@ -22,6 +22,9 @@ import networkx as nx
 import numpy as np
 from sqlalchemy import select
 
+from tol.body import build_body
+from tol.body.layout import Body
+from tol.brain.brains import resolve_brain
 from tol.brain.weights import load_weights, save_weights
 from tol.core.errors import InputError
 from tol.core.provenance import versions
@@ -30,7 +33,7 @@ from tol.db.models import TrialRecord
 from tol.db.session import Database
 from tol.genome.io import genome_from_dict, genome_to_dict
 from tol.learn.config import RunConfig, check_sources, trial_sources, upgrade_stored
-from tol.sim.names import check_builder_names
+from tol.sim.names import check_builder_names, read_genome
 
 REPLAY = "replay"  # the key of a controller file's replay fields
 
@@ -125,6 +128,38 @@ def replay_of(genome: str | Path, weights: str | Path | None
         return check_builder_names(replay.genome), replay
     except InputError as e:
         raise InputError(f"{genome}: {e}") from None
+
+
+@dataclass(frozen=True)
+class Controller:
+    """A controller ready to run: its body, weights and trial settings, the replay file it
+    came from (None) and the fitness that file stored for these very settings (None if
+    none, or if the settings differ: then the stored number is not this trial's)."""
+
+    body: Body
+    params: np.ndarray
+    run: RunConfig
+    replay: Replay | None = None
+    stored: float | None = None
+
+
+def controller(genome: str | Path, held: nx.DiGraph | None, replay: Replay | None,
+               run: RunConfig, seed: int | None = None) -> Controller:
+    """The controller that ``genome`` and :func:`replay_of`'s ``held`` genome and
+    ``replay`` file name, on the trial settings ``run``: the replay file's weights (which
+    must fit the body's brain), else a random controller from ``seed`` (default 0). A
+    replay file whose user code changed since is refused (:func:`check_replay_code`)."""
+    body = build_body(read_genome(genome) if held is None else held)
+    n = resolve_brain(run.learning.trial.brain).n_params(body)
+    if replay is None:
+        params = np.random.default_rng(0 if seed is None else seed).random(n)
+        return Controller(body, params, run)
+    if len(replay.weights) != n:
+        raise InputError(f"{replay.path}: {len(replay.weights)} weights, but this body's "
+                         f"brain takes {n}")
+    check_replay_code(replay, run)
+    return Controller(body, replay.weights, run, replay,
+                      replay.fitness if replay.run == run else None)
 
 
 def scoring_config(db: Database, run_id: int, run: RunConfig) -> RunConfig:

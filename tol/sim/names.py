@@ -13,6 +13,7 @@ check for a genome a file names: it loads, keeps clear of the builder's names an
 from __future__ import annotations
 
 from functools import cache
+from pathlib import Path
 
 import networkx as nx
 
@@ -47,6 +48,16 @@ def check_builder_names(g: nx.DiGraph) -> nx.DiGraph:
             raise GenomeError(f"module {n!r}: the model builder gives this name to an element "
                               f"of its own (taken: {', '.join(sorted(builder_names()))})")
     return g
+
+
+def read_genome(arg: str | Path) -> nx.DiGraph:
+    """Load a genome given as a path or a seed name, refusing ids the model builder
+    takes (see :mod:`tol.sim.names`)."""
+    genome = load_genome(arg)
+    try:
+        return check_builder_names(genome)
+    except InputError as e:
+        raise InputError(f"{arg}: {e}") from None
 
 
 @cache
