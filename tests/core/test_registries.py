@@ -1,7 +1,7 @@
 """The contract of every registry, parametrised over what is registered: a new built-in
-part is tested by registering it. (Learners: tests/test_learn_optimizers.py; brains:
-tests/test_brains.py; terrains: tests/test_plugins.py; module kinds:
-tests/test_module_kinds.py; the part of the user's of each kind: its own test module.)"""
+part is tested by registering it. (Learners: tests/learn/test_learn_optimizers.py; brains:
+tests/brain/test_brains.py; terrains: tests/core/test_plugins.py; module kinds:
+tests/genome/test_module_kinds.py; the part of the user's of each kind: its own test module.)"""
 
 from __future__ import annotations
 

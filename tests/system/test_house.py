@@ -154,9 +154,21 @@ def test_a_set_key_outside_the_commands_scope_is_refused_naming_the_scope(tmp_pa
 def test_no_test_module_imports_another():
     """Shared helpers live in tests/helpers.py, tests/cli.py, tests/faults.py and the
     other helper modules, so that a test module can be read, run or moved on its own."""
-    modules = sorted(Path(ROOT, "tests").glob("test_*.py"))
+    modules = sorted(Path(ROOT, "tests").rglob("test_*.py"))
     assert len(modules) > 30
     offenders = [f"{m.name}: {line.strip()}" for m in modules
                  for line in m.read_text().splitlines()
                  if re.match(r"\s*(from tests\.test_\w+ import|import tests\.test_)", line)]
     assert offenders == []
+
+
+def test_the_tests_are_grouped_by_the_package_they_test():
+    """A test module sits in the folder of the package it tests (``tests/genome/`` for
+    ``tol/genome/``), the sweeps across the whole system in ``tests/system/``, so a
+    newcomer finds a change's tests where its code is; the folder above holds only the
+    shared helpers and fixtures."""
+    tests = Path(ROOT, "tests")
+    assert not list(tests.glob("test_*.py"))
+    packages = {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").exists()}
+    folders = {f.parent.name for f in tests.rglob("test_*.py")}
+    assert folders - packages == {"system"}
