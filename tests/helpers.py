@@ -1,12 +1,15 @@
 """Helpers several test modules share: a tiny experiment file and what its database
 holds, a genome two sessions add at once, the numeric keys of a settings tree, a genome
-document with a hinge renamed. (Running tol itself: tests/cli.py; faults: tests/faults.py.)"""
+document with a hinge renamed, the house's import graph. (Running tol itself:
+tests/cli.py; faults: tests/faults.py.)"""
 
 from __future__ import annotations
 
+import ast
 import sqlite3
+from pathlib import Path
 
-from tests.cli import tiny_experiment
+from tests.cli import ROOT, tiny_experiment
 
 TINY = tiny_experiment("tiny", seed=5, generations=2, size=4, initial=("spider9", "gecko7"),
                        random_modules=(5, 9), budget=10, switch_after=6)
@@ -88,3 +91,58 @@ def renamed_hinge(new: str):
             for end in ("parent", "child"):
                 c[end] = new if c[end] == old else c[end]
     return change
+
+
+def imports(root: Path = ROOT) -> dict[str, set[str]]:
+    """Every module of tol and the tol modules it imports (lazy imports inside functions
+    too; those under ``if TYPE_CHECKING`` not, since they never run)."""
+    modules = {}
+    for f in (root / "tol").rglob("*.py"):
+        parts = list(f.relative_to(root).with_suffix("").parts)
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        modules[".".join(parts)] = f
+    edges: dict[str, set[str]] = {m: set() for m in modules}
+    for m, f in modules.items():
+        tree = ast.parse(f.read_text())
+        skipped = {id(n) for node in ast.walk(tree) if isinstance(node, ast.If)
+                   and "TYPE_CHECKING" in ast.unparse(node.test) for b in node.body
+                   for n in ast.walk(b)}
+        for node in ast.walk(tree):
+            if id(node) in skipped:
+                continue
+            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
+                [f"{node.module}.{a.name}" for a in node.names] + [node.module] \
+                if isinstance(node, ast.ImportFrom) and node.module else []
+            for name in names:
+                while name and name not in modules:
+                    name = name.rpartition(".")[0]
+                # a package's face re-exports: importing it ties to no part of it
+                if name and name != m and modules[name].name != "__init__.py":
+                    edges[m].add(name)
+    return edges
+
+
+def house(root: Path = ROOT) -> str:
+    """The house drawn: each package of ``tol`` on its floor (one above the highest it
+    imports; the kernel is floor 0) with the packages it imports, as a Markdown table.
+    CONTRIBUTING.md shows it; a test keeps that copy equal to this."""
+    edges: dict[str, set[str]] = {}
+    for m, targets in imports(root).items():
+        package = ".".join(m.split(".")[:2])
+        edges.setdefault(package, set()).update(
+            ".".join(t.split(".")[:2]) for t in targets)
+    edges = {p: {t for t in ts if t != p and t != "tol"} for p, ts in edges.items()
+             if p != "tol"}
+    floors: dict[str, int] = {}
+
+    def floor(p: str) -> int:
+        if p not in floors:
+            floors[p] = 1 + max((floor(t) for t in edges.get(p, ())), default=-1)
+        return floors[p]
+
+    rows = sorted(edges, key=lambda p: (floor(p), p))
+    lines = ["| floor | package | imports |", "|---|---|---|"]
+    lines += [f"| {floor(p)} | `{p}` | {', '.join(sorted(t.split('.')[1] for t in edges[p]))} |"
+              for p in rows]
+    return "\n".join(lines) + "\n"

@@ -2,46 +2,16 @@
 
 from __future__ import annotations
 
-import ast
 import re
 import subprocess
 import sys
 from pathlib import Path
 
 from tests.cli import ROOT
+from tests.helpers import house, imports
 
 PACKAGE = ROOT / "tol"
 HEAVY = ("mujoco", "sklearn", "scipy", "cv2", "matplotlib")
-
-
-def imports() -> dict[str, set[str]]:
-    """Every module of tol and the tol modules it imports (lazy imports inside functions
-    too; those under ``if TYPE_CHECKING`` not, since they never run)."""
-    modules = {}
-    for f in PACKAGE.rglob("*.py"):
-        parts = list(f.relative_to(ROOT).with_suffix("").parts)
-        if parts[-1] == "__init__":
-            parts = parts[:-1]
-        modules[".".join(parts)] = f
-    edges: dict[str, set[str]] = {m: set() for m in modules}
-    for m, f in modules.items():
-        tree = ast.parse(f.read_text())
-        skipped = {id(n) for node in ast.walk(tree) if isinstance(node, ast.If)
-                   and "TYPE_CHECKING" in ast.unparse(node.test) for b in node.body
-                   for n in ast.walk(b)}
-        for node in ast.walk(tree):
-            if id(node) in skipped:
-                continue
-            names = [a.name for a in node.names] if isinstance(node, ast.Import) else \
-                [f"{node.module}.{a.name}" for a in node.names] + [node.module] \
-                if isinstance(node, ast.ImportFrom) and node.module else []
-            for name in names:
-                while name and name not in modules:
-                    name = name.rpartition(".")[0]
-                # a package's face re-exports: importing it ties to no part of it
-                if name and name != m and modules[name].name != "__init__.py":
-                    edges[m].add(name)
-    return edges
 
 
 def cycles(edges: dict[str, set[str]]) -> list[tuple[str, str]]:
@@ -172,3 +142,11 @@ def test_the_tests_are_grouped_by_the_package_they_test():
     packages = {p.name for p in PACKAGE.iterdir() if (p / "__init__.py").exists()}
     folders = {f.parent.name for f in tests.rglob("test_*.py")}
     assert folders - packages == {"system"}
+
+
+def test_contributing_draws_the_house_as_it_stands():
+    text = (ROOT / "CONTRIBUTING.md").read_text()
+    drawn = re.search(r"<!-- house -->\n(.*?)<!-- end -->", text, re.S)
+    assert drawn, "CONTRIBUTING.md does not draw the house"
+    assert drawn.group(1) == house(), \
+        "the house changed: paste python -c 'from tests.helpers import house; print(house())'"
