@@ -37,6 +37,11 @@ def test_evolve_runs_and_stores_everything(serial_run):
     assert summary["status"] == "done" and summary["generations_completed"] == 3
     paces = [line for line in run.err.splitlines() if "trials/s, about" in line]
     assert len(paces) == 3 and paces[-1].split("; ")[1].startswith("12/12 newborns")
+    # what it will do, said before it starts (the tiny file: 4 seeded with two robots)
+    assert run.err.splitlines()[0] == (
+        "experiment 1 (tiny): a population of 4 seeded with spider9 and gecko7 and 2 random "
+        "bodies, 2 generations after generation 0 with 4 newborns each, every newborn "
+        "learning for 10 trials of 2 s with bea")
     assert [g["size"] for g in summary["generations"]] == [4, 4, 4]
     rows = individuals(db)
     assert len(rows) == 12  # 4 initial + 2 generations of 4 newborns

@@ -19,6 +19,17 @@ def test_the_readme_shows_the_main_jobs_committed_summary():
         f"the README's summary is not {block.group(1)}: paste it in"
 
 
+def test_the_pages_describe_the_main_job_as_its_file_says():
+    """The main job's sizes are its file's: the README and the first tutorial quote what
+    tol evolve says before it starts (tol.evolution.experiment.plan), not a retyped copy."""
+    from tol.evolution.experiment import load_experiment, plan
+
+    said = plan(load_experiment("quick"))
+    for page in ("README.md", "docs/tutorials/first-experiment.md"):
+        assert said in " ".join((ROOT / page).read_text().split()), \
+            f"{page} does not say what the main job does: {said}"
+
+
 def test_results_copied_into_plain_pages_are_the_committed_files():
     """CONTRIBUTING.md is not part of the site, so its figures are a copy: of the file."""
     for page in ("CONTRIBUTING.md",):

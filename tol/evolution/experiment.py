@@ -152,6 +152,21 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
         return data  # a tree this tol does not read: compared as stored, so it differs
 
 
+
+def plan(exp: ExperimentConfig) -> str:
+    """What an experiment will do, in words: ``tol evolve`` says it before it starts, and
+    the pages that describe the shipped experiments quote it (a test keeps them equal)."""
+    pop, learning = exp.population, exp.learning
+    seeds = list(pop.initial[:pop.size])
+    named = ", ".join(seeds[:-1]) + f" and {seeds[-1]}" if len(seeds) > 1 else "".join(seeds)
+    seeded = (f"seeded with {named}" if seeds else "of random bodies") + (
+        f" and {pop.size - len(seeds)} random bodies" if seeds and pop.size > len(seeds) else "")
+    mode = "" if exp.selection.mode == "generational" else f" ({exp.selection.mode})"
+    return (f"a population of {pop.size}{mode} {seeded}, {exp.generations} generations after "
+            f"generation 0 with {pop.offspring} newborns each, every newborn learning for "
+            f"{learning.budget} trials of {learning.trial.duration:g} s with "
+            f"{learning.algorithm}")
+
 def load_experiment(path: str | Path) -> ExperimentConfig:
     """Read and check an experiment file; every problem names its key path.
 

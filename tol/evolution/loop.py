@@ -29,7 +29,7 @@ from tol.db.session import Database, open_database
 from tol.evolution.archive import elites
 from tol.evolution.asynchronous import evolve_asynchronously
 from tol.evolution.births import Newborn, initial_newborns, job_of, offspring
-from tol.evolution.experiment import ExperimentConfig
+from tol.evolution.experiment import ExperimentConfig, plan
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
 from tol.evolution.rescore import rescore, world_changed
 from tol.evolution.results import Pace, describe, settle
@@ -163,7 +163,8 @@ def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executo
     try:
         if last < 0:
             t = time.perf_counter()
-            log(f"experiment {exp_id} ({exp.name}): generation 0, {exp.population.size} newborns")
+            log(f"experiment {exp_id} ({exp.name}): {plan(exp)}")
+            log(f"generation 0: {exp.population.size} newborns")
             pop, learned = infancy(db, exp_id, exp, initial_newborns(exp), executor, log,
                                    learner)
             pace.add(len(pop), learned)
