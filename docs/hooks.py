@@ -246,12 +246,13 @@ def _scenario_details() -> str:
 @functools.cache
 def _compare_db():
     """The committed comparison database (``compare.db.gz``), unpacked to a temporary file
-    for this build (a WAL database cannot be opened from memory)."""
+    for this build (a WAL database cannot be opened from memory), read through tol."""
     import atexit
     import gzip
     import shutil
-    import sqlite3
     import tempfile
+
+    from tol.db.session import open_database
 
     folder = tempfile.mkdtemp(prefix="tol-docs-")
     atexit.register(shutil.rmtree, folder, True)
@@ -259,27 +260,29 @@ def _compare_db():
     with gzip.open(ROOT / RESULTS / "bea_vs_bo_vs_ea" / "compare.db.gz") as src, \
             path.open("wb") as dst:
         shutil.copyfileobj(src, dst)
-    return sqlite3.connect(path)
+    return open_database(path, create=False, upgrade=True)  # a copy: migrated as tol reads it
 
 
 def _runs(switch: str) -> dict[tuple[str, str], list[dict]]:
     """The finished runs by (robot, learner), in seed order; BEA runs of ``switch`` only."""
+    from sqlalchemy import select
+
+    from tol.db.models import LearningRun, Status
+    from tol.lab.comparison.stats import curves
+
     db = _compare_db()
+    with db.session() as s:
+        done = s.scalars(select(LearningRun).where(LearningRun.status == Status.DONE)
+                         .order_by(LearningRun.seed)).all()
     runs: dict[tuple[str, str], list[dict]] = {}
-    for rid, robot, learner, seed, rule, record, best, seconds in db.execute(
-            "select id, robot, algorithm, seed, json_extract(config, '$.learning.bea.switch'),"
-            " record, best_fitness, simulation_seconds + optimizer_seconds"
-            " from learning_runs where status = 'done' order by seed"):
-        if learner == "bea" and rule != switch:
+    for run in done:
+        if run.algorithm == "bea" and run.config["learning"]["bea"]["switch"] != switch:
             continue
-
-        def at(n: int, rid: int = rid) -> float:
-            return db.execute('select max(fitness) from trials where run_id = ? and "index" < ?',
-                              (rid, n)).fetchone()[0]
-
-        runs.setdefault((robot, learner), []).append(
-            {"seed": seed, "best": best, "seconds": seconds, "at": at,
-             "switch_at": json.loads(record or "{}").get("switch_at")})
+        curve = curves(db, [run.id], run.evaluations)[0]  # best so far, as the learner saw it
+        runs.setdefault((run.robot, run.algorithm), []).append(
+            {"seed": run.seed, "best": run.best_fitness, "at": lambda n, c=curve: float(c[n - 1]),
+             "seconds": run.simulation_seconds + run.optimizer_seconds,
+             "switch_at": (run.record or {}).get("switch_at")})
     return runs
 
 
