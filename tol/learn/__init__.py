@@ -9,7 +9,7 @@ from __future__ import annotations
 from tol.core.lazy import exports
 
 _EXPORTS = {
-    "Optimizer": "tol.learn.base", "replay": "tol.learn.base",
+    "Learner": "tol.learn.base", "replay": "tol.learn.base",
     "BEA": "tol.learn.learners.bea", "BEAConfig": "tol.learn.learners.bea",
     "BayesianOptimizer": "tol.learn.learners.bo", "BOConfig": "tol.learn.learners.bo",
     "CMAES": "tol.learn.learners.cmaes", "CMAESConfig": "tol.learn.learners.cmaes",

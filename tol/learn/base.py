@@ -21,8 +21,8 @@ from tol.core.registry import Registry
 MAX_BUDGET = 100_000  # evaluations of one run; BO's exact GP would need tens of GB beyond
 
 
-class Optimizer(Protocol):
-    """Anything with ask/tell over the unit cube."""
+class Learner(Protocol):
+    """A learner: anything with ask/tell over the unit cube (what LEARNERS holds)."""
 
     dim: int
 
@@ -67,7 +67,7 @@ class ReplayMismatch(InputError):
     """Stored trials that this optimiser (with this seed and configuration) did not ask."""
 
 
-def replay(opt: Optimizer, x: np.ndarray, y: np.ndarray,
+def replay(opt: Learner, x: np.ndarray, y: np.ndarray,
            atol: float = 1e-9) -> tuple[int, np.ndarray | None]:
     """Feed stored (x, y) through ask/tell; returns how many were consumed and, when the
     stored trials end inside a batch (the process died mid-batch), that batch as asked.

@@ -19,7 +19,7 @@ import numpy as np
 from tol.body.layout import Body
 from tol.brain.brains import resolve_brain
 from tol.core.progress import Progress
-from tol.learn.base import Optimizer, ReplayMismatch, replay
+from tol.learn.base import Learner, ReplayMismatch, replay
 from tol.learn.config import RunConfig
 from tol.learn.registry import check_options, resolve
 from tol.trial.evaluate import Evaluator
@@ -28,7 +28,7 @@ from tol.trial.task import TaskError
 
 
 def make_optimizer(run: RunConfig, dim: int, record: dict[str, Any] | None = None,
-                   initial: np.ndarray | None = None) -> Optimizer:
+                   initial: np.ndarray | None = None) -> Learner:
     """The run's learner, found by name; ``record`` is what a stored run's learner
     recorded (the BEA's switch point), so that a resume replays it."""
     return resolve(run.learning.algorithm).build(dim, run.seed, run.learning.tables(),
@@ -46,7 +46,7 @@ def check_buildable(body: Body, run: RunConfig) -> None:
         resolved.build(dim, run.seed, run.learning.tables(), run.learning.own_options())
 
 
-def learner_record(opt: Optimizer | None) -> dict[str, Any]:
+def learner_record(opt: Learner | None) -> dict[str, Any]:
     """What a learner records beyond the shared fields (stored with the run)."""
     record = getattr(opt, "record", None)
     return dict(record()) if callable(record) else {}
@@ -79,7 +79,7 @@ def learn(body: Body, run: RunConfig, *, workers: int = 1,
           history: Sequence[tuple[np.ndarray, float]] = (),
           record: dict[str, Any] | None = None,
           initial: np.ndarray | None = None,
-          sink: Callable[[list[TrialRow], Optimizer], None] | None = None,
+          sink: Callable[[list[TrialRow], Learner], None] | None = None,
           progress: Progress | None = None, evaluator: Evaluator | None = None,
           spent: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> Outcome:
     """Run (or continue) a learning run of ``run.learning.budget`` evaluations.

@@ -29,7 +29,7 @@ import numpy as np
 from tol.core.errors import InputError
 from tol.core.provenance import Source, builtin
 from tol.core.registry import call_user
-from tol.learn.base import LEARNERS, Optimizer
+from tol.learn.base import LEARNERS, Learner
 
 USER_COLOURS = ("tab:brown", "tab:pink", "tab:olive", "tab:cyan", "tab:gray")
 PHASE_LENGTH = 8  # characters of a phase label the trials table keeps
@@ -86,7 +86,7 @@ class Resolved:
 
     def build(self, dim: int, seed: int, tables: Mapping[str, Any], options: dict[str, Any],
               initial: np.ndarray | None = None,
-              record: dict[str, Any] | None = None) -> Optimizer:
+              record: dict[str, Any] | None = None) -> Learner:
         """The learner for ``dim`` parameters: a built-in from its ``[learning.X]``
         ``tables``, the user's from ``options``."""
         if not self.user:

@@ -20,7 +20,7 @@ from tol.db.rows import stored_id
 from tol.db.session import Database, open_database
 from tol.genome.io import genome_facts, genome_from_dict, genome_hash
 from tol.genome.kinds import load_kind
-from tol.learn.base import Optimizer
+from tol.learn.base import Learner
 from tol.learn.config import RunConfig, accepted_sources, check_sources, upgrade_stored
 from tol.learn.loop import Outcome, TrialRow, check_buildable, learn, learner_record
 from tol.trial.result import seen_fitness
@@ -88,7 +88,7 @@ def trial_record(run_id: int, row: TrialRow) -> TrialRecord:
 def run_sink(db: Database, run_id: int):
     """A sink for :func:`tol.learn.loop.learn` that commits every batch at once."""
 
-    def sink(rows: list[TrialRow], opt: Optimizer | None) -> None:
+    def sink(rows: list[TrialRow], opt: Learner | None) -> None:
         with db.session() as s:
             s.add_all(trial_record(run_id, row) for row in rows)
             run = s.get(LearningRun, run_id)
