@@ -338,22 +338,44 @@ def _nested(tables: list[str], leaf: dict) -> dict:
 
 
 odd_names = st.one_of(
-    st.sampled_from(["core", "root", "world", "", "\0", "a\0b", "\ud800", "a\nb", "\t", "²",
-                     "x" * 300, "../x", "Core"]),
+    st.sampled_from(["core", "root", "world", "floor", "target", "camera", "", "\0", "a\0b",
+                     "\ud800", "a\nb", "\t", "²", "x" * 300, "../x", "Core", "module/x"]),
     st.text(max_size=12))
+
+
+def holdable(text: object) -> bool:
+    """Text every stage can hold: a string, not empty, valid Unicode, no control
+    character but a tab (what a module id and a genome's name must be)."""
+    if not isinstance(text, str) or not text:
+        return False
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return False
+    return not any((ord(c) < 0x20 and c != "\t") or ord(c) == 0x7F for c in text)
 
 
 @FUZZ
 @given(module=odd_names, genome_name=st.one_of(odd_names, st.integers(), st.none()))
 def test_odd_ids_and_names_are_refused_or_work_everywhere(tmp_path_factory, repo_state,
                                                          module, genome_name):
+    """A module id or a genome name is refused exactly when it is not text every stage
+    holds (or the id is another module's); any other works everywhere, the names the
+    model builder and the world give their own elements included (modules are
+    namescoped in the model)."""
     tmp = fresh(tmp_path_factory)
     doc = json.loads((GENOMES / "gecko7.json").read_text())
+    before = [m["id"] for m in doc["modules"]]
     renamed_hinge(module)(doc)
+    hinge = next(iter(set(before) - {m["id"] for m in doc["modules"]}), module)  # renamed
+    others = set(before) - {hinge}
     if genome_name is not None:
         doc["name"] = genome_name
     (tmp / "g.json").write_text(json.dumps(doc))
-    if run(tmp, "body", "info", tmp / "g.json") == 0:
+    works = holdable(module) and module not in others and (
+        genome_name is None or holdable(genome_name))
+    assert (run(tmp, "body", "info", tmp / "g.json") == 0) == works, (module, genome_name)
+    if works:
         assert run(tmp, "simulate", tmp / "g.json", "--duration", "0.1", "--json") == 0
         assert run(tmp, "body", "export", tmp / "g.json", "--mjcf", tmp / "m.xml") == 0
         assert run(tmp, "learn", tmp / "g.json", "--budget", "1", "--duration", "0.1",

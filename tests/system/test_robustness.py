@@ -392,11 +392,7 @@ def genome_with(path: Path, change) -> Path:
 
 @pytest.mark.slow
 def test_genomes_that_pass_validation_build_and_those_that_would_not_are_refused(tmp_path):
-    from tol.sim.names import builder_names
-
-    assert {"core", "root"} <= builder_names()  # what the model builder names itself
-    bad = {f"{name}.json": renamed_hinge(name) for name in sorted(builder_names())}
-    bad |= {"empty.json": renamed_hinge(""), "nul.json": renamed_hinge("a\0b"),
+    bad = {"empty.json": renamed_hinge(""), "nul.json": renamed_hinge("a\0b"),
             "surrogate.json": renamed_hinge("\ud800"),
             "version_true.json": lambda d: d.update(version=True),
             "version_float.json": lambda d: d.update(version=1.0),
@@ -411,7 +407,10 @@ def test_genomes_that_pass_validation_build_and_those_that_would_not_are_refused
         for args in (["body", "info", path], ["learn", path, "--db", db],  # every genome
                      ["evolve", exp, "--db", db]):  # argument, and a genome a file names
             assert_refused(tol(*args), path.name)
-    for name in ("floor", "camera", "sun", "ünïcode", "a/b", "x" * 300):  # not the builder's
+    # the names the model builder (core, root, camera) and the worlds (floor, target, sun)
+    # give their own elements work too: a module's elements are namescoped in the model
+    for name in ("core", "root", "camera", "world", "floor", "target", "sun", "module/x",
+                 "ünïcode", "a/b", "x" * 300):
         path = genome_with(tmp_path / "fine.json", renamed_hinge(name))
         run = tol("simulate", path, "--duration", "0.1", "--json")
         assert run.code == 0, (name, run.err)
@@ -620,12 +619,12 @@ def test_a_refused_engine_or_robot_leaves_no_database(tmp_path):
     study.write_text(f'[study]\nexperiments = ["arm.toml"]\nseeds = [1]\ndb = "{db}"\n'
                      f'output = "{tmp_path / "out"}"\n')
     assert_refused(tol("study", study, *unreachable), "cannot start or reach")
-    core = genome_with(tmp_path / "core.json", renamed_hinge("core"))
+    empty = genome_with(tmp_path / "empty.json", renamed_hinge(""))
     comparison = tmp_path / "c.toml"
-    comparison.write_text(f'[compare]\nrobots = ["{core}"]\ndb = "{db}"\n'
+    comparison.write_text(f'[compare]\nrobots = ["{empty}"]\ndb = "{db}"\n'
                           f'output = "{tmp_path / "out"}"\n')
-    assert_refused(tol("compare", comparison), "core.json", "model builder")
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["arm.toml", "c.toml", "core.json",
+    assert_refused(tol("compare", comparison), "empty.json", "must not be empty")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["arm.toml", "c.toml", "empty.json",
                                                           "s.toml"]
 
 

@@ -10,12 +10,16 @@ z up), the core's centre at the origin.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 
 import networkx as nx
 import numpy as np
 
 from tol.body.hardware import HARDWARE, Hardware
+from tol.core.errors import InputError
+from tol.core.settings import ConfigError
 from tol.genome.graph import children_by_slot, kind_of, module_stats, root_of
+from tol.genome.io import find_genome, load_genome
 from tol.genome.lattice import SLOT_DIRECTION, Cell, lattice
 from tol.genome.validate import GenomeError, validate
 
@@ -169,3 +173,13 @@ def _check_overlaps(body: Body) -> None:
             continue
         raise BodyError(f"modules {a!r} and {b!r} overlap in space "
                         f"(their parts interpenetrate at rest)")
+
+
+@cache
+def check_genome(name: str, key: str) -> None:
+    """A genome a file names (``key``) must load and build, before any work (each is read
+    once per process)."""
+    try:
+        build_body(load_genome(find_genome(name)))
+    except InputError as e:
+        raise ConfigError(key, f"genome {name!r}: {e}") from None

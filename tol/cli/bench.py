@@ -6,9 +6,8 @@ import argparse
 
 from tol.cli.common import add_json_option, add_setting, configured, print_json
 from tol.core.errors import InputError
-from tol.genome.io import SEED_ROBOTS
+from tol.genome.io import SEED_ROBOTS, load_genome
 from tol.lab.bench import REPS
-from tol.sim.names import read_genome
 from tol.trial.config import TrialConfig
 
 
@@ -44,7 +43,7 @@ def bench(args: argparse.Namespace) -> None:
     names = args.genomes or list(SEED_ROBOTS)
     bodies = {}
     for name in names:
-        body = build_body(read_genome(name))
+        body = build_body(load_genome(name))
         bodies[body.name] = body
     if args.learned is not None and args.no_fidelity:
         raise InputError("--learned measures fidelity: drop --no-fidelity")

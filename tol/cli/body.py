@@ -8,8 +8,7 @@ from tol.body import build_body, frame_of_reference
 from tol.cli.common import add_json_option, add_set_option, configured, print_json
 from tol.core.errors import InputError
 from tol.core.writing import PICTURE_SUFFIXES, output_file, write_atomic
-from tol.genome.io import revolve_genome, save_genome
-from tol.sim.names import read_genome
+from tol.genome.io import load_genome, revolve_genome, save_genome
 from tol.sim.render import PICTURE_SIZE, check_size
 
 GENOME_HELP = "genome file (.json or Revolve .yaml) or a shipped genome's name (spider9)"
@@ -71,7 +70,7 @@ def world_of(args: argparse.Namespace):
 
 
 def info(args: argparse.Namespace) -> None:
-    summary = frame_of_reference(build_body(read_genome(args.genome)))
+    summary = frame_of_reference(build_body(load_genome(args.genome)))
     if args.json:
         print_json(summary)
         return
@@ -95,11 +94,8 @@ def import_revolve(args: argparse.Namespace) -> None:
     src = Path(args.yaml)
     if not src.is_file():
         raise InputError(f"{src}: no such file")
-    from tol.sim.names import check_builder_names
-
     try:
         g = revolve_genome(src.read_text(encoding="utf-8"), src)
-        check_builder_names(g)
     except UnicodeDecodeError:
         raise InputError(f"{src}: not a text file") from None
     except InputError as e:
@@ -112,7 +108,7 @@ def import_revolve(args: argparse.Namespace) -> None:
 def export(args: argparse.Namespace) -> None:
     from tol.sim.model import build_model
 
-    sim = build_model(build_body(read_genome(args.genome)), world=world_of(args))
+    sim = build_model(build_body(load_genome(args.genome)), world=world_of(args))
     xml = sim.spec.to_xml()
     import mujoco
 
@@ -125,6 +121,6 @@ def picture(args: argparse.Namespace) -> None:
     from tol.trial.film import picture_body
 
     check_size(args.width, args.height, "picture")
-    picture_body(build_body(read_genome(args.genome)), args.output, args.width, args.height,
+    picture_body(build_body(load_genome(args.genome)), args.output, args.width, args.height,
                  world_of(args))
     print(f"wrote {args.output}")

@@ -20,10 +20,10 @@ from tol.core.errors import InputError
 from tol.core.places import DEFAULT_DATABASE
 from tol.core.writing import writable_output
 from tol.execution.base import ExecutionConfig
+from tol.genome.io import load_genome
 from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
 from tol.learn.registry import learner_names
-from tol.sim.names import read_genome
 
 # The options that set the learning run's configuration, and the keys they set.
 RUN_FLAGS = {"--algorithm": "learning.algorithm", "--budget": "learning.budget",
@@ -86,7 +86,7 @@ def learn_command(args: argparse.Namespace) -> int | None:
         if args.genome is None:
             raise InputError("a GENOME is needed (or --resume RUN_ID)")
         cfg = configured(load_learning(args.config), args, RUN_FLAGS)  # registers [body] kinds
-        genome = read_genome(args.genome)
+        genome = load_genome(args.genome)
         db, run_id = new_run(args.db, genome, cfg)
     else:
         given = settings_given(args, RUN_FLAGS)
@@ -94,7 +94,7 @@ def learn_command(args: argparse.Namespace) -> int | None:
             raise InputError(f"--resume runs with the stored settings: drop "
                              f"{', '.join(sorted(given)) or '--config'}")
         db, genome, cfg = stored_run(args.db, args.resume,
-                                     read_genome(args.genome) if args.genome else None)
+                                     load_genome(args.genome) if args.genome else None)
         run_id = args.resume
     name = str(genome.graph.get("name", "robot"))
     algorithm, budget = cfg.learning.algorithm, cfg.learning.budget

@@ -13,8 +13,8 @@ from tol.core.errors import InputError
 from tol.core.places import DEFAULT_DATABASE
 from tol.core.settings import choices
 from tol.core.writing import FIGURE_SUFFIXES, VIDEO_SUFFIXES, output_file
+from tol.genome.io import load_genome
 from tol.scenario.config import Settings
-from tol.sim.names import read_genome
 
 # Options that set a scenario setting, and the settings they set.
 FLAGS = {"--distance": "distance", "--reps": "reps", "--duration": "duration",
@@ -70,7 +70,7 @@ def _controller(genome_arg: str, weights: str | None, run: int | None, db_url: s
     from tol.brain.weights import load_weights
     from tol.scenario.run import Controller
 
-    body = build_body(read_genome(genome_arg))
+    body = build_body(load_genome(genome_arg))
     if weights is not None:
         return Controller(body, load_weights(weights,
                                              resolve_brain(DEFAULT_BRAIN).n_params(body)))

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from tol.body.layout import check_genome
 from tol.core.places import database_of
 from tol.core.settings import (
     MAX_SEED,
@@ -38,7 +39,6 @@ from tol.execution.base import ExecutionConfig
 from tol.genome.io import SEED_ROBOTS, beside
 from tol.genome.kinds import BodyConfig
 from tol.learn.config import IMPLIED, LearningConfig, RunConfig, sources_of
-from tol.sim.names import check_genome
 from tol.trial.config import WorldConfig
 
 # Keys that say where and how an experiment runs, not what it computes: a run may be

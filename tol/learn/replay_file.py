@@ -31,9 +31,8 @@ from tol.core.provenance import versions
 from tol.core.settings import ConfigError, from_dict, to_dict
 from tol.db.models import TrialRecord
 from tol.db.session import Database
-from tol.genome.io import genome_from_dict, genome_to_dict
+from tol.genome.io import genome_from_dict, genome_to_dict, load_genome
 from tol.learn.config import RunConfig, check_sources, trial_sources, upgrade_stored
-from tol.sim.names import check_builder_names, read_genome
 
 REPLAY = "replay"  # the key of a controller file's replay fields
 
@@ -124,10 +123,7 @@ def replay_of(genome: str | Path, weights: str | Path | None
     replay = None if weights is None else read_replay(weights)
     if replay is None or weights != genome:
         return None, replay
-    try:
-        return check_builder_names(replay.genome), replay
-    except InputError as e:
-        raise InputError(f"{genome}: {e}") from None
+    return replay.genome, replay
 
 
 @dataclass(frozen=True)
@@ -149,7 +145,7 @@ def controller(genome: str | Path, held: nx.DiGraph | None, replay: Replay | Non
     ``replay`` file name, on the trial settings ``run``: the replay file's weights (which
     must fit the body's brain), else a random controller from ``seed`` (default 0). A
     replay file whose user code changed since is refused (:func:`check_replay_code`)."""
-    body = build_body(read_genome(genome) if held is None else held)
+    body = build_body(load_genome(genome) if held is None else held)
     n = resolve_brain(run.learning.trial.brain).n_params(body)
     if replay is None:
         params = np.random.default_rng(0 if seed is None else seed).random(n)

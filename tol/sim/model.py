@@ -33,6 +33,21 @@ mujoco.set_mju_user_warning(lambda msg: _log.debug("mujoco: %s", msg.strip()))
 BLUE = (0.04, 0.26, 0.72)
 WHITE = (0.98, 0.98, 0.98)
 SPAWN_CLEARANCE = 0.0005  # m between the lowest part and the floor at the start
+# Every element named after a module lives in this namescope (after the robot's prefix),
+# so no module id can take a name of the builder's own (core, root, camera) or the
+# world's (floor, target): a genome may call its modules anything.
+MODULE_SCOPE = "module/"
+
+
+def module_element(prefix: str, module: str) -> str:
+    """The name of the elements made for ``module`` (a hinge's link, joint and servo)."""
+    return f"{prefix}{MODULE_SCOPE}{module}"
+
+
+def box_geom(prefix: str, box_index: int, body: Body) -> str:
+    """The name of a body's ``box_index``-th box: its module's scope, its part, its index."""
+    box = body.boxes[box_index]
+    return f"{module_element(prefix, box.module)}/{box.part}/{box_index}"
 
 
 @dataclass
@@ -101,9 +116,10 @@ def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
                 rest.append(joint)
                 continue
             parent, origin = links[joint.parent_link]
-            link = parent.add_body(name=f"{prefix}{joint.module}",
+            link = parent.add_body(name=module_element(prefix, joint.module),
                                    pos=(joint.position - origin).tolist())
-            link.add_joint(name=f"{prefix}{joint.module}", type=mujoco.mjtJoint.mjJNT_HINGE,
+            link.add_joint(name=module_element(prefix, joint.module),
+                           type=mujoco.mjtJoint.mjJNT_HINGE,
                            axis=joint.axis.tolist(), range=[-hw.joint_range, hw.joint_range],
                            limited=mujoco.mjtLimited.mjLIMITED_TRUE,
                            damping=hw.joint_damping, armature=hw.joint_armature)
@@ -118,18 +134,19 @@ def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
             color = WHITE if kind_of(body.genome, box.module).joint is not None else BLUE
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, np.ascontiguousarray(box.rot, dtype=float).ravel())
-        link.add_geom(name=f"{prefix}{box.module}/{box.part}/{i}",
+        link.add_geom(name=box_geom(prefix, i, body),
                       type=mujoco.mjtGeom.mjGEOM_BOX, size=(box.size / 2).tolist(),
                       pos=(box.center - origin).tolist(), quat=quat.tolist(), mass=box.mass,
                       rgba=[*color, 1.0], friction=[hw.friction, *FLOOR_FRICTION[1:]])
         if contacts:
-            add_ground_sensor(spec, f"{prefix}{box.module}/{box.part}/{i}")
+            add_ground_sensor(spec, box_geom(prefix, i, body))
     # On the core's camera face, which looks North (+y).
     half = next(b for b in body.boxes if b.module == body.core).extents()[1]
     root.add_camera(name=f"{prefix}{CAMERA}", pos=[0, half + 0.001, 0],
                     xyaxes=[1, 0, 0, 0, 0, 1], fovy=vertical_fov())
     for joint in body.joints:
-        act = spec.add_actuator(name=f"{prefix}{joint.module}", target=f"{prefix}{joint.module}",
+        act = spec.add_actuator(name=module_element(prefix, joint.module),
+                                target=module_element(prefix, joint.module),
                                 trntype=mujoco.mjtTrn.mjTRN_JOINT)
         act.set_to_position(kp=hw.servo_kp)
         act.ctrlrange = [-hw.joint_range, hw.joint_range]
@@ -166,8 +183,8 @@ def compile_world(spec: mujoco.MjSpec, robots: list[tuple[str, Body]]) -> SimMod
         jnt = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{prefix}root")
         h.qpos, h.qvel = int(model.jnt_qposadr[jnt]), int(model.jnt_dofadr[jnt])
         h.actuators = np.array([mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR,
-                                                  f"{prefix}{j.module}") for j in body.joints],
-                               dtype=int)
+                                                  module_element(prefix, j.module))
+                                for j in body.joints], dtype=int)
         h.camera = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, f"{prefix}{CAMERA}")
         handles.append(h)
     return SimModel(model, handles, spec)

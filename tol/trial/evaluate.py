@@ -20,7 +20,7 @@ from mujoco import rollout
 from tol.body.layout import Body
 from tol.brain.brains import resolve_brain
 from tol.core.errors import InputError
-from tol.sim.model import GROUND_SUFFIX, SimModel, build_model
+from tol.sim.model import GROUND_SUFFIX, SimModel, box_geom, build_model
 from tol.sim.world import Ground, ground_of
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.result import MAX_HEIGHT, TrialResult, divergence, heading_from_quat
@@ -234,15 +234,18 @@ def contact_record(sim: SimModel, rows: np.ndarray, last: np.ndarray
     net force on it in the world frame (``ground_forces``, (T, m, 3) N)."""
     model, prefix = sim.model, sim.robot.prefix
     data = np.vstack([rows, last[None, :]])
-    modules = tuple(dict.fromkeys(box.module for box in sim.robot.body.boxes))
+    body = sim.robot.body
+    modules = tuple(dict.fromkeys(box.module for box in body.boxes))
     column = {m: j for j, m in enumerate(modules)}
+    sensors = {f"{box_geom(prefix, i, body)}{GROUND_SUFFIX}": column[box.module]
+               for i, box in enumerate(body.boxes)}  # the name says whose, never parsed
     contacts = np.zeros((len(data), len(modules)))
     forces = np.zeros((len(data), len(modules), 3))
     for i in range(model.nsensor):
-        name = model.sensor(i).name
-        if not (name.startswith(prefix) and name.endswith(GROUND_SUFFIX)):
+        j = sensors.get(model.sensor(i).name)
+        if j is None:
             continue
-        j, adr = column[name[len(prefix):].split("/")[0]], model.sensor_adr[i]
+        adr = model.sensor_adr[i]
         contacts[:, j] += data[:, adr]
         forces[:, j] += data[:, adr + 1: adr + 4]
     return {"modules": modules, "contacts": contacts.astype(int), "ground_forces": forces}

@@ -12,6 +12,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
+from tol.body.layout import check_genome
 from tol.core.errors import InputError
 from tol.core.places import REPETITION_SEEDS, RESULTS, database_of, results_of
 from tol.core.settings import MAX_SEED, ConfigError, Node, in_file, load_with_table, setting
@@ -21,7 +22,6 @@ from tol.genome.io import SEED_ROBOTS, beside, load_genome
 from tol.genome.kinds import BodyConfig
 from tol.learn.config import LearningConfig, RunConfig
 from tol.learn.registry import check_learner_name
-from tol.sim.names import check_genome
 from tol.trial.config import WorldConfig
 
 
