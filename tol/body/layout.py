@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from functools import cache
+from pathlib import Path
 
 import networkx as nx
 import numpy as np
@@ -19,7 +20,7 @@ from tol.body.hardware import HARDWARE, Hardware
 from tol.core.errors import InputError
 from tol.core.settings import ConfigError
 from tol.genome.graph import children_by_slot, kind_of, module_stats, root_of
-from tol.genome.io import find_genome, load_genome
+from tol.genome.io import find_genome, load_genome, read_revolve, save_genome
 from tol.genome.lattice import SLOT_DIRECTION, Cell, lattice
 from tol.genome.validate import GenomeError, validate
 
@@ -173,6 +174,15 @@ def _check_overlaps(body: Body) -> None:
             continue
         raise BodyError(f"modules {a!r} and {b!r} overlap in space "
                         f"(their parts interpenetrate at rest)")
+
+
+def import_revolve(src: str | Path, output: str | Path) -> nx.DiGraph:
+    """A Revolve YAML body as a tol genome file: read (:func:`tol.genome.io.read_revolve`),
+    refused if it cannot be built, then written atomically."""
+    g = read_revolve(src)
+    build_body(g)  # refuse bodies that cannot be built, before writing anything
+    save_genome(g, output)
+    return g
 
 
 @cache

@@ -6,9 +6,8 @@ import argparse
 
 from tol.body import build_body, frame_of_reference
 from tol.cli.common import add_json_option, add_set_option, configured, print_json
-from tol.core.errors import InputError
-from tol.core.writing import PICTURE_SUFFIXES, output_file, write_atomic
-from tol.genome.io import load_genome, revolve_genome, save_genome
+from tol.core.writing import PICTURE_SUFFIXES, output_file
+from tol.genome.io import load_genome
 from tol.sim.render import PICTURE_SIZE, check_size
 
 GENOME_HELP = "genome file (.json or Revolve .yaml) or a shipped genome's name (spider9)"
@@ -89,31 +88,16 @@ def info(args: argparse.Namespace) -> None:
 
 
 def import_revolve(args: argparse.Namespace) -> None:
-    from pathlib import Path
+    from tol.body.layout import import_revolve as write_genome
 
-    src = Path(args.yaml)
-    if not src.is_file():
-        raise InputError(f"{src}: no such file")
-    try:
-        g = revolve_genome(src.read_text(encoding="utf-8"), src)
-    except UnicodeDecodeError:
-        raise InputError(f"{src}: not a text file") from None
-    except InputError as e:
-        raise InputError(e if str(src) in str(e) else f"{src}: {e}") from None
-    build_body(g)  # refuse bodies that cannot be built, before writing anything
-    save_genome(g, args.output)
+    g = write_genome(args.yaml, args.output)
     print(f"wrote {args.output} ({g.number_of_nodes()} modules)")
 
 
 def export(args: argparse.Namespace) -> None:
-    from tol.sim.model import build_model
+    from tol.sim.model import export_mjcf
 
-    sim = build_model(build_body(load_genome(args.genome)), world=world_of(args))
-    xml = sim.spec.to_xml()
-    import mujoco
-
-    mujoco.MjModel.from_xml_string(xml)  # what we write must load on its own
-    write_atomic(args.mjcf, xml)
+    export_mjcf(build_body(load_genome(args.genome)), world_of(args), args.mjcf)
     print(f"wrote {args.mjcf}")
 
 

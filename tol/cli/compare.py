@@ -18,7 +18,6 @@ from tol.cli.common import (
     power_line,
     print_json,
 )
-from tol.core.places import writable_results
 from tol.lab.comparison.config import ComparisonConfig
 
 FLAGS = EXECUTION_FLAGS
@@ -44,37 +43,24 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def compare(args: argparse.Namespace) -> int | None:
-    from tol.db.session import open_database
     from tol.lab.comparison.config import load_comparison
-    from tol.lab.comparison.report import report
-    from tol.lab.comparison.run import completed_runs, run_comparison
+    from tol.lab.comparison.job import compare as run_or_report
 
     if args.power is not None:
         print(power_line(args.power))
         return None
     cmp = configured(load_comparison(args.experiment), args, FLAGS)
-    writable_results(cmp.output, args.replace_results)  # before hours of work
-
-    def log(message: str) -> None:
-        sys.stderr.write(message + "\n")
-
-    if args.report_only:
-        runs = completed_runs(open_database(cmp.compare.db, create=False), cmp)
-    else:
-        try:
-            runs = run_comparison(cmp, log)
-        except KeyboardInterrupt:
-            return interrupted()
-    out = report(cmp, runs, "tol compare" + (" --report-only" if args.report_only else "")
-                   + (" --replace-results" if args.replace_results else ""))
+    try:
+        out, missing = run_or_report(cmp, args.report_only, args.replace_results,
+                                     lambda message: sys.stderr.write(message + "\n"))
+    except KeyboardInterrupt:
+        return interrupted()
     if args.json:
         print_json(out)
     else:
         sys.stdout.write((cmp.output / "table.md").read_text())
         print(f"figures: {', '.join(str(p) for p in sorted(cmp.output.glob('*.png')))}")
-    c = cmp.compare
-    missing = len(c.robots) * len(c.algorithms) * len(c.seeds) - len(runs)
-    if missing and not args.report_only:  # their failures are logged above
+    if missing:  # their failures are logged above
         sys.stderr.write(f"tol: {missing} runs did not finish; the next start resumes them\n")
         return 1
     return None

@@ -17,7 +17,6 @@ from tol.cli.common import (
     power_line,
     print_json,
 )
-from tol.core.places import writable_results
 from tol.lab.study.config import StudyConfig
 
 FLAGS = EXECUTION_FLAGS
@@ -42,32 +41,19 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def study_command(args: argparse.Namespace) -> int | None:
-    from tol.db.session import open_database
     from tol.lab.study.config import load_study
-    from tol.lab.study.report import write_report
-    from tol.lab.study.run import repetitions, run_study
+    from tol.lab.study.job import study
 
     if args.power is not None:
         print(power_line(args.power))
         return None
     cfg, arms = load_study(args.study)
     cfg = configured(cfg, args, FLAGS)
-    writable_results(cfg.output, args.replace_results,
-                     "study.output in the study file")  # before hours of work
-
-    def log(message: str) -> None:
-        sys.stderr.write(message + "\n")
-
-    if args.report_only:
-        reps = repetitions(open_database(cfg.database, create=False), cfg, arms)
-    else:
-        try:
-            reps = run_study(cfg, arms, log)
-        except KeyboardInterrupt:
-            return interrupted()
-    out = write_report(cfg, arms, reps,
-                       "tol study" + (" --report-only" if args.report_only else "")
-                       + (" --replace-results" if args.replace_results else ""))
+    try:
+        out = study(cfg, arms, args.report_only, args.replace_results,
+                    lambda message: sys.stderr.write(message + "\n"))
+    except KeyboardInterrupt:
+        return interrupted()
     if args.json:
         print_json(out)
     else:

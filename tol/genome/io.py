@@ -15,6 +15,7 @@ from typing import Any
 
 import networkx as nx
 
+from tol.core.errors import InputError
 from tol.core.shipped import GENOMES, find, names
 from tol.core.text import parse_problem
 from tol.core.writing import write_atomic
@@ -89,6 +90,20 @@ def revolve_genome(text: str, path: str | Path) -> nx.DiGraph:
         raise GenomeError(f"{path}: {e}") from None
     except ValueError as e:  # YAML's integers: one longer than Python reads
         raise GenomeError(f"{path}: not a Revolve body ({parse_problem(e)})") from None
+
+
+def read_revolve(path: str | Path) -> nx.DiGraph:
+    """A genome from a Revolve YAML file of any name; one line naming the file if it is
+    missing, not text or not a Revolve body."""
+    src = Path(path)
+    if not src.is_file():
+        raise InputError(f"{src}: no such file")
+    try:
+        return revolve_genome(src.read_text(encoding="utf-8"), src)
+    except UnicodeDecodeError:
+        raise InputError(f"{src}: not a text file") from None
+    except InputError as e:
+        raise InputError(e if str(src) in str(e) else f"{src}: {e}") from None
 
 
 def save_genome(g: nx.DiGraph, path: str | Path) -> Path:

@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -19,6 +20,7 @@ import numpy as np
 from tol.body.camera import NAME as CAMERA
 from tol.body.camera import NEAR_CLIP, vertical_fov
 from tol.body.layout import Body
+from tol.core.writing import write_atomic
 from tol.genome.graph import kind_of
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 from tol.sim.world import FLOOR_FRICTION, Ground, TerrainSettings, ground_of, new_world
@@ -154,6 +156,14 @@ def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
         act.forcerange = [-hw.servo_effort, hw.servo_effort]
         act.forcelimited = mujoco.mjtLimited.mjLIMITED_TRUE
     return f"{prefix}core"
+
+
+def export_mjcf(body: Body, world: TerrainSettings | None, path: str | Path) -> Path:
+    """The body in its world as an MJCF file that loads on its own in MuJoCo (checked by
+    loading it back before it is written, atomically)."""
+    xml = build_model(body, world=world).spec.to_xml()
+    mujoco.MjModel.from_xml_string(xml)  # what we write must load on its own
+    return write_atomic(path, xml)
 
 
 # A ground sensor's data: how many contacts, then the ground's net force on the box
