@@ -69,6 +69,31 @@ def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
     with sqlite3.connect(tmp_path / "cmp.db") as con:
         assert con.execute("SELECT COUNT(*) FROM trials WHERE run_id = 2").fetchone()[0] == 14
         assert con.execute("SELECT COUNT(*) FROM learning_runs").fetchone()[0] == 6
+        starts = dict(con.execute("SELECT id, starts FROM learning_runs"))
+    # each stretch of a run says where and beside what it ran: the resumed one ran twice
+    assert {i: len(json.loads(s)) for i, s in starts.items()} == {i: 2 if i == 2 else 1
+                                                                  for i in starts}
+    first = json.loads(starts[1])[0]
+    assert set(first) == {"host", "cores", "load", "at"} and first["cores"] >= 1
+    # made in one stretch on this machine: the time ratios are shown, the load beside them
+    assert row["bea_load_at_start"] != "" and "| load at start |" in md
+
+
+def test_time_ratios_are_shown_only_for_runs_made_side_by_side():
+    from datetime import datetime, timedelta
+
+    from tol.lab.comparison.stats import side_by_side
+
+    t = datetime(2026, 1, 1)
+    h = timedelta(hours=1)
+
+    def runs(*spans, hosts=("a",)):
+        return {"spans": [(t + s * h, t + e * h) for s, e in spans], "hosts": set(hosts)}
+
+    assert side_by_side(runs((0, 1), (1, 2)), runs((0.5, 3)))  # one stretch, chained
+    assert not side_by_side(runs((0, 1)), runs((5, 6)))  # days apart: a gap between them
+    assert not side_by_side(runs((0, 1)), runs((0, 1), hosts=("b",)))  # another machine
+    assert side_by_side(runs((0, 1), hosts=()), runs((0, 1)))  # starts not recorded: by time
 
 
 def test_compare_refuses_bad_files(tmp_path):

@@ -23,6 +23,7 @@ from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
 from dataclasses import asdict, dataclass
+from datetime import UTC, datetime
 from functools import cache
 from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
@@ -90,6 +91,13 @@ def machine() -> dict[str, Any]:
         pass
     return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
             "mujoco": version("mujoco"), "system": platform.platform()}
+
+
+def machine_now() -> dict[str, Any]:
+    """Where and beside what something starts now: the host, its cores and its 1-minute
+    load average (runnable processes), and the time, for reading a time it measures."""
+    return {"host": platform.node(), "cores": os.cpu_count(), "load": os.getloadavg()[0],
+            "at": datetime.now(UTC).replace(tzinfo=None).isoformat()}
 
 
 def changed(stored: dict[str, str] | None) -> list[str]:

@@ -157,6 +157,12 @@ def archive_cells(op: Operations, dialect: str) -> None:
     _add_column(op, "population", sa.Column("cell", sa.Integer(), nullable=True))
 
 
+def run_starts(op: Operations, dialect: str) -> None:
+    """Version 8: each start of a learning run (host, cores, load, when), so that times are
+    read beside what the machine was doing; NULL for runs started before."""
+    _add_column(op, "learning_runs", sa.Column("starts", sa.JSON(), nullable=True))
+
+
 # version -> the step that makes it from the one before
 MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
     2: wide_seeds_and_names,
@@ -165,6 +171,7 @@ MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
     5: rescored_members,
     6: failed_trials_without_fitness,
     7: archive_cells,
+    8: run_starts,
 }
 SCHEMA_VERSION = max(MIGRATIONS)
 

@@ -12,7 +12,7 @@ from sqlalchemy.exc import SQLAlchemyError
 from tol.body.layout import build_body
 from tol.core.errors import InputError
 from tol.core.progress import Progress
-from tol.core.provenance import check_versions, versions
+from tol.core.provenance import check_versions, machine_now, versions
 from tol.core.settings import ConfigError, from_dict, to_dict
 from tol.db.lease import leased
 from tol.db.models import LearningRun, Status, TrialRecord, now
@@ -181,6 +181,10 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
     """
     with leased(db, LearningRun, run_id, f"learning run {run_id} in {db.url}"):
         run, genome, cfg, history = load_run(db, run_id)
+        with db.session() as s:  # where and beside what this stretch of it runs
+            row = s.get(LearningRun, run_id)
+            row.starts = [*(row.starts or []), machine_now()]
+            s.commit()
         what = f"learning run {run_id} in {db.url}"
         if check_sources(run.sources, cfg.sources(), what):  # a change of code accepted
             with db.session() as s:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from datetime import datetime
 from typing import Any
 
 import numpy as np
@@ -69,6 +70,10 @@ def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
                 "switch_at": [r["switch_at"] for i in ids
                               if "switch_at" in (r := meta[i].record or {})],
                 "curve": curves(db, ids, budget),
+                "spans": [_span(meta[i]) for i in ids],
+                "hosts": {st["host"] for i in ids for st in meta[i].starts or ()},
+                "load_at_start": _mean_or_none([st["load"] / st["cores"] for i in ids
+                                                for st in (meta[i].starts or ())[:1]]),
                 # runs continued or reused after their code changed (--accept-changed-code)
                 "changed_code": sum("replaced" in (meta[i].sources or {}) for i in ids)}
     return stats
@@ -76,6 +81,31 @@ def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
 
 def _ratio(a: float, b: float) -> float | None:
     return a / b if b != 0 else None
+
+
+def _mean_or_none(values: list[float]) -> float | None:
+    return float(np.mean(values)) if values else None
+
+
+def _span(run: LearningRun) -> tuple[datetime, datetime]:
+    """When a run ran: from its first start (its creation, for a run stored before starts
+    were recorded) to its end."""
+    first = datetime.fromisoformat(run.starts[0]["at"]) if run.starts else run.created_at
+    return first, max(run.finished_at or first, first)
+
+
+def side_by_side(a: dict[str, Any], b: dict[str, Any]) -> bool:
+    """Whether two learners' runs were made in one stretch on one machine: no host other
+    than one, and no gap in time between the runs (their spans chain into one), so that
+    their times were measured under like conditions and their ratio means something."""
+    if len(a["hosts"] | b["hosts"]) > 1:
+        return False
+    end = None
+    for start, stop in sorted(a["spans"] + b["spans"]):
+        if end is not None and start > end:
+            return False
+        end = stop if end is None else max(end, stop)
+    return True
 
 
 def robot_tests(stats: dict[str, dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
@@ -104,6 +134,7 @@ def table_rows(stats: dict[str, dict[str, Any]], focus: str) -> list[dict[str, A
             row[f"{algo}_runs"] = st["runs"]
             row[f"{algo}_changed_code"] = st["changed_code"]
             row[f"{algo}_late_optimizer_seconds"] = st["late_optimizer_seconds"]
+            row[f"{algo}_load_at_start"] = st["load_at_start"]
             if switches := st["switch_at"]:
                 row[f"{algo}_switch_at_mean"] = float(np.mean(switches))
                 row[f"{algo}_switch_at_min"] = min(switches)
@@ -113,7 +144,9 @@ def table_rows(stats: dict[str, dict[str, Any]], focus: str) -> list[dict[str, A
                 if other != focus:
                     row[f"fitness_{focus}_over_{other}"] = _ratio(per[focus]["best_mean"],
                                                                   per[other]["best_mean"])
-                    row[f"time_{focus}_over_{other}"] = _ratio(per[focus]["seconds_mean"],
-                                                               per[other]["seconds_mean"])
+                    # a time ratio only where both were measured under like conditions
+                    row[f"time_{focus}_over_{other}"] = _ratio(
+                        per[focus]["seconds_mean"], per[other]["seconds_mean"]) \
+                        if side_by_side(per[focus], per[other]) else None
         rows.append(row)
     return rows

@@ -39,7 +39,9 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
              + "".join(f"{said}; " for a in algos if (said := describe(a, lrn.tables()))) +
              f"written on {machine['cpu']} ({machine['cores']} cores), MuJoCo "
              f"{machine['mujoco']}; the file runs {cmp.execution.processes} side by side, and "
-             "each run's time is what it measured where and beside what it ran. "
+             "each run's time is what it measured where and beside what it ran; a time ratio "
+             "is shown only where both learners' runs were made in one stretch on one "
+             "machine, else n/a (not side by side). "
              f"Fitness: mean ({SD}) of each run's best, with n where fewer runs than seeds "
              "are stored; time: mean simulation + optimiser seconds per run."
              + _switches(rows, algos, lrn.bea.switch)
@@ -53,9 +55,11 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
             *(_fmt(r.get(f"time_{focus}_over_{o}")) for o in others)]) + " |")
     lines += ["", "Where the time goes (means per run; physics: simulation seconds per trial; "
               "late ask: optimiser milliseconds per evaluation over the last "
-              f"{lrn.budget - int(LATE * lrn.budget)} evaluations):",
+              f"{lrn.budget - int(LATE * lrn.budget)} evaluations; load: the machine's "
+              "1-minute load per core when the runs started, n/a where not recorded):",
               "", "| robot | learner | simulation (s) | optimiser (s) | optimiser share "
-              "| physics per trial (s) | late ask (ms) |", "|---|---|---|---|---|---|---|"]
+              "| physics per trial (s) | late ask (ms) | load at start |",
+              "|---|---|---|---|---|---|---|---|"]
     for r in rows:
         for algo in algos:
             if f"{algo}_simulation_seconds" not in r:
@@ -64,7 +68,8 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
             lines.append(f"| {r['robot']} | {names[algo]} | {sim:.1f} | {opt:.1f} | "
                          f"{opt / max(sim + opt, 1e-12):.1%} | "
                          f"{r[f'{algo}_seconds_per_trial']:.3f} | "
-                         f"{1e3 * r[f'{algo}_late_optimizer_seconds']:.1f} |")
+                         f"{1e3 * r[f'{algo}_late_optimizer_seconds']:.1f} | "
+                         f"{_load(r.get(f'{algo}_load_at_start'))} |")
     for robot, pairs in (tests or {}).items():
         if pairs:
             lines += ["", f"### {robot}", "", *markdown(pairs, "the runs' best fitness")]
@@ -80,6 +85,10 @@ def _switches(rows: list[dict[str, Any]], algos: tuple[str, ...], rule: str) -> 
              for r in rows for a in algos if f"{a}_switch_at_mean" in r]
     return " Switched after (mean, min-max evaluations): " + ", ".join(cells) + "." \
         if cells else ""
+
+
+def _load(v: float | None) -> str:
+    return "n/a" if v is None else f"{v:.2f}"
 
 
 def _fmt(v: Any) -> str:
