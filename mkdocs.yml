@@ -40,6 +40,7 @@ nav:
       - Studies: results/studies.md
       - Speed: results/speed.md
       - Measurements and their readings: results/measured.md
+  - Changelog: changelog.md
 markdown_extensions:
   - admonition
   - tables

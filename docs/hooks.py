@@ -493,14 +493,22 @@ def _debian() -> str:
     return "```bash\nsudo apt-get install " + " ".join(packages) + "\n```"
 
 
+def _version() -> str:
+    """The version these pages describe, and where what changed is said."""
+    from tol import __version__
+
+    return f"This is tol {__version__}; [the changelog](changelog.md) says what came in.\n"
+
+
 PARTS = {"parts": _parts, "extras": _extras, "debian": _debian, "cli": _cli,
          "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
          "bench": _bench, "fidelity_learned": _fidelity_learned,
          "vision_timing": _vision_timing, "fast_physics": _fast_physics,
-         "fast_learning": _fast_learning}
+         "fast_learning": _fast_learning, "version": _version}
 SERVED = (".png", ".svg", ".webm")
+
 
 
 SPHINX_ROLE = re.compile(r":(?:func|mod|data|class|meth|attr|exc):(<code>)")
