@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import re
 import subprocess
 import sys
@@ -53,6 +54,20 @@ def test_the_kernel_imports_no_domain_package_and_the_top_level_is_the_face():
              for m, targets in imports().items() if m.startswith("tol.core")}
     assert {m: t for m, t in above.items() if t} == {}
     assert sorted(f.name for f in PACKAGE.glob("*.py")) == ["__init__.py"]
+
+
+def test_import_tol_leaves_the_import_system_as_it_was():
+    """Only a MUJOCO_GL that MuJoCo would refuse installs the fallback that keeps such a
+    value from stopping the commands that never render (tol.sim.gl)."""
+    probe = ("import sys\nbefore = list(sys.meta_path)\nimport tol\n"
+             "print(sys.meta_path == before)\n")
+    for value, unchanged in (("egl", "True"), (None, "True"), ("bogus", "False")):
+        env = {k: v for k, v in os.environ.items() if k != "MUJOCO_GL"}
+        if value is not None:
+            env["MUJOCO_GL"] = value
+        run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                             cwd=ROOT, env=env, timeout=60)
+        assert run.stdout.strip() == unchanged, (value, run.stderr)
 
 
 def test_the_records_know_no_domain_package():

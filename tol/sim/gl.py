@@ -3,9 +3,11 @@ value MuJoCo refuses kept from stopping the commands that never render.
 
 MuJoCo raises on import under a MUJOCO_GL it does not know (``bogus``), so every command
 would fail, ``tol --version`` included. :func:`install` (run by ``import tol``) makes
-that refusal the concern of rendering alone: the one MuJoCo module that raises is loaded
-again as if rendering were disabled, and why is kept in :data:`problem` for
-:func:`tol.sim.render.renderer` to report in one line.
+that refusal the concern of rendering alone: under such a value, and only then, the one
+MuJoCo module that raises is loaded again as if rendering were disabled, and why is kept
+in :data:`problem` for :func:`tol.sim.render.renderer` to report in one line. Under a
+value MuJoCo takes (or none: EGL is chosen), ``import tol`` leaves the import system as
+it was.
 """
 
 from __future__ import annotations
@@ -13,10 +15,17 @@ from __future__ import annotations
 import importlib.abc
 import importlib.machinery
 import os
+import platform
 import sys
 from types import ModuleType
 
 GL_MODULE = "mujoco.rendering.classic.gl_context"  # where MuJoCo reads MUJOCO_GL
+# The values MuJoCo's GL module takes on this platform (any other gets the fallback, which
+# does nothing where MuJoCo takes the value after all, as a newer MuJoCo might)
+TAKEN = frozenset({"disable", "disabled", "off", "false", "0", "enable", "enabled", "on",
+                   "true", "1", "glfw", "", *{"Linux": ("glx", "egl", "osmesa"),
+                                              "Windows": ("wgl",), "Darwin": ("cgl",)}.get(
+                                                  platform.system(), ())})
 problem: str | None = None  # why nothing can be rendered here, once MuJoCo said so
 
 
@@ -52,7 +61,10 @@ class _Fallback(importlib.abc.MetaPathFinder, importlib.abc.Loader):
 
 
 def install() -> None:
-    """Choose EGL unless the user chose, and install the fallback before MuJoCo loads."""
+    """Choose EGL unless the user chose, and install the fallback before MuJoCo loads if
+    MuJoCo would refuse the value chosen."""
     os.environ.setdefault("MUJOCO_GL", "egl")  # rendering is always offscreen
+    if os.environ["MUJOCO_GL"].lower().strip() in TAKEN:
+        return
     if GL_MODULE not in sys.modules and not any(isinstance(f, _Fallback) for f in sys.meta_path):
         sys.meta_path.insert(0, _Fallback())
