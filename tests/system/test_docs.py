@@ -42,11 +42,14 @@ def test_every_results_folder_a_page_shows_says_what_made_it():
     for page in sorted((ROOT / "docs").rglob("*.md")):
         text = page.read_text()
         for name in sorted(set(RESULT.findall(text)) - {"my_study"}):
-            shown = re.search(rf"(--8<-- \"|\.\./)experiments/results/{name}/", text)
+            shown = re.search(rf"(--8<-- \"|\.\./|src=\")experiments/results/{name}/", text)
             if not shown:
                 continue
             assert (ROOT / "experiments" / "results" / name / "made.md").is_file(), name
             assert f'--8<-- "experiments/results/{name}/made.md"' in text, \
                 f"{page.relative_to(ROOT)} shows experiments/results/{name} without its made.md"
-        for path in re.findall(r'--8<-- "([^"]+)"', text):
+        for path, section in re.findall(r'--8<-- "([^":]+)(?::(\w+))?"', text):
             assert (ROOT / path).is_file(), f"{page.relative_to(ROOT)}: {path} is missing"
+            if section:  # a section of a file: its markers are there
+                assert f"--8<-- [start:{section}]" in (ROOT / path).read_text(), \
+                    f"{page.relative_to(ROOT)}: {path} has no section {section}"
