@@ -360,7 +360,8 @@ def holdable(text: object) -> bool:
 def test_odd_ids_and_names_are_refused_or_work_everywhere(tmp_path_factory, repo_state,
                                                          module, genome_name):
     """A module id or a genome name is refused exactly when it is not text every stage
-    holds (or the id is another module's); any other works everywhere, the names the
+    holds (or the id is another module's, or the name longer than the records keep);
+    any other works everywhere, the names the
     model builder and the world give their own elements included (modules are
     namescoped in the model)."""
     tmp = fresh(tmp_path_factory)
@@ -372,8 +373,10 @@ def test_odd_ids_and_names_are_refused_or_work_everywhere(tmp_path_factory, repo
     if genome_name is not None:
         doc["name"] = genome_name
     (tmp / "g.json").write_text(json.dumps(doc))
+    from tol.core.text import MAX_NAME
+
     works = holdable(module) and module not in others and (
-        genome_name is None or holdable(genome_name))
+        genome_name is None or (holdable(genome_name) and len(genome_name) <= MAX_NAME))
     assert (run(tmp, "body", "info", tmp / "g.json") == 0) == works, (module, genome_name)
     if works:
         assert run(tmp, "simulate", tmp / "g.json", "--duration", "0.1", "--json") == 0

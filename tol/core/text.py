@@ -12,15 +12,21 @@ import sys
 
 from tol.core.errors import InputError
 
+MAX_NAME = 255  # characters of a stored name (a genome's, an experiment's): the records' width
 
-def check_text(value: object, what: str, empty: bool = False) -> str:
+
+def check_text(value: object, what: str, empty: bool = False,
+               longest: int | None = None) -> str:
     """``value`` if it is a string that every stage can hold (UTF-8, no control
-    characters such as NUL or a line break, a tab aside; not empty unless ``empty``), else raise
-    :class:`InputError` naming ``what``."""
+    characters such as NUL or a line break, a tab aside; not empty unless ``empty``; at
+    most ``longest`` characters), else raise :class:`InputError` naming ``what``."""
     if not isinstance(value, str):
         raise InputError(f"{what} must be a string, got {value!r}")
     if not value and not empty:
         raise InputError(f"{what} must not be empty")
+    if longest is not None and len(value) > longest:
+        raise InputError(f"{what} has {len(value)} characters, more than the {longest} the "
+                         "records keep")
     try:
         value.encode("utf-8")
     except UnicodeEncodeError:  # a lone surrogate, as JSON's \ud800 gives

@@ -38,6 +38,8 @@ from sqlalchemy import (
 )
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, relationship
 
+from tol.core.text import MAX_NAME
+
 
 class Status(StrEnum):
     """Where an experiment, a learning run or an individual stands (stored as its text)."""
@@ -71,7 +73,7 @@ class GenomeRecord(Base):
     # SHA-256 of the canonical genome: one row per body
     hash: Mapped[str] = mapped_column(String(64), unique=True)
     # the name it was first stored under
-    name: Mapped[str] = mapped_column(String(255))
+    name: Mapped[str] = mapped_column(String(MAX_NAME))
     # the genome document (modules and connections)
     graph: Mapped[dict[str, Any]] = mapped_column(JSON)
     modules: Mapped[int] = mapped_column(Integer)  # modules in the body
@@ -83,7 +85,7 @@ class GenomeRecord(Base):
 class Experiment(Base):
     __tablename__ = "experiments"
     id: Mapped[int] = mapped_column(primary_key=True)
-    name: Mapped[str] = mapped_column(String(255))  # the experiment file's name
+    name: Mapped[str] = mapped_column(String(MAX_NAME))  # the experiment file's name
     # its whole settings tree, as run (compared on resume)
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
     seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
@@ -94,7 +96,8 @@ class Experiment(Base):
     finished_at: Mapped[datetime | None] = mapped_column(default=None)
     # why it failed or stopped, in one line
     error: Mapped[str | None] = mapped_column(Text, default=None)
-    lease: Mapped[str | None] = mapped_column(String(255), default=None)  # "host:pid" running it
+    # "host:pid" running it
+    lease: Mapped[str | None] = mapped_column(String(MAX_NAME), default=None)
     heartbeat: Mapped[datetime | None] = mapped_column(default=None)  # the holder's last sign
     # the code of its learner, task and terrain: {"learner": {"name": ...}, ...}
     sources: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
@@ -113,7 +116,7 @@ class Individual(Base):
     died: Mapped[int | None] = mapped_column(Integer, default=None)  # first generation absent
     parent1_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), default=None)
     parent2_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), default=None)
-    origin: Mapped[str] = mapped_column(String(255))  # seed:..., random, crossover+add+...
+    origin: Mapped[str] = mapped_column(String(MAX_NAME))  # seed:..., random, crossover+add+...
     modules: Mapped[int] = mapped_column(Integer)  # modules in its body
     hinges: Mapped[int] = mapped_column(Integer)  # modules with a joint
     bricks: Mapped[int] = mapped_column(Integer)  # passive modules other than the core
@@ -158,8 +161,8 @@ class LearningRun(Base):
     genome_id: Mapped[int] = mapped_column(ForeignKey("genomes.id"))
     individual_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), index=True,
                                                       default=None)
-    robot: Mapped[str] = mapped_column(String(255))  # the genome's name
-    algorithm: Mapped[str] = mapped_column(String(255))  # a name or module:Class
+    robot: Mapped[str] = mapped_column(String(MAX_NAME))  # the genome's name
+    algorithm: Mapped[str] = mapped_column(String(MAX_NAME))  # a name or module:Class
     # the run's settings tree (learning, world, seed, body)
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
     seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
@@ -181,7 +184,8 @@ class LearningRun(Base):
     simulation_seconds: Mapped[float] = mapped_column(Float, default=0.0)  # time spent in trials
     # why it failed or stopped, in one line
     error: Mapped[str | None] = mapped_column(Text, default=None)
-    lease: Mapped[str | None] = mapped_column(String(255), default=None)  # "host:pid" running it
+    # "host:pid" running it
+    lease: Mapped[str | None] = mapped_column(String(MAX_NAME), default=None)
     heartbeat: Mapped[datetime | None] = mapped_column(default=None)  # the holder's last sign
     # the code of each part of the user's, by hash
     sources: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
@@ -226,7 +230,7 @@ class WorldReplay(Base):
     id: Mapped[int] = mapped_column(primary_key=True)
     experiment_id: Mapped[int] = mapped_column(ForeignKey("experiments.id"), index=True)
     individual_id: Mapped[int] = mapped_column(ForeignKey("individuals.id"))
-    terrain: Mapped[str] = mapped_column(String(255))  # the terrain it was replayed on
+    terrain: Mapped[str] = mapped_column(String(MAX_NAME))  # the terrain it was replayed on
     world: Mapped[dict[str, Any]] = mapped_column(JSON)  # the whole [world] it ran in
     fitness: Mapped[float] = mapped_column(Float)  # its fitness there (None: failed)
     failure: Mapped[str | None] = mapped_column(Text, default=None)  # why the replay failed
@@ -237,7 +241,7 @@ class ScenarioRun(Base):
     __tablename__ = "scenario_runs"
     id: Mapped[int] = mapped_column(primary_key=True)
     scenario: Mapped[str] = mapped_column(String(16))  # fixed, moving or double
-    robot: Mapped[str] = mapped_column(String(255))  # the genome's name
+    robot: Mapped[str] = mapped_column(String(MAX_NAME))  # the genome's name
     genome_id: Mapped[int] = mapped_column(ForeignKey("genomes.id"))
     learning_run_id: Mapped[int | None] = mapped_column(ForeignKey("learning_runs.id"),
                                                         default=None)

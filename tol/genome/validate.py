@@ -9,7 +9,7 @@ from __future__ import annotations
 import networkx as nx
 
 from tol.core.errors import InputError
-from tol.core.text import check_text
+from tol.core.text import MAX_NAME, check_text
 from tol.genome.graph import kind_of
 from tol.genome.lattice import lattice
 from tol.genome.modules import CORE, DEFAULT_CAMERA_SLOT, DEFAULT_MAX_MODULES, KINDS, ORIENTATIONS
@@ -42,7 +42,7 @@ def _check_ids(g: nx.DiGraph) -> None:
     """Ids and the genome's name are text every later stage can hold (MuJoCo's names,
     the database, file names, messages)."""
     try:
-        check_text(g.graph.get("name", "robot"), "the genome's name")
+        check_text(g.graph.get("name", "robot"), "the genome's name", longest=MAX_NAME)
         for n in g.nodes:
             check_text(n, "a module id")
     except InputError as e:

@@ -88,16 +88,17 @@ def _mean_or_none(values: list[float]) -> float | None:
 
 
 def _span(run: LearningRun) -> tuple[datetime, datetime]:
-    """When a run ran: from its first start (its creation, for a run stored before starts
-    were recorded) to its end."""
-    first = datetime.fromisoformat(run.starts[0]["at"]) if run.starts else run.created_at
-    return first, max(run.finished_at or first, first)
+    """When a run was made: from its creation (a comparison creates all it will run
+    before the first starts, so the runs of one invocation chain, however the workers
+    took them) to its end."""
+    return run.created_at, max(run.finished_at or run.created_at, run.created_at)
 
 
 def side_by_side(a: dict[str, Any], b: dict[str, Any]) -> bool:
     """Whether two learners' runs were made in one stretch on one machine: no host other
-    than one, and no gap in time between the runs (their spans chain into one), so that
-    their times were measured under like conditions and their ratio means something."""
+    than one (as their recorded starts say), and no gap in time between the runs (their
+    spans chain into one), so that their times were measured under like conditions and
+    their ratio means something."""
     if len(a["hosts"] | b["hosts"]) > 1:
         return False
     end = None
