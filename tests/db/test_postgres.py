@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import sqlite3
 
@@ -51,13 +52,14 @@ def test_a_genome_two_processes_add_at_once_is_one_row_on_postgres(pg):
 def test_what_postgres_cannot_store_is_refused_alike_on_both_before_storing(pg, tmp_path,
                                                                             backend):
     """A 300-character name and NaN in a stored record: one line on either back end (SQLite
-    would keep both; PostgreSQL used to refuse them with a traceback)."""
-    from tol.genome.io import load_genome, save_genome
+    would keep both; PostgreSQL used to refuse them with a traceback). The name is
+    refused where the genome is read, before a database is opened."""
+    from tol.genome.io import genome_to_dict, load_genome
 
     db = pg if backend == "postgresql" else tmp_path / "n.db"
-    g = load_genome("gecko7")
-    g.graph["name"] = "x" * 300
-    save_genome(g, tmp_path / "long.json")
+    doc = genome_to_dict(load_genome("gecko7"))
+    doc["name"] = "x" * 300
+    (tmp_path / "long.json").write_text(json.dumps(doc))
     long = tol("learn", tmp_path / "long.json", "--budget", "2", "--duration", "1", "--db", db,
                "--quiet")
     assert long.code == 2 and "300 characters" in long.err and "more than the 255" in long.err
