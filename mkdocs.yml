@@ -46,6 +46,7 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
+  - pymdownx.highlight  # code blocks with a title: the file a page asks you to save
   - pymdownx.superfences
   - pymdownx.snippets:
       base_path: ["."]

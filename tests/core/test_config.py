@@ -365,3 +365,38 @@ def test_the_fast_profile_is_the_one_its_committed_search_qualified():
     assert row["qualifies"] and all(r["speedup"] >= 1.5 and r["spearman"] >= 0.95
                                     and r.get("retimed") for r in row["robots"].values())
     assert PHYSICS_PROFILES["default"] == DEFAULT_PHYSICS  # the default is not the fast one
+
+
+def test_tol_set_shrinks_every_command_over_files_and_flags_and_is_stored(tmp_path,
+                                                                           monkeypatch):
+    """``TOL_SET`` sets its keys last, where a command's settings have them: over the file
+    and the typed options; the run stores the settings that ran; keys of other kinds of
+    file are passed over; a misspelt key, a word that is not KEY=VALUE or a bad value is
+    refused naming the variable."""
+    db = tmp_path / "l.db"
+    monkeypatch.setenv("TOL_SET", "learning.budget=3 learning.trial.duration=0.5 "
+                                  "compare.seeds=[1] generations=2")
+    out = tol("learn", "gecko7", "--budget", "40", "--db", db, "--json", "--quiet")
+    assert out.code == 0, out.err
+    assert "note: TOL_SET sets learning.budget=3" in out.err
+    with sqlite3.connect(db) as con:
+        (config,) = con.execute("SELECT config FROM learning_runs").fetchone()
+        n = con.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
+    config = json.loads(config)
+    assert (config["learning"]["budget"], config["learning"]["trial"]["duration"], n) == \
+        (3, 0.5, 3)
+    exp = load_experiment(ROOT / "experiments" / "quick.toml")
+    assert (exp.generations, exp.learning.budget) == (2, 3)
+    assert load_comparison(ROOT / "experiments" / "bea_vs_bo_vs_ea.toml").compare.seeds == (1,)
+    assert tol("db", "export", db, "-o", tmp_path / "t").err == ""  # no settings: no note
+    for value, needle in [("learning.budgte=3", "TOL_SET learning.budgte: a key of no "
+                           "settings file"), ("learning.budget", "TOL_SET: expected KEY=VALUE"),
+                          ("'learning.budget=3", "TOL_SET: not shell words")]:
+        monkeypatch.setenv("TOL_SET", value)
+        assert_refused(tol("learn", "gecko7", "--db", db), needle)
+    monkeypatch.setenv("TOL_SET", "learning.budget=-3")
+    out = tol("learn", "gecko7", "--db", db)
+    assert out.code == 2 and "TOL_SET learning.budget" in out.err.splitlines()[-1], out.err
+    monkeypatch.setenv("TOL_SET", "learning.budget=-3")
+    with pytest.raises(InputError, match=r"quick\.toml: TOL_SET learning\.budget"):
+        load_experiment(ROOT / "experiments" / "quick.toml")

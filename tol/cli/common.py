@@ -7,7 +7,7 @@ import json
 import shlex
 import sys
 import typing
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from tol.core.settings import (
     MAX_INTEGER,
@@ -20,11 +20,9 @@ from tol.core.settings import (
     override,
     parse_value,
     toml_value,
+    with_environment,
 )
 from tol.core.text import parse_problem
-
-if TYPE_CHECKING:
-    pass
 
 
 class Parser(argparse.ArgumentParser):
@@ -102,7 +100,7 @@ def add_set_option(p: argparse.ArgumentParser, what: str, scope: tuple[str, ...]
     within = f" ({_keys(scope)})" if scope else ""
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help=f"set any key of the {what}{within} (e.g. {example}); repeatable")
-    p.set_defaults(set_scope=scope)
+    p.set_defaults(set_scope=scope, takes_settings=True)
 
 
 def _keys(scope: tuple[str, ...]) -> str:
@@ -134,15 +132,17 @@ def settings_given(args: argparse.Namespace, flags: dict[str, str],
 def configured(node: N, args: argparse.Namespace, flags: dict[str, str],
                extra: dict[str, Any] | None = None, sets: bool = True) -> N:
     """``node`` with the keys that these flags (and ``--set`` with ``sets``, and ``extra``)
-    gave on the command line; a bad value is reported by the flag the user typed."""
+    gave on the command line, then those of ``TOL_SET`` that it takes (they shrink a run
+    whatever was typed); a bad value is reported by the flag the user typed."""
     typed = settings_given(args, flags, sets=False)
     try:
-        return override(node, {**settings_given(args, flags, sets), **(extra or {})})
+        node = override(node, {**settings_given(args, flags, sets), **(extra or {})})
     except ConfigError as e:
         named = [f for f, k in flags.items() if k == e.key and k in typed]
         if named:
             raise ConfigError(named[0], e.message) from None
         raise
+    return with_environment(node, getattr(args, "set_scope", ()))
 
 
 def add_database(p: argparse.ArgumentParser) -> None:

@@ -23,7 +23,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     what.add_argument("--defaults", nargs="?", const=kinds[0], choices=kinds,
                       metavar="KIND", help="the default file of a kind, commented: the "
                       f"template to copy ({', '.join(kinds)}; default {kinds[0]})")
-    p.set_defaults(func=config_command)
+    p.set_defaults(func=config_command, takes_settings=True)  # shows what TOL_SET makes
 
 
 def config_command(args: argparse.Namespace) -> None:

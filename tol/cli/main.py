@@ -25,6 +25,7 @@ from tol.cli import (
 )
 from tol.cli.common import Parser
 from tol.core.errors import InputError, MachineError
+from tol.core.settings import SETTINGS_VARIABLE
 from tol.core.streams import Redacting, printable_output
 
 COMMANDS = [body, trial, view, learn, compare, evolve, study, config, db, report, scenario,
@@ -101,6 +102,12 @@ def _run(argv: list[str] | None) -> int:
 def _command(argv: list[str] | None) -> int:
     args = build_parser().parse_args(argv)
     try:
+        if os.environ.get(SETTINGS_VARIABLE) and getattr(args, "takes_settings", False):
+            from tol.lab.settings_files import environment_note
+
+            note = environment_note()
+            if note:
+                sys.stderr.write(f"{note}\n")
         if getattr(args, "accept_changed_code", False):
             from tol.core.provenance import accepting_changed_code
 

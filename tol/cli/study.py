@@ -37,7 +37,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_accept_option(p)
     add_replace_results_option(p)
     add_power_option(p)
-    p.set_defaults(func=study_command)
+    p.set_defaults(func=study_command, takes_settings=True)  # its arms' (TOL_SET)
 
 
 def study_command(args: argparse.Namespace) -> int | None:

@@ -19,6 +19,8 @@ from __future__ import annotations
 import copy
 import inspect
 import math
+import os
+import shlex
 import tomllib
 import types
 import typing
@@ -304,6 +306,54 @@ def override(node: N, changes: dict[str, Any]) -> N:
     return from_dict(type(node), data)
 
 
+# Settings from the environment: ``TOL_SET="learning.budget=6 learning.trial.duration=1"``
+# sets these keys in every settings tree tol reads (files, defaults, the keys a command
+# line typed), for the trees that have them: one way to shrink every command of a page.
+SETTINGS_VARIABLE = "TOL_SET"
+
+
+def environment_settings() -> dict[str, Any]:
+    """The dotted keys and values of ``TOL_SET`` (shell words ``KEY=VALUE``, values in TOML
+    syntax), empty when it is unset; a word that is not ``KEY=VALUE`` is refused."""
+    text = os.environ.get(SETTINGS_VARIABLE, "")
+    try:
+        words = shlex.split(text)
+    except ValueError as e:
+        raise ConfigError(SETTINGS_VARIABLE, f"not shell words ({e})") from None
+    out: dict[str, Any] = {}
+    for word in words:
+        key, sep, value = word.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(SETTINGS_VARIABLE, f"expected KEY=VALUE, got {word!r}")
+        out[key.strip()] = parse_value(value.strip())
+    return out
+
+
+def has_key(cls: type, dotted: str) -> bool:
+    """Whether a node class has this dotted key, as a value or a table."""
+    *parents, last = dotted.split(".")
+    for part in parents:
+        hint = hints(cls).get(part)
+        if not is_node(hint):
+            return False
+        cls = hint
+    return last in hints(cls)
+
+
+def with_environment(node: N, scope: tuple[str, ...] = ()) -> N:
+    """``node`` with the keys of ``TOL_SET`` that its tree has (and, with ``scope``, that
+    start with one of its prefixes); the others are another tree's. A bad value is refused
+    naming the variable and the key."""
+    changes = {k: v for k, v in environment_settings().items()
+               if has_key(type(node), k) and (not scope or k.startswith(scope))}
+    if not changes:
+        return node
+    try:
+        return override(node, changes)
+    except ConfigError as e:
+        raise ConfigError(f"{SETTINGS_VARIABLE} {e.key}", e.message) from None
+
+
 def flatten(data: dict[str, Any], where: str = "") -> dict[str, Any]:
     """Dotted key -> value, for every leaf."""
     out: dict[str, Any] = {}
@@ -393,7 +443,7 @@ def load_with_table(path: str | Path, table: str, what: str) -> dict[str, Any]:
 def in_file(path: str | Path, cls: type[N], data: dict[str, Any]) -> N:
     """``from_dict`` for data read from a file: errors name the file, then the key."""
     try:
-        return from_dict(cls, data)
+        return with_environment(from_dict(cls, data))
     except ConfigError as e:
         raise InputError(f"{path}: {e}") from None
 

@@ -11,7 +11,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tol.core.settings import load_toml, to_toml
+from tol.core.settings import (
+    SETTINGS_VARIABLE,
+    ConfigError,
+    environment_settings,
+    has_key,
+    load_toml,
+    to_toml,
+    toml_value,
+)
 from tol.core.shipped import find_experiment
 from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.lab.comparison.config import ComparisonConfig, load_comparison
@@ -60,3 +68,20 @@ def load_learning(path: str | Path | None) -> RunConfig:
     whole = load_comparison(path) if kind_of_file(data) == "comparison" else \
         load_experiment(path)
     return RunConfig(whole.learning, whole.world, body=whole.body)
+
+
+def environment_note() -> str | None:
+    """What ``TOL_SET`` sets, as the line a command prints before it starts (None when
+    unset). Each key must be one of some kind of file, so that a misspelt key is refused
+    rather than set nowhere."""
+    given = environment_settings()
+    for key in given:
+        if not any(has_key(cls, key) for cls in FILE_KINDS.values()):
+            raise ConfigError(f"{SETTINGS_VARIABLE} {key}", "a key of no settings file "
+                              f"(kinds: {', '.join(FILE_KINDS)}); tol config --defaults KIND "
+                              "lists their keys")
+    if not given:
+        return None
+    shown = " ".join(f"{k}={toml_value(v)}" for k, v in given.items())
+    return (f"note: {SETTINGS_VARIABLE} sets {shown} wherever this command's settings have "
+            "them (they are stored as the settings that ran)")
