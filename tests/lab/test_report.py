@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import subprocess
@@ -55,21 +56,54 @@ def browser(tmp_path) -> list[str]:
             "--virtual-time-budget=15000", f"--user-data-dir={tmp_path / 'profile'}"]
 
 
-def media_check(page, tmp_path) -> str:
-    """What the page's own check says once Chromium has loaded it."""
-    dom = subprocess.run([*browser(tmp_path), "--dump-dom", page.as_uri()],
-                         capture_output=True, text=True, timeout=120).stdout
-    found = re.search(r'<p id="media-check">([^<]*)</p>', dom)
-    assert found, dom[-2000:]
-    return found.group(1)
+# The test's own look at a report in Chromium, added to a copy of the page beside it: each
+# picture and the video's first frame drawn into a canvas, and the spread of their pixels.
+LOOK = """<pre id="drawn"></pre><script>
+window.addEventListener("load", async () => {
+  const spread = el => {
+    const w = el.naturalWidth || el.videoWidth, h = el.naturalHeight || el.videoHeight;
+    if (!w || !h) return 0;
+    const c = document.createElement("canvas"); c.width = w; c.height = h;
+    const ctx = c.getContext("2d"); ctx.drawImage(el, 0, 0);
+    const d = ctx.getImageData(0, 0, w, h).data; let s = 0, s2 = 0, n = d.length / 4;
+    for (let i = 0; i < d.length; i += 4) { const y = (d[i] + d[i + 1] + d[i + 2]) / 3;
+                                            s += y; s2 += y * y; }
+    return Math.sqrt(Math.max(0, s2 / n - (s / n) ** 2));
+  };
+  const out = {};
+  for (const img of document.images) out[img.getAttribute("src")] = spread(img);
+  const video = document.querySelector("video");
+  if (video) {
+    if (!video.error && video.readyState < 2) await new Promise(r => {
+      video.addEventListener("loadeddata", r); video.addEventListener("error", r); });
+    out[video.getAttribute("src")] = video.error ? 0 : spread(video);
+  }
+  document.getElementById("drawn").textContent = JSON.stringify(out);
+});
+</script>"""
+
+
+def drawn(page, tmp_path) -> dict[str, float]:
+    """Each picture of the page (and the video's first frame) as Chromium drew it: the
+    spread of its pixels' brightness, 0 for one that did not load."""
+    look = page.with_name("look.html")
+    look.write_text(page.read_text().replace("</body>", LOOK + "</body>"))
+    dom = subprocess.run([*browser(tmp_path), "--allow-file-access-from-files", "--dump-dom",
+                          look.as_uri()], capture_output=True, text=True, timeout=120).stdout
+    look.unlink()
+    found = re.search(r'<pre id="drawn">([^<]*)</pre>', dom)
+    assert found and found.group(1), dom[-2000:]
+    return json.loads(found.group(1))
 
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no chromium (.ci/run installs it)")
 @pytest.mark.slow
 def test_a_browser_loads_every_picture_and_the_video(report, tmp_path):
     out, _ = report
-    # 5 figures per generation, 3 bodies, the ancestry and the learning curve
-    assert media_check(out / "index.html", tmp_path) == "all 10 pictures and the video loaded"
+    seen = drawn(out / "index.html", tmp_path)
+    # 5 figures per generation, 3 bodies, the ancestry, the learning curve and the video
+    assert len(seen) == 11 and "gait.webm" in seen, seen
+    assert all(v > 5 for v in seen.values()), seen  # each drawn, none blank
     args = browser(tmp_path)
     url = (out / "index.html").as_uri()
     shot = tmp_path / "page.png"
@@ -88,8 +122,9 @@ def test_without_video_the_report_is_pictures_and_3d_replays(report, tmp_path):
     assert run.code == 0, run.err
     assert not (tmp_path / "plain" / "gait.webm").exists()
     assert "report 6/6" in run.err.splitlines()[-1]
+    seen = drawn(tmp_path / "plain" / "index.html", tmp_path)
     # 5 figures per generation, 2 bodies, the ancestry and the learning curve
-    assert media_check(tmp_path / "plain" / "index.html", tmp_path) == "all 9 pictures loaded"
+    assert len(seen) == 9 and all(v > 5 for v in seen.values()), seen
     (view,) = sorted((tmp_path / "plain" / "best").glob("*.view.html"))[:1]
     check = page_check(view, tmp_path)
     assert check["errors"] == [] and check["std"] > 5
@@ -97,12 +132,13 @@ def test_without_video_the_report_is_pictures_and_3d_replays(report, tmp_path):
 
 @pytest.mark.skipif(CHROMIUM is None, reason="no chromium (.ci/run installs it)")
 @pytest.mark.slow
-def test_the_check_sees_a_picture_or_video_that_does_not_load(report, tmp_path):
+def test_the_look_sees_a_picture_or_video_that_does_not_load(report, tmp_path):
     copy = tmp_path / "copy"
     shutil.copytree(report[0], copy)
     (copy / "ancestry.png").unlink()
     (copy / "gait.webm").write_bytes(b"not a video")
-    assert media_check(copy / "index.html", tmp_path) == "failed to load: ancestry, video"
+    seen = drawn(copy / "index.html", tmp_path)
+    assert {k for k, v in seen.items() if v == 0} == {"ancestry.png", "gait.webm"}, seen
 
 
 def test_report_refuses_a_missing_database_and_leaves_nothing(tmp_path):
@@ -136,3 +172,27 @@ def test_a_report_of_an_experiment_with_nobody_learned_is_one_line(tmp_path):
     start_experiment(open_database(str(db)), exp, resume=False)
     assert_refused(tol("report", db, "-o", tmp_path / "out"), "no individual that has learned")
     assert not (tmp_path / "out").exists()
+
+
+def test_the_best_bodies_are_each_body_once_with_its_clones_counted(report):
+    import numpy as np
+
+    from tol.db import open_database
+    from tol.genome.io import genome_from_dict, genome_hash
+    from tol.lab.analysis.queries import TRAITS, best, body_traits, trait_bands
+
+    db = open_database(report[0].parent / "r.db", create=False)
+    every = best(db, 10**6)
+    bodies = best(db, 10**6, distinct=True)
+    hashes = [genome_hash(genome_from_dict(r["genome"])) for r in bodies]
+    assert len(set(hashes)) == len(bodies) and bodies[0]["key"] == every[0]["key"]
+    assert sum(r["clones"] + 1 for r in bodies) == len(every)
+    assert [r["key"] for r in best(db, 2, distinct=True)] == [r["key"] for r in bodies[:2]]
+    means, bands = body_traits(db, 1), trait_bands(db, 1)
+    assert means.keys() == bands.keys()
+    for g in means:
+        for t in TRAITS:
+            lo, hi = bands[g][t]
+            assert lo <= hi and np.isfinite([lo, hi]).all(), (g, t)
+    page = (report[0] / "index.html").read_text()
+    assert "<th>clones</th>" in page and "media-check" not in page

@@ -39,16 +39,18 @@ def export_folder(db: Database, experiment: int) -> Path:
 
 
 def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
-                folder: str | Path | None = None, view: bool = False) -> list[dict[str, Any]]:
+                folder: str | Path | None = None, view: bool = False,
+                distinct: bool = False) -> list[dict[str, Any]]:
     """Write the ``n`` best individuals' replay files (genome, weights, the settings of
     the trial that scored, the code that made them: :mod:`tol.learn.replay_file`) and genome
     files to ``folder`` (default :func:`export_folder`), with ``view`` each one's 3-D
-    replay page too (``KEY.view.html``); return them as :func:`tol.lab.analysis.queries.best` does,
-    with the files and the ``tol simulate`` and ``tol render`` commands in place of the
-    genome (and the page as ``view``)."""
+    replay page too (``KEY.view.html``), with ``distinct`` the best of each body only;
+    return them as :func:`tol.lab.analysis.queries.best` does, with the files and the ``tol
+    simulate`` and ``tol render`` commands in place of the genome (and the page as
+    ``view``)."""
     exp = experiment_id(db, experiment)
     folder = Path(folder or export_folder(db, exp))
-    rows = best(db, n, exp)
+    rows = best(db, n, exp, distinct)
     with atomic_folder(folder) as tmp:  # all the files or none
         for r in rows:
             stem = file_stem(r["key"])

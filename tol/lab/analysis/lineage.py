@@ -47,8 +47,11 @@ def lineage_figure(tree: dict[str, Any]) -> Figure:
                            connectionstyle="arc3,rad=0.18", node_size=900)
     drawn = nx.draw_networkx_nodes(g, pos, ax=ax, node_color=fit, cmap="viridis",
                                    node_size=900, edgecolors="black")
+    # dark text on a light box: readable on every colour of the map (white was not on yellow)
     nx.draw_networkx_labels(g, pos, {n: g.nodes[n]["key"] for n in g}, ax=ax, font_size=7,
-                            font_color="white")
+                            font_color="black", bbox={"boxstyle": "round,pad=0.15",
+                                                      "facecolor": "white", "alpha": 0.85,
+                                                      "linewidth": 0})
     fig.colorbar(drawn, ax=ax, label="learned fitness", shrink=0.8)
     ax.set_yticks(sorted(rows))
     ax.set_ylabel("generation")

@@ -194,16 +194,30 @@ def render_tree(tree: dict[str, Any], unicode: bool | None = None) -> str:
 BEST_N = 5  # how many of the best a query returns unless asked
 
 
-def best(db: Database, n: int = BEST_N,
-         experiment: int | None = None) -> list[dict[str, Any]]:
-    """The best individuals of an experiment, with what is needed to replay them."""
+def best(db: Database, n: int = BEST_N, experiment: int | None = None,
+         distinct: bool = False) -> list[dict[str, Any]]:
+    """The best individuals of an experiment, with what is needed to replay them; with
+    ``distinct`` the best of each body only, with ``clones``: how many other individuals
+    that learned have that very genome."""
     if not stored_id(n) or n < 1:
         raise InputError(f"the number of individuals must be from 1 to 2**63 - 1, got {n!r}")
     exp_id = experiment_id(db, experiment)
+    learned = (Individual.experiment_id == exp_id, Individual.fitness.is_not(None))
+    order = (Individual.fitness.desc(), Individual.id)
     with db.session() as s:
-        rows = s.scalars(select(Individual).where(
-            Individual.experiment_id == exp_id, Individual.fitness.is_not(None))
-            .order_by(Individual.fitness.desc(), Individual.id).limit(n)).all()
+        if distinct:
+            copies = dict(s.execute(select(Individual.genome_id, func.count())
+                                    .where(*learned).group_by(Individual.genome_id)).all())
+            firsts: dict[int, int] = {}
+            for ind_id, genome_id in s.execute(select(Individual.id, Individual.genome_id)
+                                               .where(*learned).order_by(*order)):
+                firsts.setdefault(genome_id, ind_id)
+                if len(firsts) == n:
+                    break
+            rows = [s.get(Individual, i) for i in firsts.values()]
+        else:
+            rows = s.scalars(select(Individual).where(*learned).order_by(*order)
+                             .limit(n)).all()
         out = []
         for ind in rows:
             run = s.scalars(select(LearningRun).where(LearningRun.individual_id == ind.id)).first()
@@ -214,6 +228,8 @@ def best(db: Database, n: int = BEST_N,
                         "run_config": run.config if run else None,
                         "sources": run.sources if run else None,
                         "versions": run.versions if run else None})
+            if distinct:
+                out[-1]["clones"] = copies[ind.genome_id] - 1
     return out
 
 
@@ -264,6 +280,20 @@ TRAITS = (*COUNTS, *SIZES)
 
 def body_traits(db: Database, experiment: int) -> dict[int, dict[str, float]]:
     """Per generation: the population's mean of each body trait."""
+    return {g: dict(zip(TRAITS, v.mean(axis=0).tolist(), strict=True))
+            for g, v in _members_traits(db, experiment).items()}
+
+
+def trait_bands(db: Database, experiment: int) -> dict[int, dict[str, tuple[float, float]]]:
+    """Per generation: the lower and upper quartile of each body trait over the members
+    alive, the band a population's mean moves in."""
+    return {g: {t: (float(lo), float(hi)) for t, lo, hi in
+                zip(TRAITS, *np.percentile(v, [25, 75], axis=0), strict=True)}
+            for g, v in _members_traits(db, experiment).items()}
+
+
+def _members_traits(db: Database, experiment: int) -> dict[int, np.ndarray]:
+    """Per generation: one row of TRAITS per member alive."""
     columns = [getattr(Individual, t) for t in COUNTS]
     with db.session() as s:
         rows = s.execute(select(PopulationMember.generation, GenomeRecord.hash,
@@ -277,5 +307,4 @@ def body_traits(db: Database, experiment: int) -> dict[int, dict[str, float]]:
         if digest not in sizes:
             sizes[digest] = size(graph)
         per.setdefault(gen, []).append([*counts, *(sizes[digest][k] for k in SIZES)])
-    return {g: dict(zip(TRAITS, np.mean(v, axis=0).tolist(), strict=True))
-            for g, v in sorted(per.items())}
+    return {g: np.array(v, dtype=float) for g, v in sorted(per.items())}

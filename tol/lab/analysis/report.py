@@ -2,15 +2,12 @@
 
 ``DIR/index.html`` and its files: the experiment's settings and the versions it ran
 under, best, mean and median fitness per generation with the distribution of the
-members' fitness, the learning delta by generation of birth, the body traits and the
-diversity per generation, pictures of the best bodies each with
+members' fitness, the learning delta by generation of birth, the body traits (mean and
+quartiles) and the diversity per generation, pictures of the best bodies each with
 its 3-D replay page (:mod:`tol.view`), the champion's ancestry, learning curve and, when
 asked, its gait filmed (a VP9 WebM video, which browsers play), and the table of the best
-individuals with the commands that replay them (their files are under ``DIR/best/``). The
-folder appears whole or not at all.
-
-A small script in the page checks, once it has loaded, that every picture (and the
-video) loaded, and says so at the bottom of the page (the test reads that line in Chromium).
+individuals with the commands that replay them (their files are under ``DIR/best/``):
+each body once, its clones counted. The folder appears whole or not at all.
 """
 
 from __future__ import annotations
@@ -48,6 +45,7 @@ from tol.lab.analysis.queries import (
     learning_delta,
     lineage,
     summary,
+    trait_bands,
 )
 from tol.lab.analysis.terrain_swap import stored_replays
 from tol.learn.config import RunConfig
@@ -114,15 +112,19 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
         _figure(tmp / "delta.png",
                 lambda ax: ax.plot(list(delta), list(delta.values()), marker="o"),
                 "generation of birth", "learning delta (learned - first trial)")
-        traits = body_traits(db, exp_id)
+        traits, bands = body_traits(db, exp_id), trait_bands(db, exp_id)
 
         def trait_curves(ax) -> None:
+            x = list(traits)
             for trait in COUNTS:
-                ax.plot(list(traits), [t[trait] for t in traits.values()], marker="o",
-                        label=trait)
+                line, = ax.plot(x, [t[trait] for t in traits.values()], marker="o",
+                                label=trait)
+                ax.fill_between(x, *zip(*(b[trait] for b in bands.values()), strict=True),
+                                color=line.get_color(), alpha=0.2, linewidth=0)
             ax.legend()
 
-        _figure(tmp / "traits.png", trait_curves, "generation", "population mean")
+        _figure(tmp / "traits.png", trait_curves, "generation",
+                "population mean (band: quartiles)")
         _figure(tmp / "diversity.png",
                 lambda ax: ax.plot(g, [r["diversity"] for r in gens], marker="o"),
                 "generation", "morphological diversity")
@@ -130,7 +132,7 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
         if archive is not None:
             _archive_figure(tmp / "archive.png", *archive)
         log(f"report 2/{steps}: the best individuals' files, 3-D replays and commands")
-        rows = export_best(db, n_best, exp_id, tmp / "best", view=True)
+        rows = export_best(db, n_best, exp_id, tmp / "best", view=True, distinct=True)
         for r in rows:  # the champions are filmed and pictured with the code that made them
             replay = read_replay(r["weights_file"])
             if replay.run is not None:
@@ -198,6 +200,10 @@ def _archive_figure(path: Path, grid: dict[str, Any], fitness: np.ndarray) -> No
         fig.savefig(tmp, format="png", dpi=100)
 
 
+def _clones(k: int) -> str:
+    return f"{k} clone{'s' * (k != 1)} elsewhere"
+
+
 def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
           champion: dict[str, Any], replays: dict[str, dict[str, float]],
           archive: tuple[dict[str, Any], np.ndarray] | None = None,
@@ -218,11 +224,13 @@ def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
     bodies = "".join(
         f"<figure><img src=\"bodies/{e(file_stem(r['key']))}.png\" alt=\"{e(r['key'])}\">"
         f"<figcaption>{e(r['key'])}: {r['fitness']:.3f}, {r['modules']} modules"
+        + (f", {_clones(r['clones'])}" if r["clones"] else "")
         + (f"<br><a class=\"view\" href=\"{e(r['view'])}\">watch it in 3-D</a>"
            if "view" in r else "") + "</figcaption></figure>" for r in rows)
     best_rows = "".join(
         f"<tr><td>{e(r['key'])}</td><td>{r['fitness']:.3f}</td><td>{r['generation']}</td>"
-        f"<td>{r['modules']}</td><td>{r['hinges']}</td><td>{e(r['origin'])}</td>"
+        f"<td>{r['modules']}</td><td>{r['hinges']}</td><td>{r['clones']}</td>"
+        f"<td>{e(r['origin'])}</td>"
         f"<td><code>{e(r['simulate'])}</code><br><code>{e(r['render'])}</code></td></tr>"
         for r in rows)
     title = f"{info['name']}: experiment {info['experiment']}"
