@@ -1,7 +1,8 @@
 """MkDocs hooks: the reference pages are generated from the code at build time, so they
 cannot drift from it, and the committed results (under ``experiments/results/``) are
 served or tabulated as they are, never copied into the docs. A page asks for a part with
-a marker line, ``<!-- generated: NAME -->``: ``parts`` (every replaceable part, with
+a marker line, ``<!-- generated: NAME -->``: ``triangle`` (the figure of the Triangle of
+Life, with the packages that make each stage), ``parts`` (every replaceable part, with
 the built-in names its registry holds), ``extras`` (``pyproject.toml``'s), ``debian``
 (the packages ``.ci/run`` installs), ``cli`` (every command's help, from the
 argparse parsers), ``settings`` (the configuration tree, as ``tol config --defaults``
@@ -11,7 +12,11 @@ from committed results files: ``learned`` (the shipped controllers' files),
 ``gain_seeds`` (each run of the committed comparison database), ``es_seeds`` (each run of
 the ES study), ``bench`` (``tol bench --json``'s committed output), ``fidelity_learned``
 (``tol bench --learned``'s: the ranking of learned gaits), ``vision_timing``
-(``tol vision eval --json``'s detection times)."""
+(``tol vision eval --json``'s detection times).
+
+Equations are TeX between ``$$`` lines (a display) or inside ``\\( \\)`` (inline),
+drawn at build time by matplotlib's mathtext into SVG inside the page: offline, with no
+script, the TeX kept as the picture's text for search and screen readers."""
 
 from __future__ import annotations
 
@@ -493,6 +498,58 @@ def _debian() -> str:
     return "```bash\nsudo apt-get install " + " ".join(packages) + "\n```"
 
 
+# The Triangle of Life as tol builds it: each corner the stage of a life and the packages
+# that make it, each side what one stage hands the next (the packages are checked to exist).
+TRIANGLE = (("morphogenesis", "a genome becomes a body\nand its brain",
+             ("tol.genome", "tol.body", "tol.brain")),
+            ("infancy", "the newborn learns to walk\nin trials of its body",
+             ("tol.trial", "tol.learn")),
+            ("mature life", "the fittest survive\nand mate",
+             ("tol.evolution",)))
+HANDED = ("a body with\nits CPG", "a learned\nfitness", "two parents'\ngenomes")
+
+
+def _triangle() -> str:
+    """The figure of the Triangle of Life, drawn when the site is built."""
+    import base64
+    import importlib.util
+    import io
+
+    from matplotlib.figure import Figure
+
+    corners = [(0.5, 0.93), (0.9, 0.2), (0.1, 0.2)]
+    fig = Figure(figsize=(7.5, 5.6))
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_xlim(-0.12, 1.12)
+    ax.set_ylim(-0.05, 1.08)
+    ax.axis("off")
+    for k, ((name, what, packages), (x, y)) in enumerate(zip(TRIANGLE, corners, strict=True)):
+        missing = [m for m in packages if importlib.util.find_spec(m) is None]
+        assert not missing, f"the figure names packages that do not exist: {missing}"
+        ax.text(x, y, f"{name}\n", ha="center", va="center", fontsize=13, weight="bold")
+        ax.text(x, y - 0.05, f"{what}\n" + ", ".join(packages), ha="center", va="top",
+                fontsize=9, family="sans-serif", linespacing=1.4,
+                bbox={"boxstyle": "round,pad=0.5", "facecolor": "#eef3fb",
+                      "edgecolor": "#4a6fa5"})
+        (x0, y0), (x1, y1) = corners[k], corners[(k + 1) % 3]
+        ax.annotate("", xy=(x0 + 0.72 * (x1 - x0), y0 + 0.72 * (y1 - y0)),
+                    xytext=(x0 + 0.28 * (x1 - x0), y0 + 0.28 * (y1 - y0)),
+                    arrowprops={"arrowstyle": "-|>", "color": "#4a6fa5", "lw": 2,
+                                "mutation_scale": 18})
+        mx, my = (x0 + x1) / 2, (y0 + y1) / 2
+        away = ((mx - 0.5) * 0.35, (my - 0.45) * 0.35)
+        ax.text(mx + away[0], my + away[1], HANDED[k], ha="center", va="center",
+                fontsize=9, style="italic", color="#333333")
+    ax.text(0.5, 0.47, "every individual, learning run\nand trial stored: tol.db",
+            ha="center", va="center", fontsize=9, color="#555555")
+    out = io.BytesIO()
+    fig.savefig(out, format="svg")
+    data = base64.b64encode(out.getvalue()).decode()
+    return (f'<img class="figure" alt="The Triangle of Life: morphogenesis, infancy and '
+            f'mature life, and the packages of tol that make each" '
+            f'src="data:image/svg+xml;base64,{data}">\n')
+
+
 def _version() -> str:
     """The version these pages describe, and where what changed is said."""
     from tol import __version__
@@ -500,7 +557,7 @@ def _version() -> str:
     return f"This is tol {__version__}; [the changelog](changelog.md) says what came in.\n"
 
 
-PARTS = {"parts": _parts, "extras": _extras, "debian": _debian, "cli": _cli,
+PARTS = {"triangle": _triangle, "parts": _parts, "extras": _extras, "debian": _debian, "cli": _cli,
          "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
@@ -556,5 +613,38 @@ def _nested(markdown: str) -> str:
     return "\n".join(out) + "\n"
 
 
+DISPLAY = re.compile(r"^\$\$\n(.+?)\n\$\$$", re.M | re.S)
+INLINE = re.compile(r"\\\((.+?)\\\)")
+
+
+@functools.cache
+def _equation(tex: str, display: bool) -> str:
+    """One equation as an SVG picture inside the page, set on the text's baseline."""
+    import base64
+    import html
+    import io
+
+    from matplotlib import mathtext
+    from matplotlib.font_manager import FontProperties
+
+    out = io.BytesIO()
+    depth = mathtext.math_to_image(f"${tex}$", out, prop=FontProperties(
+        size=14 if display else 12), format="svg")
+    data = base64.b64encode(out.getvalue()).decode()
+    picture = (f'<img class="math" alt="{html.escape(tex)}" src="data:image/svg+xml;'
+               f'base64,{data}" style="vertical-align: -{depth:.1f}pt">')
+    return f'<p class="math-display">{picture}</p>' if display else picture
+
+
+def _equations(markdown: str) -> str:
+    """Equations outside code blocks drawn (``$$`` displays, ``\\( \\)`` inline)."""
+    parts = re.split(r"(^```.*?^```$)", markdown, flags=re.M | re.S)
+    for i in range(0, len(parts), 2):  # the even parts lie outside fenced code
+        parts[i] = DISPLAY.sub(lambda m: _equation(" ".join(m.group(1).split()), True),
+                               parts[i])
+        parts[i] = INLINE.sub(lambda m: _equation(m.group(1), False), parts[i])
+    return "".join(parts)
+
+
 def on_page_markdown(markdown: str, **_) -> str:
-    return _nested(MARKER.sub(lambda m: PARTS[m.group(1)](), markdown))
+    return _equations(_nested(MARKER.sub(lambda m: PARTS[m.group(1)](), markdown)))

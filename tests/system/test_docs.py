@@ -31,6 +31,10 @@ def test_the_site_builds_strictly(tmp_path):
     measured = (tmp_path / "site" / "results" / "measured" / "index.html").read_text()
     assert "generated:" not in measured and "--8&lt;--" not in measured
     assert "identical" in measured  # the shipped controllers replay to the stored fitness
+    triangle = (tmp_path / "site" / "explanation" / "triangle" / "index.html").read_text()
+    # the figure and the equations drawn as pictures, no TeX left as text
+    assert 'alt="The Triangle of Life' in triangle and triangle.count('class="math"') >= 10
+    assert "$$" not in triangle and "\\(" not in triangle
 
 
 RESULT = re.compile(r"experiments/results/([\w-]+)/")
