@@ -196,3 +196,12 @@ def test_the_best_bodies_are_each_body_once_with_its_clones_counted(report):
             assert lo <= hi and np.isfinite([lo, hi]).all(), (g, t)
     page = (report[0] / "index.html").read_text()
     assert "<th>clones</th>" in page and "media-check" not in page
+
+
+def test_the_settings_a_report_gives_make_the_run_again_to_the_digit(report, tmp_path):
+    out, _ = report
+    assert 'href="settings.toml"' in (out / "index.html").read_text()
+    again = tmp_path / "again.db"
+    assert tol("evolve", out / "settings.toml", "--db", again, "--quiet").code == 0
+    first = tol("db", "summary", out.parent / "r.db", "--json").json()["generations"]
+    assert tol("db", "summary", again, "--json").json()["generations"] == first

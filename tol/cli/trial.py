@@ -115,6 +115,7 @@ def simulate(args: argparse.Namespace) -> None:
 
 
 def render(args: argparse.Namespace) -> None:
+    from tol.core.progress import Progress
     from tol.trial.film import film_trial
 
     check_size(args.width, args.height, "video")
@@ -123,7 +124,8 @@ def render(args: argparse.Namespace) -> None:
     body, params, run = c.body, c.params, c.run
     config = run.learning.trial
     frames = film_trial(body, params, config, args.output, args.width, args.height, run.world,
-                        strip=args.frames if strip else None)
+                        strip=args.frames if strip else None,
+                        progress=Progress(config.n_controls, f"filming {config.duration:g} s"))
     if strip:
         print(f"wrote {args.output} ({frames} frames {config.duration / max(frames - 1, 1):g} s "
               "apart)")

@@ -10,6 +10,8 @@ import sys
 import time
 from typing import TextIO
 
+from tol.core.text import counted
+
 
 class Progress:
     def __init__(self, total: int, label: str, stream: TextIO | None = None,
@@ -29,7 +31,9 @@ class Progress:
         frac = min(done / self.total, 1.0)
         elapsed = now - self.start
         eta = time_left(done, self.total - done, elapsed)
-        text = f"{self.label} {done}/{self.total} {note} {clock(elapsed)} left {clock(eta)}"
+        said = f" {note}" if note else ""
+        text = (f"{self.label} {done}/{self.total}{said}, {clock(elapsed)} so far, about "
+                f"{clock(eta)} left")
         if self.tty:
             if now - self._last_draw < 0.2 and done < self.total:
                 return
@@ -44,6 +48,12 @@ class Progress:
             self._last_tenth = tenth
             self.stream.write(text + "\n")
         self.stream.flush()
+
+    def note(self, line: str) -> None:
+        """A line of its own before the bar starts (what the work is, an estimate)."""
+        if self.enabled:
+            self.stream.write(line + "\n")
+            self.stream.flush()
 
     def close(self) -> None:
         if self.enabled and self.tty:
@@ -61,3 +71,14 @@ def clock(seconds: float) -> str:
     m, s = divmod(int(seconds), 60)
     h, m = divmod(m, 60)
     return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
+
+
+def estimate(trials: int, seconds_each: float, workers: int, measured: str) -> str:
+    """A long command's first estimate, before it has a pace of its own: its trials at the
+    time one trial just took here (``measured`` names that trial), spread over the
+    workers. The learners' own time (BO's grows with its evaluations) is not in it; the
+    progress lines that follow give the time left at the pace really reached."""
+    workers = max(workers, 1)
+    return (f"about {clock(trials * seconds_each / workers)} of simulation for {trials} trials "
+            f"on {counted(workers, 'worker')} (one {measured} took "
+            f"{seconds_each:.2f} s here just now; the learners' own time comes on top)")

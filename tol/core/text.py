@@ -45,3 +45,9 @@ def parse_problem(e: ValueError) -> str:
     if "integer string conversion" in text:
         return f"an integer of more than {sys.get_int_max_str_digits()} digits"
     return text.splitlines()[0] if text else type(e).__name__
+
+
+def counted(n: int, one: str, many: str | None = None) -> str:
+    """``n`` and its noun, singular for exactly one: ``1 worker``, ``2 workers``, ``1 random
+    body`` (``many`` where adding an s is not the plural)."""
+    return f"{n} {one if n == 1 else many or one + 's'}"

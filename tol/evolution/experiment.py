@@ -33,6 +33,7 @@ from tol.core.settings import (
     to_dict,
 )
 from tol.core.shipped import find_experiment
+from tol.core.text import counted
 from tol.evolution.reproduction import ReproductionConfig, operator_sources
 from tol.evolution.selection import PARENTS, SURVIVORS, SelectionConfig
 from tol.execution.base import ExecutionConfig
@@ -160,12 +161,14 @@ def plan(exp: ExperimentConfig) -> str:
     seeds = list(pop.initial[:pop.size])
     named = ", ".join(seeds[:-1]) + f" and {seeds[-1]}" if len(seeds) > 1 else "".join(seeds)
     seeded = (f"seeded with {named}" if seeds else "of random bodies") + (
-        f" and {pop.size - len(seeds)} random bodies" if seeds and pop.size > len(seeds) else "")
+        f" and {counted(pop.size - len(seeds), 'random body', 'random bodies')}"
+        if seeds and pop.size > len(seeds) else "")
     mode = "" if exp.selection.mode == "generational" else f" ({exp.selection.mode})"
-    return (f"a population of {pop.size}{mode} {seeded}, {exp.generations} generations after "
-            f"generation 0 with {pop.offspring} newborns each, every newborn learning for "
-            f"{learning.budget} trials of {learning.trial.duration:g} s with "
-            f"{learning.algorithm}")
+    return (f"a population of {pop.size}{mode} {seeded}, {counted(exp.generations, 'generation')} "
+            f"after generation 0 with {counted(pop.offspring, 'newborn')} each, every newborn "
+            f"learning for {counted(learning.budget, 'trial')} of {learning.trial.duration:g} s "
+            f"with {learning.algorithm}")
+
 
 def load_experiment(path: str | Path) -> ExperimentConfig:
     """Read and check an experiment file; every problem names its key path.

@@ -22,7 +22,9 @@ from functools import partial
 
 from sqlalchemy.exc import SQLAlchemyError
 
+from tol.body.layout import build_body
 from tol.core.errors import InputError
+from tol.core.progress import estimate
 from tol.db.lease import kept
 from tol.db.models import Experiment, Individual, Status
 from tol.db.session import Database, open_database
@@ -46,6 +48,7 @@ from tol.evolution.store import (
 from tol.execution.base import Executor
 from tol.execution.engines import make_executor
 from tol.genome.io import genome_hash
+from tol.trial.run import seconds_per_trial
 
 
 def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[Newborn],
@@ -154,6 +157,20 @@ def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool
     return exp_id
 
 
+def first_estimate(exp: ExperimentConfig, first: Newborn, trials: int, workers: int,
+                   bound: str = "") -> str:
+    """The estimate ``tol evolve`` (and ``tol study``, with ``bound`` "at most ") prints
+    before it starts, from one trial of the first newborn's body timed here (one that
+    cannot be timed leaves the estimate to the pace)."""
+    try:
+        seconds = seconds_per_trial(build_body(first.genome), exp.learning.trial, exp.world)
+    except Exception as e:  # the run itself records what is wrong with it
+        return f"estimate: none before the first generation ({type(e).__name__}: {e})"
+    return f"estimate: {bound}" + estimate(trials, seconds, workers,
+                                           f"{exp.learning.trial.duration:g}-s trial of "
+                                           f"{first.key}")
+
+
 def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executor: Executor,
             log: Callable[[str], None], learner: Callable[[InfancyJob], InfancyResult]
             ) -> None:
@@ -164,9 +181,11 @@ def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executo
         if last < 0:
             t = time.perf_counter()
             log(f"experiment {exp_id} ({exp.name}): {plan(exp)}")
+            newborns = initial_newborns(exp)
+            log(first_estimate(exp, newborns[0], pace.total * exp.learning.budget,
+                               executor.workers))
             log(f"generation 0: {exp.population.size} newborns")
-            pop, learned = infancy(db, exp_id, exp, initial_newborns(exp), executor, log,
-                                   learner)
+            pop, learned = infancy(db, exp_id, exp, newborns, executor, log, learner)
             pace.add(len(pop), learned)
             dead = [p.id for p in pop if p.fitness is None]
             first = next((p.failure for p in pop if p.fitness is None and p.failure), None)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from tol.core.progress import clock, time_left
+from tol.core.text import counted
 from tol.execution.base import Executor
 from tol.execution.local import SerialExecutor
 
@@ -44,7 +45,7 @@ def run_grid(jobs: list[Job], work: Callable[[Any], Any], log: Callable[[str], N
     """
     resumed = sum(j.resumed for j in jobs)
     n = executor.workers if executor is not None else 0
-    where = f" with {n} worker{'s' if n != 1 else ''}" if executor is not None else ""
+    where = f" with {counted(n, 'worker')}" if executor is not None else ""
     if stored is None:
         log(f"{len(jobs)} {what} to run{where}")
     else:

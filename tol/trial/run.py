@@ -37,3 +37,16 @@ def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
     rec = run_closed_loop(sim, [agent], config.steps_per_control, config.control_hz)
     return finish(rec.times, rec.qpos[0], resolve_task(world.task), world, ground_of(world),
                   time.perf_counter() - start)
+
+
+def seconds_per_trial(body: Body, config: TrialConfig, world: WorldConfig | None = None
+                      ) -> float:
+    """Wall seconds one trial of this body takes on this machine now: a random controller
+    timed on its second run (the first pays the process's one-time set-up, a quarter of a
+    second); what a long command's first estimate starts from."""
+    evaluator = Evaluator(body, config, world=world)
+    row = np.random.default_rng(0).random((1, evaluator.n_params))
+    evaluator.evaluate(row)
+    start = time.perf_counter()
+    evaluator.evaluate(row)
+    return time.perf_counter() - start

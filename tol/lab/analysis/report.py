@@ -20,12 +20,13 @@ from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import MaxNLocator, ScalarFormatter
 from sqlalchemy import select
 
 from tol.body.layout import build_body
 from tol.core.errors import InputError
 from tol.core.settings import from_dict, to_toml
+from tol.core.text import counted
 from tol.core.writing import atomic_folder, atomic_path, file_stem
 from tol.db.models import Experiment, LearningRun, TrialRecord
 from tol.db.rows import experiment_id
@@ -65,8 +66,9 @@ def _figure(path: Path, draw: Callable[[Any], None], xlabel: str, ylabel: str) -
     ax = fig.subplots()
     draw(ax)
     ax.set_xlabel(xlabel)
-    if xlabel == "generation":  # generations are whole numbers
-        ax.xaxis.set_major_locator(MaxNLocator(integer=True))
+    if xlabel == "generation":  # generations are whole numbers, labelled by their value
+        ax.xaxis.set_major_locator(MaxNLocator(integer=True))  # (a box plot labels 1..n)
+        ax.xaxis.set_major_formatter(ScalarFormatter())
     ax.set_ylabel(ylabel)
     fig.tight_layout()
     with atomic_path(path) as tmp:
@@ -172,6 +174,7 @@ def write_report(db: Database, out: str | Path, experiment: int | None = None,
                        np.array(champion["weights"], dtype=float), run.learning.trial,
                        tmp / "gait.webm", *VIDEO, world=run.world)
         log(f"report {steps}/{steps}: the page")
+        (tmp / "settings.toml").write_text(settings)
         (tmp / "index.html").write_text(_page(info, settings, rows, champion,
                                               stored_replays(db, exp_id), archive, video,
                                               made_with))
@@ -201,7 +204,7 @@ def _archive_figure(path: Path, grid: dict[str, Any], fitness: np.ndarray) -> No
 
 
 def _clones(k: int) -> str:
-    return f"{k} clone{'s' * (k != 1)} elsewhere"
+    return f"{counted(k, 'clone')} elsewhere"
 
 
 def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
@@ -243,8 +246,11 @@ def _page(info: dict[str, Any], settings: str, rows: list[dict[str, Any]],
         "<img src=\"archive.png\" alt=\"the archive's elites by cell\">")
     versions = ", ".join(f"{k} {v}" for k, v in (made_with or {}).items())
     provenance = (f"<p>Made by <code>tol evolve</code> (experiment {e(info['name'])}, seed "
-                  f"{info['seed']}) under {e(versions) or 'versions not recorded'}; "
-                  "the settings are at the end of this page.</p>")
+                  f"{info['seed']}) under {e(versions) or 'versions not recorded'}. "
+                  "<code>tol evolve settings.toml --db NEW.db</code> makes it again from "
+                  "the settings stored with it (<a href=\"settings.toml\">settings.toml</a> "
+                  "in this folder, also at the end of this page), the same to the digit "
+                  "under the same versions.</p>")
     return PAGE.substitute(
         provenance=provenance,
         world_note=f"<p>{e(note[0].upper() + note[1:])}.</p>" if note else "", archive=filled,

@@ -17,7 +17,9 @@ from collections.abc import Callable
 from sqlalchemy import select
 from threadpoolctl import threadpool_limits
 
+from tol.body.layout import build_body
 from tol.core.errors import InputError
+from tol.core.progress import estimate
 from tol.db.models import LearningRun, Status
 from tol.db.session import Database, absolute_url, open_database
 from tol.execution.base import JOB_THREADS, Executor
@@ -29,6 +31,7 @@ from tol.lab.comparison.prefix import from_prefix
 from tol.learn.config import RunConfig, accepted_sources, check_sources
 from tol.learn.registry import cost
 from tol.learn.store import continue_run, create_run, stored_config
+from tol.trial.run import seconds_per_trial
 
 RunKey = tuple[str, str, int]  # (robot, algorithm, seed)
 
@@ -40,6 +43,16 @@ def run_job(job: tuple[str, int]) -> int:
     with threadpool_limits(limits=JOB_THREADS):
         continue_run(open_database(db_url), run_id, workers=1)
     return run_id
+
+
+def _estimate(cmp: ComparisonConfig, runs: int, workers: int) -> str:
+    """The comparison's first estimate: at most its runs' whole budgets (a resumed run has
+    fewer trials left), at the mean time one trial of each robot takes here."""
+    c, trial = cmp.compare, cmp.learning.trial
+    seconds = [seconds_per_trial(build_body(load_genome(r)), trial, cmp.world) for r in c.robots]
+    return "at most " + estimate(runs * cmp.learning.budget, sum(seconds) / len(seconds),
+                                 workers, f"{trial.duration:g}-s trial, the mean over "
+                                 f"{', '.join(c.robots)},")
 
 
 def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
@@ -92,6 +105,8 @@ def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None],
                 jobs.append(Job(f"run {run_id}: {robot} {algorithm} seed {seed}",
                                 (absolute_url(db.url), run_id), key in unfinished))
     dispatched += [job.task[1] for job in jobs]
+    if jobs:
+        log("estimate: " + _estimate(cmp, len(jobs), executor.workers))
     run_grid(jobs, run_job, log, "runs", stored=len(done), executor=executor)
     return completed_runs(db, cmp)
 
