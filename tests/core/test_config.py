@@ -279,6 +279,7 @@ def test_errors_name_the_flag_only_when_it_was_typed(tmp_path):
                    "--population: must be at least 1")
     assert_refused(tol("learn", "--resume", "1", "--db", db, "--budget", "5"),
                    "--resume runs with the stored settings")
+    assert_refused(tol("learn", "--db", db), "a GENOME is needed (or --resume RUN_ID)")
     assert not db.exists()
 
 

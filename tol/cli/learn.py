@@ -76,26 +76,20 @@ _METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N",
 
 def learn_command(args: argparse.Namespace) -> int | None:
     from tol.core.progress import Progress
-    from tol.learn.store import new_run, run_to_budget, stored_run
+    from tol.learn.store import open_run, run_to_budget
 
     workers = configured(ExecutionConfig(), args, {"--workers": "workers"},
                          sets=False).processes
     if args.output:
         writable_output(args.output)
-    if args.resume is None:
-        if args.genome is None:
-            raise InputError("a GENOME is needed (or --resume RUN_ID)")
-        cfg = configured(load_learning(args.config), args, RUN_FLAGS)  # registers [body] kinds
-        genome = load_genome(args.genome)
-        db, run_id = new_run(args.db, genome, cfg)
-    else:
-        given = settings_given(args, RUN_FLAGS)
-        if given or args.config:
-            raise InputError(f"--resume runs with the stored settings: drop "
-                             f"{', '.join(sorted(given)) or '--config'}")
-        db, genome, cfg = stored_run(args.db, args.resume,
-                                     load_genome(args.genome) if args.genome else None)
-        run_id = args.resume
+    cfg = None
+    if args.resume is None:  # the settings first: they register the kinds of its [body]
+        cfg = configured(load_learning(args.config), args, RUN_FLAGS)
+    elif args.config or settings_given(args, RUN_FLAGS):
+        raise InputError(f"--resume runs with the stored settings: drop "
+                         f"{', '.join(sorted(settings_given(args, RUN_FLAGS))) or '--config'}")
+    db, run_id, genome, cfg = open_run(args.db, load_genome(args.genome) if args.genome
+                                       else None, cfg, args.resume)
     name = str(genome.graph.get("name", "robot"))
     algorithm, budget = cfg.learning.algorithm, cfg.learning.budget
     progress = Progress(budget, f"{algorithm} {name} run {run_id}", enabled=not args.quiet)

@@ -48,6 +48,20 @@ def stored_run(url: str | None, run_id: int, genome: nx.DiGraph | None = None
     return db, stored, cfg
 
 
+def open_run(url: str | None, genome: nx.DiGraph | None, cfg: RunConfig | None,
+             resume: int | None = None) -> tuple[Database, int, nx.DiGraph, RunConfig]:
+    """The learning run ``tol learn`` works on, and its database, genome and settings: with
+    ``resume`` the stored run of that id (``genome``, if given, must be the body it learned;
+    its stored settings are used), else a new run of ``genome`` with ``cfg``."""
+    if resume is not None:
+        db, stored, stored_cfg = stored_run(url, resume, genome)
+        return db, resume, stored, stored_cfg
+    if genome is None or cfg is None:
+        raise InputError("a GENOME is needed (or --resume RUN_ID)")
+    db, run_id = new_run(url, genome, cfg)
+    return db, run_id, genome, cfg
+
+
 def create_run(db: Database, genome: nx.DiGraph, cfg: RunConfig,
                individual_id: int | None = None, checked: bool = False) -> int:
     """Store a new run; its learner, task and terrain must load and its learner be
