@@ -38,6 +38,7 @@ nav:
       - The paper's comparison: results/comparison.md
       - "The BEA's switch": results/switch.md
       - Studies: results/studies.md
+      - Bodies evolution found: results/bodies.md
       - Speed: results/speed.md
       - Measurements and their readings: results/measured.md
   - Changelog: changelog.md

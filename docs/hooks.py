@@ -2,7 +2,8 @@
 cannot drift from it, and the committed results (under ``experiments/results/``) are
 served or tabulated as they are, never copied into the docs. A page asks for a part with
 a marker line, ``<!-- generated: NAME -->``: ``triangle`` (the figure of the Triangle of
-Life, with the packages that make each stage), ``parts`` (every replaceable part, with
+Life, with the packages that make each stage), ``gallery`` (the champions' pictures, from
+``experiments/results/gallery/gallery.json``), ``parts`` (every replaceable part, with
 the built-in names its registry holds), ``extras`` (``pyproject.toml``'s), ``debian``
 (the packages ``.ci/run`` installs), ``cli`` (every command's help, from the
 argparse parsers), ``settings`` (the configuration tree, as ``tol config --defaults``
@@ -550,6 +551,21 @@ def _triangle() -> str:
             f'src="data:image/svg+xml;base64,{data}">\n')
 
 
+def _gallery() -> str:
+    """The champions' pictures (``experiments/gallery.py`` made them), grouped by study."""
+    shown = json.loads((ROOT / RESULTS / "gallery" / "gallery.json").read_text())
+    out = []
+    for database in dict.fromkeys(c["database"] for c in shown):
+        out.append(f"\n**`{database}`**\n\n<div class=\"gallery\">")
+        out += [f'<figure><img src="../../experiments/results/gallery/{c["picture"]}" '
+                f'alt="{c["experiment"]} {c["key"]}" width="240"><figcaption>'
+                f'{c["experiment"]}: {c["key"]}, fitness {c["fitness"]:.3f} on '
+                f'{c["terrain"]}, {c["modules"]} modules, {c["hinges"]} hinges'
+                "</figcaption></figure>" for c in shown if c["database"] == database]
+        out.append("</div>\n")
+    return "\n".join(out)
+
+
 def _version() -> str:
     """The version these pages describe, and where what changed is said."""
     from tol import __version__
@@ -557,7 +573,8 @@ def _version() -> str:
     return f"This is tol {__version__}; [the changelog](changelog.md) says what came in.\n"
 
 
-PARTS = {"triangle": _triangle, "parts": _parts, "extras": _extras, "debian": _debian, "cli": _cli,
+PARTS = {"triangle": _triangle, "gallery": _gallery, "parts": _parts, "extras": _extras,
+         "debian": _debian, "cli": _cli,
          "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
          "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,

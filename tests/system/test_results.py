@@ -57,3 +57,28 @@ def test_the_main_jobs_exported_champion_replays_to_its_stored_fitness():
               "--config", quick / "g6-i0.trial.toml", "--json")
     assert run.code == 0, run.err
     assert run.json()["fitness"] == json.loads(weights.read_text())["fitness"]
+
+
+def test_the_gallery_shows_each_champion_with_its_genome_and_picture(tmp_path):
+    """Every body of the docs' gallery has its genome file and picture committed, and the
+    picture is the body of that genome: drawn again now, it looks the same."""
+    import cv2
+    import numpy as np
+
+    from tol.body.layout import build_body
+    from tol.genome.io import load_genome
+    from tol.trial.config import WorldConfig
+    from tol.trial.film import picture_body
+
+    folder = ROOT / "experiments" / "results" / "gallery"
+    shown = json.loads((folder / "gallery.json").read_text())
+    assert len(shown) >= 12 and "python experiments/gallery.py" in (folder / "made.md").read_text()
+    for c in shown:
+        genome = load_genome(folder / c["picture"].replace(".png", ".genome.json"))
+        assert genome.number_of_nodes() == c["modules"] and (folder / c["picture"]).is_file()
+    flat = next(c for c in shown if c["terrain"] == "flat")
+    again = tmp_path / "again.png"
+    picture_body(build_body(load_genome(folder / flat["picture"].replace(".png", ".genome.json"))),
+                 again, 320, 240, world=WorldConfig())
+    a, b = cv2.imread(str(again)), cv2.imread(str(folder / flat["picture"]))
+    assert a.shape == b.shape and np.abs(a.astype(int) - b).mean() < 1.0
