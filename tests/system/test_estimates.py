@@ -64,3 +64,18 @@ def test_a_study_says_its_size_and_time_before_it_starts(tmp_path):
     assert run.code == 0, run.err
     said = _estimate(run.err)
     assert said.group(1) == "at most " and said.group(4) == str(2 * (3 + 3) * 3)
+
+
+def test_a_long_scenario_batch_says_its_time_before_it_starts(tmp_path):
+    run = tol("scenario", "fixed", "--robot", "gecko7", "--weights", "gecko7", "--target",
+              "ahead", "--duration", "12", "--reps", "5", "--sensing", "none", "--db",
+              tmp_path / "s.db")
+    assert run.code == 0, run.err
+    lines = run.err.splitlines()
+    found = re.match(r"estimate: about \d+:\d\d for 5 repetitions of 12 s, one after another "
+                     r"\((\d+\.\d) s each, from repetitions of 1 and 3 s", lines[0])
+    assert found and float(found.group(1)) > 0, lines
+    short = tol("scenario", "fixed", "--robot", "gecko7", "--weights", "gecko7", "--target",
+                "ahead", "--duration", "2", "--reps", "2", "--sensing", "none", "--db",
+                tmp_path / "t.db")
+    assert "estimate" not in short.err  # a short batch is not timed twice

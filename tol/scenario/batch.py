@@ -6,10 +6,14 @@ run the paper's tests and get the same records, figure and summary as the comman
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from tol.core.progress import clock
+from tol.core.text import counted
 from tol.db.session import Database
 from tol.execution.grid import Job, run_grid
 from tol.scenario.config import Settings
@@ -32,6 +36,28 @@ def brief(metrics: dict[str, Any]) -> str:
             v = metrics[k]
             parts.append(f"{k} {v:.2f}" if isinstance(v, float) else f"{k} {v}")
     return ", ".join(parts)
+
+
+PROBES = (1.0, 3.0)  # simulated seconds of the two short repetitions the first estimate times
+LONG = 60.0  # simulated seconds of repetitions from which a batch is worth that estimate
+
+
+def first_estimate(settings: Settings, robots: list[Controller], reps: int) -> str:
+    """Before the first repetition: two short ones timed here (after one that warms up),
+    which give the set-up (the model, the camera) and the time per simulated second
+    (physics and camera frames), for every repetition at its whole duration, one after
+    another."""
+    took = []
+    for seconds in (PROBES[0], *PROBES):  # the first run pays the process's one-time set-up
+        start = time.perf_counter()
+        run_repetition(replace(settings, duration=seconds), robots, 0)
+        took.append(time.perf_counter() - start)
+    took = took[1:]
+    rate = max(took[1] - took[0], 0.0) / (PROBES[1] - PROBES[0])
+    each = max(took[0] - rate * PROBES[0], 0.0) + rate * settings.duration
+    return (f"about {clock(each * reps)} for {counted(reps, 'repetition')} of "
+            f"{settings.duration:g} s, one after another ({each:.1f} s each, from "
+            f"repetitions of {PROBES[0]:g} and {PROBES[1]:g} s timed here just now)")
 
 
 def run_study(db: Database, settings: list[Settings], robots: list[Controller],
@@ -72,6 +98,8 @@ def run_study(db: Database, settings: list[Settings], robots: list[Controller],
         store_repetition(db, s, robots[0], rep, learning_run)
         return rep
 
+    if len(jobs) * settings[0].duration >= LONG:
+        log("estimate: " + first_estimate(settings[0], robots, len(jobs)))
     ended = run_grid(jobs, work, log, "repetitions", describe=lambda rep: brief(rep.metrics))
     groups: dict[str, list[Repetition]] = {}
     for s in settings:
