@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from tol.cli.common import add_json_option, add_setting, configured, print_json
 from tol.core.errors import InputError
@@ -53,7 +54,7 @@ def bench(args: argparse.Namespace) -> None:
 
         learned = open_results(args.learned)
     result = run_bench(bodies, config, with_fidelity=not args.no_fidelity, reps=args.reps,
-                       learned=learned)
+                       learned=learned, log=lambda line: sys.stderr.write(line + "\n"))
     if args.json:
         print_json(result)
         return

@@ -8,12 +8,14 @@ from __future__ import annotations
 
 import statistics
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from tol.body.layout import Body
+from tol.core.progress import clock, time_left
 from tol.core.provenance import machine
 from tol.core.settings import to_dict
 from tol.sim.physics import REFERENCE_PHYSICS, Physics
@@ -151,14 +153,20 @@ def fidelity_learned(body: Body, config: TrialConfig, db: Database,
 
 def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
               with_fidelity: bool = True, reps: int = REPS,
-              learned: Database | None = None) -> dict[str, Any]:
+              learned: Database | None = None,
+              log: Callable[[str], None] = lambda line: None) -> dict[str, Any]:
     """Everything ``tol bench`` reports, per robot; with ``learned``, the ranking of the
-    gaits its learning runs found too."""
+    gaits its learning runs found too. ``log`` hears each robot as it starts, with the
+    time left at the pace of those before."""
     config = config or TrialConfig()
     out: dict[str, Any] = {"machine": machine(), "physics": to_dict(config.physics),
                            "duration": config.duration, "control_hz": config.control_hz,
                            "robots": {}}
-    for name, body in bodies.items():
+    start = time.perf_counter()
+    for k, (name, body) in enumerate(bodies.items()):
+        elapsed = time.perf_counter() - start
+        pace = f", about {clock(time_left(k, len(bodies) - k, elapsed))} left" if k else ""
+        log(f"bench {k + 1}/{len(bodies)}: {name} ({clock(elapsed)} so far{pace})")
         row = trial_speed(body, config, reps)
         row.update(throughput(body, config))
         if with_fidelity:
