@@ -140,8 +140,14 @@ def test_config_refuses_bad_durations_and_step_ratios():
 @pytest.mark.parametrize("name", SEEDS)
 @pytest.mark.slow
 def test_best_of_50_random_controllers_walks_forward(name, seed_bodies):
-    """Actuation and friction allow walking: the best random gait gains 0.3 m in 60 s."""
+    """Actuation and friction allow walking: the best random gait gains 0.3 m in 60 s. The
+    50 are tried ten at a time, in their order, until one does (a trial's result does not
+    depend on its batch: tested above)."""
     ev = Evaluator(seed_bodies[name], TrialConfig(), threads=2)
     p = np.random.default_rng(2024).random((50, ev.n_params))
-    forward = [r.xy[-1, 1] - r.xy[0, 1] for r in ev.evaluate(p) if not r.failed]
+    forward = []
+    for rows in np.split(p, 5):
+        forward += [r.xy[-1, 1] - r.xy[0, 1] for r in ev.evaluate(rows) if not r.failed]
+        if max(forward, default=-np.inf) >= 0.3:
+            break
     assert max(forward) >= 0.3
