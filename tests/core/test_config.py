@@ -390,6 +390,11 @@ def test_tol_set_shrinks_every_command_over_files_and_flags_and_is_stored(tmp_pa
     assert (exp.generations, exp.learning.budget) == (2, 3)
     assert load_comparison(ROOT / "experiments" / "bea_vs_bo_vs_ea.toml").compare.seeds == (1,)
     assert tol("db", "export", db, "-o", tmp_path / "t").err == ""  # no settings: no note
+    from tol.core.provenance import made_by
+
+    assert made_by("tol compare c").startswith(  # a result's line names what set it
+        "Made by `TOL_SET='learning.budget=3 learning.trial.duration=0.5 compare.seeds=[1] "
+        "generations=2' tol compare c`")
     for value, needle in [("learning.budgte=3", "TOL_SET learning.budgte: a key of no "
                            "settings file"), ("learning.budget", "TOL_SET: expected KEY=VALUE"),
                           ("'learning.budget=3", "TOL_SET: not shell words")]:
