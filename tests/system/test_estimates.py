@@ -79,3 +79,16 @@ def test_a_long_scenario_batch_says_its_time_before_it_starts(tmp_path):
                 "ahead", "--duration", "2", "--reps", "2", "--sensing", "none", "--db",
                 tmp_path / "t.db")
     assert "estimate" not in short.err  # a short batch is not timed twice
+
+
+def test_a_part_that_fails_leaves_the_estimate_to_the_pace():
+    """A user's part that raises is the run's to record (one line, the run failed), not the
+    estimate's: the estimate says none and the command goes on to meet it."""
+    from tol.trial.config import TrialConfig
+    from tol.trial.run import trial_estimate
+
+    def broken():
+        raise RuntimeError("my brain is not ready")
+
+    assert trial_estimate(broken, TrialConfig(), None, 10, 1, "x") == \
+        "none before the first trial (RuntimeError: my brain is not ready)"

@@ -24,7 +24,6 @@ from sqlalchemy.exc import SQLAlchemyError
 
 from tol.body.layout import build_body
 from tol.core.errors import InputError
-from tol.core.progress import estimate
 from tol.db.lease import kept
 from tol.db.models import Experiment, Individual, Status
 from tol.db.session import Database, open_database
@@ -48,7 +47,7 @@ from tol.evolution.store import (
 from tol.execution.base import Executor
 from tol.execution.engines import make_executor
 from tol.genome.io import genome_hash
-from tol.trial.run import seconds_per_trial
+from tol.trial.run import trial_estimate
 
 
 def infancy(db: Database, exp_id: int, exp: ExperimentConfig, newborns: list[Newborn],
@@ -160,15 +159,10 @@ def evolve(exp: ExperimentConfig, db: Database, executor: Executor, resume: bool
 def first_estimate(exp: ExperimentConfig, first: Newborn, trials: int, workers: int,
                    bound: str = "") -> str:
     """The estimate ``tol evolve`` (and ``tol study``, with ``bound`` "at most ") prints
-    before it starts, from one trial of the first newborn's body timed here (one that
-    cannot be timed leaves the estimate to the pace)."""
-    try:
-        seconds = seconds_per_trial(build_body(first.genome), exp.learning.trial, exp.world)
-    except Exception as e:  # the run itself records what is wrong with it
-        return f"estimate: none before the first generation ({type(e).__name__}: {e})"
-    return f"estimate: {bound}" + estimate(trials, seconds, workers,
-                                           f"{exp.learning.trial.duration:g}-s trial of "
-                                           f"{first.key}")
+    before it starts, from one trial of the first newborn's body timed here."""
+    return f"estimate: {bound}" + trial_estimate(
+        lambda: [build_body(first.genome)], exp.learning.trial, exp.world, trials, workers,
+        f"{exp.learning.trial.duration:g}-s trial of {first.key}")
 
 
 def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executor: Executor,

@@ -11,7 +11,7 @@ from sqlalchemy.exc import SQLAlchemyError
 
 from tol.body.layout import build_body
 from tol.core.errors import InputError
-from tol.core.progress import Progress, estimate
+from tol.core.progress import Progress
 from tol.core.provenance import check_versions, machine_now, versions
 from tol.core.settings import ConfigError, from_dict, to_dict
 from tol.db.lease import leased
@@ -24,7 +24,7 @@ from tol.learn.base import Learner
 from tol.learn.config import RunConfig, accepted_sources, check_sources, upgrade_stored
 from tol.learn.loop import Outcome, TrialRow, check_buildable, learn, learner_record
 from tol.trial.result import seen_fitness
-from tol.trial.run import seconds_per_trial
+from tol.trial.run import trial_estimate
 
 
 def new_run(url: str | None, genome: nx.DiGraph, cfg: RunConfig) -> tuple[Database, int]:
@@ -232,10 +232,9 @@ def run_to_budget(db: Database, run_id: int, workers: int = 1,
     complete = run.status == Status.DONE and len(history) >= cfg.learning.budget
     if not complete:
         if progress is not None and history == []:
-            progress.note("estimate: " + estimate(
-                cfg.learning.budget, seconds_per_trial(build_body(genome), cfg.learning.trial,
-                                                       cfg.world),
-                workers, f"{cfg.learning.trial.duration:g}-s trial"))
+            progress.note("estimate: " + trial_estimate(
+                lambda: [build_body(genome)], cfg.learning.trial, cfg.world,
+                cfg.learning.budget, workers, f"{cfg.learning.trial.duration:g}-s trial"))
         continue_run(db, run_id, workers, progress, exact)
     return run_summary(db, run_id), not complete
 

@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
 
 from tol.body.layout import Body
 from tol.brain.brains import resolve_brain
+from tol.core.progress import estimate
 from tol.sim.model import add_robot, compile_world
 from tol.sim.world import add_target, check_flat, ground_of, new_world
 from tol.trial.closed_loop import OracleSensor, make_agent, run_closed_loop
@@ -50,3 +52,15 @@ def seconds_per_trial(body: Body, config: TrialConfig, world: WorldConfig | None
     start = time.perf_counter()
     evaluator.evaluate(row)
     return time.perf_counter() - start
+
+
+def trial_estimate(bodies: Callable[[], list[Body]], config: TrialConfig,
+                   world: WorldConfig | None, trials: int, workers: int, measured: str) -> str:
+    """A long command's first estimate (:func:`tol.core.progress.estimate`) at the mean time
+    one trial of each body takes here; parts that fail (a user's brain, task or terrain)
+    leave it to the pace, since the run itself records what is wrong with them."""
+    try:
+        seconds = [seconds_per_trial(body, config, world) for body in bodies()]
+    except Exception as e:  # recorded by the run that meets it, not fatal here
+        return f"none before the first trial ({type(e).__name__}: {e})"
+    return estimate(trials, sum(seconds) / len(seconds), workers, measured)

@@ -19,7 +19,6 @@ from threadpoolctl import threadpool_limits
 
 from tol.body.layout import build_body
 from tol.core.errors import InputError
-from tol.core.progress import estimate
 from tol.db.models import LearningRun, Status
 from tol.db.session import Database, absolute_url, open_database
 from tol.execution.base import JOB_THREADS, Executor
@@ -31,7 +30,7 @@ from tol.lab.comparison.prefix import from_prefix
 from tol.learn.config import RunConfig, accepted_sources, check_sources
 from tol.learn.registry import cost
 from tol.learn.store import continue_run, create_run, stored_config
-from tol.trial.run import seconds_per_trial
+from tol.trial.run import trial_estimate
 
 RunKey = tuple[str, str, int]  # (robot, algorithm, seed)
 
@@ -49,10 +48,10 @@ def _estimate(cmp: ComparisonConfig, runs: int, workers: int) -> str:
     """The comparison's first estimate: at most its runs' whole budgets (a resumed run has
     fewer trials left), at the mean time one trial of each robot takes here."""
     c, trial = cmp.compare, cmp.learning.trial
-    seconds = [seconds_per_trial(build_body(load_genome(r)), trial, cmp.world) for r in c.robots]
-    return "at most " + estimate(runs * cmp.learning.budget, sum(seconds) / len(seconds),
-                                 workers, f"{trial.duration:g}-s trial, the mean over "
-                                 f"{', '.join(c.robots)},")
+    return "at most " + trial_estimate(
+        lambda: [build_body(load_genome(r)) for r in c.robots], trial, cmp.world,
+        runs * cmp.learning.budget, workers,
+        f"{trial.duration:g}-s trial, the mean over {', '.join(c.robots)},")
 
 
 def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
