@@ -96,6 +96,26 @@ def test_help_imports_nothing_heavy():
     assert run.stdout.strip() == "[]"
 
 
+def test_the_list_of_commands_loads_no_command_and_no_library():
+    """``tol --help`` lists the commands from their table (tol.cli.commands) alone: no
+    command's module, no numpy, SQLAlchemy, networkx or MuJoCo; a command's own help loads
+    its module only."""
+    probe = (
+        "import sys, contextlib, io\n"
+        "from tol.cli.main import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
+        "    main(sys.argv[1:])\n"
+        "print(sorted(m for m in sys.modules if m.split('.')[0] in "
+        "('numpy', 'sqlalchemy', 'networkx', 'mujoco') and '.' not in m"
+        " or m.startswith('tol.cli.') and m not in ('tol.cli.main', 'tol.cli.commands', "
+        "'tol.cli.common')))\n")
+    for argv, loaded in ([["--help"], "[]"], [["config", "--help"], "['tol.cli.config']"]):
+        run = subprocess.run([sys.executable, "-c", probe, *argv], capture_output=True,
+                             text=True, cwd=Path(ROOT), timeout=120)
+        assert run.returncode == 0, run.stderr
+        assert run.stdout.strip() == loaded, (argv, run.stdout)
+
+
 def _leaves(parser, prefix=()):
     """Every command of the parser (``db best``, ...) and its parser."""
     import argparse

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, add_setting, configured, print_json
 from tol.core.errors import InputError
 from tol.genome.io import SEED_ROBOTS, load_genome
@@ -13,7 +14,7 @@ from tol.trial.config import TrialConfig
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("bench", help="measure trial speed and physics fidelity",
+    p = sub.add_parser("bench", help=help_of("bench"),
                        description="Measure, for each robot: the median wall time of a trial "
                                    "on one core, the same physics steps bare in C, their "
                                    "ratio, trials per second with 1 and 2 workers, and the "

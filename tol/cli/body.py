@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from tol.body import build_body, frame_of_reference
+from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, add_set_option, configured, print_json
 from tol.core.writing import PICTURE_SUFFIXES, output_file
 from tol.genome.io import load_genome
@@ -14,7 +15,7 @@ GENOME_HELP = "genome file (.json or Revolve .yaml) or a shipped genome's name (
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    body = sub.add_parser("body", help="inspect, convert, export and picture genomes",
+    body = sub.add_parser("body", help=help_of("body"),
                           description="Inspect, convert, export and picture genomes.")
     cmds = body.add_subparsers(dest="body_command", required=True, metavar="COMMAND")
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from tol.cli.commands import help_of
 from tol.cli.common import (
     EXECUTION_FLAGS,
     add_accept_option,
@@ -24,7 +25,7 @@ FLAGS = EXECUTION_FLAGS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("compare", help="compare learners over robots and seeds",
+    p = sub.add_parser("compare", help=help_of("compare"),
                        description="Run (or continue) the comparison of learners a comparison "
                                    "file names (the paper's: the BEA, BO, the ES and CMA-ES) "
                                    "and write its table (Markdown, CSV), rank tests and one "

@@ -5,11 +5,12 @@ from __future__ import annotations
 import argparse
 import sys
 
+from tol.cli.commands import help_of
 from tol.lab.kinds import KIND_TABLES
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("config", help="print a file resolved, or the template of one",
+    p = sub.add_parser("config", help=help_of("config"),
                        description="Print an experiment, comparison or study file as TOML "
                                    "with every default filled in (feeding the output back in "
                                    "prints the same), or with --defaults the default file of "

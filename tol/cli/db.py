@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from tol.cli.commands import help_of
 from tol.cli.common import (
     add_accept_option,
     add_database,
@@ -15,11 +16,11 @@ from tol.core.errors import InputError
 from tol.core.places import EXPORT_FOLDER
 from tol.core.writing import FIGURE_SUFFIXES, output_file
 from tol.db.export import FORMATS
-from tol.lab.analysis.queries import BEST_N
+from tol.lab.analysis import BEST_N
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("db", help="query a lineage database",
+    p = sub.add_parser("db", help=help_of("db"),
                        description="Query an evolution database: per-generation summaries, "
                                    "an individual's ancestry, the best individuals.")
     cmds = p.add_subparsers(dest="db_command", required=True, metavar="COMMAND")

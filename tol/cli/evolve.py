@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from tol.cli.commands import help_of
 from tol.cli.common import (
     EXECUTION_FLAGS,
     add_accept_option,
@@ -24,7 +25,7 @@ FLAGS = {"--generations": "generations", "--mode": "selection.mode", "--budget":
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("evolve", help="run an evolution experiment (the main job)",
+    p = sub.add_parser("evolve", help=help_of("evolve"),
                        description="Evolve bodies and brains: every newborn learns to walk "
                                    "(BEA by default), the fittest mate. Everything goes to "
                                    "the lineage database; --resume continues a killed run.")

@@ -7,6 +7,7 @@ import argparse
 import shlex
 import sys
 
+from tol.cli.commands import help_of
 from tol.cli.common import (
     add_accept_option,
     add_json_option,
@@ -23,7 +24,6 @@ from tol.execution.base import ExecutionConfig
 from tol.genome.io import load_genome
 from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
-from tol.learn.registry import learner_names
 
 # The options that set the learning run's configuration, and the keys they set.
 RUN_FLAGS = {"--algorithm": "learning.algorithm", "--budget": "learning.budget",
@@ -33,9 +33,7 @@ RUN_FLAGS = {"--algorithm": "learning.algorithm", "--budget": "learning.budget",
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    names = ", ".join(n.upper() for n in learner_names())
-    p = sub.add_parser("learn", help=f"learn a controller ({names} or your own), storing "
-                                     "every trial",
+    p = sub.add_parser("learn", help=help_of("learn"),
                        description="Learn CPG weights for the world's task with the "
                                    "Bayesian-Evolutionary Algorithm, its baselines or a "
                                    "learner of your own (--algorithm module:Class). Every "

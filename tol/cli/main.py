@@ -3,44 +3,43 @@
 from __future__ import annotations
 
 import errno
+import importlib
 import os
 import signal
 import sys
 
 from tol import __version__
-from tol.cli import (
-    bench,
-    body,
-    compare,
-    config,
-    db,
-    evolve,
-    learn,
-    report,
-    scenario,
-    study,
-    trial,
-    view,
-    vision,
-)
+from tol.cli.commands import COMMANDS
 from tol.cli.common import Parser
 from tol.core.errors import InputError, MachineError
 from tol.core.settings import SETTINGS_VARIABLE
 from tol.core.streams import Redacting, printable_output
 
-COMMANDS = [body, trial, view, learn, compare, evolve, study, config, db, report, scenario,
-            vision, bench]
 
-
-def build_parser() -> Parser:
+def build_parser(only: str | None = None) -> Parser:
+    """The command line; with ``only`` (a command's name, or "" for none) every other
+    command is a name and its line of help, its module not loaded: ``tol CMD`` loads CMD's
+    alone, ``tol --help`` none."""
     parser = Parser(prog="tol", description="The Triangle of Life: modular robots that evolve "
                     "in body and brain and learn to walk towards a target.")
     parser.add_argument("--version", action="version", version=f"tol {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
                                 parser_class=Parser)
-    for module in COMMANDS:
-        module.register(sub)
+    wanted = None if only is None else COMMANDS[only][0] if only else ""
+    for name, (module, help) in COMMANDS.items():  # in the table's order
+        if name in sub.choices:  # a module that builds several commands built this one
+            continue
+        if wanted is None or module == wanted:
+            importlib.import_module(module).register(sub)
+        else:
+            sub.add_parser(name, help=help)
     return parser
+
+
+def _command_named(argv: list[str]) -> str:
+    """The command the arguments name (their first word that is not an option), or ""."""
+    first = next((word for word in argv if not word.startswith("-")), "")
+    return first if first in COMMANDS else ""
 
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
@@ -100,7 +99,8 @@ def _run(argv: list[str] | None) -> int:
 
 
 def _command(argv: list[str] | None) -> int:
-    args = build_parser().parse_args(argv)
+    words = sys.argv[1:] if argv is None else argv
+    args = build_parser(_command_named(words)).parse_args(argv)
     try:
         if os.environ.get(SETTINGS_VARIABLE) and getattr(args, "takes_settings", False):
             from tol.lab.settings_files import environment_note

@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
+from tol.cli.commands import help_of
 from tol.cli.common import add_database, add_experiment_option
-from tol.lab.analysis.queries import BEST_N
+from tol.lab.analysis import BEST_N
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("report", help="an experiment as a web page (index.html and its files)",
+    p = sub.add_parser("report", help=help_of("report"),
                        description="Write DIR/index.html and its files for an experiment: "
                                    "settings, fitness and diversity per generation, the best "
                                    "bodies with their 3-D replays, the champion's ancestry, "

@@ -8,6 +8,7 @@ import sys
 
 from tol.brain.steering import BETA_DEG
 from tol.cli.body import add_world_options, world_of
+from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, add_setting, configured, print_json
 from tol.core.errors import InputError
 from tol.core.places import DEFAULT_DATABASE
@@ -22,7 +23,7 @@ FLAGS = {"--distance": "distance", "--reps": "reps", "--duration": "duration",
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("scenario", help="the paper's test scenarios for a learned controller",
+    p = sub.add_parser("scenario", help=help_of("scenario"),
                        description="Run a learned controller, unchanged, in one of the "
                                    "paper's scenarios: 'fixed' (a red cylinder left, ahead or "
                                    "right), 'moving' (a wheeled robot that drives right, then "

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from tol.cli.commands import help_of
 from tol.cli.common import (
     EXECUTION_FLAGS,
     add_accept_option,
@@ -23,7 +24,7 @@ FLAGS = EXECUTION_FLAGS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("study", help="run experiment files over seeds and compare them",
+    p = sub.add_parser("study", help=help_of("study"),
                        description="Run (or continue) every experiment file of a study "
                                    "for every seed, then write a table and figures per "
                                    "generation: best and mean fitness, the learning delta, "

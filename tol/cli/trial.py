@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 
+from tol.cli.commands import help_of
 from tol.cli.common import (
     add_accept_option,
     add_json_option,
@@ -43,7 +44,7 @@ def add_controller_args(p: argparse.ArgumentParser) -> None:
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    p = sub.add_parser("simulate", help="run one trial and print its fitness",
+    p = sub.add_parser("simulate", help=help_of("simulate"),
                        description="Run one open-loop trial of a controller and score it "
                                    "with the directed-locomotion fitness.")
     add_controller_args(p)
@@ -52,7 +53,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_accept_option(p)
     p.set_defaults(func=simulate)
 
-    p = sub.add_parser("render", help="write a video of one trial, or its gait in a picture",
+    p = sub.add_parser("render", help=help_of("render"),
                        description="Run one trial and write a video from a camera that "
                                    "follows the robot, or (RUN.png) a strip of frames at "
                                    "even moments of the trial: the gait in one picture.")

@@ -6,6 +6,7 @@ import argparse
 import shlex
 import sys
 
+from tol.cli.commands import help_of
 from tol.cli.common import add_accept_option
 from tol.cli.trial import add_controller_args, controller
 from tol.core.errors import InputError
@@ -15,7 +16,7 @@ from tol.view import DEFAULT_FPS, MAX_FPS
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
-        "view", help="watch a trial in 3-D: MuJoCo's viewer, or a page for any browser",
+        "view", help=help_of("view"),
         description="Replay a controller's trial (the very rollout that was scored) and "
                     "watch it: in MuJoCo's viewer where there is a display (R starts it "
                     "again), else, or with --html, as a self-contained 3-D page that plays, "

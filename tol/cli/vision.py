@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 
+from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, print_json
 from tol.core.errors import InputError
 from tol.core.settings import check_seed
@@ -16,7 +17,7 @@ MAX_SCENES = 100_000
 def register(sub: argparse._SubParsersAction) -> None:
     from tol.vision.train import EVAL_SCENES, MODEL_PATH, TRAIN_SCENES
 
-    vision = sub.add_parser("vision", help="train and evaluate the robot camera's detectors",
+    vision = sub.add_parser("vision", help=help_of("vision"),
                             description="Train and evaluate the robot camera's detectors "
                                         "(colour ROIs, HOG, linear SVM per kind).")
     cmds = vision.add_subparsers(dest="vision_command", required=True, metavar="COMMAND")

@@ -2,6 +2,8 @@
 
 from tol.core.lazy import exports
 
+BEST_N = 5  # how many of the best a query returns unless asked (here: help reads it light)
+
 _EXPORTS = {name: "tol.lab.analysis.queries" for name in
             ("best", "body_traits", "fitness_by_generation", "learning_delta", "lineage",
              "render_tree", "summary")}

@@ -25,6 +25,7 @@ from tol.db.models import (
 )
 from tol.db.rows import experiment_id, find_individual, stored_id
 from tol.db.session import Database
+from tol.lab.analysis import BEST_N
 from tol.sim.world import TERRAINS, terrain_tables
 from tol.trial.config import WorldConfig
 from tol.trial.result import FAILED_FITNESS
@@ -191,7 +192,6 @@ def render_tree(tree: dict[str, Any], unicode: bool | None = None) -> str:
     return "\n".join(lines)
 
 
-BEST_N = 5  # how many of the best a query returns unless asked
 
 
 def best(db: Database, n: int = BEST_N, experiment: int | None = None,
