@@ -406,3 +406,13 @@ def test_tol_set_shrinks_every_command_over_files_and_flags_and_is_stored(tmp_pa
     monkeypatch.setenv("TOL_SET", "learning.budget=-3")
     with pytest.raises(InputError, match=r"quick\.toml: TOL_SET learning\.budget"):
         load_experiment(ROOT / "experiments" / "quick.toml")
+
+
+def test_a_command_printed_to_go_on_carries_the_tol_set_it_ran_under(monkeypatch, capsys):
+    from tol.cli.common import interrupted
+
+    monkeypatch.setenv("TOL_SET", "study.seeds=[1]")
+    monkeypatch.setattr("sys.argv", ["tol", "study", "inheritance"])
+    assert interrupted() == 130
+    assert capsys.readouterr().err == \
+        "interrupted: continue with TOL_SET='study.seeds=[1]' tol study inheritance\n"

@@ -13,6 +13,7 @@ from tol.core.settings import (
     MAX_INTEGER,
     ConfigError,
     N,
+    as_run,
     choices,
     default_of,
     field_of,
@@ -213,7 +214,7 @@ def interrupted(*extra: str) -> int:
     """Say that a long command stopped and the command that goes on (this one, with
     ``extra`` arguments); returns the exit status of an interrupt."""
     again = ["tol", *sys.argv[1:], *(a for a in extra if a not in sys.argv)]
-    sys.stderr.write(f"interrupted: continue with {shlex.join(again)}\n")
+    sys.stderr.write(f"interrupted: continue with {as_run(shlex.join(again))}\n")
     return 130
 
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 import hashlib
 import os
 import platform
-import shlex
 import site
 import sys
 import sysconfig
@@ -32,7 +31,7 @@ from types import ModuleType
 from typing import Any
 
 from tol.core.errors import InputError
-from tol.core.settings import SETTINGS_VARIABLE
+from tol.core.settings import as_run
 
 PACKAGES = ("tol", "mujoco", "numpy", "scipy", "scikit-learn", "cma")
 
@@ -131,10 +130,7 @@ def made_by(command: str, stored: list[dict[str, str] | None] | None = None,
     and the versions; with ``stored`` (the versions each of the ``what`` behind the result
     recorded), what those were, since a report may be written later than its runs. Under
     ``TOL_SET`` the command is shown with it, since it set what ran."""
-    given = os.environ.get(SETTINGS_VARIABLE, "").strip()
-    if given:
-        command = f"{SETTINGS_VARIABLE}={shlex.quote(given)} {command}"
-    line = f"Made by `{command}` ({_listed(versions())})."
+    line = f"Made by `{as_run(command)}` ({_listed(versions())})."
     if stored is not None:
         sets = sorted({_listed(s) if s else "not recorded" for s in stored})
         line += f" Its {len(stored)} {what} recorded: {'; '.join(sets)}."

@@ -329,6 +329,13 @@ def environment_settings() -> dict[str, Any]:
     return out
 
 
+def as_run(command: str) -> str:
+    """A command as it ran: under ``TOL_SET``, with it in front, since it set what ran (a
+    printed command must do again what this one did)."""
+    given = os.environ.get(SETTINGS_VARIABLE, "").strip()
+    return f"{SETTINGS_VARIABLE}={shlex.quote(given)} {command}" if given else command
+
+
 def has_key(cls: type, dotted: str) -> bool:
     """Whether a node class has this dotted key, as a value or a table."""
     *parents, last = dotted.split(".")
