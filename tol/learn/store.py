@@ -209,6 +209,10 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
         if history:  # a resume: say so if it runs under other versions than the run's
             check_versions(run.versions, what, exact)
         if progress is not None:
+            if not history:  # a new run: what it will take, before the first trial
+                progress.note("estimate: " + trial_estimate(
+                    lambda: [build_body(genome)], cfg.learning.trial, cfg.world,
+                    cfg.learning.budget, workers, f"{cfg.learning.trial.duration:g}-s trial"))
             progress.update(len(history))
         try:
             outcome = learn(build_body(genome), cfg, workers=workers, history=history,
@@ -228,13 +232,9 @@ def continue_run(db: Database, run_id: int, workers: int = 1,
 def run_to_budget(db: Database, run_id: int, workers: int = 1,
                   progress: Progress | None = None, exact: bool = False) -> tuple[dict, bool]:
     """Continue a stored run to its budget; (its summary, whether anything had to run)."""
-    run, genome, cfg, history = load_run(db, run_id)
+    run, _, cfg, history = load_run(db, run_id)
     complete = run.status == Status.DONE and len(history) >= cfg.learning.budget
     if not complete:
-        if progress is not None and history == []:
-            progress.note("estimate: " + trial_estimate(
-                lambda: [build_body(genome)], cfg.learning.trial, cfg.world,
-                cfg.learning.budget, workers, f"{cfg.learning.trial.duration:g}-s trial"))
         continue_run(db, run_id, workers, progress, exact)
     return run_summary(db, run_id), not complete
 
