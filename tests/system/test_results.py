@@ -17,7 +17,8 @@ PACKED = sorted((ROOT / "experiments" / "results").glob("*/*.db.gz"))
 
 def test_the_studies_with_figures_ship_their_databases():
     assert {p.parent.name for p in PACKED} >= {"bea_vs_bo_vs_ea", "terrain",
-                                               "quality_diversity", "lamarck_vs_darwin"}
+                                               "quality_diversity", "lamarck_vs_darwin",
+                                               "inheritance"}
 
 
 @pytest.mark.slow
