@@ -154,6 +154,12 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
 
 
 
+def newborn_count(exp: ExperimentConfig) -> int:
+    """How many newborns an experiment makes: generation 0, then its offspring per
+    generation (each learns for ``learning.budget`` trials)."""
+    return exp.population.size + exp.generations * exp.population.offspring
+
+
 def plan(exp: ExperimentConfig) -> str:
     """What an experiment will do, in words: ``tol evolve`` says it before it starts, and
     the pages that describe the shipped experiments quote it (a test keeps them equal)."""

@@ -30,7 +30,7 @@ from tol.db.session import Database, open_database
 from tol.evolution.archive import elites
 from tol.evolution.asynchronous import evolve_asynchronously
 from tol.evolution.births import Newborn, initial_newborns, job_of, offspring
-from tol.evolution.experiment import ExperimentConfig, plan
+from tol.evolution.experiment import ExperimentConfig, newborn_count, plan
 from tol.evolution.infancy import InfancyJob, InfancyResult, learn_newborn
 from tol.evolution.rescore import rescore, world_changed
 from tol.evolution.results import Pace, describe, settle
@@ -169,7 +169,7 @@ def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executo
             log: Callable[[str], None], learner: Callable[[InfancyJob], InfancyResult]
             ) -> None:
     failures: Counter = Counter()
-    pace = Pace(exp.population.size + exp.generations * exp.population.offspring,
+    pace = Pace(newborn_count(exp),
                 exp.learning.budget)
     try:
         if last < 0:

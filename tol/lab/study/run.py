@@ -18,7 +18,7 @@ from tol.core.writing import writable_output
 from tol.db.models import Experiment, Status
 from tol.db.session import Database, open_database
 from tol.evolution.births import initial_newborns
-from tol.evolution.experiment import ExperimentConfig
+from tol.evolution.experiment import ExperimentConfig, newborn_count
 from tol.evolution.loop import evolve, first_estimate
 from tol.evolution.store import check_code
 from tol.execution.engines import make_executor
@@ -56,8 +56,7 @@ def run_study(cfg: StudyConfig, arms: list[Arm], log: Callable[[str], None] = pr
 
         if jobs:
             exps = [job.task[0] for job in jobs]
-            trials = sum((e.population.size + e.generations * e.population.offspring)
-                         * e.learning.budget for e in exps)
+            trials = sum(newborn_count(e) * e.learning.budget for e in exps)
             log(first_estimate(exps[0], initial_newborns(exps[0])[0], trials,
                                executor.workers, bound="at most "))
         run_grid(jobs, work, log, "experiments", stored=stored, announce=True)
