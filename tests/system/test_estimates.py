@@ -7,6 +7,7 @@ import re
 
 from tests.cli import tiny_experiment, tol
 from tol.core.progress import estimate
+from tol.vision.train import load_model
 
 ESTIMATE = re.compile(r"estimate: (at most )?about (\d+):(\d\d) of simulation for (\d+) trials "
                       r"on (\d+) workers? \(one .* took (\d+\.\d\d) s here just now")
@@ -92,3 +93,24 @@ def test_a_part_that_fails_leaves_the_estimate_to_the_pace():
 
     assert trial_estimate(broken, TrialConfig(), None, 10, 1, "x") == \
         "none before the first trial (RuntimeError: my brain is not ready)"
+
+
+def test_vision_training_and_evaluation_say_their_scenes_and_time_before_they_start(tmp_path):
+    """Timed on scenes of a stream of their own, so the model is the one the seed gives."""
+    scene_estimate = (r"estimate: about \d+:\d\d for 4 scenes \((\d\.\d{3}) s each, from 6 "
+                      r"just now after one to warm up")
+    model = tmp_path / "m.npz"
+    run = tol("vision", "train", "--n", "2", "-o", model)
+    assert run.code == 0, run.err
+    lines = run.err.splitlines()
+    assert re.match(scene_estimate + "; fitting the SVMs comes on top\\)$", lines[0]), lines
+    assert lines[1].startswith("rendering scenes 1/4 target, 0:00 so far")
+    again = tmp_path / "again.npz"
+    assert tol("vision", "train", "--n", "2", "-o", again, "--json").code == 0
+    a, b = load_model(model).classifiers, load_model(again).classifiers
+    assert set(a) == set(b) == {"target", "robot"}
+    assert all((a[k].weights == b[k].weights).all() and a[k].bias == b[k].bias for k in a)
+    run = tol("vision", "eval", "--n", "2", "--model", model)
+    assert run.code == 0, run.err
+    assert re.match(scene_estimate + "\\)$", run.err.splitlines()[0]), run.err
+    assert "detecting on scenes 4/4 robot" in run.err

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import cv2
 import numpy as np
@@ -123,4 +124,9 @@ def test_bench_ranks_learned_gaits_against_the_reference(tmp_path):
     assert 0 <= learned["largest_rank_change"] < 10 and "largest_rank_change" in random
     text = tol("bench", "gecko7", "--duration", "1", "--reps", "1", "--learned", db)
     assert "on 10 learned gaits (largest rank change" in text.out
+    first = text.err.splitlines()[0]  # before any robot: the work and its time
+    assert re.match(r"estimate: about \d+:\d\d for 1 robot: each 1 timed trials, 5 pairs of "
+                    r"16 on 1 and 2 workers, 20 random controllers and the learned gaits under "
+                    r"both physics \(a reference trial took \d+\.\d times as long\); one 1-s "
+                    r"trial took \d\.\d\d s here just now$", first), first
     assert_refused(tol("bench", "gecko7", "--learned", db, "--no-fidelity"), "--learned")

@@ -241,6 +241,7 @@ def test_cli_train_shows_progress_and_writes_the_model(tmp_path):
     run = tol("vision", "train", "--n", "10", "--kind", "target", "-o", tmp_path / "m.npz")
     assert run.code == 0, run.err
     lines = [x for x in run.err.replace("\r", "\n").splitlines() if x.strip()]
-    assert lines and all(x.startswith("rendering scenes ") for x in lines)
+    assert lines[0].startswith("estimate: ")  # tests/system/test_estimates.py reads it
+    assert all(x.startswith("rendering scenes ") for x in lines[1:])
     assert lines[-1].startswith("rendering scenes 10/10")  # a line every tenth off a terminal
     assert (tmp_path / "m.npz").is_file() and "wrote" in run.out

@@ -9,7 +9,8 @@ from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, add_setting, configured, print_json
 from tol.core.errors import InputError
 from tol.genome.io import SEED_ROBOTS, load_genome
-from tol.lab.bench import REPS
+from tol.lab.bench import CONTROLLERS, PER_RUN, REPS
+from tol.sim.physics import REFERENCE_PHYSICS
 from tol.trial.config import TrialConfig
 
 
@@ -18,8 +19,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                        description="Measure, for each robot: the median wall time of a trial "
                                    "on one core, the same physics steps bare in C, their "
                                    "ratio, trials per second with 1 and 2 workers, and the "
-                                   "Spearman correlation of 20 random controllers' fitness "
-                                   "against the fine reference (0.001 s, RK4).")
+                                   f"Spearman correlation of {CONTROLLERS} random "
+                                   "controllers' fitness against the fine reference "
+                                   f"({REFERENCE_PHYSICS.timestep:g} s, "
+                                   f"{REFERENCE_PHYSICS.integrator}). It prints an estimate "
+                                   "before it starts.")
     p.add_argument("genomes", nargs="*", metavar="GENOME",
                    help="robots to measure (default: spider9 gecko7 babyA)")
     add_setting(p, "--duration", TrialConfig, "duration", metavar="S")
@@ -29,7 +33,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="skip the fidelity measurement (the slow part)")
     p.add_argument("--learned", metavar="DB", default=None,
                    help="also rank the gaits the learning runs of this database found "
-                        "(five trials of each run, over its range of fitness) against the "
+                        f"({PER_RUN} trials of each run, over its range of fitness) against the "
                         "reference: the fidelity that matters for learning")
     add_json_option(p)
     p.set_defaults(func=bench)

@@ -27,8 +27,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Render training scenes from the project's worlds (the seed decides "
                     "everything: the same seed gives the same model) and fit one linear "
                     f"SVM per kind. Write the model to -o FILE.npz, or with --install "
-                    f"replace the shipped model ({MODEL_PATH}). The default 1500 scenes per "
-                    "kind take about a minute on two cores.")
+                    f"replace the shipped model ({MODEL_PATH}). It prints an estimate "
+                    "before it starts.")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--n", type=int, default=TRAIN_SCENES, metavar="SCENES",
                    help=f"training scenes per kind (default {TRAIN_SCENES})")
@@ -45,7 +45,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         "eval", help="precision, recall and angle error on held-out renders",
         description="Detect on held-out renders (a stream the training never draws from) "
                     "and print, per kind, precision, recall and the absolute angle error "
-                    "in degrees (median and 90th percentile, overall and within 3 m).")
+                    "in degrees (median and 90th percentile, overall and within 3 m). It "
+                    "prints an estimate before it starts.")
     p.add_argument("--model", metavar="FILE.npz",
                    help="the model to evaluate (default: the shipped one)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
@@ -98,8 +99,12 @@ def evaluate(args: argparse.Namespace) -> None:
     from tol.vision.train import evaluate as measure
 
     kinds = _check(args)
+    from tol.core.progress import Progress
+
     model = load_model(args.model)
-    result = measure(model, args.seed, args.n, kinds)
+    result = measure(model, args.seed, args.n, kinds,
+                     progress=Progress(args.n * len(kinds), "detecting on scenes",
+                                       enabled=not args.json))
     result["model"] = str(args.model or MODEL_PATH)
     if args.json:
         print_json(result)

@@ -55,6 +55,11 @@ class Progress:
             self.stream.write(line + "\n")
             self.stream.flush()
 
+    def restart(self) -> None:
+        """Start the clock again, once the set-up is done: the time left is then the
+        work's own pace."""
+        self.start = time.perf_counter()
+
     def close(self) -> None:
         if self.enabled and self.tty:
             self.stream.write("\n")

@@ -18,6 +18,7 @@ from tol.body.layout import Body
 from tol.core.progress import clock, time_left
 from tol.core.provenance import machine
 from tol.core.settings import to_dict
+from tol.core.text import counted
 from tol.sim.physics import REFERENCE_PHYSICS, Physics
 from tol.trial.config import TrialConfig
 
@@ -26,6 +27,9 @@ if TYPE_CHECKING:
 
 
 REPS = 9  # trials timed per robot; the median is reported
+BATCH, PAIRS = 16, 5  # throughput: a batch of trials timed on 1 and 2 workers, PAIRS times
+CONTROLLERS = 20  # random controllers ranked under both physics
+PER_RUN = 5  # learned gaits taken from each learning run, over its range of fitness
 
 
 def trial_speed(body: Body, config: TrialConfig, reps: int = REPS,
@@ -64,7 +68,7 @@ def trial_speed(body: Body, config: TrialConfig, reps: int = REPS,
             "microseconds_per_step": 1e6 * t_bare / steps}
 
 
-def throughput(body: Body, config: TrialConfig, batch: int = 16, pairs: int = 5,
+def throughput(body: Body, config: TrialConfig, batch: int = BATCH, pairs: int = PAIRS,
                seed: int = 1) -> dict[str, float]:
     """Trials per second with 1 and 2 worker threads, and the speedup.
 
@@ -88,7 +92,7 @@ def throughput(body: Body, config: TrialConfig, batch: int = 16, pairs: int = 5,
             "speedup_2_workers": statistics.median(ratios)}
 
 
-def fidelity(body: Body, config: TrialConfig, n: int = 20, seed: int = 12345,
+def fidelity(body: Body, config: TrialConfig, n: int = CONTROLLERS, seed: int = 12345,
              reference: Physics = REFERENCE_PHYSICS, workers: int = 1) -> dict[str, Any]:
     """Spearman correlation of the fitness of ``n`` random controllers: default vs fine.
     Random controllers barely move, so this says little about the gaits learning finds:
@@ -117,7 +121,7 @@ def ranking(body: Body, config: TrialConfig, params: np.ndarray,
             "fitness_default": fast.tolist(), "fitness_reference": fine.tolist()}
 
 
-def learned_controllers(db: Database, body: Body, per_run: int = 5) -> np.ndarray:
+def learned_controllers(db: Database, body: Body, per_run: int = PER_RUN) -> np.ndarray:
     """Controllers that walk, spread over the range of fitness: from every finished
     learning run of this body (by its modules) in ``db``, the trials at ``per_run`` evenly
     spaced ranks of its fitness, the best included."""
@@ -140,15 +144,46 @@ def learned_controllers(db: Database, body: Body, per_run: int = 5) -> np.ndarra
     return np.unique(np.array(picked, dtype=float), axis=0) if picked else np.empty((0, 0))
 
 
-def fidelity_learned(body: Body, config: TrialConfig, db: Database,
+def fidelity_learned(body: Body, config: TrialConfig, params: np.ndarray, db: Database,
                      reference: Physics = REFERENCE_PHYSICS, workers: int = 1
                      ) -> dict[str, Any] | None:
-    """The ranking of learned gaits (:func:`learned_controllers`) against the reference;
-    None where the database holds fewer than three of this body's."""
-    params = learned_controllers(db, body)
+    """The ranking of these learned gaits (:func:`learned_controllers` of ``db``) against
+    the reference; None for fewer than three."""
     if len(params) < 3:
         return None
     return {**ranking(body, config, params, reference, workers), "database": str(db.url)}
+
+
+def bench_estimate(bodies: dict[str, Body], config: TrialConfig, reps: int,
+                   with_fidelity: bool, learned: dict[str, np.ndarray]) -> str:
+    """What ``tol bench`` will do and about how long it takes, before it starts: its trials
+    per robot at the time one trial of that robot just took here, and the reference's
+    trials at the time one took on the first robot. The throughput and fidelity trials run
+    on two threads, counted here as half their time each."""
+    from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
+    from tol.trial.run import seconds_per_trial
+
+    seconds = {name: seconds_per_trial(body, config) for name, body in bodies.items()}
+    first = next(iter(bodies))
+    ratio = 0.0
+    if with_fidelity:  # one reference trial, set-up included: it is small beside the trial
+        ev = Evaluator(bodies[first], replace(config, physics=REFERENCE_PHYSICS))
+        start = time.perf_counter()
+        ev.evaluate(np.random.default_rng(0).random((1, ev.n_params)))
+        ratio = (time.perf_counter() - start) / seconds[first]
+    timed = 1 + 2 * reps  # a warm-up, then each trial and its bare physics
+    paired = 2 + PAIRS * BATCH * 1.5  # warm-ups, then a batch on 1 and on 2 threads
+    total = 0.0
+    for name, t in seconds.items():
+        ranked = (CONTROLLERS + len(learned.get(name, ()))) if with_fidelity else 0
+        total += t * (timed + paired + ranked * (1 + ratio) / 2)
+    ranks = (f", {CONTROLLERS} random controllers{' and the learned gaits' if learned else ''}"
+             f" under both physics (a reference trial took {ratio:.1f} times as long)"
+             if with_fidelity else "")
+    return (f"estimate: about {clock(total)} for {counted(len(bodies), 'robot')}: each "
+            f"{reps} timed trials, {PAIRS} pairs of {BATCH} on 1 and 2 workers{ranks}; one "
+            f"{config.duration:g}-s trial took {statistics.mean(seconds.values()):.2f} s here "
+            "just now")
 
 
 def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
@@ -156,12 +191,15 @@ def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
               learned: Database | None = None,
               log: Callable[[str], None] = lambda line: None) -> dict[str, Any]:
     """Everything ``tol bench`` reports, per robot; with ``learned``, the ranking of the
-    gaits its learning runs found too. ``log`` hears each robot as it starts, with the
-    time left at the pace of those before."""
+    gaits its learning runs found too. ``log`` hears the estimate first, then each robot as
+    it starts, with the time left at the pace of those before."""
     config = config or TrialConfig()
     out: dict[str, Any] = {"machine": machine(), "physics": to_dict(config.physics),
                            "duration": config.duration, "control_hz": config.control_hz,
                            "robots": {}}
+    gaits = ({name: learned_controllers(learned, body) for name, body in bodies.items()}
+             if learned is not None and with_fidelity else {})
+    log(bench_estimate(bodies, config, reps, with_fidelity, gaits))
     start = time.perf_counter()
     for k, (name, body) in enumerate(bodies.items()):
         elapsed = time.perf_counter() - start
@@ -172,6 +210,7 @@ def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
         if with_fidelity:
             row["fidelity"] = fidelity(body, config, workers=2)
             if learned is not None:
-                row["fidelity_learned"] = fidelity_learned(body, config, learned, workers=2)
+                row["fidelity_learned"] = fidelity_learned(body, config, gaits[name], learned,
+                                                           workers=2)
         out["robots"][name] = row
     return out

@@ -49,7 +49,7 @@ from tol.vision.detect import Box
 
 GENOMES = SEED_ROBOTS
 OBSERVER = "babyA"
-SPLITS = {"train": 0, "heldout": 1}
+SPLITS = {"train": 0, "heldout": 1, "probe": 2}  # probe: only timed, for estimates
 KIND_STREAM = {"target": 11, "robot": 12}
 PARK_Z = -5.0  # unused objects wait under the floor
 POSITIVE_SHARE = 0.7

@@ -20,7 +20,7 @@ from __future__ import annotations
 import json
 import time
 import zipfile
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from tol.core.errors import InputError
-from tol.core.progress import Progress
+from tol.core.progress import Progress, clock
 from tol.core.writing import atomic_path
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH
 from tol.vision.detect import (
@@ -53,6 +53,7 @@ EVAL_SCENES = 600  # per kind
 C = 0.5  # SVM regularisation: HOG vectors are block-normalised, no scaling is needed
 POSITIVE_IOU, NEGATIVE_IOU, MATCH_IOU = 0.5, 0.3, 0.5
 NEAR = 3.0  # m: "within 3 m" in the evaluation
+PROBE = 3  # scenes per kind timed for the estimate, from a stream of their own
 
 
 @dataclass
@@ -137,6 +138,9 @@ def train(seed: int = 0, n_scenes: int = TRAIN_SCENES, kinds: tuple[str, ...] = 
     model = VisionModel(params or DetectorParams(), {})
     counts = {}
     try:
+        if progress is not None:
+            _say_estimate(progress, world, kinds, seed, n_scenes, "fitting the SVMs",
+                          lambda kind, s: gather(model, kind, [s], np.random.default_rng(0)))
         for done, kind in enumerate(kinds):
             rng = np.random.default_rng([seed, 7, KINDS.index(kind)])
             drawn = scenes(world, kind, n_scenes, seed, "train")
@@ -161,6 +165,27 @@ def train(seed: int = 0, n_scenes: int = TRAIN_SCENES, kinds: tuple[str, ...] = 
     return model
 
 
+def _say_estimate(progress: Progress, world: VisionWorld, kinds: tuple[str, ...], seed: int,
+                  n_scenes: int, after: str, work: Callable[[str, Scene], object]) -> None:
+    """Before the scenes: how many, and about how long at the time ``PROBE`` scenes of
+    each kind just took here with the same work (from a stream that training and
+    evaluation never draw from); the progress clock then starts with the work."""
+    from tol.vision.dataset import scenes
+
+    warm = next(scenes(world, kinds[0], 1, seed, "probe"))  # the first render sets up GL
+    work(kinds[0], warm)
+    start = time.perf_counter()
+    for kind in kinds:
+        for s in scenes(world, kind, PROBE, seed, "probe"):
+            work(kind, s)
+    each = (time.perf_counter() - start) / (PROBE * len(kinds))
+    total = n_scenes * len(kinds)
+    more = f"; {after} comes on top" if after else ""
+    progress.note(f"estimate: about {clock(total * each)} for {total} scenes ({each:.3f} s "
+                  f"each, from {PROBE * len(kinds)} just now after one to warm up{more})")
+    progress.restart()
+
+
 def _counted(items: Iterable, progress: Progress, before: int, note: str) -> Iterator:
     for k, item in enumerate(items, 1):
         yield item
@@ -168,13 +193,15 @@ def _counted(items: Iterable, progress: Progress, before: int, note: str) -> Ite
 
 
 def evaluate(model: VisionModel, seed: int = 0, n_scenes: int = EVAL_SCENES,
-             kinds: tuple[str, ...] = KINDS, world: VisionWorld | None = None) -> dict:
+             kinds: tuple[str, ...] = KINDS, world: VisionWorld | None = None,
+             progress: Progress | None = None) -> dict:
     """Precision, recall and angle error per kind on held-out renders.
 
     A detection is correct when it matches the positive's ground-truth box with
     IoU >= 0.5 (:func:`match`). Precision counts every accepted detection; recall counts the scenes
     with a positive where some detection was correct. The angle error is that of the
     best detection (what the sensor returns), over the positive scenes with any.
+    ``progress`` counts the scenes.
     """
     from tol.vision.dataset import make_world, scenes
     own = world is None
@@ -184,8 +211,13 @@ def evaluate(model: VisionModel, seed: int = 0, n_scenes: int = EVAL_SCENES,
         for kind in kinds:
             if kind not in model.classifiers:
                 raise InputError(f"the model has no classifier for {kind!r}")
-            out[kind] = _evaluate_kind(model, kind, scenes(world, kind, n_scenes, seed,
-                                                           "heldout"))
+        if progress is not None:
+            _say_estimate(progress, world, kinds, seed, n_scenes, "",
+                          lambda kind, s: detect(s.image, kind, model))
+        for done, kind in enumerate(kinds):
+            drawn = scenes(world, kind, n_scenes, seed, "heldout")
+            out[kind] = _evaluate_kind(model, kind, drawn if progress is None else
+                                       _counted(drawn, progress, done * n_scenes, kind))
     finally:
         if own:
             world.close()
