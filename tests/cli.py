@@ -105,6 +105,14 @@ def one_generation(name: str, seed: int) -> str:
     return tiny_experiment(name, seed)
 
 
+# The tests' PostgreSQL database (.ci/run starts a server and sets it; CI refuses to run
+# without it, see conftest). Tests take it emptied from the ``postgres`` fixture.
+POSTGRES_URL = os.environ.get("TOL_TEST_POSTGRES_URL")
+# The xdist group of the tests that share a server (that database, or Ray's ports and
+# session folders): they run one after another on one worker (conftest).
+SERVERS = "servers"
+
+
 def empty_postgres(url: str) -> str:
     """Drop every table of the test's PostgreSQL database: each test starts from nothing."""
     from sqlalchemy import create_engine, text

@@ -43,14 +43,32 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """The release tests run only when asked for (``--release``): left out of the run,
-    not skipped, so that the suite's count says what ran."""
+    """The tests of the PostgreSQL database share it: one xdist group, run one after
+    another (with those marked so by hand, which start Ray). The release tests run only
+    when asked for (``--release``): left out of the run, not skipped, so that the suite's
+    count says what ran."""
+    from tests.cli import SERVERS
+
+    for item in items:
+        if "postgres" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group(SERVERS))
     if config.getoption("--release"):
         return
     kept = [i for i in items if i.get_closest_marker("release") is None]
     if len(kept) != len(items):
         config.hook.pytest_deselected(items=[i for i in items if i not in kept])
         items[:] = kept
+
+
+@pytest.fixture()
+def postgres() -> str:
+    """The URL of the tests' PostgreSQL database, every table dropped: each test starts
+    from nothing. Skipped where no server is at hand (CI always has one: see above)."""
+    from tests.cli import POSTGRES_URL, empty_postgres
+
+    if not POSTGRES_URL:
+        pytest.skip("no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
+    return empty_postgres(POSTGRES_URL)
 
 
 @pytest.fixture()

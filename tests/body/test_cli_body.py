@@ -78,6 +78,7 @@ def test_picture_renders_the_robot(tmp_path):
     assert blue.sum() > 200
 
 
+@pytest.mark.slow
 def test_bad_inputs_are_one_line_exit_2_and_leave_nothing(tmp_path):
     out = tmp_path / "out.json"
     assert_refused(tol("body", "info", tmp_path / "missing.json"), "no such")

@@ -54,6 +54,7 @@ workers = 1
 """
 
 
+@pytest.mark.slow
 def test_nested_settings_reach_the_learner_and_the_database(tmp_path):
     path = tmp_path / "nested.toml"
     path.write_text(NESTED)
@@ -267,6 +268,7 @@ def test_edge_values_are_one_line_refusals(tmp_path):
         override(ExperimentConfig(), {".seed": 1})
 
 
+@pytest.mark.slow
 def test_errors_name_the_flag_only_when_it_was_typed(tmp_path):
     db = tmp_path / "f.db"
     assert_refused(tol("learn", "gecko7", "--db", db, "--set", "seed=-1"), "seed: must be")
@@ -308,6 +310,7 @@ def test_a_physics_profile_is_named_in_place_of_its_table(tmp_path):
                    "'quick' (known: " + ", ".join(PHYSICS_PROFILES))
 
 
+@pytest.mark.slow
 def test_config_reads_and_templates_every_kind_of_file(tmp_path):
     from tol.lab.comparison.config import load_comparison
     from tol.lab.kinds import KIND_TABLES
@@ -368,6 +371,7 @@ def test_the_fast_profile_is_the_one_its_committed_search_qualified():
     assert PHYSICS_PROFILES["default"] == DEFAULT_PHYSICS  # the default is not the fast one
 
 
+@pytest.mark.slow
 def test_tol_set_shrinks_every_command_over_files_and_flags_and_is_stored(tmp_path,
                                                                            monkeypatch):
     """``TOL_SET`` sets its keys last, where a command's settings have them: over the file

@@ -110,6 +110,7 @@ def test_every_list_of_learners_comes_from_the_registry(tmp_path):
     assert set(CompareConfig(algorithms=names).algorithms) == set(names)
 
 
+@pytest.mark.slow
 def test_cmaes_learns_and_resumes_exactly_like_the_others(tmp_path):
     db = tmp_path / "c.db"
     whole = tol("learn", "gecko7", "--algorithm", "cmaes", "--seed", "2", "--db", db,
@@ -253,6 +254,7 @@ def test_a_task_that_changes_the_working_folder_leaves_the_outputs_where_named(t
     assert (tmp_path / "w.json").exists() and not list((tmp_path / "elsewhere").iterdir())
 
 
+@pytest.mark.slow
 def test_a_learners_changed_or_vanished_code_is_refused_on_resume(tmp_path):
     name = module(tmp_path, RANDOM_SEARCH)
     args = ["learn", "gecko7", "--algorithm", f"{name}:Search", "--db", "v.db", *SMALL]
@@ -275,6 +277,7 @@ def test_a_learners_changed_or_vanished_code_is_refused_on_resume(tmp_path):
 # -- tasks ---------------------------------------------------------------------------------
 
 
+@pytest.mark.slow
 def test_distance_is_the_displacement_whatever_the_direction(seed_bodies):
     params = np.random.default_rng(4).random((3, 13))
     directed = Evaluator(seed_bodies["gecko7"], world=WorldConfig()).evaluate(params)
@@ -303,6 +306,7 @@ def test_a_task_of_ones_own_gets_the_trajectory_and_its_parts_are_stored(tmp_pat
         assert set(json.loads(parts)) == {"north"} and displacement >= abs(fitness) - 1e-12
 
 
+@pytest.mark.slow
 def test_a_task_that_takes_the_record_sees_every_hinge_and_costs_the_others_nothing(
         tmp_path, seed_bodies):
     name = module(tmp_path, """
@@ -333,6 +337,7 @@ def test_a_task_that_takes_the_record_sees_every_hinge_and_costs_the_others_noth
         assert r.value == pytest.approx(r.displacement / (1 + r.score["energy"]), rel=1e-12)
 
 
+@pytest.mark.slow
 def test_a_task_that_takes_the_ground_contacts_sees_each_module_and_changes_no_physics(
         tmp_path, seed_bodies):
     name = module(tmp_path, """
@@ -606,6 +611,7 @@ def test_an_experiment_whose_newborns_all_fail_is_one_line_and_stored_as_failed(
     assert stored(tmp_path / "d.db", "SELECT status FROM experiments") == [("failed",)]
 
 
+@pytest.mark.slow
 def test_an_execution_engine_of_ones_own_runs_the_jobs_and_a_bad_one_is_one_line(tmp_path):
     """The executor is a part too (a GPU batch engine would be one): found by name, made
     before anything is stored, and what it gives must run jobs."""

@@ -48,6 +48,7 @@ def task_with_helper(folder: Path) -> tuple[str, str]:
     return f"{task}:far", helper
 
 
+@pytest.mark.slow
 def test_a_helper_module_of_a_task_is_recorded_and_its_edit_refused_on_resume(tmp_path):
     task, helper = task_with_helper(tmp_path)
     args = ["learn", "gecko7", "--set", f"world.task={task}", "--db", "h.db", *SMALL]
@@ -64,6 +65,7 @@ def test_a_helper_module_of_a_task_is_recorded_and_its_edit_refused_on_resume(tm
                    f"helper module {helper}", "has changed since")
 
 
+@pytest.mark.slow
 def test_a_scheduled_worlds_terrain_is_recorded_and_checked_on_resume(tmp_path):
     terrain = module(tmp_path, """
         def bumps(spec, seed):
@@ -132,6 +134,7 @@ SEARCH = """
     """
 
 
+@pytest.mark.slow
 def test_a_comparison_never_reuses_runs_of_code_edited_since(tmp_path):
     learner = module(tmp_path, SEARCH, "learner")
     file = tmp_path / "cmp.toml"
@@ -145,6 +148,7 @@ def test_a_comparison_never_reuses_runs_of_code_edited_since(tmp_path):
                    f"{learner}:Search is not the code")
 
 
+@pytest.mark.slow
 def test_a_learned_file_replays_its_own_trial_with_no_other_flag(tmp_path):
     learned = tol("learn", "gecko7", "--db", "r.db", "-o", "w.json", "--json", *SMALL,
                   cwd=tmp_path)
@@ -160,6 +164,7 @@ def test_a_learned_file_replays_its_own_trial_with_no_other_flag(tmp_path):
     assert other["sim_seconds"] == pytest.approx(4.0) and other["stored_fitness"] is None
 
 
+@pytest.mark.slow
 def test_a_learned_file_replays_the_terrain_of_the_trial_that_scored(tmp_path):
     learned = tol("learn", "gecko7", "--db", "r.db", "-o", "w.json", "--json",
                   "--set", "world.terrain=rough", "--set", "world.resample=trial", *SMALL,
@@ -169,6 +174,7 @@ def test_a_learned_file_replays_the_terrain_of_the_trial_that_scored(tmp_path):
     assert replay["fitness"] == learned.json()["best_fitness"]
 
 
+@pytest.mark.slow
 def test_a_replay_whose_task_changed_since_is_refused(tmp_path):
     task, helper = task_with_helper(tmp_path)
     learned = tol("learn", "gecko7", "--set", f"world.task={task}", "--db", "t.db",
@@ -189,6 +195,7 @@ def test_a_replay_whose_task_changed_since_is_refused(tmp_path):
     (lambda d: d.pop("fitness"), "'fitness' is missing"),
     (lambda d: d.update(replay=[1]), "'replay' must be an object"),
 ])
+@pytest.mark.slow
 def test_a_malformed_replay_file_is_one_line(tmp_path, change, needle):
     assert tol("learn", "gecko7", "--db", "r.db", "-o", "w.json", *SMALL,
                cwd=tmp_path).code == 0
@@ -268,6 +275,7 @@ GUIDE_LEARNER = """
     """
 
 
+@pytest.mark.slow
 def test_a_learner_written_from_the_guide_learns_from_what_newborns_inherit(tmp_path):
     learner = module(tmp_path, GUIDE_LEARNER, "learner")
     file = tmp_path / "guide.toml"
@@ -298,6 +306,7 @@ HEAVY = """
     """
 
 
+@pytest.mark.slow
 def test_a_module_kind_named_in_a_file_is_recorded_read_by_every_command_and_checked(
         tmp_path):
     from tests.cli import tol_process
@@ -369,6 +378,7 @@ def test_a_comparison_gives_each_learner_of_ones_own_its_own_options(tmp_path):
                    '[learning.options."module:Class"]')
 
 
+@pytest.mark.slow
 def test_a_champion_of_a_terrain_with_options_replays_on_other_worlds(tmp_path):
     terrain = module(tmp_path, """
         def bumps(spec, seed, height=0.01):
@@ -395,6 +405,7 @@ def test_a_champion_of_a_terrain_with_options_replays_on_other_worlds(tmp_path):
     assert before == after and not (tmp_path / "b2").exists()
 
 
+@pytest.mark.slow
 def test_changed_code_accepted_on_request_is_said_recorded_and_tabled(tmp_path):
     task, helper = task_with_helper(tmp_path)
     args = ["learn", "gecko7", "--set", f"world.task={task}", "--db", "a.db", *SMALL]
@@ -440,6 +451,7 @@ def test_no_output_of_tol_holds_a_database_password(tmp_path):
         '{"db": "postgresql://u:***@h/d", "x": "a://b@c"}'
 
 
+@pytest.mark.slow
 def test_a_folder_output_never_replaces_or_deletes_files_it_did_not_write(tmp_path):
     assert tol("learn", "gecko7", "--db", "r.db", *SMALL, cwd=tmp_path).code == 0
     out = tmp_path / "tables"
@@ -464,6 +476,7 @@ def test_a_folder_output_never_replaces_or_deletes_files_it_did_not_write(tmp_pa
                    "cannot write a_file: it is a file, and tol replaces only folders")
 
 
+@pytest.mark.slow
 def test_a_study_never_reuses_experiments_of_code_edited_since_and_says_what_changed(
         tmp_path):
     from tests.cli import tiny_experiment

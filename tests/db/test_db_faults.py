@@ -73,6 +73,7 @@ def test_a_second_resume_of_a_live_run_is_refused_and_a_dead_holder_is_not(tmp_p
         learner.wait()
 
 
+@pytest.mark.slow
 @faults.AS_ROOT
 def test_reading_commands_work_on_a_read_only_medium(tmp_path, tmpfs):
     exp = tmp_path / "ro.toml"
@@ -136,6 +137,7 @@ def test_opening_a_database_keeps_the_locks_sqlite_holds_on_it(tmp_path):
     db.engine.dispose()
 
 
+@pytest.mark.slow
 def test_a_lock_held_past_the_busy_timeout_is_one_line(tmp_path):
     db = tmp_path / "busy.db"
     assert tol("learn", "gecko7", "--budget", "2", "--duration", "1", "--db", db,

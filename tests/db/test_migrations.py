@@ -4,20 +4,18 @@ the migrated schema is the one a new database gets."""
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import sqlite3
 
 import pytest
 from sqlalchemy import create_engine, inspect, text
 
-from tests.cli import ROOT, assert_refused, empty_postgres, tol
+from tests.cli import ROOT, assert_refused, tol
 from tol.db.migrations import SCHEMA_VERSION
 from tol.db.session import open_database
 
 SCHEMA1 = ROOT / "tests" / "data" / "schema1.db"  # written by tol 0.1.0 before migrations
 SCHEMA1_EXPERIMENT = ROOT / "tests" / "data" / "schema1.toml"  # the file it was run with
-PG = os.environ.get("TOL_TEST_POSTGRES_URL")
 
 
 def columns(url: str) -> dict[str, set[str]]:
@@ -90,10 +88,9 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
                        "asynchronous"), "selection.mode")
 
 
-@pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
-def test_postgres_version_1_gets_64_bit_seeds_and_the_new_columns():
-    open_database(empty_postgres(PG)).engine.dispose()
-    engine = create_engine(PG)
+def test_postgres_version_1_gets_64_bit_seeds_and_the_new_columns(postgres):
+    open_database(postgres).engine.dispose()
+    engine = create_engine(postgres)
     with engine.begin() as con:  # as tol 0.1.0 made it: 32-bit seeds, version 1
         for table in ("experiments", "learning_runs"):
             con.execute(text(f"ALTER TABLE {table} ALTER COLUMN seed TYPE integer"))
@@ -103,10 +100,10 @@ def test_postgres_version_1_gets_64_bit_seeds_and_the_new_columns():
             con.execute(text(f"ALTER TABLE {table} DROP COLUMN {column}"))
         con.execute(text("UPDATE meta SET value = '1' WHERE key = 'schema_version'"))
     engine.dispose()
-    assert_refused(tol("db", "summary", PG), "schema version 1", "tol db upgrade")
-    up = tol("db", "upgrade", PG)
+    assert_refused(tol("db", "summary", postgres), "schema version 1", "tol db upgrade")
+    up = tol("db", "upgrade", postgres)
     assert up.code == 0, up.err
-    engine = create_engine(PG)
+    engine = create_engine(postgres)
     try:
         seed = {c["name"]: c for c in inspect(engine).get_columns("experiments")}["seed"]
         assert str(seed["type"]) == "BIGINT"
@@ -114,4 +111,4 @@ def test_postgres_version_1_gets_64_bit_seeds_and_the_new_columns():
                                           inspect(engine).get_columns("individuals")}
     finally:
         engine.dispose()
-    open_database(PG, create=False).engine.dispose()
+    open_database(postgres, create=False).engine.dispose()

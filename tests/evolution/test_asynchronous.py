@@ -48,6 +48,7 @@ def test_births_join_one_by_one_and_are_summarised_per_block(async_run):
     assert "g2-i3" in tol("db", "lineage", db, "g2-i3").out
 
 
+@pytest.mark.slow
 def test_one_worker_is_deterministic_and_unlike_generational(async_run, tmp_path):
     db, _ = async_run
     again = tmp_path / "b.db"
@@ -79,6 +80,7 @@ def test_kill_9_and_resume_lose_and_repeat_nothing(async_run, tmp_path, moment):
     assert final_population(db) == final_population(ref)
 
 
+@pytest.mark.slow
 def test_two_workers_store_every_birth_once(tmp_path):
     db = tmp_path / "w.db"
     run = tol("evolve", experiment_file(tmp_path, workers=2), "--mode", "asynchronous", *SMALL,

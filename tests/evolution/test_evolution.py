@@ -31,6 +31,7 @@ def serial_run(tmp_path_factory):
     return db, run
 
 
+@pytest.mark.slow
 def test_evolve_runs_and_stores_everything(serial_run):
     db, run = serial_run
     summary = run.json()
@@ -58,6 +59,7 @@ def test_evolve_runs_and_stores_everything(serial_run):
     assert all(r[4] is not None for r in children)  # every child has a parent
 
 
+@pytest.mark.slow
 def test_same_seed_same_results_with_one_or_two_workers(serial_run, tmp_path):
     db1, _ = serial_run
     db2 = tmp_path / "p.db"
@@ -249,6 +251,7 @@ def test_db_export_writes_every_table(serial_run, tmp_path, fmt):
     assert_refused(tol("db", "export", db, "--format", "xlsx", "-o", out), "invalid choice")
 
 
+@pytest.mark.slow
 def test_lineage_of_any_depth_and_with_a_missing_parent(serial_run, tmp_path):
     db = tmp_path / "deep.db"
     shutil.copy(serial_run[0], db)

@@ -141,6 +141,7 @@ def test_second_parent_fills_what_the_first_lacks(seed_genomes):
     assert none == 0
 
 
+@pytest.mark.slow
 def test_children_do_not_depend_on_string_hashing():
     """Worker processes hash strings differently; children must not follow set order."""
     import os

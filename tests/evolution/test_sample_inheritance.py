@@ -12,6 +12,7 @@ import pytest
 from tests.cli import assert_refused, one_generation, tol
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", ["samples", "both"])
 def test_children_learn_first_from_their_parents_best_trials(tmp_path, mode):
     text = one_generation(mode, 4).replace("[learning]", f'[reproduction]\ninherit = "{mode}"\n'

@@ -46,6 +46,7 @@ def test_the_built_in_parts_are_listed_by_the_registries():
     assert MutationConfig() == MutationConfig(add=0.3, remove=0.15, orientation=0.2, swap=0.15)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("parents", ["roulette", "uniform"])
 def test_built_in_parent_selections_run_and_are_recorded(tmp_path, parents):
     file = experiment(tmp_path, f'[selection]\nparents = "{parents}"\n')
@@ -55,6 +56,7 @@ def test_built_in_parent_selections_run_and_are_recorded(tmp_path, parents):
     assert json.loads(sources)["parents"] == {"name": parents}
 
 
+@pytest.mark.slow
 def test_a_selection_of_ones_own_is_used_recorded_and_checked_on_resume(tmp_path):
     name = module(tmp_path, """
         def youngest(pool, rng, selection):
@@ -107,6 +109,7 @@ def test_a_parent_selection_that_misbehaves_is_one_line(tmp_path, body, needle):
     ("def f(parents, children, size, selection):\n    return 'best'\n",
      "returned 'best', not a list of members"),
 ])
+@pytest.mark.slow
 def test_a_survivor_selection_that_misbehaves_is_one_line(tmp_path, body, needle):
     name = module(tmp_path, body)
     file = experiment(tmp_path, f'[selection]\nsurvivors = "{name}:f"\n')
@@ -147,6 +150,7 @@ OPERATOR = """
     """
 
 
+@pytest.mark.slow
 def test_an_operator_of_ones_own_changes_children_and_is_named_in_their_origin(tmp_path):
     name = module(tmp_path, OPERATOR)
     file = experiment(tmp_path, f'[reproduction.operators]\n"{name}:double_tail" = 1.0\n')
@@ -169,6 +173,7 @@ def test_an_operator_that_returns_no_genome_is_one_line(tmp_path):
                    "a probability from 0 to 1")
 
 
+@pytest.mark.slow
 def test_a_crossover_of_ones_own_makes_the_crossed_children_and_is_recorded(tmp_path):
     name = module(tmp_path, OPERATOR)
     fn = f"{name}:first_parent_with_a_tail"

@@ -13,7 +13,7 @@ import time
 import pytest
 
 from tests import faults
-from tests.cli import empty_postgres, tol_process
+from tests.cli import SERVERS, tol_process
 from tests.helpers import experiment_file, final_population, individuals
 from tests.ray_cluster import ray_cluster, wait_for_nodes
 from tol.core.settings import override
@@ -24,8 +24,7 @@ from tol.execution.base import WorkerLost
 from tol.execution.local import SerialExecutor
 
 ray = pytest.importorskip("ray", reason="the Ray extra is not installed (pip install '.[ray]')")
-
-PG = os.environ.get("TOL_TEST_POSTGRES_URL")
+pytestmark = pytest.mark.xdist_group(SERVERS)  # one cluster of the module's at a time
 
 
 @pytest.fixture(scope="module")
@@ -65,11 +64,10 @@ def test_evolution_on_ray_gives_what_the_local_engine_gives(cluster, local_run, 
     assert final_population(db) == final_population(local_db)
 
 
-@pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
 @pytest.mark.slow
-def test_evolution_on_ray_into_postgres(cluster, local_run, tmp_path):
+def test_evolution_on_ray_into_postgres(cluster, local_run, postgres):
     path, local_db = local_run
-    run = tol_process("evolve", path, "--generations", "1", "--db", empty_postgres(PG),
+    run = tol_process("evolve", path, "--generations", "1", "--db", postgres,
                       "--executor", "ray", "--address", cluster.address, "--quiet", "--json")
     assert run.code == 0, run.err
     local = tol_process("db", "summary", local_db, "--json").json()["generations"]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import mujoco
 import networkx as nx
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -22,6 +23,7 @@ genomes = st.builds(
 )
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(genomes)
 def test_random_genomes_validate_build_and_round_trip(g):

@@ -96,6 +96,7 @@ def test_time_ratios_are_shown_only_for_runs_made_side_by_side():
     assert side_by_side(runs((0, 1), hosts=()), runs((0, 1)))  # starts not recorded: by time
 
 
+@pytest.mark.slow
 def test_compare_refuses_bad_files(tmp_path):
     assert_refused(tol("compare", write(tmp_path, TINY + "colour = 3\n")), "unknown key",
                    "execution.colour")
@@ -111,6 +112,7 @@ def test_compare_refuses_bad_files(tmp_path):
     assert_refused(tol("compare", tmp_path / "missing.toml"), "no such")
 
 
+@pytest.mark.slow
 def test_compare_reports_where_the_gain_rule_switched(tmp_path):
     body = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["bea"]') \
         .replace("budget = 14", "budget = 60") \
@@ -165,6 +167,7 @@ def test_kill_9_of_compare_leaves_no_worker_behind(tmp_path):
     assert alive() == []
 
 
+@pytest.mark.slow
 def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
     """The BEA's BO phase is BO's: a comparison that has the BO run copies its trials up to
     the switch (decided on them) and simulates only the ES phase."""
@@ -250,6 +253,7 @@ def test_ctrl_c_in_a_comparison_marks_its_runs_interrupted_and_says_how_to_go_on
     assert tol("compare", path).code == 0  # and the command it printed goes on
 
 
+@pytest.mark.slow
 def test_a_comparison_reuses_stored_runs_of_the_same_body_only(tmp_path):
     """A genome file edited under the same name is another body: its runs are run anew,
     not tabled from the old body's."""

@@ -174,6 +174,7 @@ def test_a_report_of_an_experiment_with_nobody_learned_is_one_line(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_the_best_bodies_are_each_body_once_with_its_clones_counted(report):
     import numpy as np
 
@@ -198,6 +199,7 @@ def test_the_best_bodies_are_each_body_once_with_its_clones_counted(report):
     assert "<th>clones</th>" in page and "media-check" not in page
 
 
+@pytest.mark.slow
 def test_the_settings_a_report_gives_make_the_run_again_to_the_digit(report, tmp_path):
     out, _ = report
     assert 'href="settings.toml"' in (out / "index.html").read_text()

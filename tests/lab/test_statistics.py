@@ -40,6 +40,7 @@ def test_the_seeds_a_decision_needs_fall_as_the_effect_grows():
         seeds_needed(0.5)
 
 
+@pytest.mark.slow
 def test_power_is_asked_of_compare_and_study_and_bad_effects_are_one_line(tmp_path):
     for command in ("compare", "study"):
         told = tol(command, "anything.toml", "--power", "0.9", cwd=tmp_path)

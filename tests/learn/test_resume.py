@@ -36,6 +36,7 @@ def test_a_finished_experiment_is_extended_exactly(tmp_path):
     assert_refused(shorter, "has 2 generations after generation 0 already")
 
 
+@pytest.mark.slow
 def test_a_resume_under_other_versions_says_so_and_exact_refuses(tmp_path):
     (tmp_path / "e.toml").write_text(one_generation("v", 5))
     assert tol("evolve", "e.toml", "--db", "v.db", "--quiet", cwd=tmp_path).code == 0

@@ -34,6 +34,7 @@ def test_oracle_fixed_target_is_reached(side):
     assert np.sign(rep.robots[0][-1, 0]) == (-1 if side == "left" else 1)
 
 
+@pytest.mark.slow
 def test_camera_fixed_target_is_seen_and_steered_to():
     rep = run_repetition(Settings("fixed", sensing="camera", target="left", distance=0.6,
                                   duration=6.0), [controller("gecko7")], 0)
@@ -41,6 +42,7 @@ def test_camera_fixed_target_is_seen_and_steered_to():
     assert rep.metrics["final_distance"] < 0.6  # getting closer
 
 
+@pytest.mark.slow
 def test_camera_double_scenario_runs():
     rep = run_repetition(Settings("double", sensing="camera", duration=4.0),
                          [controller("gecko7"), controller("spider9")], 0)
@@ -71,6 +73,7 @@ def test_measure_follows_the_definitions():
     assert m["max_distance"] == pytest.approx(1.0)
 
 
+@pytest.mark.slow
 def test_scenario_command_prints_stores_and_plots(tmp_path):
     db, plot = tmp_path / "s.db", tmp_path / "fig.png"
     run = tol("scenario", "moving", "--robot", "gecko7", "--weights", LEARNED / "gecko7.json",
@@ -107,6 +110,7 @@ def test_scenario_fixed_all_sides_and_video(tmp_path):
     assert cap.read()[0]
 
 
+@pytest.mark.slow
 def test_scenario_refuses_bad_arguments(tmp_path):
     w = LEARNED / "spider9.json"
     db = tmp_path / "s.db"

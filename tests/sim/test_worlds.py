@@ -146,6 +146,7 @@ def test_champions_are_replayed_on_every_named_world_and_stored(tmp_path):
                    "unknown terrain 'moon'")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode", ["rescore", "keep"])
 def test_survivors_are_scored_in_the_world_they_live_in(tmp_path, mode):
     from tol.body import build_body

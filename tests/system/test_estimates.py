@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import re
 
+import pytest
+
 from tests.cli import tiny_experiment, tol
 from tol.core.progress import estimate
 from tol.vision.train import load_model
@@ -19,6 +21,7 @@ def _estimate(err: str) -> re.Match:
     return found
 
 
+@pytest.mark.slow
 def test_evolve_learn_compare_and_render_say_their_size_and_time_before_they_start(tmp_path):
     exp = tmp_path / "e.toml"
     exp.write_text(tiny_experiment("e", generations=1, size=3, budget=4))
@@ -54,6 +57,7 @@ def test_an_estimate_is_its_trials_at_the_time_measured_over_the_workers():
     assert "on 1 worker (" in estimate(1, 0.5, 0, "x")  # no worker count: one
 
 
+@pytest.mark.slow
 def test_a_study_says_its_size_and_time_before_it_starts(tmp_path):
     for arm in ("a", "b"):
         (tmp_path / f"{arm}.toml").write_text(tiny_experiment(arm, generations=1, size=3,
@@ -67,6 +71,7 @@ def test_a_study_says_its_size_and_time_before_it_starts(tmp_path):
     assert said.group(1) == "at most " and said.group(4) == str(2 * (3 + 3) * 3)
 
 
+@pytest.mark.slow
 def test_a_long_scenario_batch_says_its_time_before_it_starts(tmp_path):
     run = tol("scenario", "fixed", "--robot", "gecko7", "--weights", "gecko7", "--target",
               "ahead", "--duration", "12", "--reps", "5", "--sensing", "none", "--db",
@@ -95,6 +100,7 @@ def test_a_part_that_fails_leaves_the_estimate_to_the_pace():
         "none before the first trial (RuntimeError: my brain is not ready)"
 
 
+@pytest.mark.slow
 def test_vision_training_and_evaluation_say_their_scenes_and_time_before_they_start(tmp_path):
     """Timed on scenes of a stream of their own, so the model is the one the seed gives."""
     scene_estimate = (r"estimate: about \d+:\d\d for 4 scenes \((\d\.\d{3}) s each, from 6 "

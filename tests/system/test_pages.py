@@ -8,15 +8,15 @@ run's numbers are its own). A failure names the page and the block's line."""
 from __future__ import annotations
 
 import itertools
-import os
 import re
 import shlex
 from dataclasses import dataclass
 from pathlib import Path
 
+import pytest
 import yaml
 
-from tests.cli import ROOT, empty_postgres, tol
+from tests.cli import POSTGRES_URL, ROOT, SERVERS, empty_postgres, tol
 
 DOCS = ROOT / "docs"
 
@@ -96,11 +96,13 @@ def shape(line: str) -> str:
     return " ".join(re.sub(r"[-+]?\d+(\.\d+)?", "#", line).split())
 
 
+@pytest.mark.slow
+@pytest.mark.xdist_group(SERVERS)  # its PostgreSQL how-to uses the tests' database
 def test_every_command_of_every_tutorial_and_how_to_works(tmp_path, monkeypatch):
     monkeypatch.setenv("TOL_SET", shrink())
     for name in ("DISPLAY", "WAYLAND_DISPLAY"):
         monkeypatch.delenv(name, raising=False)  # the pages say what happens without one
-    pg = os.environ.get("TOL_TEST_POSTGRES_URL")
+    pg = POSTGRES_URL
     used, ran, printed = set(), [], ""
     for page in pages():
         for block in blocks(page):

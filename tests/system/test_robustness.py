@@ -31,7 +31,6 @@ from tests.cli import ROOT, assert_refused, empty_postgres, one_generation, tol
 from tests.helpers import numeric_keys, renamed_hinge
 from tol.core.shipped import GENOMES
 
-PG = os.environ.get("TOL_TEST_POSTGRES_URL")
 NOBODY = 65534
 
 
@@ -140,6 +139,7 @@ def test_a_special_file_inside_an_output_folder_stops_the_set_before_any_replace
     assert listing(tmp_path) == before
 
 
+@pytest.mark.slow
 def test_long_output_names_fit_their_temporary_and_longer_ones_are_one_line(tmp_path):
     name = "x" * 246 + ".xml"  # 250 bytes: the temporary name must shorten to fit
     run = tol("body", "export", "gecko7", "--mjcf", tmp_path / name)
@@ -206,30 +206,31 @@ def test_databases_that_are_not_tols_are_refused_byte_for_byte(tmp_path, evolved
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p in files)
 
 
-@pytest.mark.skipif(not PG, reason="no PostgreSQL server (TOL_TEST_POSTGRES_URL)")
-def test_a_server_database_of_another_program_is_left_as_it_was():
+@pytest.mark.slow
+def test_a_server_database_of_another_program_is_left_as_it_was(postgres):
     from sqlalchemy import create_engine, inspect, text
 
-    engine = create_engine(empty_postgres(PG))
+    engine = create_engine(postgres)
     try:
         for statements in (["CREATE TABLE customers (id integer, name text)"],
                            ["CREATE TABLE meta (key text, value text)",
                             "INSERT INTO meta VALUES ('schema_version', 'three')"],
                            ["CREATE VIEW numbers AS SELECT 1 AS one"]):
-            empty_postgres(PG)
+            empty_postgres(postgres)
             with engine.begin() as con:
                 for sql in statements:
                     con.execute(text(sql))
             before = set(inspect(engine).get_table_names())
-            for args in (["learn", "gecko7", "--budget", "1", "--duration", "0.1", "--db", PG],
-                         ["db", "summary", PG]):
+            for args in (["learn", "gecko7", "--budget", "1", "--duration", "0.1", "--db",
+                          postgres],
+                         ["db", "summary", postgres]):
                 run = tol(*args)
                 assert_refused(run)
                 assert "another program" in run.err or "not a number" in run.err, run.err
             assert set(inspect(engine).get_table_names()) == before
     finally:
         engine.dispose()
-        empty_postgres(PG)
+        empty_postgres(postgres)
 
 
 # -- 5. damaged databases: named damaged, and nothing is made beside them -----------------
@@ -282,6 +283,7 @@ def as_user(uid: int) -> Iterator[None]:
         os.setresgid(0, 0, 0)
 
 
+@pytest.mark.slow
 @faults.AS_ROOT
 def test_a_read_only_wal_database_is_read_by_another_user_without_a_file_made(evolved):
     folder = Path(tempfile.mkdtemp(prefix="tol-ro-", dir="/tmp"))  # others may enter it
@@ -417,6 +419,7 @@ def test_genomes_that_pass_validation_build_and_those_that_would_not_are_refused
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted([*bad, "e.toml", "fine.json"])
 
 
+@pytest.mark.slow
 def test_integers_longer_than_python_reads_are_one_line_in_every_loader(tmp_path):
     big = "1" * 5000
     genome = tmp_path / "big.json"
@@ -439,6 +442,7 @@ def test_integers_longer_than_python_reads_are_one_line_in_every_loader(tmp_path
     assert not (tmp_path / "x.db").exists() and not (tmp_path / "o.json").exists()
 
 
+@pytest.mark.slow
 def test_ids_beyond_64_bits_name_nothing_in_every_command(tmp_path, evolved):
     beyond = str(2**63)
     for args in (["learn", "--resume", beyond, "--db", evolved],
@@ -571,6 +575,7 @@ def test_ctrl_c_while_tol_starts_is_one_line_and_exit_130(module, command):
     assert run.stderr.strip().splitlines() == ["tol: interrupted"], run.stderr
 
 
+@pytest.mark.slow
 @faults.AS_ROOT
 def test_a_full_shared_memory_is_one_line_before_any_database_is_made(tmp_path):
     """In a mount namespace of its own, /dev/shm is a tiny file system filled to the brim:

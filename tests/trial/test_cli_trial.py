@@ -35,6 +35,7 @@ def test_simulate_with_a_weights_file_and_a_target_angle(tmp_path):
     assert run.json()["weights"] == [0.5] * 16
 
 
+@pytest.mark.slow
 def test_simulate_refuses_bad_input(tmp_path):
     w = tmp_path / "w.json"
     w.write_text(json.dumps({"weights": [0.5] * 3}))
@@ -53,6 +54,7 @@ def test_simulate_refuses_bad_input(tmp_path):
     assert_refused(tol("simulate", "nothing-here"), "no such genome")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("suffix", [".webm", ".mp4"])
 def test_render_writes_a_video(tmp_path, suffix):
     out = tmp_path / f"run{suffix}"
@@ -70,6 +72,7 @@ def test_render_writes_a_video(tmp_path, suffix):
     assert frames == 40
 
 
+@pytest.mark.slow
 def test_render_draws_a_gait_strip_of_the_video_frames(tmp_path):
     """A .png output is the gait in one picture: frames of the same trial, first and last
     among them, side by side, each as the video shows it."""

@@ -22,6 +22,7 @@ XVFB = shutil.which("Xvfb")
 XWD = shutil.which("xwd")
 
 
+@pytest.mark.slow
 def test_a_page_replays_the_scored_trial_of_a_replay_file(tmp_path):
     learned = tol("learn", "gecko7", "--budget", "6", "--duration", "4", "-o", "g.json",
                   "--quiet", cwd=tmp_path)
@@ -40,6 +41,7 @@ def test_a_page_replays_the_scored_trial_of_a_replay_file(tmp_path):
     assert data["command"] == "tol view g.json --html g.html"
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(CHROMIUM is None, reason="no chromium (.ci/run installs it)")
 def test_a_browser_draws_the_page_moving_with_a_mesh_per_geom(tmp_path, seed_bodies):
     run = tol("view", "spider9", "--seed", "3", "--duration", "6", "--html", "s.html",
@@ -54,6 +56,7 @@ def test_a_browser_draws_the_page_moving_with_a_mesh_per_geom(tmp_path, seed_bod
     assert check["frames"] == payload(tmp_path / "s.html")["frames"]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(CHROMIUM is None, reason="no chromium (.ci/run installs it)")
 def test_a_terrain_is_drawn_as_its_height_field(tmp_path):
     run = tol("view", "gecko7", "--duration", "3", "--set", "world.terrain=hills",
@@ -68,6 +71,7 @@ def test_a_terrain_is_drawn_as_its_height_field(tmp_path):
     assert check["errors"] == [] and check["std"] > 5
 
 
+@pytest.mark.slow
 def test_pages_of_the_seed_robots_hold_a_minute_at_30_frames_in_2_mb(seed_bodies, tmp_path):
     from tol.brain.brains import resolve_brain
     from tol.learn.config import RunConfig
@@ -82,6 +86,7 @@ def test_pages_of_the_seed_robots_hold_a_minute_at_30_frames_in_2_mb(seed_bodies
         assert path.stat().st_size <= 2 * 10**6, (name, path.stat().st_size)
 
 
+@pytest.mark.slow
 def test_a_stored_run_and_an_individual_are_watched_from_their_database(tmp_path):
     from tests.cli import one_generation
 
@@ -103,6 +108,7 @@ def test_a_stored_run_and_an_individual_are_watched_from_their_database(tmp_path
     assert payload(page)["replayed"] == payload(page)["stored"]
 
 
+@pytest.mark.slow
 def test_a_scenario_is_watched_with_its_target_and_second_robot(tmp_path, seed_bodies):
     run = tol("scenario", "double", "--robot", "gecko7", "--weights", "gecko7", "--reps", "1",
               "--duration", "4", "--db", "s.db", "--view", "d.html", cwd=tmp_path)
@@ -129,6 +135,7 @@ def test_without_a_display_the_page_is_written_and_said_so(tmp_path, monkeypatch
     assert (tmp_path / "gecko7.view.html").is_file()
 
 
+@pytest.mark.slow
 def test_bad_input_is_one_line_and_writes_nothing(tmp_path, monkeypatch):
     (tmp_path / "folder.html").mkdir()
     (tmp_path / "not.json").write_text('{"weights": "no"}')
@@ -160,6 +167,7 @@ def _screenshot(display: str) -> np.ndarray:
     return pixels.reshape(height, per_line)[:, : width * 4].reshape(height, width, 4)[..., :3]
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(XVFB is None or XWD is None,
                     reason="no Xvfb or xwd (.ci/run installs xvfb and x11-apps)")
 def test_the_native_viewer_shows_the_trial_under_a_display(tmp_path):

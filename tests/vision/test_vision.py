@@ -134,6 +134,7 @@ def test_shipped_model_rejects_distractors(stage, shipped):
     assert detect(img, "robot", shipped) == []
 
 
+@pytest.mark.slow
 def test_training_is_deterministic(tmp_path):
     world = make_world()
     try:
@@ -191,6 +192,7 @@ def test_camera_sensor_agrees_with_the_oracle_in_a_closed_loop(seed_bodies, ship
     assert pairs[0][1] == pytest.approx(math.degrees(math.atan2(0.5, 1.5 - 0.0455)), abs=0.5)
 
 
+@pytest.mark.slow
 def test_robot_sensor_sees_another_robot_but_not_itself(seed_bodies, shipped):
     baby, spider = seed_bodies["babyA"], seed_bodies["spider9"]
     spec = new_world()
@@ -229,6 +231,7 @@ def test_cli_eval_json_has_the_numbers():
         assert {"n", "median", "p90"} <= r["angle_error"].keys()
 
 
+@pytest.mark.slow
 def test_cli_refuses_bad_input(tmp_path):
     assert_refused(tol("vision", "eval", "--model", tmp_path / "none.npz"), "no such vision model")
     assert_refused(tol("vision", "eval", "--seed", "-1"), "--seed")
