@@ -49,6 +49,10 @@ def tol(*args: str, cwd: Path | None = None) -> Run:
 
     out, err = io.StringIO(), io.StringIO()
     here, handler, argv = Path.cwd(), signal.getsignal(signal.SIGTERM), sys.argv
+    # What lived before the command is none of its garbage: frozen, it is left out of the
+    # collection below, which then scans only what the command made (a full collection of
+    # a test process's heap took most of the suite's time).
+    gc.freeze()
     try:
         os.chdir(cwd or ROOT)
         sys.argv = ["tol", *map(str, args)]
@@ -62,6 +66,7 @@ def tol(*args: str, cwd: Path | None = None) -> Run:
         sys.argv = argv
         signal.signal(signal.SIGTERM, handler)
         gc.collect()  # the command's databases close, as at the end of a process
+        gc.unfreeze()
     return Run(code, out.getvalue(), err.getvalue())
 
 

@@ -14,6 +14,8 @@ from tests.browser import page_check
 from tests.cli import assert_refused, one_generation, tol
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+# One worker for the module, so that its report is written once, not once per worker.
+pytestmark = pytest.mark.xdist_group("report")
 
 
 @pytest.fixture(scope="module")
