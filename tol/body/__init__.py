@@ -1,17 +1,17 @@
-"""Bodies: a genome placed in 3-D, with its joints in the robot's frame of reference."""
+"""Bodies: a genome placed in 3-D, with its joints in the robot's frame of reference.
 
-from tol.body.frame import couplings, frame_of_reference
-from tol.body.hardware import HARDWARE, Hardware
-from tol.body.layout import Body, BodyError, Box, Joint, build_body
+The names below are imported on first use (networkx and numpy with them), so that a
+command's help loads neither.
+"""
 
-__all__ = [
-    "HARDWARE",
-    "Body",
-    "BodyError",
-    "Box",
-    "Hardware",
-    "Joint",
-    "build_body",
-    "couplings",
-    "frame_of_reference",
-]
+from __future__ import annotations
+
+from tol.core.lazy import exports
+
+_EXPORTS = {
+    "HARDWARE": "tol.body.hardware", "Hardware": "tol.body.hardware", "Body": "tol.body.layout",
+    "BodyError": "tol.body.layout", "Box": "tol.body.layout", "Joint": "tol.body.layout",
+    "build_body": "tol.body.layout", "couplings": "tol.body.frame",
+    "frame_of_reference": "tol.body.frame"}
+__all__ = sorted(_EXPORTS)
+__getattr__ = exports('tol.body', _EXPORTS)

@@ -1,7 +1,16 @@
-"""Brains: sensory-oscillator CPG networks derived from a body, and their steering."""
+"""Brains: sensory-oscillator CPG networks derived from a body, and their steering.
 
-from tol.brain.cpg import CPG, CPGNetwork, weights_from_unit
-from tol.brain.steering import BETA_DEG, steering_gain, steering_scale
+The names below are imported on first use (numpy with them), so that a command's help
+loads none of it.
+"""
 
-__all__ = ["BETA_DEG", "CPG", "CPGNetwork", "steering_gain", "steering_scale",
-           "weights_from_unit"]
+from __future__ import annotations
+
+from tol.core.lazy import exports
+
+_EXPORTS = {
+    "CPG": "tol.brain.cpg", "CPGNetwork": "tol.brain.cpg", "weights_from_unit": "tol.brain.cpg",
+    "BETA_DEG": "tol.brain.steering", "steering_gain": "tol.brain.steering",
+    "steering_scale": "tol.brain.steering"}
+__all__ = sorted(_EXPORTS)
+__getattr__ = exports('tol.brain', _EXPORTS)
