@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
 import struct
 import subprocess
 import sys
@@ -192,9 +193,15 @@ def test_the_native_viewer_shows_the_trial_under_a_display(tmp_path):
         assert viewer.poll() is None, viewer.communicate()[1]
         assert shot is not None and shot.std() > 20
         assert not list(tmp_path.iterdir())  # a display: the viewer, no page written
+        # A stop while it draws ends it as any command: not a hang, not a segfault (both
+        # came about half the time while its window's thread outlived the command)
+        viewer.send_signal(signal.SIGTERM)
+        _, err = viewer.communicate(timeout=30)
+        assert viewer.returncode == 130 and err.strip() == "tol: interrupted", \
+            (viewer.returncode, err)
     finally:
         if viewer is not None and viewer.poll() is None:
-            viewer.kill()  # the window is checked; end it at once (its GL thread may linger)
+            viewer.kill()  # a test that failed: end it at once
             viewer.wait(timeout=30)
         server.terminate()
         server.wait(timeout=30)
