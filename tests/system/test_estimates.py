@@ -79,7 +79,7 @@ def test_a_long_scenario_batch_says_its_time_before_it_starts(tmp_path):
     assert run.code == 0, run.err
     lines = run.err.splitlines()
     found = re.match(r"estimate: about \d+:\d\d for 5 repetitions of 12 s, one after another "
-                     r"\((\d+\.\d) s each, from repetitions of 1 and 3 s", lines[0])
+                     r"\((\d+\.\d\d) s each, from repetitions of 1 and 3 s", lines[0])
     assert found and float(found.group(1)) > 0, lines
     short = tol("scenario", "fixed", "--robot", "gecko7", "--weights", "gecko7", "--target",
                 "ahead", "--duration", "2", "--reps", "2", "--sensing", "none", "--db",

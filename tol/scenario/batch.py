@@ -53,10 +53,12 @@ def first_estimate(settings: Settings, robots: list[Controller], reps: int) -> s
         run_repetition(replace(settings, duration=seconds), robots, 0)
         took.append(time.perf_counter() - start)
     took = took[1:]
-    rate = max(took[1] - took[0], 0.0) / (PROBES[1] - PROBES[0])
+    rate = (took[1] - took[0]) / (PROBES[1] - PROBES[0])
+    if rate <= 0:  # the machine's noise exceeds the difference: all of the longer one is rate
+        rate = took[1] / PROBES[1]
     each = max(took[0] - rate * PROBES[0], 0.0) + rate * settings.duration
     return (f"about {clock(each * reps)} for {counted(reps, 'repetition')} of "
-            f"{settings.duration:g} s, one after another ({each:.1f} s each, from "
+            f"{settings.duration:g} s, one after another ({each:.2f} s each, from "
             f"repetitions of {PROBES[0]:g} and {PROBES[1]:g} s timed here just now)")
 
 
