@@ -25,7 +25,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                    f"{REFERENCE_PHYSICS.integrator}). It prints an estimate "
                                    "before it starts.")
     p.add_argument("genomes", nargs="*", metavar="GENOME",
-                   help="robots to measure (default: spider9 gecko7 babyA)")
+                   help=f"robots to measure (default: {' '.join(SEED_ROBOTS)})")
     add_setting(p, "--duration", TrialConfig, "duration", metavar="S")
     p.add_argument("--reps", type=int, default=REPS,
                    help=f"trials timed per robot, for the median (default {REPS})")

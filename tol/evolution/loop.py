@@ -169,8 +169,7 @@ def _evolve(exp: ExperimentConfig, db: Database, exp_id: int, last: int, executo
             log: Callable[[str], None], learner: Callable[[InfancyJob], InfancyResult]
             ) -> None:
     failures: Counter = Counter()
-    pace = Pace(newborn_count(exp),
-                exp.learning.budget)
+    pace = Pace(newborn_count(exp), exp.learning.budget)
     try:
         if last < 0:
             t = time.perf_counter()

@@ -160,17 +160,14 @@ def bench_estimate(bodies: dict[str, Body], config: TrialConfig, reps: int,
     per robot at the time one trial of that robot just took here, and the reference's
     trials at the time one took on the first robot. The throughput and fidelity trials run
     on two threads, counted here as half their time each."""
-    from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
-    from tol.trial.run import seconds_per_trial
+    from tol.trial.run import seconds_per_trial  # here: it loads MuJoCo
 
     seconds = {name: seconds_per_trial(body, config) for name, body in bodies.items()}
     first = next(iter(bodies))
     ratio = 0.0
     if with_fidelity:  # one reference trial, set-up included: it is small beside the trial
-        ev = Evaluator(bodies[first], replace(config, physics=REFERENCE_PHYSICS))
-        start = time.perf_counter()
-        ev.evaluate(np.random.default_rng(0).random((1, ev.n_params)))
-        ratio = (time.perf_counter() - start) / seconds[first]
+        ratio = seconds_per_trial(bodies[first], replace(config, physics=REFERENCE_PHYSICS),
+                                  warm=False) / seconds[first]
     timed = 1 + 2 * reps  # a warm-up, then each trial and its bare physics
     paired = 2 + PAIRS * BATCH * 1.5  # warm-ups, then a batch on 1 and on 2 threads
     total = 0.0

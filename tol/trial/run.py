@@ -41,14 +41,17 @@ def run_trial(body: Body, params: np.ndarray, config: TrialConfig | None = None,
                   time.perf_counter() - start)
 
 
-def seconds_per_trial(body: Body, config: TrialConfig, world: WorldConfig | None = None
-                      ) -> float:
+def seconds_per_trial(body: Body, config: TrialConfig, world: WorldConfig | None = None,
+                      warm: bool = True) -> float:
     """Wall seconds one trial of this body takes on this machine now: a random controller
     timed on its second run (the first pays the process's one-time set-up, a quarter of a
-    second); what a long command's first estimate starts from."""
+    second); what a long command's first estimate starts from. ``warm`` False times the
+    first run, set-up included: for a trial so long (the reference physics') that a second
+    would cost more than the set-up it leaves out."""
     evaluator = Evaluator(body, config, world=world)
     row = np.random.default_rng(0).random((1, evaluator.n_params))
-    evaluator.evaluate(row)
+    if warm:
+        evaluator.evaluate(row)
     start = time.perf_counter()
     evaluator.evaluate(row)
     return time.perf_counter() - start
