@@ -29,7 +29,8 @@ from tol.core.settings import from_dict, override, to_dict
 from tol.core.writing import write_atomic
 from tol.execution.base import ExecutionConfig
 from tol.execution.engines import make_executor
-from tol.genome.io import SEED_ROBOTS, load_genome
+from tol.genome.io import load_genome
+from tol.genome.names import SEED_ROBOTS
 from tol.learn.config import RunConfig
 from tol.learn.loop import learn
 

@@ -31,7 +31,7 @@ from tol.body import build_body
 from tol.core.settings import to_dict
 from tol.db.session import open_database
 from tol.genome import load_genome
-from tol.genome.io import SEED_ROBOTS
+from tol.genome.names import SEED_ROBOTS
 from tol.lab.bench import learned_controllers
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 from tol.trial.config import TrialConfig

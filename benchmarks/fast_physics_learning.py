@@ -17,7 +17,7 @@ from pathlib import Path
 from tol.body import build_body
 from tol.core.settings import override, to_dict
 from tol.genome import load_genome
-from tol.genome.io import SEED_ROBOTS
+from tol.genome.names import SEED_ROBOTS
 from tol.learn import RunConfig, learn
 from tol.sim.physics import DEFAULT_PHYSICS, PHYSICS_PROFILES
 from tol.trial.config import TrialConfig

@@ -11,7 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from tol.body import build_body
-from tol.genome.io import SEED_ROBOTS, load_genome
+from tol.genome.io import load_genome
+from tol.genome.names import SEED_ROBOTS
 from tol.trial.config import TrialConfig
 from tol.trial.evaluate import Evaluator
 

@@ -16,7 +16,7 @@ import numpy as np
 from tol.body import build_body
 from tol.brain.brains import resolve_brain
 from tol.genome import load_genome
-from tol.genome.io import SEED_ROBOTS
+from tol.genome.names import SEED_ROBOTS
 from tol.learn.config import RunConfig
 from tol.view.page import trial_settings, write_page
 from tol.view.record import record_trial

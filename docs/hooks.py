@@ -449,22 +449,22 @@ def _vision_timing() -> str:
 _REPLACEABLE = (
     ("learner", "tol.learn.base:LEARNERS", "a class: `Class(dim, seed, **options)`",
      "`learning.algorithm`, `[learning.options]`"),
-    ("brain", "tol.brain.brains:BRAINS", "an object with `n_params(body)` and "
+    ("brain", "tol.brain.registry:BRAINS", "an object with `n_params(body)` and "
      "`outputs(body, params, trial, n_steps)`", "`learning.trial.brain`"),
-    ("task", "tol.trial.task:TASKS", "a function: `f(trajectory)`, or `f(trial)` given the "
+    ("task", "tol.trial.registry:TASKS", "a function: `f(trajectory)`, or `f(trial)` given the "
      "whole trial record if `f.takes_record = True`", "`world.task`"),
-    ("terrain", "tol.sim.world:TERRAINS", "a function: `f(spec, seed, **options)`",
+    ("terrain", "tol.sim.terrains:TERRAINS", "a function: `f(spec, seed, **options)`",
      "`world.terrain`, `[world.options]`"),
     ("module kind", "tol.genome.modules:KINDS", "a `ModuleKind`",
      "`[body] kinds = [\"module:NAME\"]` (or `register_kind` in Python)"),
-    ("parent selection", "tol.evolution.selection:PARENTS",
+    ("parent selection", "tol.evolution.config:PARENTS",
      "a function: `f(population, rng, selection)`", "`selection.parents`"),
-    ("survivor selection", "tol.evolution.selection:SURVIVORS",
+    ("survivor selection", "tol.evolution.config:SURVIVORS",
      "a function: `f(parents, children, size, selection)`", "`selection.survivors`"),
-    ("mutation operator", "tol.evolution.reproduction:OPERATORS",
+    ("mutation operator", "tol.evolution.config:OPERATORS",
      "a function: `f(genome, rng)` returning a genome",
      "`[reproduction.mutation]` (tol's), `[reproduction.operators]` (yours)"),
-    ("crossover", "tol.evolution.reproduction:CROSSOVERS",
+    ("crossover", "tol.evolution.config:CROSSOVERS",
      "a function: `f(a, b, rng)` returning a genome",
      "`reproduction.recombination`, `reproduction.crossover`"),
     ("execution engine", "tol.execution.base:ENGINES", "a function: `f(execution)` giving "
@@ -474,8 +474,6 @@ _REPLACEABLE = (
 
 def _parts() -> str:
     import importlib
-
-    import tol.execution.engines  # noqa: F401  (registers the engines)
 
     rows = []
     for part, where, yours, configured in _REPLACEABLE:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from tol.genome.io import SEED_ROBOTS
+from tol.genome.names import SEED_ROBOTS
 
 OUT = Path(__file__).resolve().parent / "results" / "scenarios"
 MODES = {"camera, 20 Hz": ("", OUT), "camera, 5 Hz": ("_camera5", OUT / "baselines"),

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from tests.cli import assert_refused, tiny_experiment, tol
-from tol.brain.brains import BRAINS, DEFAULT_BRAIN, resolve_brain
+from tol.brain.brains import resolve_brain
+from tol.brain.registry import BRAINS, DEFAULT_BRAIN
 from tol.trial.config import TrialConfig
 from tol.trial.evaluate import Evaluator
 

@@ -17,14 +17,16 @@ import pytest
 
 from tests.cli import assert_refused, tol
 from tol.body import build_body
+from tol.core.errors import InputError
 from tol.core.settings import override
 from tol.learn import RunConfig, learn
-from tol.learn.registry import LEARNERS
+from tol.learn.base import LEARNERS
 from tol.sim.model import build_model
-from tol.sim.world import TERRAINS, Ground, ground_of
+from tol.sim.terrains import TERRAINS
+from tol.sim.world import Ground, ground_of
 from tol.trial.config import WorldConfig
 from tol.trial.evaluate import Evaluator
-from tol.trial.task import TASKS
+from tol.trial.registry import TASKS
 
 SMALL = ["--budget", "12", "--duration", "3", "--quiet"]
 
@@ -70,28 +72,31 @@ def stored(db: Path, sql: str) -> list[tuple]:
 # -- the registry ------------------------------------------------------------------------
 
 
-def test_a_registry_over_a_package_finds_a_new_built_in_from_its_file_alone(tmp_path,
-                                                                            monkeypatch):
-    """A new built-in part is one new file in the registry's package, named nowhere else:
-    the registry imports the package's modules on its first lookup."""
-    from tol.core.registry import Registry
+def test_a_registry_names_its_declared_parts_without_importing_their_code(tmp_path,
+                                                                          monkeypatch):
+    """A built-in part is declared by name and "module:attr" (with its settings table, if
+    it has one): the registry lists, checks and tables it without importing the module,
+    which is imported on the first lookup of the part."""
+    import sys
 
-    package = f"parts_{uuid.uuid4().hex[:8]}"
-    (tmp_path / package).mkdir()
-    (tmp_path / package / "__init__.py").write_text("")
-    registry_module = tmp_path / f"{package}_registry.py"
-    registry_module.write_text(f"from tol.core.registry import Registry\n"
-                               f"PARTS = Registry('part', package={package!r})\n")
-    for name in ("zeta", "alpha"):
-        (tmp_path / package / f"{name}.py").write_text(
-            f"from {package}_registry import PARTS\n\n@PARTS.register({name!r})\n"
-            f"def {name}():\n    return {name!r}\n")
+    from tol.core.registry import Builtin, Registry
+    from tol.core.settings import Node
+
+    module = f"parts_{uuid.uuid4().hex[:8]}"
+    (tmp_path / f"{module}.py").write_text("def zeta():\n    return 'zeta'\n\n"
+                                           "def alpha():\n    return 'alpha'\n")
     monkeypatch.syspath_prepend(str(tmp_path))
-    parts = __import__(f"{package}_registry").PARTS
-    assert isinstance(parts, Registry)
-    assert parts.names() == ("alpha", "zeta")  # the package's modules, by name
+    parts = Registry("part", builtins={"zeta": f"{module}:zeta",
+                                       "alpha": Builtin(f"{module}:alpha", Node, "its table")})
+    assert parts.names() == ("zeta", "alpha")  # in their declared order
+    assert "alpha" in parts and "omega" not in parts and len(parts) == 2
+    parts.check("zeta")
+    assert parts.tables() == {"alpha": (Node, "its table")}
+    assert module not in sys.modules  # nothing above needed the code
     assert parts["zeta"]() == "zeta" and parts.resolve("alpha")[1].to_dict() == {"name": "alpha"}
-    assert "omega" not in parts and len(parts) == 2
+    assert module in sys.modules
+    with pytest.raises(InputError, match="registered twice"):
+        parts.register("zeta")(lambda: None)
 
 
 # -- learners ---------------------------------------------------------------------------
@@ -554,7 +559,8 @@ def test_a_kind_no_body_can_be_built_from_is_refused_naming_the_problem(change, 
 def test_a_kind_defined_here_is_built_mutated_and_stored(tmp_path):
     from tol.body.random import random_genome
     from tol.db.session import open_database
-    from tol.evolution.reproduction import ReproductionConfig, make_child
+    from tol.evolution.config import ReproductionConfig
+    from tol.evolution.reproduction import make_child
     from tol.genome import add_module, new_genome
     from tol.genome.graph import module_stats
     from tol.genome.io import genome_facts

@@ -12,21 +12,23 @@ import numpy as np
 import pytest
 
 from tol.body import build_body
-from tol.evolution.reproduction import (
+from tol.evolution.config import (
     CROSSOVERS,
     OPERATORS,
+    PARENTS,
+    SURVIVORS,
     GrowthConfig,
     MutationConfig,
     ReproductionConfig,
-    make_child,
-    mutate,
+    SelectionConfig,
 )
-from tol.evolution.selection import PARENTS, SURVIVORS, Member, SelectionConfig
-from tol.genome.validate import validate
+from tol.evolution.reproduction import make_child, mutate
+from tol.evolution.selection import Member
+from tol.genome.checks import validate
 from tol.trial.config import TrialConfig, WorldConfig
 from tol.trial.evaluate import Evaluator
+from tol.trial.registry import TASKS
 from tol.trial.result import SUMMARY_KEYS
-from tol.trial.task import TASKS
 
 
 def pool(n: int, seed: int = 3) -> list[Member]:

@@ -11,16 +11,9 @@ import pytest
 from tol.body import build_body
 from tol.brain.brains import resolve_brain
 from tol.brain.cpg import CPGNetwork
+from tol.evolution.config import OPERATORS, MutationConfig, ReproductionConfig
 from tol.evolution.inheritance import brain_map, inherit
-from tol.evolution.reproduction import (
-    OPERATORS,
-    MutationConfig,
-    ReproductionConfig,
-    canonical,
-    crossover,
-    make_child,
-    mutate,
-)
+from tol.evolution.reproduction import canonical, crossover, make_child, mutate
 from tol.genome import GenomeError, validate
 
 CPG_BRAIN = resolve_brain("cpg")
@@ -167,7 +160,8 @@ def test_growth_settings_decide_what_new_modules_are(tmp_path):
     """reproduction.growth: the kinds' shares in random genomes and added modules, and the
     add mutation's chance of a limb, are settings of the tree."""
     from tests.cli import assert_refused, one_generation, tol
-    from tol.evolution.reproduction import GrowthConfig, MutationConfig, mutate
+    from tol.evolution.config import GrowthConfig, MutationConfig
+    from tol.evolution.reproduction import mutate
     from tol.genome.graph import module_stats, new_genome
 
     text = one_generation("g", 3).replace('initial = ["gecko7"]', "initial = []") \

@@ -35,8 +35,7 @@ def members(db: Path, sql: str) -> list[tuple]:
 
 
 def test_the_built_in_parts_are_listed_by_the_registries():
-    from tol.evolution.reproduction import CROSSOVERS, OPERATORS, MutationConfig
-    from tol.evolution.selection import PARENTS, SURVIVORS
+    from tol.evolution.config import CROSSOVERS, OPERATORS, PARENTS, SURVIVORS, MutationConfig
 
     assert PARENTS.names() == ("tournament", "roulette", "uniform")
     assert SURVIVORS.names() == ("generational", "steady-state")
@@ -209,7 +208,8 @@ def test_tols_own_operators_are_set_in_their_table_not_among_the_users(tmp_path)
 def test_the_default_tournament_draws_as_it_always_did():
     """The paper's selection is unchanged to the draw: the same entrants from the same
     generator as the tournament before selection became a part."""
-    from tol.evolution.selection import Member, SelectionConfig, pick_parents
+    from tol.evolution.config import SelectionConfig
+    from tol.evolution.selection import Member, pick_parents
 
     pool = [Member(i, f"g0-i{i}", f, 0, 5, 2, 2, 2, (None, None), "random")
             for i, f in enumerate([0.3, 0.9, 0.1, 0.5])]

@@ -54,10 +54,14 @@ def test_ask_tell_contract(name):
 
 
 def test_every_learner_has_what_the_lists_and_tables_ask_of_it():
-    """A built-in learner's class says how it is shown and built; its table is derived."""
+    """A built-in learner's class says how it is shown and built; its table, declared on
+    the registry, is derived."""
+    tables = LEARNERS.tables()
+    assert set(tables) == set(LEARNERS.names())  # every built-in learner has a table
     for name, cls in LEARNERS.items():
         assert cls.name == name and isinstance(cls.colour, str) and cls.cost >= 0
-        assert isinstance(getattr(LearningConfig(), name), cls.settings) and cls.about
+        node, about = tables[name]
+        assert isinstance(getattr(LearningConfig(), name), node) and about
         assert set(cls.uses) <= set(LEARNERS.names())
         first = getattr(cls, "starts_as", None)
         assert first is None or (first in LEARNERS.names() and callable(cls.prefix))

@@ -19,10 +19,10 @@ import numpy as np
 from tol.body.hardware import HARDWARE, Hardware
 from tol.core.errors import InputError
 from tol.core.settings import ConfigError
+from tol.genome.checks import GenomeError, validate
 from tol.genome.graph import children_by_slot, kind_of, module_stats, root_of
 from tol.genome.io import find_genome, load_genome, read_revolve, save_genome
 from tol.genome.lattice import SLOT_DIRECTION, Cell, lattice
-from tol.genome.validate import GenomeError, validate
 
 # A joint's side of the spine by the sign of its grid x (the paper's rule), in report order.
 JOINT_SIDES = {-1: "left", 1: "right", 0: "middle"}

@@ -11,9 +11,9 @@ import networkx as nx
 import numpy as np
 
 from tol.body.layout import build_body
+from tol.genome.checks import GenomeError
 from tol.genome.graph import add_module, new_genome
 from tol.genome.random import Weights, free_slots, random_module
-from tol.genome.validate import GenomeError
 
 
 def buildable(g: nx.DiGraph, max_modules: int | None = None) -> bool:

@@ -36,28 +36,18 @@ import numpy as np
 from tol.body.frame import couplings
 from tol.body.layout import Body
 from tol.brain.cpg import CPG, CPGNetwork
+from tol.brain.registry import BRAINS
 from tol.core.errors import InputError
 from tol.core.provenance import Source, builtin
-from tol.core.registry import Registry, call_user
+from tol.core.registry import call_user
 
-DEFAULT_BRAIN = "cpg"  # the paper's, and every run stored before brains were parts
 BOUND_SLACK = 1e-9  # outputs this far beyond [-1, 1] are rounding, clipped, not refused
-
-
-def _brain_contract(obj: Any) -> str | None:
-    missing = [m for m in ("n_params", "outputs") if not callable(getattr(obj, m, None))]
-    return (f"has no {', '.join(missing)} (a brain has n_params(body) and "
-            "outputs(body, params, trial, n_steps))") if missing else None
-
-
-BRAINS = Registry("brain", _brain_contract)
 
 
 class BrainError(InputError):
     """A brain that broke its contract (a wrong count, outputs of the wrong shape)."""
 
 
-@BRAINS.register("cpg")
 class CPGBrain:
     """The paper's CPG of sensory oscillators (:mod:`tol.brain.cpg`): one oscillator per
     hinge and one weight per coupled pair of neighbouring hinges."""
@@ -77,7 +67,6 @@ class CPGBrain:
                                               for i, j in couplings(body)]
 
 
-@BRAINS.register("sine")
 class SineBrain:
     """One sine per hinge at ``hz_per_weight`` Hz, uncoupled: its amplitude (0 to 1 of the
     hinge's range), phase (0 to 2 pi) and offset (-1 to 1), in that order per joint; the
@@ -147,10 +136,6 @@ class Brain:
                              f"({len(set(keys))} distinct) for {self.n_params(body)} "
                              "parameters")
         return keys
-
-
-def check_brain_name(name: str) -> None:
-    BRAINS.check(name)
 
 
 def resolve_brain(name: str) -> Brain:

@@ -26,12 +26,13 @@ default), so weights in [-1, 1] span gaits from standstill to 1 Hz alone and up 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal, get_args
+from typing import Any, get_args
 
 import numpy as np
 
 from tol.body.frame import couplings
 from tol.body.layout import Body
+from tol.brain.registry import CPGUpdate
 
 INITIAL_STATE = (-np.sqrt(0.5), np.sqrt(0.5))  # the paper's (x0, y0)
 _LITERAL_LIMIT, _LITERAL_SHRINK = 1e100, 1e-90  # keep the literal update's growth finite
@@ -82,7 +83,6 @@ def weights_from_unit(u: np.ndarray, weight_range: tuple[float, float]) -> np.nd
     return lo + (hi - lo) * np.asarray(u, dtype=float)
 
 
-CPGUpdate = Literal["exact", "literal"]  # the matrix exponential, or the paper's Euler step
 
 
 @dataclass(frozen=True)

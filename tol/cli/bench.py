@@ -8,7 +8,8 @@ import sys
 from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, add_setting, configured, print_json
 from tol.core.errors import InputError
-from tol.genome.io import SEED_ROBOTS, load_genome
+from tol.genome.io import load_genome
+from tol.genome.names import SEED_ROBOTS
 from tol.lab.bench import CONTROLLERS, PER_RUN, REPS
 from tol.sim.physics import REFERENCE_PHYSICS
 from tol.trial.config import TrialConfig

@@ -67,7 +67,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _controller(genome_arg: str, weights: str | None, run: int | None, db_url: str | None):
     """The robot named on the command line, with the weights of a file or a stored run."""
     from tol.body import build_body
-    from tol.brain.brains import DEFAULT_BRAIN, resolve_brain
+    from tol.brain.brains import resolve_brain
+    from tol.brain.registry import DEFAULT_BRAIN
     from tol.brain.weights import load_weights
     from tol.scenario.run import Controller
 

@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import importlib
 import os
-import pkgutil
 import re
 import sys
 from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass
 from typing import Any, TypeVar
 
 from tol.core.errors import InputError
@@ -39,47 +39,65 @@ def check_name(name: str, kind: str, builtin: tuple[str, ...]) -> None:
                      "module:Name for your own)")
 
 
-class Registry(Mapping[str, Any]):
-    """Where the parts of one kind are found by name: tol's own, registered by a decorator
-    in the part's own module, and any ``module:name`` of the user's, loaded and recorded
-    the one way every part is (:func:`load_user`) and held to the kind's ``contract``
-    (a function naming what a loaded object lacks, or None; by default: callable).
+@dataclass(frozen=True)
+class Builtin:
+    """A part of tol's own, declared without importing its code: ``code`` is where it is
+    (``"module:attr"``, imported on the registry's first lookup of its name), ``settings``
+    the node of its own ``[...NAME]`` table (None: it has none) and ``about`` that table's
+    help line. A settings tree lists a registry's names and tables from these alone, so
+    that ``tol CMD --help`` loads none of the parts' libraries."""
 
-    As a mapping it holds the registered parts by name, in the order they were
-    registered. With ``package``, those are the parts registered by the modules of that
-    package, each imported on the registry's first lookup: a new built-in is one new file
-    there, listed nowhere else."""
+    code: str
+    settings: type | None = None
+    about: str = ""
+
+
+class Registry(Mapping[str, Any]):
+    """Where the parts of one kind are found by name: tol's own, declared as ``builtins``
+    (name: :class:`Builtin`, or its ``"module:attr"`` alone) and imported on first lookup,
+    parts registered at run time (:meth:`register`: a notebook trying one out), and any
+    ``module:name`` of the user's, loaded and recorded the one way every part is
+    (:func:`load_user`) and held to the kind's ``contract`` (a function naming what a
+    loaded object lacks, or None; by default: callable).
+
+    As a mapping it holds tol's parts by name: the declared ones in their order, then the
+    registered ones. Its names, membership and tables need no import."""
 
     def __init__(self, kind: str, contract: Callable[[Any], str | None] | None = None,
-                 package: str | None = None, default: str | None = None) -> None:
+                 builtins: Mapping[str, Builtin | str] | None = None,
+                 default: str | None = None) -> None:
         self.kind = kind
         self.default = default  # the part a setting of this kind names unless told
+        self._declared = {name: b if isinstance(b, Builtin) else Builtin(b)
+                          for name, b in (builtins or {}).items()}
         self._builtin: dict[str, Any] = {}
         self._contract = contract or _callable
-        self._package = package
-
-    def _found(self) -> dict[str, Any]:
-        """The registered parts, after importing the package's modules (once)."""
-        if self._package is not None:
-            package, self._package = self._package, None
-            root = importlib.import_module(package)
-            for info in sorted(pkgutil.iter_modules(root.__path__), key=lambda m: m.name):
-                importlib.import_module(f"{package}.{info.name}")
-        return self._builtin
 
     def __getitem__(self, name: str) -> Any:
-        return self._found()[name]
+        if name not in self._builtin and name in self._declared:
+            module, _, attr = self._declared[name].code.partition(":")
+            self._builtin[name] = getattr(importlib.import_module(module), attr)
+        return self._builtin[name]
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._declared or name in self._builtin
 
     def __iter__(self) -> Iterator[str]:
-        return iter(self._found())
+        return iter(self.names())
 
     def __len__(self) -> int:
-        return len(self._found())
+        return len(self.names())
+
+    def tables(self) -> dict[str, tuple[type, str]]:
+        """The declared parts that have a settings table: name: (node, help line)."""
+        return {name: (b.settings, b.about) for name, b in self._declared.items()
+                if b.settings is not None}
 
     def register(self, name: str) -> Callable[[Any], Any]:
-        """``@REGISTRY.register("name")`` on a built-in part."""
+        """``@REGISTRY.register("name")`` on a part of a notebook's or a test's, found by
+        name from then on like tol's own."""
         def add(obj: Any) -> Any:
-            if name in self._builtin:
+            if name in self:
                 raise InputError(f"{self.kind} {name!r} is registered twice")
             self._builtin[name] = obj
             return obj
@@ -87,11 +105,12 @@ class Registry(Mapping[str, Any]):
 
     def unregister(self, name: str) -> None:
         """Forget a registered part (a notebook or a test that tried one out)."""
-        self._found().pop(name, None)
+        self._declared.pop(name, None)
+        self._builtin.pop(name, None)
 
     def names(self) -> tuple[str, ...]:
-        """The registered names, in the order they were registered."""
-        return tuple(self._found())
+        """tol's names: the declared ones in order, then those registered."""
+        return tuple(dict.fromkeys([*self._declared, *self._builtin]))
 
     def check(self, name: str) -> None:
         """A known built-in or a well-formed ``module:name``, else one line naming both."""
@@ -101,8 +120,8 @@ class Registry(Mapping[str, Any]):
         """The part ``name`` means and its record; one line if it is unknown, does not
         load or breaks the kind's contract."""
         self.check(name)
-        if name in self._found():
-            return self._builtin[name], builtin(name)
+        if name in self:
+            return self[name], builtin(name)
         obj, source = load_user(name, self.kind)
         if problem := self._contract(obj):
             raise InputError(f"{self.kind} {name}: {source.module}.{name.partition(':')[2]} "

@@ -22,7 +22,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from tol.core.errors import InputError
-from tol.evolution.selection import ArchiveConfig, Member, birth_order
+from tol.evolution.config import ArchiveConfig
+from tol.evolution.selection import Member, birth_order
 from tol.trial.result import FAILED_FITNESS
 
 

@@ -24,8 +24,8 @@ from tol.evolution.inheritance import inherit
 from tol.evolution.reproduction import Birth, canonical, make_child
 from tol.evolution.selection import Member, birth_order, pick_parents
 from tol.evolution.store import genome_of, weights_of
+from tol.genome.checks import GenomeError
 from tol.genome.io import genome_to_dict, load_genome
-from tol.genome.validate import GenomeError
 
 
 @dataclass

@@ -19,7 +19,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from tol.body.layout import check_genome
 from tol.core.places import database_of
 from tol.core.settings import (
     MAX_SEED,
@@ -34,11 +33,16 @@ from tol.core.settings import (
 )
 from tol.core.shipped import find_experiment
 from tol.core.text import counted
-from tol.evolution.reproduction import ReproductionConfig, operator_sources
-from tol.evolution.selection import PARENTS, SURVIVORS, SelectionConfig
+from tol.evolution.config import (
+    PARENTS,
+    SURVIVORS,
+    ReproductionConfig,
+    SelectionConfig,
+    operator_sources,
+)
 from tol.execution.base import ExecutionConfig
-from tol.genome.io import SEED_ROBOTS, beside
 from tol.genome.kinds import BodyConfig
+from tol.genome.names import SEED_ROBOTS, beside
 from tol.learn.config import IMPLIED, LearningConfig, RunConfig, sources_of
 from tol.trial.config import WorldConfig
 
@@ -92,6 +96,8 @@ class ExperimentConfig(Node):
     execution: ExecutionConfig = setting(ExecutionConfig, "where the work runs")
 
     def check(self) -> None:
+        from tol.body.layout import check_genome  # here: building a body needs numpy
+
         pop, sel = self.population, self.selection
         if not self.name:
             raise ConfigError("name", "must not be empty")

@@ -13,77 +13,32 @@ by another attempt (see :func:`make_child`).
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
 import networkx as nx
 import numpy as np
 
 from tol.body.layout import build_body
 from tol.core.errors import InputError
-from tol.core.registry import Registry, call_user
-from tol.core.settings import ConfigError, Node, fields_after, setting
+from tol.core.registry import call_user
+from tol.evolution.config import (
+    CROSSOVERS,
+    MUTATIONS,
+    OPERATORS,
+    GrowthConfig,
+    MutationConfig,
+    ReproductionConfig,
+)
+from tol.genome.checks import GenomeError, validate
 from tol.genome.graph import children_by_slot, kind_of, root_of
 from tol.genome.modules import (
-    DEFAULT_MAX_MODULES,
     FRONT_SLOT,
     KINDS,
     ModuleKind,
     grown_kinds,
 )
 from tol.genome.random import free_slots, pick_kind, random_module
-from tol.genome.validate import GenomeError, validate
-
-
-@dataclass(frozen=True)
-class GrowthConfig(Node):
-    """What new modules are: in random genomes and in the add mutation."""
-
-    limb: float = setting(0.5, "chance that the add mutation grows a limb (a joint with a "
-                          "passive end) rather than one module", low=0.0, high=1.0)
-    kinds: dict[str, Any] = setting(dict, "each kind's share of new modules, by name (kinds "
-                                    "not named keep their own grow_weight: brick 0.5, hinge "
-                                    "0.5)")
-
-    def check(self) -> None:
-        for name, weight in self.kinds.items():
-            if name not in KINDS or not KINDS[name].attach_slots:
-                raise ConfigError(f"kinds.{name}", f"not a kind that can be grown (kinds: "
-                                  f"{', '.join(k for k in KINDS if KINDS[k].attach_slots)})")
-            if isinstance(weight, bool) or not isinstance(weight, int | float) or weight < 0:
-                raise ConfigError(f"kinds.{name}", f"must be a share of 0 or more, got "
-                                  f"{weight!r}")
-        if not grown_kinds(self.kinds):
-            raise ConfigError("kinds", "leaves no kind to grow")
-
-
-@dataclass(frozen=True)
-class Mutation:
-    """One of tol's mutation operators: its default probability per child, what it does,
-    and ``apply(genome, rng, growth)``, which changes the genome in place and says whether
-    it applied (a bare core has nothing to remove)."""
-
-    name: str
-    probability: float
-    about: str
-    apply: Callable[[nx.DiGraph, np.random.Generator, GrowthConfig], bool]
-
-
-# Every reproduction operator, found by name: tol's mutations, registered below in the
-# order a child draws them, and any ``module:function`` of the user's
-# (``[reproduction] operators``).
-OPERATORS = Registry("reproduction operator")
-
-
-def mutation(name: str, probability: float, about: str
-             ) -> Callable[[Callable[..., bool]], Callable[..., bool]]:
-    """``@mutation("add", 0.3, "...")`` on a built-in operator: registered, and given its
-    probability setting in ``[reproduction.mutation]``."""
-    def add(fn: Callable[..., bool]) -> Callable[..., bool]:
-        OPERATORS.register(name)(Mutation(name, probability, about, fn))
-        return fn
-    return add
 
 
 def _fresh(g: nx.DiGraph, stem: str = "n") -> str:
@@ -103,7 +58,6 @@ def _swapped(g: nx.DiGraph, node: str) -> ModuleKind:
     return KINDS[kind_of(g, node).swap]
 
 
-@mutation("add", 0.3, "add a limb (hinge and brick) or a module at a free slot")
 def _add(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
     slots = free_slots(g)
     if not slots:
@@ -128,7 +82,6 @@ def _add(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
     return True
 
 
-@mutation("remove", 0.15, "remove a subtree")
 def _remove(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
     nodes = _hanging(g)
     if not nodes:
@@ -138,7 +91,6 @@ def _remove(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bo
     return True
 
 
-@mutation("orientation", 0.2, "turn a hinge")
 def _orientation(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
     hinges = [n for n in g if kind_of(g, n).joint is not None]  # turning one turns its axis
     if not hinges:
@@ -150,7 +102,6 @@ def _orientation(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) 
     return True
 
 
-@mutation("swap", 0.15, "swap a brick for a hinge or back")
 def _swap(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool:
     """A brick becomes a hinge (only if its children hang from its front) or back."""
     options = [n for n in g if kind_of(g, n).swap is not None
@@ -164,71 +115,6 @@ def _swap(g: nx.DiGraph, rng: np.random.Generator, growth: GrowthConfig) -> bool
         g.nodes[n]["orientation"] = 0
     g.nodes[n].pop("reversed", None)
     return True
-
-
-@fields_after(None, ((m.name, float, setting(m.probability, m.about, low=0.0, high=1.0))
-                    for m in OPERATORS.values()))
-class MutationConfig(Node):
-    """Probability of each mutation operator per child (applied independently, in this
-    order): one setting per operator registered above."""
-
-
-MAX_ATTEMPTS = 10_000  # each try builds a body: more would take minutes per child
-
-
-@dataclass(frozen=True)
-class ReproductionConfig(Node):
-    """Morphogenesis: how parents' genomes become a child's, and what it inherits."""
-
-    crossover: float = setting(0.7, "probability of crossover when there are two parents",
-                               low=0.0, high=1.0)
-    recombination: str = setting(
-        "subtree", "how crossover makes a child of two parents: 'subtree' (a subtree of the "
-        "second replaces one of the first) or module:function f(a, b, rng) returning a "
-        "genome, checked by tol like every child")
-    max_modules: int = setting(25, "largest body a child may have", low=1,
-                               high=DEFAULT_MAX_MODULES)
-    attempts: int = setting(50, "tries at a buildable child before cloning the first parent",
-                            high=MAX_ATTEMPTS,
-                            low=1)
-    inherit: Literal["weights", "samples", "both", "none"] | bool = setting(
-        True, "what a newborn's learning starts from: 'weights', the parents' learned weights "
-        "(Lamarckian; also true); 'samples', the parents' best trials re-evaluated on the "
-        "child; 'both'; 'none', from scratch (Darwinian; also false)")
-    samples: int = setting(5, "inherit 'samples' or 'both': each parent's best trials that "
-                           "open the child's learning", low=1, high=1000)
-    mutation: MutationConfig = setting(MutationConfig, "mutation operators")
-    growth: GrowthConfig = setting(GrowthConfig, "what new modules are")
-    operators: dict[str, float] = setting(
-        dict, "operators of your own, each with its probability ({\"module:function\" = "
-        "0.2}): f(genome, rng) returns a genome, applied after tol's mutations and checked "
-        "by tol (an invalid child is tried again)")
-
-    def check(self) -> None:
-        try:
-            CROSSOVERS.check(self.recombination)
-        except InputError as e:
-            raise ConfigError("recombination", str(e)) from None
-        for name, p in self.operators.items():
-            if name in OPERATORS:
-                raise ConfigError(f"operators.{name}", f"tol's own operator: its probability "
-                                  f"is mutation.{name}")
-            try:
-                OPERATORS.check(name)
-            except InputError as e:
-                raise ConfigError(f"operators.{name}", str(e)) from None
-            if isinstance(p, bool) or not isinstance(p, int | float) or not 0 <= p <= 1:
-                raise ConfigError(f"operators.{name}", f"a probability from 0 to 1, got {p!r}")
-
-    @property
-    def weights(self) -> bool:
-        """Whether a child starts from its parents' learned weights."""
-        return self.inherit in (True, "weights", "both")
-
-    @property
-    def inherits_samples(self) -> bool:
-        """Whether a child's learning opens with its parents' best trials."""
-        return self.inherit in ("samples", "both")
 
 
 @dataclass
@@ -277,10 +163,6 @@ def subtree(g: nx.DiGraph, node: str) -> nx.DiGraph:
 
 
 # Every way of crossing two parents, found by name: tol's and any ``module:function``.
-CROSSOVERS = Registry("crossover")
-
-
-@CROSSOVERS.register("subtree")
 def crossover(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator) -> nx.DiGraph:
     """A's body with one of its subtrees replaced by one of B's, at A's attachment point.
 
@@ -311,18 +193,10 @@ def mutate(g: nx.DiGraph, rng: np.random.Generator, config: MutationConfig,
     g = g.copy()
     growth = growth or GrowthConfig()
     done = []
-    for op in OPERATORS.values():
-        if rng.random() < getattr(config, op.name) and op.apply(g, rng, growth):
-            done.append(op.name)
+    for name, _, _ in MUTATIONS:
+        if rng.random() < getattr(config, name) and OPERATORS[name](g, rng, growth):
+            done.append(name)
     return g, done
-
-
-def operator_sources(config: ReproductionConfig) -> dict[str, dict[str, Any]]:
-    """The record of the crossover and of each operator of the user's, by ``crossover``
-    and ``operator NAME``."""
-    return {"crossover": CROSSOVERS.resolve(config.recombination)[1].to_dict(),
-            **{f"operator {name}": OPERATORS.resolve(name)[1].to_dict()
-               for name in sorted(config.operators)}}
 
 
 def _genome(out: Any, what: str) -> nx.DiGraph:

@@ -15,16 +15,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
 from tol.core.errors import InputError
-from tol.core.registry import Registry, call_user
-from tol.core.settings import ConfigError, Node, setting
-
-PARENTS = Registry("parent selection")
-SURVIVORS = Registry("survivor selection")
+from tol.core.registry import call_user
+from tol.evolution.config import PARENTS, SURVIVORS, SelectionConfig
 
 
 @dataclass(frozen=True)
@@ -62,43 +59,9 @@ def rank_key(ind: Any) -> tuple[float, int, int]:
     return (ind.fitness if ind.fitness is not None else -np.inf, -gen, -index)
 
 
-DESCRIPTORS = ("modules", "hinges", "bricks", "limbs")  # a Member's traits a grid can be over
-
-
-@dataclass(frozen=True)
-class ArchiveConfig(Node):
-    """MAP-Elites' grid over body traits (:mod:`tol.evolution.archive`)."""
-
-    descriptors: tuple[str, ...] = setting(("limbs", "hinges"), "the body traits the grid "
-                                           f"is over, of {', '.join(DESCRIPTORS)}")
-    bins: tuple[int, ...] = setting((6, 8), "cells along each descriptor", low=1, high=1000)
-    low: tuple[float, ...] = setting((0.0, 0.0), "each descriptor's lowest value (lower ones "
-                                     "fall in the first cell)", low=0.0, high=1e6)
-    high: tuple[float, ...] = setting((6.0, 16.0), "each descriptor's highest value (higher "
-                                      "ones fall in the last cell)", low=0.0, high=1e6)
-
-    def check(self) -> None:
-        for d in self.descriptors:
-            if d not in DESCRIPTORS:
-                raise ConfigError("descriptors", f"{d!r} is not a body trait "
-                                  f"({', '.join(DESCRIPTORS)})")
-        if len(set(self.descriptors)) < len(self.descriptors) or not self.descriptors:
-            raise ConfigError("descriptors", "name each trait once, at least one")
-        for key in ("bins", "low", "high"):
-            if len(getattr(self, key)) != len(self.descriptors):
-                raise ConfigError(key, f"one per descriptor ({len(self.descriptors)})")
-        if any(lo >= hi for lo, hi in zip(self.low, self.high, strict=True)):
-            raise ConfigError("high", "each must be above its low")
-
-    @property
-    def cells(self) -> int:
-        return int(np.prod(self.bins))
-
-
 # -- parent selection: one member of ``pool`` ----------------------------------------------
 
 
-@PARENTS.register("tournament")
 def tournament(pool: Sequence[Member], rng: np.random.Generator,
                selection: SelectionConfig) -> Member:
     """The best of ``selection.tournament`` entrants drawn with replacement."""
@@ -106,7 +69,6 @@ def tournament(pool: Sequence[Member], rng: np.random.Generator,
     return max(entrants, key=rank_key)
 
 
-@PARENTS.register("roulette")
 def roulette(pool: Sequence[Member], rng: np.random.Generator,
              selection: SelectionConfig) -> Member:
     """Fitness-proportional, on fitness shifted so that the worst has a small share."""
@@ -115,7 +77,6 @@ def roulette(pool: Sequence[Member], rng: np.random.Generator,
     return pool[int(rng.choice(len(pool), p=share / share.sum()))]
 
 
-@PARENTS.register("uniform")
 def uniform(pool: Sequence[Member], rng: np.random.Generator,
             selection: SelectionConfig) -> Member:
     """Any member, each as likely: selection pressure only from survival."""
@@ -144,7 +105,6 @@ def _chosen(name: str, pick: Callable[..., Any], pool: Sequence[Member],
 # -- survivor selection: the next population ----------------------------------------------
 
 
-@SURVIVORS.register("generational")
 def generational(parents: Sequence[Member], children: Sequence[Member], size: int,
                  selection: SelectionConfig) -> list[Member]:
     """The ``elitism`` best parents and the best children; more parents where too few
@@ -157,48 +117,10 @@ def generational(parents: Sequence[Member], children: Sequence[Member], size: in
     return elite + fill
 
 
-@SURVIVORS.register("steady-state")
 def steady_state(parents: Sequence[Member], children: Sequence[Member], size: int,
                  selection: SelectionConfig) -> list[Member]:
     """The best ``size`` of parents and children together (mu + lambda)."""
     return sorted([*parents, *children], key=rank_key, reverse=True)[:size]
-
-
-# -- the settings: after the built-ins above, whose names they list ------------------
-
-
-@dataclass(frozen=True)
-class SelectionConfig(Node):
-    """Mature life: who mates, who survives."""
-
-    mode: Literal["generational", "asynchronous", "map_elites"] = setting(
-        "generational", "'generational', 'asynchronous' (a child whenever a worker is free, "
-        "joining at once: steady state; survivors and elitism do not apply) or 'map_elites' "
-        "(the population is the archive: the best of each cell of [selection.archive]; "
-        "needs pip install 'tol[qd]')")
-    parents: str = setting("tournament", "parent selection: "
-                           f"{', '.join(map(repr, PARENTS.names()))} or 'module:function' "
-                           "for your own: f(population, rng, selection) -> one member")
-    tournament: int = setting(2, "entrants per parent tournament", low=1)
-    survivors: str = setting(
-        "generational", "survivor selection: "
-        f"{', '.join(map(repr, SURVIVORS.names()))} (generational: the elitism best parents "
-        "and the best offspring; steady-state: the best of parents and offspring, mu + "
-        "lambda) or 'module:function' for your own: f(parents, children, size, selection) "
-        "-> members")
-    elitism: int = setting(1, "parents that survive a generational replacement", low=0)
-    archive: ArchiveConfig = setting(ArchiveConfig, "mode 'map_elites': the grid")
-    world_change: Literal["rescore", "keep"] = setting(
-        "rescore", "when [[world.changes]] changes the world: 'rescore' replays every "
-        "survivor's learned controller in the new world before selection (no new learning), "
-        "or 'keep' the fitness from the world it learned in")
-
-    def check(self) -> None:
-        for key, registry in (("parents", PARENTS), ("survivors", SURVIVORS)):
-            try:
-                registry.check(getattr(self, key))
-            except InputError as e:
-                raise ConfigError(key, str(e)) from None
 
 
 def pick_survivors(selection: SelectionConfig, parents: Sequence[Member],

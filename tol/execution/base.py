@@ -30,9 +30,10 @@ class WorkerLost(Exception):
     """A job died with its worker process or node, not by its own fault: worth retrying."""
 
 
-# tol's own engines are registered in tol.execution.engines, beside make_executor, which
-# checks the name (one line if unknown) before anything is made
-ENGINES = Registry("execution engine")
+# tol's own engines are in tol.execution.engines, beside make_executor, which checks the
+# name (one line if unknown) before anything is made
+ENGINES = Registry("execution engine", builtins={
+    name: f"tol.execution.engines:{name}" for name in ("local", "ray")})
 
 
 @dataclass(frozen=True)

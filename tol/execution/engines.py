@@ -8,13 +8,11 @@ from tol.execution.base import ENGINES, ExecutionConfig, Executor
 from tol.execution.local import ProcessExecutor, SerialExecutor
 
 
-@ENGINES.register("local")
 def local(execution: ExecutionConfig) -> Executor:
     """Processes on this machine; with one worker, the jobs run in this process."""
     return SerialExecutor() if execution.processes == 1 else ProcessExecutor(execution.processes)
 
 
-@ENGINES.register("ray")
 def ray(execution: ExecutionConfig) -> Executor:
     """A Ray cluster, started here or reached at ``address`` (pip install 'tol[ray]')."""
     from tol.execution.ray_engine import RayExecutor  # here: only Ray runs need Ray

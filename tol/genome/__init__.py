@@ -3,34 +3,22 @@
 Nodes are modules (``core``, ``brick``, ``hinge``) with an ``orientation`` in degrees
 about their attachment axis; an edge goes from parent to child and carries the
 parent's ``slot``. See :mod:`tol.genome.modules` for the kinds and their slots.
+
+The names below are imported on first use (networkx with them), so that a command's help
+loads none of it.
 """
 
-from tol.genome.graph import add_module, new_genome, root_of
-from tol.genome.io import (
-    SEED_ROBOTS,
-    find_genome,
-    genome_from_dict,
-    genome_to_dict,
-    load_genome,
-    save_genome,
-)
-from tol.genome.modules import BRICK, CORE, HINGE, KINDS
-from tol.genome.validate import GenomeError, validate
+from __future__ import annotations
 
-__all__ = [
-    "BRICK",
-    "CORE",
-    "HINGE",
-    "KINDS",
-    "SEED_ROBOTS",
-    "GenomeError",
-    "add_module",
-    "find_genome",
-    "genome_from_dict",
-    "genome_to_dict",
-    "load_genome",
-    "new_genome",
-    "root_of",
-    "save_genome",
-    "validate",
-]
+from tol.core.lazy import exports
+
+_EXPORTS = {
+    "add_module": "tol.genome.graph", "new_genome": "tol.genome.graph",
+    "root_of": "tol.genome.graph", "SEED_ROBOTS": "tol.genome.names",
+    "find_genome": "tol.genome.io", "genome_from_dict": "tol.genome.io",
+    "genome_to_dict": "tol.genome.io", "load_genome": "tol.genome.io",
+    "save_genome": "tol.genome.io", "BRICK": "tol.genome.modules", "CORE": "tol.genome.modules",
+    "HINGE": "tol.genome.modules", "KINDS": "tol.genome.modules",
+    "GenomeError": "tol.genome.checks", "validate": "tol.genome.checks"}
+__all__ = sorted(_EXPORTS)
+__getattr__ = exports('tol.genome', _EXPORTS)

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 from typing import Any
 
@@ -19,8 +18,8 @@ from tol.core.errors import InputError
 from tol.core.shipped import GENOMES, find, names
 from tol.core.text import parse_problem
 from tol.core.writing import write_atomic
+from tol.genome.checks import GenomeError, validate
 from tol.genome.graph import module_stats
-from tol.genome.validate import GenomeError, validate
 
 FORMAT = "tol-genome"
 VERSION = 1
@@ -112,9 +111,6 @@ def save_genome(g: nx.DiGraph, path: str | Path) -> Path:
     return write_atomic(path, json.dumps(genome_to_dict(g), indent=2) + "\n")
 
 
-SEED_ROBOTS = ("spider9", "gecko7", "babyA")  # the paper's robots (genomes/, shipped)
-
-
 def find_genome(name_or_path: str | Path) -> Path:
     """A genome file, or a genome's name: ``NAME`` or ``NAME.json`` in the working
     directory, else the shipped one (``spider9``)."""
@@ -123,20 +119,6 @@ def find_genome(name_or_path: str | Path) -> Path:
         raise GenomeError(f"{name_or_path}: no such genome file (shipped: "
                           f"{', '.join(names(GENOMES, '.json'))})")
     return found
-
-
-def beside(name: str, file: str | Path) -> str:
-    """A genome a file names, as the working folder reaches it: a path beside ``file``
-    first (a ``genomes/`` folder next to an experiment file), then the working folder, then
-    the shipped genomes (:func:`find_genome`). A name that means the same file from both
-    is kept as written, so a file run from its own folder stores what it says."""
-    near = Path(file).parent / name
-    if not isinstance(name, str) or Path(name).is_absolute() or not near.is_file():
-        return name
-    here = Path(name)
-    if here.is_file() and here.resolve() == near.resolve():
-        return name
-    return os.path.relpath(near)
 
 
 def load_genome(name_or_path: str | Path) -> nx.DiGraph:

@@ -67,7 +67,7 @@ def core_frame(camera_slot: int = DEFAULT_CAMERA_SLOT) -> np.ndarray:
 def lattice(g: nx.DiGraph) -> dict[str, Cell]:
     """Grid cell of every module, walking the tree from the core.
 
-    Assumes a tree rooted at the core (see :func:`tol.genome.validate.validate`);
+    Assumes a tree rooted at the core (see :func:`tol.genome.checks.validate`);
     it does not check for collisions, it only places.
     """
     root = root_of(g)

@@ -19,9 +19,9 @@ import networkx as nx
 import numpy as np
 import yaml
 
+from tol.genome.checks import GenomeError, validate
 from tol.genome.lattice import SLOT_DIRECTION
 from tol.genome.modules import BACK_SLOT, CORE, SLOTS, revolve_types
-from tol.genome.validate import GenomeError, validate
 
 
 def genome_from_revolve_text(text: str, name: str = "robot") -> nx.DiGraph:

@@ -11,28 +11,24 @@ import copy
 from dataclasses import dataclass
 from typing import Any
 
-from tol.brain.brains import resolve_brain
 from tol.core.errors import InputError
 from tol.core.provenance import check_same, source_from
 from tol.core.registry import USER_NAME, is_user_name
 from tol.core.settings import MAX_SEED, ConfigError, Node, fill_absent, setting, tables_after
 from tol.genome.kinds import BodyConfig, kind_sources
 from tol.learn.base import LEARNERS, MAX_BUDGET
-from tol.learn.registry import check_learner_name, learner_names, resolve
-from tol.sim.world import resolve_terrain
 from tol.trial.config import TrialConfig, WorldConfig
-from tol.trial.task import resolve_task
 
 
-@tables_after("trial", ((name, cls.settings, cls.about)
-                        for name, cls in LEARNERS.items()))
+@tables_after("trial", ((name, node, about)
+                        for name, (node, about) in LEARNERS.tables().items()))
 class LearningConfig(Node):
     """Infancy: how a body learns its controller. Besides these keys, one table per
     built-in learner (``[learning.bo]``, ...), derived from the learner registry: a new
     learner's settings appear here, in ``tol config``, in ``--set`` and in the settings
     reference without a line written."""
 
-    algorithm: str = setting("bea", f"the learner: {', '.join(map(repr, learner_names()))} "
+    algorithm: str = setting("bea", f"the learner: {', '.join(map(repr, LEARNERS.names()))} "
                              "or 'module:Class' for your own")
     budget: int = setting(1500, "evaluations (trials) per learning run", low=1, high=MAX_BUDGET)
     trial: TrialConfig = setting(TrialConfig, "each evaluation")
@@ -43,7 +39,7 @@ class LearningConfig(Node):
 
     def check(self) -> None:
         try:
-            check_learner_name(self.algorithm)
+            LEARNERS.check(self.algorithm)
         except InputError as e:
             raise ConfigError("algorithm", str(e)) from None
         if self.options and not self.per_learner and not is_user_name(self.algorithm):
@@ -98,6 +94,8 @@ def sources_of(learning: LearningConfig, world: WorldConfig, body: BodyConfig
                ) -> dict[str, dict[str, Any]]:
     """The code of a learner, of the brain it learns, of its world (:func:`world_sources`)
     and of the module kinds of the user's, as stored."""
+    from tol.learn.registry import resolve  # here: resolving loads the parts' code
+
     return {"learner": resolve(learning.algorithm).source.to_dict(),
             **trial_sources(learning.trial, world), **kind_sources(body)}
 
@@ -105,6 +103,8 @@ def sources_of(learning: LearningConfig, world: WorldConfig, body: BodyConfig
 def trial_sources(trial: TrialConfig, world: WorldConfig) -> dict[str, dict[str, Any]]:
     """The code a trial runs, and so all a replay needs (it runs no learner): the brain,
     and the world's task and terrain (:func:`world_sources`)."""
+    from tol.brain.brains import resolve_brain  # here: resolving loads the parts' code
+
     return {"brain": resolve_brain(trial.brain).source.to_dict(), **world_sources(world)}
 
 
@@ -113,6 +113,9 @@ def world_sources(world: WorldConfig) -> dict[str, dict[str, Any]]:
     every later world of a schedule (``terrain, generation 3``) whose task or terrain
     differs from the first world's, so the scheduled code is recorded and checked too. A
     replay needs only these: it runs no learner."""
+    from tol.sim.world import resolve_terrain  # here: resolving loads the parts' code
+    from tol.trial.task import resolve_task
+
     out = {"task": resolve_task(world.task).source.to_dict(),
            "terrain": resolve_terrain(world.terrain).source.to_dict()}
     for change in sorted(world.changes, key=lambda c: c["generation"]):

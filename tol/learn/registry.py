@@ -1,8 +1,8 @@
 """The learners, found by name: tol's own and any class of the user's.
 
-The registry is :data:`tol.learn.base.LEARNERS`; its first lookup imports every module
-of :mod:`tol.learn.learners`, each of which registers its class (its attributes are
-listed there). Every choice list (the configuration's ``[learning.NAME]`` tables, the CLI's
+The registry is :data:`tol.learn.base.LEARNERS`, where tol's own are declared with their
+settings tables (their attributes are listed there); a lookup imports the learner's
+module. Every choice list (the configuration's ``[learning.NAME]`` tables, the CLI's
 choices, a comparison's columns) is derived from it, and code that treats learners
 differently asks their attributes (``starts_as``, ``describe``), never their names.
 
@@ -37,14 +37,6 @@ PHASE_LENGTH = 8  # characters of a phase label the trials table keeps
 
 class LearnerError(InputError):
     """A learner that broke the ask/tell contract (points outside the cube, say)."""
-
-
-def check_learner_name(name: str) -> None:
-    LEARNERS.check(name)
-
-
-def learner_names() -> tuple[str, ...]:
-    return LEARNERS.names()
 
 
 def colour(name: str) -> str:

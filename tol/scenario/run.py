@@ -18,7 +18,8 @@ import mujoco
 import numpy as np
 
 from tol.body.layout import Body
-from tol.brain.brains import DEFAULT_BRAIN, resolve_brain
+from tol.brain.brains import resolve_brain
+from tol.brain.registry import DEFAULT_BRAIN
 from tol.core.errors import InputError
 from tol.scenario.config import Settings
 from tol.scenario.props import FixedTarget, Path, add_wheeled_robot, s_curve, standing

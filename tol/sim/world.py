@@ -36,10 +36,11 @@ import numpy as np
 
 from tol.core.errors import InputError
 from tol.core.provenance import Source, builtin
-from tol.core.registry import Registry, call_user, is_user_name
-from tol.core.settings import Node, setting, to_dict
+from tol.core.registry import call_user, is_user_name
+from tol.core.settings import Node, to_dict
 from tol.sim.physics import DEFAULT_PHYSICS, Physics
 from tol.sim.render import MAX_SIZE
+from tol.sim.terrains import EXTENT, TERRAINS, Hills, Rough, Slope, Steps
 
 if TYPE_CHECKING:
     import mujoco
@@ -49,50 +50,16 @@ TARGET_RADIUS = 0.05  # m
 TARGET_HEIGHT = 0.20  # m
 FLOOR_SIZE = 20.0  # m, half the floor's side
 FLOOR_FRICTION = (1.0, 0.005, 0.0001)  # sliding, torsional, rolling (MuJoCo's defaults)
-EXTENT = 8.0  # m, half the side of the square the terrain covers
 LIFT = 0.001  # m a heightfield stands above the floor, so the two never draw over each other
 STEP_EDGE = 0.02  # m, the heightfield's grid on steps: how wide a step's edge slopes
 TERRAIN_SQUARES = 2.0  # checker repeats per metre on terrain (squares of 0.25 m)
 RAY_TOP = 100.0  # m; rays that find the surface start this high
 
 
-@dataclass(frozen=True)
-class Hills(Node):
-    """Hills: a smooth heightfield."""
-
-    height: float = setting(0.1, "m from the lowest valley to the highest top", positive=True,
-                            high=2.0)
-    scale: float = setting(1.0, "m, about the width of a hill", positive=True, high=EXTENT)
-
-
-@dataclass(frozen=True)
-class Rough(Node):
-    """Rough ground: a random heightfield."""
-
-    height: float = setting(0.02, "m, the largest height of a grid point", positive=True,
-                            high=0.5)
-    scale: float = setting(0.1, "m between grid points", low=0.02, high=EXTENT)
-
-
-@dataclass(frozen=True)
-class Steps(Node):
-    """Steps: square tiles at random heights."""
-
-    height: float = setting(0.02, "m, the height of one step", positive=True, high=0.5)
-    width: float = setting(0.4, "m, the side of a tile", low=0.05, high=EXTENT)
-    levels: int = setting(3, "the most steps a tile stands above the floor", low=1, high=20)
-
-
-@dataclass(frozen=True)
-class Slope(Node):
-    """A slope: the floor tilted, rising towards North."""
-
-    angle: float = setting(5.0, "degrees; negative falls towards North", low=-45.0, high=45.0)
-
-
 class TerrainSettings(Protocol):
     """The keys of ``[world]`` that say what the ground is like: these, and the table of
-    every built-in terrain that has settings (``[world.hills]``, ...; :func:`terrain_tables`)."""
+    every built-in terrain that has settings (``[world.hills]``, ...;
+    :data:`tol.sim.terrains.TERRAINS`)."""
 
     terrain: str
     terrain_seed: int
@@ -101,40 +68,28 @@ class TerrainSettings(Protocol):
 
 @dataclass(frozen=True)
 class Terrain:
-    """A terrain: how it is built, its settings, and the code it comes from."""
+    """A terrain: how it is built, and the code it comes from."""
 
     name: str
     # (spec, the world's terrain keys, a generator seeded from terrain_seed); None: flat
     build: Callable[[mujoco.MjSpec, TerrainSettings, np.random.Generator], None] | None
     source: Source
-    settings: type[Node] | None = None  # a built-in's [world.NAME] table
-    about: str = ""  # that table's help line
     flat: bool = False  # the paper's world: what scenarios and vision are made for
 
 
-# Every terrain, found by name: tol's own registered by :func:`terrain` beside their
-# builders below, and a builder of the user's (a function; see the module's docstring).
-TERRAINS = Registry("terrain", default="flat")
-TERRAINS.register("flat")(Terrain("flat", None, builtin("flat"), flat=True))
+FLAT = Terrain("flat", None, builtin("flat"), flat=True)
 
 
-def terrain(name: str, settings: type[Node], about: str
-            ) -> Callable[[Callable[..., None]], Callable[..., None]]:
-    """``@terrain("hills", Hills, help)`` on a builder ``f(spec, settings, rng)``: registers
-    it as built-in terrain ``name``, built with its own ``[world.NAME]`` table."""
-    def add(fn: Callable[..., None]) -> Callable[..., None]:
-        def build(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator
-                  ) -> None:
-            fn(spec, getattr(world, name), rng)
+def terrain(fn: Callable[..., None]) -> Terrain:
+    """``@terrain`` on a builder ``f(spec, settings, rng)``: built-in terrain
+    ``f.__name__`` (declared on :data:`tol.sim.terrains.TERRAINS`), built with its own
+    ``[world.NAME]`` table."""
+    name = fn.__name__
 
-        TERRAINS.register(name)(Terrain(name, build, builtin(name), settings, about))
-        return fn
-    return add
+    def build(spec: mujoco.MjSpec, world: TerrainSettings, rng: np.random.Generator) -> None:
+        fn(spec, getattr(world, name), rng)
 
-
-def terrain_tables() -> dict[str, Terrain]:
-    """The built-in terrains that have a ``[world.NAME]`` table, by name."""
-    return {n: t for n, t in TERRAINS.items() if t.settings is not None}
+    return Terrain(name, build, builtin(name))
 
 
 # -- the built-in terrains ---------------------------------------------------------------
@@ -157,8 +112,8 @@ def _add_heightfield(spec: mujoco.MjSpec, heights: np.ndarray, top: float) -> No
                             friction=list(FLOOR_FRICTION))
 
 
-@terrain("hills", Hills, "terrain 'hills'")
-def _hills(spec: mujoco.MjSpec, c: Hills, rng: np.random.Generator) -> None:
+@terrain
+def hills(spec: mujoco.MjSpec, c: Hills, rng: np.random.Generator) -> None:
     from scipy.ndimage import gaussian_filter  # here: only hills need it
 
     step = c.scale / 8  # linear between points an eighth of a hill apart: smooth enough
@@ -168,14 +123,14 @@ def _hills(spec: mujoco.MjSpec, c: Hills, rng: np.random.Generator) -> None:
     _add_heightfield(spec, (noise - lo) / max(hi - lo, 1e-12), c.height)
 
 
-@terrain("rough", Rough, "terrain 'rough'")
-def _rough(spec: mujoco.MjSpec, c: Rough, rng: np.random.Generator) -> None:
+@terrain
+def rough(spec: mujoco.MjSpec, c: Rough, rng: np.random.Generator) -> None:
     n = _grid(c.scale)
     _add_heightfield(spec, rng.random((n, n)), c.height)
 
 
-@terrain("steps", Steps, "terrain 'steps'")
-def _steps(spec: mujoco.MjSpec, c: Steps, rng: np.random.Generator) -> None:
+@terrain
+def steps(spec: mujoco.MjSpec, c: Steps, rng: np.random.Generator) -> None:
     n = int(2 * EXTENT // c.width)  # whole tiles, centred; the floor beyond
     levels = rng.integers(0, c.levels + 1, size=(n, n))
     points = _grid(STEP_EDGE)
@@ -188,15 +143,11 @@ def _steps(spec: mujoco.MjSpec, c: Steps, rng: np.random.Generator) -> None:
     _add_heightfield(spec, heights / c.levels, c.levels * c.height)
 
 
-@terrain("slope", Slope, "terrain 'slope'")
-def _slope(spec: mujoco.MjSpec, c: Slope, rng: np.random.Generator) -> None:
+@terrain
+def slope(spec: mujoco.MjSpec, c: Slope, rng: np.random.Generator) -> None:
     floor = spec.geom("floor")
     a = math.radians(c.angle)
     floor.quat = [math.cos(a / 2), math.sin(a / 2), 0.0, 0.0]  # about x: z = y tan(angle)
-
-
-def check_terrain_name(name: str) -> None:
-    TERRAINS.check(name)
 
 
 def resolve_terrain(name: str) -> Terrain:
@@ -287,7 +238,7 @@ def terrain_key(world: TerrainSettings | None) -> str:
     """What decides the ground: the keys of :class:`TerrainSettings`, as text."""
     if world is None:
         return "flat"
-    keys = ("terrain", "terrain_seed", *terrain_tables(), "options")
+    keys = ("terrain", "terrain_seed", *TERRAINS.tables(), "options")
     return json.dumps({k: _plain(getattr(world, k)) for k in keys}, sort_keys=True)
 
 

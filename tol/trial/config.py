@@ -7,14 +7,14 @@ from typing import Any, Literal
 
 import numpy as np
 
-from tol.brain.brains import BRAINS, DEFAULT_BRAIN, check_brain_name
 from tol.brain.cpg import CPGUpdate
+from tol.brain.registry import BRAINS, DEFAULT_BRAIN, check_brain_name
 from tol.core.errors import InputError
 from tol.core.registry import is_user_name
 from tol.core.settings import MAX_SEED, ConfigError, Node, flatten, override, setting, tables_after
 from tol.sim.physics import PHYSICS_PROFILES, Physics
-from tol.sim.world import TERRAINS, check_builder, check_terrain_name, ground_of, terrain_tables
-from tol.trial.task import TASKS, check_task_name, resolve_task
+from tol.sim.terrains import TERRAINS, check_terrain_name
+from tol.trial.registry import TASKS, check_task_name
 
 NEWBORN_TERRAIN, TRIAL_TERRAIN = 0x7E5, 0x7E6  # random streams of resampled terrain seeds
 MAX_DURATION = 3600.0  # s; a longer trial is almost surely a typo
@@ -68,8 +68,8 @@ class TrialConfig(Node):
         return round(self.duration * self.control_hz)
 
 
-@tables_after("terrain_seed", ((name, t.settings, t.about)
-                               for name, t in terrain_tables().items()))
+@tables_after("terrain_seed", ((name, node, about)
+                               for name, (node, about) in TERRAINS.tables().items()))
 class WorldConfig(Node):
     """The task's world: what the robots are asked to do, and the ground they do it on.
     Besides these keys, one table per built-in terrain with settings (``[world.hills]``,
@@ -122,6 +122,9 @@ class WorldConfig(Node):
         """Every task and terrain of this world and of its schedule loads, and every builder
         of the user's builds a world that compiles and keeps tol's physics: one line if
         not, before anything is stored (not at the generation that first needs it)."""
+        from tol.sim.world import check_builder, ground_of  # here: they load the parts
+        from tol.trial.task import resolve_task
+
         worlds = [self, *(self.at(c["generation"]) for c in self.changes)]
         for world in worlds:
             resolve_task(world.task)
@@ -144,6 +147,7 @@ class WorldConfig(Node):
         "newborn"`` its own terrain seed, drawn from ``seed`` (then fixed)."""
         if self.resample != "newborn":
             return self
+
         drawn = int(np.random.SeedSequence([seed, NEWBORN_TERRAIN]).generate_state(1, np.uint64)[0])
         return replace(self, terrain_seed=drawn % (MAX_SEED + 1), resample="never")
 
@@ -152,5 +156,6 @@ class WorldConfig(Node):
         ``first`` of a run with this ``seed``; else None (every trial on terrain_seed)."""
         if self.resample != "trial":
             return None
+
         return [int(np.random.SeedSequence([seed, TRIAL_TERRAIN, first + i])
                     .generate_state(1, np.uint64)[0]) % (MAX_SEED + 1) for i in range(n)]

@@ -39,8 +39,9 @@ import numpy as np
 
 from tol.core.errors import InputError
 from tol.core.provenance import Source, builtin
-from tol.core.registry import Registry, call_user
+from tol.core.registry import call_user
 from tol.trial.fitness import directed_locomotion
+from tol.trial.registry import TASKS
 from tol.trial.result import SUMMARY_KEYS
 
 Score = dict[str, float]  # "fitness" and the task's other parts
@@ -118,36 +119,29 @@ class Task:
         return checked_score(value, self.name)
 
 
-# Every task, found by name: tol's own registered by :func:`task` beside their functions
-# below, and a function of the user's: ``f(trajectory)``, or ``f(trial)`` given the whole
-# :class:`TrialRecord` when it says ``f.takes_record = True``.
-TASKS = Registry("task", default="directed")
+def task(takes_record: bool = False, takes_contacts: bool = False
+         ) -> Callable[[Callable[[TrialRecord], Score]], Task]:
+    """``@task()`` on ``f(record) -> parts``: built-in task ``f.__name__``, declared on
+    :data:`tol.trial.registry.TASKS` (``takes_record``: it needs the hinges' record;
+    ``takes_contacts``: the ground contacts)."""
+    def make(fn: Callable[[TrialRecord], Score]) -> Task:
+        return Task(fn.__name__, fn, builtin(fn.__name__), takes_record, takes_contacts)
+    return make
 
 
-def task(name: str, takes_record: bool = False, takes_contacts: bool = False
-         ) -> Callable[[Callable[[TrialRecord], Score]], Callable[[TrialRecord], Score]]:
-    """``@task("directed")`` on ``f(record) -> parts``: registers it as built-in task
-    ``name`` (``takes_record``: it needs the hinges' record; ``takes_contacts``: the
-    ground contacts)."""
-    def add(fn: Callable[[TrialRecord], Score]) -> Callable[[TrialRecord], Score]:
-        TASKS.register(name)(Task(name, fn, builtin(name), takes_record, takes_contacts))
-        return fn
-    return add
-
-
-@task("directed")
-def _directed(record: TrialRecord) -> Score:
+@task()
+def directed(record: TrialRecord) -> Score:
     parts = directed_locomotion(record.position[:, :2], record.target_angle).to_dict()
     return {k: parts[k] for k in ("fitness", "delta", "e1", "e2", "e3")}
 
 
-@task("distance")
-def _distance(record: TrialRecord) -> Score:
+@task()
+def distance(record: TrialRecord) -> Score:
     return {"fitness": _displacement(record)}
 
 
-@task("efficient", takes_record=True)
-def _efficient(record: TrialRecord) -> Score:
+@task(takes_record=True)
+def efficient(record: TrialRecord) -> Score:
     """Distance per energy: metres moved / (1 J + the servos' work), the work summed over
     the samples as |torque x joint speed| x the sample period."""
     dt = float(np.mean(np.diff(record.times))) if len(record.times) > 1 else 0.0
@@ -157,10 +151,6 @@ def _efficient(record: TrialRecord) -> Score:
 
 def _displacement(record: TrialRecord) -> float:
     return float(np.hypot(*(record.position[-1, :2] - record.position[0, :2])))
-
-
-def check_task_name(name: str) -> None:
-    TASKS.check(name)
 
 
 def resolve_task(name: str) -> Task:

@@ -41,7 +41,8 @@ import numpy as np
 from tol.body import build_body
 from tol.body.layout import Body
 from tol.brain.steering import BETA_DEG
-from tol.genome.io import SEED_ROBOTS, load_genome
+from tol.genome.io import load_genome
+from tol.genome.names import SEED_ROBOTS
 from tol.sim.model import RobotHandle, SimModel, add_robot, compile_world
 from tol.sim.world import TARGET_HEIGHT, TARGET_RADIUS, add_target, new_world
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH, RobotCamera, subtree_geoms

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from tol.sim.world import TERRAINS
-from tol.trial.task import TASKS
+from tol.sim.terrains import TERRAINS
+from tol.trial.registry import TASKS
 
 # (heading, the summary row's key, its text form, its width in the printed table)
 COLUMNS = (("size", "size", "{}", 4), ("born", "born", "{}", 4), ("best", "best", "{:.3f}", 6),

@@ -26,7 +26,7 @@ from tol.db.models import (
 from tol.db.rows import experiment_id, find_individual, stored_id
 from tol.db.session import Database
 from tol.lab.analysis import BEST_N
-from tol.sim.world import TERRAINS, terrain_tables
+from tol.sim.terrains import TERRAINS
 from tol.trial.config import WorldConfig
 from tol.trial.result import FAILED_FITNESS
 
@@ -118,7 +118,7 @@ def world_of_generation(world: WorldConfig | None, generation: int) -> dict[str,
         return {}
     w = world.at(generation)
     out: dict[str, Any] = {"task": w.task, "terrain": w.terrain}
-    if w.terrain in terrain_tables():
+    if w.terrain in TERRAINS.tables():
         out[w.terrain] = to_dict(getattr(w, w.terrain))
     if w.terrain != TERRAINS.default:
         out.update(terrain_seed=w.terrain_seed, resample=w.resample)

@@ -21,7 +21,7 @@ from tol.genome.io import genome_from_dict
 from tol.lab.analysis.queries import best
 from tol.learn.config import check_sources, trial_sources
 from tol.learn.store import stored_config
-from tol.sim.world import check_terrain_name
+from tol.sim.terrains import check_terrain_name
 from tol.trial.evaluate import Evaluator
 
 

@@ -12,16 +12,15 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from tol.body.layout import check_genome
 from tol.core.errors import InputError
 from tol.core.places import REPETITION_SEEDS, RESULTS, database_of, results_of
 from tol.core.settings import MAX_SEED, ConfigError, Node, in_file, load_with_table, setting
 from tol.core.shipped import EXPERIMENTS, find, find_experiment
 from tol.execution.base import ExecutionConfig
-from tol.genome.io import SEED_ROBOTS, beside, load_genome
 from tol.genome.kinds import BodyConfig
+from tol.genome.names import SEED_ROBOTS, beside
+from tol.learn.base import LEARNERS
 from tol.learn.config import LearningConfig, RunConfig
-from tol.learn.registry import check_learner_name
 from tol.trial.config import WorldConfig
 
 
@@ -50,7 +49,7 @@ class CompareConfig(Node):
                 raise ConfigError(key, "must not be empty")
         for a in self.algorithms:
             try:
-                check_learner_name(a)
+                LEARNERS.check(a)
             except InputError as e:
                 raise ConfigError("algorithms", str(e)) from None
         if len(set(self.algorithms)) < len(self.algorithms):
@@ -71,12 +70,16 @@ class ComparisonConfig(Node):
     execution: ExecutionConfig = setting(ExecutionConfig, "where the runs run")
 
     def check(self) -> None:
+        from tol.body.layout import check_genome  # here: building a body needs numpy
+
         for r in self.compare.robots:  # here, once [body] has registered its kinds
             check_genome(r, "compare.robots")
 
     @property
     def robot_names(self) -> list[str]:
         """The robots as their learning runs name them (a genome's own name)."""
+        from tol.genome.io import load_genome  # here: reading a genome needs networkx
+
         return [str(load_genome(r).graph.get("name", r))
                 for r in self.compare.robots]
 

@@ -25,7 +25,7 @@ from tol.core.settings import (
 from tol.core.shipped import find_experiment
 from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.execution.base import ExecutionConfig
-from tol.sim.world import check_terrain_name
+from tol.sim.terrains import check_terrain_name
 
 
 @dataclass(frozen=True)

@@ -21,34 +21,13 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
-from tol.core.settings import Node, setting
-from tol.learn.base import LEARNERS, MAX_BUDGET
-from tol.learn.learners.bo import BayesianOptimizer, BOConfig
-from tol.learn.learners.ea import EAConfig, EvolutionStrategy
-
-
-@dataclass(frozen=True)
-class BEAConfig(Node):
-    """The BEA's switch from BO to the ES and its K-means transfer."""
-
-    switch: Literal["evaluations", "gain"] = setting(
-        "evaluations", "switch rule: after switch_after evaluations, or when BO's gain per "
-        "second falls below the EA's expected gain")
-    switch_after: int = setting(300, "BO evaluations before the switch (the most, with "
-                                "'gain')", low=1, high=MAX_BUDGET)
-    top_fraction: float = setting(0.5, "share of BO's best samples that K-means clusters",
-                                  positive=True, high=1.0)
-    window: int = setting(30, "gain switch: evaluations over which BO's recent gain is "
-                          "measured", low=1, high=1000)
-    ea_efficiency: float = setting(0.5, "gain switch: the EA's expected gain per evaluation "
-                                   "as a share of BO's", positive=True, high=100.0)
-    min_bo: int = setting(50, "gain switch: BO evaluations before it may fire", low=1,
-                          high=MAX_BUDGET)
+from tol.learn.base import BEAConfig, BOConfig, EAConfig
+from tol.learn.learners.bo import BayesianOptimizer
+from tol.learn.learners.ea import EvolutionStrategy
 
 
 def transfer(x: np.ndarray, y: np.ndarray, k: int, top_fraction: float = 0.5,
@@ -68,15 +47,12 @@ def transfer(x: np.ndarray, y: np.ndarray, k: int, top_fraction: float = 0.5,
     return x[chosen].copy(), y[chosen].copy()
 
 
-@LEARNERS.register("bea")
 class BEA:
     """BO, then the ES seeded by a K-means transfer; ask/tell."""
 
     name = "bea"
     colour = "tab:red"
     cost = 2
-    settings = BEAConfig
-    about = "the BEA's switch and transfer"
     uses = ("bo", "ea")
     starts_as = "bo"  # its BO phase asks what BO alone asks: a stored BO run is its start
 

@@ -20,52 +20,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
-from tol.core.settings import Node, setting
-from tol.learn.base import LEARNERS
+from tol.learn.base import BOConfig
 from tol.learn.gp import GaussianProcess
 
 
-@dataclass(frozen=True)
-class BOConfig(Node):
-    """Bayesian optimisation: the GP surrogate and GP-UCB's acquisition."""
-
-    length_scale: float = setting(0.2, "Matern 5/2 length scale, in units of the unit cube",
-                                  positive=True, low=1e-3, high=1e3)
-    variance: float = setting(1.0, "kernel signal variance (of the standardised data)",
-                              positive=True, low=1e-3, high=1e3)
-    noise: float = setting(0.01, "observation noise variance", positive=True, low=1e-6,
-                           high=1e2)
-    normalize: bool = setting(True, "standardise the observations before the kernel applies")
-    initial_samples: int = setting(10, "Latin-hypercube samples before the GP chooses", low=1,
-                                  high=10_000)
-    delta: float = setting(0.1, "confidence parameter of Limbo's kappa schedule",
-                           positive=True, high=1.0)
-    kappa: float | Literal["limbo"] = setting(
-        "limbo", "GP-UCB exploration weight: a number, or 'limbo' for Limbo's schedule "
-        "sqrt(2 log(n^(d/2+2) pi^2 / (3 delta)))", low=0.0, high=1e3)
-    candidates: int = setting(1000, "random candidates scored per ask", low=1, high=10_000)
-    refine: int = setting(5, "gradient-ascent starts, from the best candidates", low=1,
-                         high=1000)
-    refine_iterations: int = setting(40, "gradient-ascent steps per start", low=0,
-                                    high=10_000)
-    batch: int = setting(1, "points per ask (kriging believer beyond the first)", low=1,
-                        high=1000)
-
-
-@LEARNERS.register("bo")
 class BayesianOptimizer:
     """GP-UCB over the unit cube; ask/tell."""
 
     name = "bo"
     colour = "tab:blue"
     cost = 3  # the GP's ask grows with the data: the longest runs
-    settings = BOConfig
-    about = "BO, alone and as the BEA's first phase"
     uses: tuple[str, ...] = ()
     phase = "BO"
 

@@ -18,34 +18,19 @@ from __future__ import annotations
 
 import contextlib
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from tol.core.settings import Node, setting
-from tol.learn.base import LEARNERS
+from tol.learn.base import CMAESConfig
 
 
-@dataclass(frozen=True)
-class CMAESConfig(Node):
-    """CMA-ES (pycma): its step size and population."""
-
-    sigma0: float = setting(0.25, "initial step size, in units of the unit cube (pycma "
-                            "advises a quarter of the domain)", positive=True, high=1.0)
-    population: int = setting(0, "points per generation (0: pycma's 4 + 3 ln n)", low=0,
-                              high=10_000)
-
-
-@LEARNERS.register("cmaes")
 class CMAES:
     """pycma's CMA-ES maximising over [0, 1]^dim; ask/tell."""
 
     name = "cmaes"
     colour = "tab:purple"
     cost = 1  # its own arithmetic is negligible next to a trial
-    settings = CMAESConfig
-    about = "CMA-ES"
     uses: tuple[str, ...] = ()
 
     def __init__(self, dim: int, seed: int = 0, config: CMAESConfig | None = None,

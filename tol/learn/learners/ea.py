@@ -33,70 +33,19 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 
-from tol.core.settings import ConfigError, Node, setting
-from tol.learn.base import LEARNERS
+from tol.learn.base import EAConfig
 
 
-@dataclass(frozen=True)
-class EAConfig(Node):
-    """The evolution strategy and its gain control."""
-
-    population: int = setting(10, "individuals per generation", low=2, high=10_000)
-    tournament: int = setting(2, "entrants per tournament", low=1)
-    mutation_rate: float = setting(0.8, "probability that a child is mutated", low=0.0,
-                                   high=1.0)
-    elitism: int = setting(1, "population - elitism children are bred each generation; "
-                           "with 'comma' survivors the elitism best parents stay", low=0)
-    survivors: Literal["comma", "plus"] = setting(
-        "plus", "'plus': the best of parents and children (mu + lambda), so the BEA's "
-        "K-means seeds stay until a child beats them; 'comma': the elitism best parents and "
-        "the children (the authors' ES)")
-    sigma0: float = setting(0.1, "initial step size, in units of the unit cube", positive=True,
-                            high=1.0)
-    sigma_min: float = setting(1e-3, "smallest self-adapted step size", positive=True,
-                               high=1.0)
-    sigma_max: float = setting(0.5, "largest self-adapted step size", positive=True,
-                               high=1.0)
-    window: int = setting(3, "gain control: generations over which the recent gain is "
-                          "measured", low=1, high=1000)
-    patience: int = setting(10, "gain control: generations without a new best that make "
-                            "a stall", low=1, high=10_000)
-    shrink: float = setting(0.8, "gain control: factor on g when progress is fast",
-                            positive=True, high=1.0)
-    grow: float = setting(1.5, "gain control: factor on g after a stall", low=1.0, high=100.0)
-    g_min: float = setting(0.25, "gain control: smallest step-size factor g", positive=True,
-                           high=1.0)
-    g_max: float = setting(2.0, "gain control: largest step-size factor g", positive=True,
-                           high=100.0)
-
-    def check(self) -> None:
-        if self.tournament > self.population:
-            raise ConfigError("tournament", f"must be at most population ({self.population}), "
-                              f"got {self.tournament}")
-        if self.elitism >= self.population:
-            raise ConfigError("elitism", f"must be below population ({self.population}), "
-                              f"got {self.elitism}")
-        if not self.sigma_min <= self.sigma0 <= self.sigma_max:
-            raise ConfigError("sigma0", f"must lie in [sigma_min, sigma_max] = "
-                              f"[{self.sigma_min:g}, {self.sigma_max:g}], got {self.sigma0:g}")
-        if not self.g_min <= 1.0 <= self.g_max:
-            raise ConfigError("g_min", "g starts at 1, so g_min <= 1 <= g_max is needed")
-
-
-@LEARNERS.register("ea")
 class EvolutionStrategy:
     """The ES over the unit cube; ask/tell, one generation per ask."""
 
     name = "ea"
     colour = "tab:green"
     cost = 1
-    settings = EAConfig
-    about = "the ES, alone and as the BEA's second phase"
     uses: tuple[str, ...] = ()
     phase = "EA"
 
