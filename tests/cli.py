@@ -4,10 +4,12 @@ its streams captured and its exit status returned), or in a process of its own
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import subprocess
 import sys
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -128,3 +130,17 @@ def empty_postgres(url: str) -> str:
         con.execute(text("CREATE SCHEMA public"))
     engine.dispose()
     return url
+
+
+def leaf_commands(parser: argparse.ArgumentParser, prefix: tuple[str, ...] = ()
+                  ) -> Iterator[tuple[str, argparse.ArgumentParser]]:
+    """Every command of the parser (``db best``, ...) and its parser."""
+
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, sub in action.choices.items():
+                nested = any(isinstance(a, argparse._SubParsersAction) for a in sub._actions)
+                if nested:
+                    yield from leaf_commands(sub, (*prefix, name))
+                else:
+                    yield " ".join((*prefix, name)), sub

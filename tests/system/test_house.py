@@ -8,11 +8,11 @@ import subprocess
 import sys
 from pathlib import Path
 
-from tests.cli import ROOT
+from tests.cli import ROOT, leaf_commands
 from tests.helpers import house, imports
 
 PACKAGE = ROOT / "tol"
-HEAVY = ("mujoco", "sklearn", "scipy", "cv2", "matplotlib")
+HEAVY = ("numpy", "sqlalchemy", "networkx", "mujoco", "sklearn", "scipy", "cv2", "matplotlib")
 
 
 def cycles(edges: dict[str, set[str]]) -> list[tuple[str, str]]:
@@ -80,20 +80,31 @@ def test_the_records_know_no_domain_package():
 
 
 def test_help_imports_nothing_heavy():
-    """``tol --help`` and every command's help load none of the simulation, learning,
-    vision or plotting libraries: start-up is the parser alone."""
+    """``tol --help`` and the help of every command and subcommand (``tol db export
+    --help``) load none of the numerical, simulation, database, learning, vision or plotting
+    libraries: a command's help is its parser alone. Each help is asked in turn in one
+    process, and what each one loaded first is named."""
     probe = (
         "import sys, contextlib, io\n"
+        "sys.path.insert(0, '.')\n"
+        "from tests.cli import leaf_commands\n"
         "from tol.cli.main import build_parser, main\n"
-        "commands = [a for a in build_parser()._subparsers._group_actions[0].choices]\n"
-        "for argv in [['--help']] + [[c, '--help'] for c in commands]:\n"
+        "commands = [c.split() for c, _ in leaf_commands(build_parser())]\n"
+        "for argv in [['--help']] + [[*c, '--help'] for c in commands]:\n"
         "    with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):\n"
         "        main(argv)\n"
-        f"print(sorted(m for m in {HEAVY!r} if m in sys.modules))\n")
+        f"    loaded = sorted(m for m in {HEAVY!r} if m in sys.modules)\n"
+        "    if loaded:\n"
+        "        print(' '.join(argv), loaded)\n"
+        "        break\n"
+        "print(len(commands), 'commands')\n")
     run = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
                          cwd=Path(ROOT), timeout=120)
     assert run.returncode == 0, run.stderr
-    assert run.stdout.strip() == "[]"
+    from tol.cli.main import build_parser
+
+    n = len(list(leaf_commands(build_parser())))
+    assert run.stdout.strip() == f"{n} commands" and n > 20
 
 
 def test_the_list_of_commands_loads_no_command_and_no_library():
@@ -116,33 +127,19 @@ def test_the_list_of_commands_loads_no_command_and_no_library():
         assert run.stdout.strip() == loaded, (argv, run.stdout)
 
 
-def _leaves(parser, prefix=()):
-    """Every command of the parser (``db best``, ...) and its parser."""
-    import argparse
-
-    for action in parser._actions:
-        if isinstance(action, argparse._SubParsersAction):
-            for name, sub in action.choices.items():
-                nested = any(isinstance(a, argparse._SubParsersAction) for a in sub._actions)
-                if nested:
-                    yield from _leaves(sub, (*prefix, name))
-                else:
-                    yield " ".join((*prefix, name)), sub
-
-
 def test_every_command_says_what_it_does_and_every_option_what_it_means():
     import argparse
 
     from tol.cli.main import build_parser
 
     missing = []
-    for name, sub in _leaves(build_parser()):
+    for name, sub in leaf_commands(build_parser()):
         if not sub.description:
             missing.append(f"{name}: no description")
         missing += [f"{name} {a.option_strings or a.dest}: no help" for a in sub._actions
                     if a.help is None and not isinstance(a, argparse._HelpAction)]
     assert missing == []
-    assert len(list(_leaves(build_parser()))) > 20  # the walk reaches the commands
+    assert len(list(leaf_commands(build_parser()))) > 20  # the walk reaches the commands
 
 
 def test_a_set_key_outside_the_commands_scope_is_refused_naming_the_scope(tmp_path):

@@ -8,7 +8,6 @@ import sys
 from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, add_setting, configured, print_json
 from tol.core.errors import InputError
-from tol.genome.io import load_genome
 from tol.genome.names import SEED_ROBOTS
 from tol.lab.bench import CONTROLLERS, PER_RUN, REPS
 from tol.sim.physics import REFERENCE_PHYSICS
@@ -42,6 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def bench(args: argparse.Namespace) -> None:
     from tol.body import build_body
+    from tol.genome.io import load_genome
     from tol.lab.bench import run_bench
 
     if args.reps < 1:

@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from tol.body import build_body, frame_of_reference
 from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, add_set_option, configured, print_json
 from tol.core.writing import PICTURE_SUFFIXES, output_file
-from tol.genome.io import load_genome
 from tol.sim.render import PICTURE_SIZE, check_size
 
 GENOME_HELP = "genome file (.json or Revolve .yaml) or a shipped genome's name (spider9)"
@@ -70,6 +68,9 @@ def world_of(args: argparse.Namespace):
 
 
 def info(args: argparse.Namespace) -> None:
+    from tol.body import build_body, frame_of_reference
+    from tol.genome.io import load_genome
+
     summary = frame_of_reference(build_body(load_genome(args.genome)))
     if args.json:
         print_json(summary)
@@ -96,6 +97,8 @@ def import_revolve(args: argparse.Namespace) -> None:
 
 
 def export(args: argparse.Namespace) -> None:
+    from tol.body import build_body
+    from tol.genome.io import load_genome
     from tol.sim.model import export_mjcf
 
     export_mjcf(build_body(load_genome(args.genome)), world_of(args), args.mjcf)
@@ -103,6 +106,8 @@ def export(args: argparse.Namespace) -> None:
 
 
 def picture(args: argparse.Namespace) -> None:
+    from tol.body import build_body
+    from tol.genome.io import load_genome
     from tol.trial.film import picture_body
 
     check_size(args.width, args.height, "picture")

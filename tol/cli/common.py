@@ -192,7 +192,7 @@ def effect_size(text: str) -> float:
 
 def add_power_option(p: argparse.ArgumentParser) -> None:
     """``--power A12``: how many seeds per arm a rank test needs to decide that effect."""
-    from tol.lab.analysis.statistics import ALPHA, POWER
+    from tol.lab.analysis import ALPHA, POWER
 
     p.add_argument("--power", type=effect_size, metavar="A12", default=None,
                    help="only say how many seeds per arm a two-sided Mann-Whitney test at "
@@ -202,7 +202,8 @@ def add_power_option(p: argparse.ArgumentParser) -> None:
 
 def power_line(effect_a12: float) -> str:
     """What ``--power`` prints."""
-    from tol.lab.analysis.statistics import ALPHA, POWER, seeds_needed
+    from tol.lab.analysis import ALPHA, POWER
+    from tol.lab.analysis.statistics import seeds_needed
 
     n = seeds_needed(effect_a12)
     need = f"{n} seeds per arm" if n is not None else "more than 100 seeds per arm"

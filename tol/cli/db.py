@@ -70,12 +70,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_accept_option(q)
     q.set_defaults(func=best_command)
 
-    from tol.db.models import Base
-
-    tables = [t.name for t in Base.metadata.sorted_tables]
     q = cmds.add_parser("export", help="every table as CSV or Parquet files, for pandas",
-                        description=f"Write every table of the database ({', '.join(tables)}) "
-                                    "as DIR/TABLE.csv or DIR/TABLE.parquet.")
+                        description="Write every table of the database (the schema page of "
+                                    "the docs describes them) as DIR/TABLE.csv or "
+                                    "DIR/TABLE.parquet, and print each one's rows.")
     add_database(q)
     q.add_argument("--format", choices=FORMATS, default=FORMATS[0],
                    help=f"(default: {FORMATS[0]}; parquet needs pip install 'tol[parquet]')")

@@ -21,7 +21,6 @@ from tol.core.errors import InputError
 from tol.core.places import DEFAULT_DATABASE
 from tol.core.writing import writable_output
 from tol.execution.base import ExecutionConfig
-from tol.genome.io import load_genome
 from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
 
@@ -74,6 +73,7 @@ _METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N",
 
 def learn_command(args: argparse.Namespace) -> int | None:
     from tol.core.progress import Progress
+    from tol.genome.io import load_genome
     from tol.learn.store import open_run, run_to_budget
 
     workers = configured(ExecutionConfig(), args, {"--workers": "workers"},

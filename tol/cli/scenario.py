@@ -6,7 +6,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from tol.brain.steering import BETA_DEG
+from tol.body.camera import BETA_DEG
 from tol.cli.body import add_world_options, world_of
 from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, add_setting, configured, print_json
@@ -14,7 +14,6 @@ from tol.core.errors import InputError
 from tol.core.places import DEFAULT_DATABASE
 from tol.core.settings import choices
 from tol.core.writing import FIGURE_SUFFIXES, VIDEO_SUFFIXES, output_file
-from tol.genome.io import load_genome
 from tol.scenario.config import Settings
 
 # Options that set a scenario setting, and the settings they set.
@@ -70,6 +69,7 @@ def _controller(genome_arg: str, weights: str | None, run: int | None, db_url: s
     from tol.brain.brains import resolve_brain
     from tol.brain.registry import DEFAULT_BRAIN
     from tol.brain.weights import load_weights
+    from tol.genome.io import load_genome
     from tol.scenario.run import Controller
 
     body = build_body(load_genome(genome_arg))

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+from typing import TYPE_CHECKING
 
 from tol.cli.commands import help_of
 from tol.cli.common import (
@@ -18,9 +19,10 @@ from tol.core.settings import check_seed
 from tol.core.writing import VIDEO_SUFFIXES, output_file
 from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
-from tol.learn.replay_file import Controller, Replay, replay_of
-from tol.learn.replay_file import controller as controller_of
 from tol.sim.render import MAX_STRIP, STRIP_FRAMES, VIDEO_SIZE, check_size
+
+if TYPE_CHECKING:
+    from tol.learn.replay_file import Controller, Replay
 
 
 def add_controller_args(p: argparse.ArgumentParser) -> None:
@@ -84,6 +86,9 @@ def trial_settings(args: argparse.Namespace, replay: Replay | None = None) -> Ru
 
 def controller(args: argparse.Namespace) -> Controller:
     """The controller the arguments name (:func:`tol.learn.replay_file.controller`)."""
+    from tol.learn.replay_file import controller as controller_of
+    from tol.learn.replay_file import replay_of
+
     if args.seed is not None:
         check_seed("--seed", args.seed)
     held, replay = replay_of(args.genome, args.weights)

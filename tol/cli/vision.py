@@ -9,14 +9,12 @@ from tol.cli.common import add_json_option, print_json
 from tol.core.errors import InputError
 from tol.core.settings import check_seed
 from tol.core.writing import writable_output
-from tol.vision.detect import KINDS
+from tol.vision.settings import EVAL_SCENES, KINDS, MODEL_PATH, TRAIN_SCENES
 
 MAX_SCENES = 100_000
 
 
 def register(sub: argparse._SubParsersAction) -> None:
-    from tol.vision.train import EVAL_SCENES, MODEL_PATH, TRAIN_SCENES
-
     vision = sub.add_parser("vision", help=help_of("vision"),
                             description="Train and evaluate the robot camera's detectors "
                                         "(colour ROIs, HOG, linear SVM per kind).")
@@ -68,7 +66,7 @@ def _check(args: argparse.Namespace) -> tuple[str, ...]:
 def train(args: argparse.Namespace) -> None:
     from pathlib import Path
 
-    from tol.vision.train import MODEL_PATH, save_model
+    from tol.vision.train import save_model
     from tol.vision.train import train as fit
 
     kinds = _check(args)
@@ -95,8 +93,8 @@ def train(args: argparse.Namespace) -> None:
 
 
 def evaluate(args: argparse.Namespace) -> None:
-    from tol.vision.train import MODEL_PATH, load_model
     from tol.vision.train import evaluate as measure
+    from tol.vision.train import load_model
 
     kinds = _check(args)
     from tol.core.progress import Progress

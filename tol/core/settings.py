@@ -397,16 +397,20 @@ def differences(a: dict[str, Any], b: dict[str, Any]) -> list[str]:
 
 
 def default_of(cls: type, dotted: str) -> Any:
-    """The default of a dotted key of a node class (what ``--help`` shows)."""
-    node: Any = _default_node(cls)
-    for part in dotted.split("."):
+    """The default of a dotted key of a node class (what ``--help`` shows), read from its
+    fields: the class itself is not made, so the checks of the whole (an experiment's: that
+    its seed genomes build) cost a command's help nothing."""
+    first, *rest = dotted.split(".")
+    node = _field_default(cls, first)
+    for part in rest:
         node = getattr(node, part)
     return _plain(node)
 
 
 @cache
-def _default_node(cls: type) -> Node:
-    return cls()
+def _field_default(cls: type, name: str) -> Any:
+    f = next(f for f in fields(cls) if f.name == name)
+    return f.default_factory() if f.default is MISSING else f.default  # type: ignore[misc]
 
 
 def field_of(cls: type, dotted: str) -> tuple[type, Field]:

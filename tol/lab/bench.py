@@ -12,9 +12,6 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
-from tol.body.layout import Body
 from tol.core.progress import clock, time_left
 from tol.core.provenance import machine
 from tol.core.settings import to_dict
@@ -23,6 +20,9 @@ from tol.sim.physics import REFERENCE_PHYSICS, Physics
 from tol.trial.config import TrialConfig
 
 if TYPE_CHECKING:
+    import numpy as np
+
+    from tol.body.layout import Body
     from tol.db.session import Database
 
 
@@ -42,6 +42,7 @@ def trial_speed(body: Body, config: TrialConfig, reps: int = REPS,
     ``mujoco.rollout`` (bare physics, nothing else), interleaved with the trials.
     """
     import mujoco
+    import numpy as np  # here, as MuJoCo: the sizes above are read by every --help
     from mujoco import rollout
 
     from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
@@ -75,6 +76,8 @@ def throughput(body: Body, config: TrialConfig, batch: int = BATCH, pairs: int =
     The two are timed back to back, ``pairs`` times, and the speedup is the median of
     the paired ratios: on a shared virtual machine a single pair can be off by 20 %.
     """
+    import numpy as np
+
     from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
     evs = {w: Evaluator(body, config, threads=w) for w in (1, 2)}
     params = np.random.default_rng(seed).random((batch, evs[1].n_params))
@@ -97,6 +100,8 @@ def fidelity(body: Body, config: TrialConfig, n: int = CONTROLLERS, seed: int = 
     """Spearman correlation of the fitness of ``n`` random controllers: default vs fine.
     Random controllers barely move, so this says little about the gaits learning finds:
     :func:`fidelity_learned` measures those."""
+    import numpy as np
+
     from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
 
     params = np.random.default_rng(seed).random((n, Evaluator(body, config).n_params))
@@ -107,6 +112,7 @@ def ranking(body: Body, config: TrialConfig, params: np.ndarray,
             reference: Physics = REFERENCE_PHYSICS, workers: int = 1) -> dict[str, Any]:
     """How these controllers rank under the configured physics against the fine
     reference: Spearman's rho and the largest change of rank between the two."""
+    import numpy as np
     from scipy.stats import rankdata, spearmanr  # here: scipy.stats is slow to import
 
     from tol.trial.evaluate import Evaluator  # here: it loads MuJoCo
@@ -125,6 +131,7 @@ def learned_controllers(db: Database, body: Body, per_run: int = PER_RUN) -> np.
     """Controllers that walk, spread over the range of fitness: from every finished
     learning run of this body (by its modules) in ``db``, the trials at ``per_run`` evenly
     spaced ranks of its fitness, the best included."""
+    import numpy as np
     from sqlalchemy import select
 
     from tol.db.models import GenomeRecord, LearningRun, Status, TrialRecord

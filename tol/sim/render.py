@@ -10,16 +10,15 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from tol.core.errors import InputError
 from tol.core.writing import VIDEO_CODECS, atomic_path
 
 if TYPE_CHECKING:
     import mujoco
+    import numpy as np
 
 
-def overview_camera(center: np.ndarray, distance: float, azimuth: float = 135.0,
+def overview_camera(center: np.ndarray | tuple[float, ...], distance: float, azimuth: float = 135.0,
                     elevation: float = -35.0) -> mujoco.MjvCamera:
     """A free camera looking at ``center`` from above and aside."""
     import mujoco
@@ -35,6 +34,8 @@ def overview_camera(center: np.ndarray, distance: float, azimuth: float = 135.0,
 
 def robot_extent(model: mujoco.MjModel, data: mujoco.MjData, root: int) -> tuple[np.ndarray, float]:
     """Centre and radius of the geoms that belong to the subtree of body ``root``."""
+    import numpy as np  # here: the sizes above are read by every --help
+
     ids = [i for i in range(model.ngeom) if _in_subtree(model, model.geom_bodyid[i], root)]
     pts = data.geom_xpos[ids]
     center = pts.mean(axis=0)
@@ -143,7 +144,7 @@ class TrialFilm:
                  keep: frozenset[int] | None = None) -> None:
         self.model, self.root, self.path, self.fps = model, root, Path(path), fps
         self.size = (width, height)
-        self.camera = overview_camera(np.zeros(3), distance, azimuth, elevation)
+        self.camera = overview_camera((0.0, 0.0, 0.0), distance, azimuth, elevation)
         self.keep = keep
         self.frames: list[np.ndarray] = []
         self._atomic = atomic_path(self.path)
@@ -183,6 +184,7 @@ class TrialFilm:
 
     def __exit__(self, *exc) -> None:
         import cv2
+        import numpy as np
 
         self._renderer.close()
         if self._writer is not None:

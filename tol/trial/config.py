@@ -5,10 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 from typing import Any, Literal
 
-import numpy as np
-
-from tol.brain.cpg import CPGUpdate
-from tol.brain.registry import BRAINS, DEFAULT_BRAIN, check_brain_name
+from tol.brain.registry import BRAINS, DEFAULT_BRAIN, CPGUpdate, check_brain_name
 from tol.core.errors import InputError
 from tol.core.registry import is_user_name
 from tol.core.settings import MAX_SEED, ConfigError, Node, flatten, override, setting, tables_after
@@ -147,6 +144,7 @@ class WorldConfig(Node):
         "newborn"`` its own terrain seed, drawn from ``seed`` (then fixed)."""
         if self.resample != "newborn":
             return self
+        import numpy as np  # here: the tree is read by every --help
 
         drawn = int(np.random.SeedSequence([seed, NEWBORN_TERRAIN]).generate_state(1, np.uint64)[0])
         return replace(self, terrain_seed=drawn % (MAX_SEED + 1), resample="never")
@@ -156,6 +154,7 @@ class WorldConfig(Node):
         ``first`` of a run with this ``seed``; else None (every trial on terrain_seed)."""
         if self.resample != "trial":
             return None
+        import numpy as np  # here: the tree is read by every --help
 
         return [int(np.random.SeedSequence([seed, TRIAL_TERRAIN, first + i])
                     .generate_state(1, np.uint64)[0]) % (MAX_SEED + 1) for i in range(n)]

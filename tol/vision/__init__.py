@@ -17,10 +17,10 @@ from tol.core.lazy import exports
 # imported on first use, so that the command line (which needs only the kinds) stays cheap
 _EXPORTS = {
     "angle_from_column": "tol.vision.camera", "column_from_angle": "tol.vision.camera",
-    "KINDS": "tol.vision.detect", "Box": "tol.vision.detect", "Detection": "tol.vision.detect",
+    "KINDS": "tol.vision.settings", "Box": "tol.vision.detect", "Detection": "tol.vision.detect",
     "VisionModel": "tol.vision.detect", "detect": "tol.vision.detect",
     "find_rois": "tol.vision.detect", "CameraSensor": "tol.vision.sensor",
-    "MODEL_PATH": "tol.vision.train", "evaluate": "tol.vision.train",
+    "MODEL_PATH": "tol.vision.settings", "evaluate": "tol.vision.train",
     "load_model": "tol.vision.train", "save_model": "tol.vision.train",
     "train": "tol.vision.train",
 }

@@ -24,8 +24,6 @@ import numpy as np
 from tol.brain.steering import BETA_DEG
 from tol.vision.camera import angle_from_column
 
-KINDS = ("target", "robot")
-
 # OpenCV HSV: hue 0..180 (degrees / 2), saturation and value 0..255. The target is
 # (0.85, 0.05, 0.05): hue 0. The modules are (0.04, 0.26, 0.72): hue ~110. Saturation
 # keeps out the grey floor, the pale sky and the white hinges; the value floor keeps

@@ -26,7 +26,8 @@ import numpy as np
 from tol.sim.model import RobotHandle
 from tol.sim.render import check_size
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH, RobotCamera, subtree_geoms
-from tol.vision.detect import KINDS, Detection, VisionModel, detect
+from tol.vision.detect import Detection, VisionModel, detect
+from tol.vision.settings import KINDS
 from tol.vision.train import load_model
 
 EXCLUDE = ("self", None)

@@ -32,7 +32,6 @@ from tol.core.progress import Progress, clock
 from tol.core.writing import atomic_path
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH
 from tol.vision.detect import (
-    KINDS,
     Box,
     Classifier,
     DetectorParams,
@@ -41,15 +40,13 @@ from tol.vision.detect import (
     find_rois,
     hog_features,
 )
+from tol.vision.settings import EVAL_SCENES, KINDS, MODEL_PATH, TRAIN_SCENES
 
 if TYPE_CHECKING:
     from tol.vision.dataset import Scene, VisionWorld
 
-MODEL_PATH = Path(__file__).resolve().parents[1] / "data" / "vision_model.npz"
 FORMAT = "tol-vision-model"
 VERSION = 1
-TRAIN_SCENES = 1500  # per kind, for the shipped model
-EVAL_SCENES = 600  # per kind
 C = 0.5  # SVM regularisation: HOG vectors are block-normalised, no scaling is needed
 POSITIVE_IOU, NEGATIVE_IOU, MATCH_IOU = 0.5, 0.3, 0.5
 NEAR = 3.0  # m: "within 3 m" in the evaluation

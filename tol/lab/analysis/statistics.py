@@ -18,6 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from tol.lab.analysis import ALPHA, POWER
+
 EFFECTS = ((0.71, "large"), (0.64, "medium"), (0.56, "small"))  # |A12 - 0.5| + 0.5 thresholds
 SD = "sd (n-1)"  # how the tables name the spread they show: the sample standard deviation
 
@@ -47,8 +49,6 @@ def effect(a: float) -> str:
 
 BOOTSTRAP = 2000  # resamples of the A12 interval
 LEVEL = 0.95  # of every interval the tables show
-ALPHA = 0.05  # the tests' level, for the seeds a comparison needs
-POWER = 0.8  # the chance of a decision those seeds give
 
 
 def a12_interval(x: list[float], y: list[float], seed: int = 0) -> tuple[float, float]:
