@@ -238,7 +238,9 @@ def test_a_learner_that_writes_into_what_it_is_told_cannot_change_the_stored_tri
     run = tol("learn", "gecko7", "--algorithm", f"{name}:Search", "--db", "w.db", *SMALL,
               cwd=tmp_path)
     assert run.code == 0, run.err
-    for params, fitness in stored(tmp_path / "w.db", "SELECT params, fitness FROM trials"):
+    trials = stored(tmp_path / "w.db", "SELECT params, fitness FROM trials")
+    assert trials  # the learner's points were stored, each checked below
+    for params, fitness in trials:
         assert all(0 <= v <= 1 for v in json.loads(params)) and fitness != 7.0
     ((best,),) = stored(tmp_path / "w.db", "SELECT best_fitness FROM learning_runs")
     assert best != 7.0
@@ -332,7 +334,7 @@ def test_a_task_that_takes_the_record_sees_every_hinge_and_costs_the_others_noth
               cwd=tmp_path)
     assert run.code == 0, run.err
     parts = [json.loads(p) for (p,) in stored(tmp_path / "c.db", "SELECT parts FROM trials")]
-    assert all(0 < p["peak_torque"] <= 0.17658 + 1e-12 for p in parts)
+    assert parts and all(0 < p["peak_torque"] <= 0.17658 + 1e-12 for p in parts)
     params = np.random.default_rng(1).random((2, 13))
     for world in (WorldConfig(), WorldConfig(task="efficient")):
         results = Evaluator(seed_bodies["gecko7"], world=world).evaluate(params)

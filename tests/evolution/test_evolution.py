@@ -130,7 +130,8 @@ def test_a_crashed_worker_is_retried_and_a_failing_newborn_marked(tmp_path, monk
     finally:
         executor.close()
     assert (tmp_path / "marker").exists()  # the worker did die once
-    assert all(r[8] == "learned" for r in individuals(tmp_path / "c.db"))
+    born = individuals(tmp_path / "c.db")
+    assert born and all(r[8] == "learned" for r in born)
     exp2 = override(exp, {"db": str(tmp_path / "f.db")})
     evolve(exp2, open_database(exp2.database), SerialExecutor(), log=lambda m: None,
            learner=faults.always_fails)

@@ -174,13 +174,22 @@ def mutations(valid: dict) -> st.SearchStrategy:
     return st.tuples(st.sampled_from(paths), json_values, st.booleans()).map(mutate)
 
 
-@FUZZ
-@given(doc=mutations(json.loads((GENOMES / "babyA.json").read_text())))
-def test_mutated_genomes(tmp_path_factory, repo_state, doc):
-    tmp = fresh(tmp_path_factory)
-    (tmp / "g.json").write_text(json.dumps(doc))
-    if run(tmp, "body", "info", tmp / "g.json") == 0:
-        run(tmp, "simulate", tmp / "g.json", "--duration", "0.2", "--json")
+def test_mutated_genomes(tmp_path_factory, repo_state):
+    """Mutations of a valid genome are refused in one line or simulated; the sweep meets
+    both (a property that every example passes by being refused would test nothing)."""
+    accepted: list[bool] = []
+
+    @FUZZ
+    @given(doc=mutations(json.loads((GENOMES / "babyA.json").read_text())))
+    def mutated(doc):
+        tmp = fresh(tmp_path_factory)
+        (tmp / "g.json").write_text(json.dumps(doc))
+        accepted.append(run(tmp, "body", "info", tmp / "g.json") == 0)
+        if accepted[-1]:
+            run(tmp, "simulate", tmp / "g.json", "--duration", "0.2", "--json")
+
+    mutated()
+    assert any(accepted) and not all(accepted), accepted
 
 
 short = st.one_of(st.floats(max_value=1.0), st.floats(min_value=1e4))  # no long trials
@@ -309,26 +318,34 @@ extremes = st.one_of(st.integers(-10**30, 10**30), st.sampled_from([2**63, 2**63
                      st.sampled_from([1e-300, -1e-300, 1e308, 0.0, -0.0]))
 
 
-@FUZZ
-@given(setting=st.sampled_from(numeric_settings()), value=extremes)
-def test_accepted_settings_lie_in_their_declared_range(tmp_path_factory, repo_state, setting,
-                                                       value):
+def test_accepted_settings_lie_in_their_declared_range(tmp_path_factory, repo_state):
+    """Any extreme value of a numeric setting is refused in one line or lies in the
+    setting's declared range and survives storage; the sweep meets both."""
     from tol.core.settings import default_of, from_dict, override, to_dict
     from tol.evolution.experiment import ExperimentConfig
 
-    key, field = setting
-    tmp = fresh(tmp_path_factory)
-    default = default_of(ExperimentConfig, key)
-    value = [value] * len(default) if isinstance(default, list) else value
-    *tables, last = key.split(".")
-    (tmp / "e.toml").write_text(toml_text({"name": "e", **_nested(tables, {last: value})}))
-    if run(tmp, "config", tmp / "e.toml") == 0:
-        accepted = override(ExperimentConfig(), {key: value})
-        low, high, positive = (field.metadata.get(k) for k in ("low", "high", "positive"))
-        for v in value if isinstance(value, list) else [value]:
-            assert (low is None or v >= low) and (high is None or v <= high), (key, v)
-            assert not positive or v > 0, (key, v)
-        assert from_dict(ExperimentConfig, to_dict(accepted)) == accepted
+    accepted: list[bool] = []
+
+    @FUZZ
+    @given(setting=st.sampled_from(numeric_settings()), value=extremes)
+    def extreme(setting, value):
+        key, field = setting
+        tmp = fresh(tmp_path_factory)
+        default = default_of(ExperimentConfig, key)
+        value = [value] * len(default) if isinstance(default, list) else value
+        *tables, last = key.split(".")
+        (tmp / "e.toml").write_text(toml_text({"name": "e", **_nested(tables, {last: value})}))
+        accepted.append(run(tmp, "config", tmp / "e.toml") == 0)
+        if accepted[-1]:
+            config = override(ExperimentConfig(), {key: value})
+            low, high, positive = (field.metadata.get(k) for k in ("low", "high", "positive"))
+            for v in value if isinstance(value, list) else [value]:
+                assert (low is None or v >= low) and (high is None or v <= high), (key, v)
+                assert not positive or v > 0, (key, v)
+            assert from_dict(ExperimentConfig, to_dict(config)) == config
+
+    extreme()
+    assert any(accepted) and not all(accepted), accepted
 
 
 def _nested(tables: list[str], leaf: dict) -> dict:
@@ -402,31 +419,44 @@ def test_odd_ids_name_nothing_or_something(tmp_path_factory, repo_state, tol_db,
     assert list(tmp.iterdir()) == []
 
 
-@FUZZ
-@given(name=st.text(min_size=1, max_size=16).filter(lambda t: t.isprintable()),
-       encoding=st.sampled_from(["ascii", "latin-1", "cp1252", "utf-8"]))
-def test_output_encodings_that_cannot_show_a_name_escape_it(tmp_path_factory, repo_state,
-                                                            name, encoding):
+def test_output_encodings_that_cannot_show_a_name_escape_it(tmp_path_factory, repo_state):
+    """A genome's name that the terminal's encoding cannot hold is printed with escapes
+    (``\\xfc``), never stopping the command; the sweep shows some names."""
     import contextlib
     import io
     import sys
 
     from tol.cli.main import main
 
-    tmp = fresh(tmp_path_factory)
-    doc = json.loads((GENOMES / "gecko7.json").read_text())
-    doc["name"] = name
-    (tmp / "g.json").write_text(json.dumps(doc))
-    out = io.TextIOWrapper(io.BytesIO(), encoding=encoding)  # a terminal of that encoding
-    saved = sys.stdout
-    sys.stdout = out
-    try:
-        with contextlib.redirect_stderr(io.StringIO()):
-            code = main(["body", "info", str(tmp / "g.json")])
-        out.flush()
-    finally:
-        sys.stdout = saved
-    assert code in (0, 2)
+    shown: list[bool] = []
+
+    @FUZZ
+    @given(name=st.text(min_size=1, max_size=16).filter(lambda t: t.isprintable()),
+           encoding=st.sampled_from(["ascii", "latin-1", "cp1252", "utf-8"]))
+    def encoded(name, encoding):
+        tmp = fresh(tmp_path_factory)
+        doc = json.loads((GENOMES / "gecko7.json").read_text())
+        doc["name"] = name
+        (tmp / "g.json").write_text(json.dumps(doc))
+        raw = io.BytesIO()
+        out = io.TextIOWrapper(raw, encoding=encoding)  # a terminal of that encoding
+        saved = sys.stdout
+        sys.stdout = out
+        try:
+            with contextlib.redirect_stderr(io.StringIO()):
+                code = main(["body", "info", str(tmp / "g.json")])
+            out.flush()
+        finally:
+            sys.stdout = saved
+        assert code in (0, 2)
+        shown.append(code == 0)
+        if code == 0:  # the name as this encoding holds it: itself, or with escapes
+            text = raw.getvalue().decode(encoding)
+            assert text.startswith(name.encode(encoding, "backslashreplace").decode(encoding)
+                                   + ": "), (name, encoding, text[:80])
+
+    encoded()
+    assert any(shown), shown
 
 
 # -- plug-ins that misbehave ---------------------------------------------------------------

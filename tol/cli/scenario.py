@@ -63,29 +63,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(func=scenario_command)
 
 
-def _controller(genome_arg: str, weights: str | None, run: int | None, db_url: str | None):
-    """The robot named on the command line, with the weights of a file or a stored run."""
-    from tol.body import build_body
-    from tol.brain.brains import resolve_brain
-    from tol.brain.registry import DEFAULT_BRAIN
-    from tol.brain.weights import load_weights
-    from tol.genome.io import load_genome
-    from tol.scenario.run import Controller
-
-    body = build_body(load_genome(genome_arg))
-    if weights is not None:
-        return Controller(body, load_weights(weights,
-                                             resolve_brain(DEFAULT_BRAIN).n_params(body)))
-    from tol.db.session import open_database
-    from tol.scenario.store import stored_controller
-
-    return stored_controller(open_database(db_url, create=False), body, run)
-
-
 def scenario_command(args: argparse.Namespace) -> None:
     from tol.db.session import open_database
-    from tol.scenario.batch import brief, run_study
+    from tol.scenario.batch import brief, run_batch
     from tol.scenario.config import SIDES
+    from tol.scenario.store import scenario_robots
     from tol.sim.world import check_flat
 
     check_flat(world_of(args), "a scenario")
@@ -95,21 +77,13 @@ def scenario_command(args: argparse.Namespace) -> None:
     given = {"scenario": args.scenario, "target_angle": args.target_angle}
     settings = [configured(Settings(), args, FLAGS, given | {"target": side} if side else given)
                 for side in sides]
-    robot = _controller(args.robot, args.weights, args.run, args.db)
-    robots = [robot]
-    if args.scenario == "double":
-        if args.follower is None and args.follower_weights is None:
-            robots.append(robot)
-        else:
-            if args.follower_weights is None:
-                raise InputError("--follower needs --follower-weights")
-            robots.append(_controller(args.follower or args.robot, args.follower_weights,
-                                      None, None))
+    robots = scenario_robots(args.scenario, args.robot, args.weights, args.db, args.run,
+                             args.follower, args.follower_weights)
 
     def log(message: str) -> None:
         sys.stderr.write(message + "\n")
 
-    result = run_study(open_database(args.db), settings, robots, args.run, args.plot,
+    result = run_batch(open_database(args.db), settings, robots, args.run, args.plot,
                        args.video, log, view=args.view)
     if args.json:
         print_json(result)

@@ -1,4 +1,4 @@
-"""A scenario study: every repetition of a test, stored as it ends, summarised and drawn.
+"""A scenario batch: every repetition of a test, stored as it ends, summarised and drawn.
 
 This is what ``tol scenario`` does, as one function, so that a notebook or a script can
 run the paper's tests and get the same records, figure and summary as the command.
@@ -62,7 +62,7 @@ def first_estimate(settings: Settings, robots: list[Controller], reps: int) -> s
             f"repetitions of {PROBES[0]:g} and {PROBES[1]:g} s timed here just now)")
 
 
-def run_study(db: Database, settings: list[Settings], robots: list[Controller],
+def run_batch(db: Database, settings: list[Settings], robots: list[Controller],
               learning_run: int | None = None, plot: str | Path | None = None,
               video: str | Path | None = None,
               log: Callable[[str], None] = lambda message: None,
@@ -70,7 +70,7 @@ def run_study(db: Database, settings: list[Settings], robots: list[Controller],
     """Run ``settings`` (one scenario and sensing; a fixed target: one per side) with
     ``robots`` ([the robot] or, for "double", [robot A, robot B]).
 
-    Each repetition is stored as it ends, so an interrupted study keeps what it ran; one
+    Each repetition is stored as it ends, so an interrupted batch keeps what it ran; one
     that fails is logged and the others go on (:mod:`tol.execution.grid`).
     ``plot`` draws the paper's figure, ``video`` films the first repetition and ``view``
     writes its 3-D replay page (:mod:`tol.view`). Returns,

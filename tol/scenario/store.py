@@ -5,13 +5,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from tol.body.layout import Body
+from tol.body.layout import Body, build_body
 from tol.brain.brains import resolve_brain
+from tol.brain.registry import DEFAULT_BRAIN
+from tol.brain.weights import load_weights
 from tol.core.errors import InputError
 from tol.db.models import ScenarioRun
 from tol.db.rows import stored_id
-from tol.db.session import Database
-from tol.genome.io import genome_facts
+from tol.db.session import Database, open_database
+from tol.genome.io import genome_facts, load_genome
 from tol.learn.store import load_run
 from tol.scenario.config import Settings
 from tol.scenario.run import Controller, Repetition
@@ -30,6 +32,35 @@ def stored_controller(db: Database, body: Body, learning_run: int) -> Controller
         raise InputError(f"learning run {learning_run} learned {len(stored.best_weights)} "
                          f"weights, but {body.name}'s brain takes {n}")
     return Controller(body, np.array(stored.best_weights), brain)
+
+
+def named_controller(genome: str, weights: str | None = None, db_url: str | None = None,
+                     learning_run: int | None = None) -> Controller:
+    """The robot a genome (a file or a shipped name) and its controller name: the weights
+    of a controller file (the paper's CPG), else the best that a stored learning run of
+    the database found."""
+    body = build_body(load_genome(genome))
+    if weights is not None:
+        return Controller(body, load_weights(weights,
+                                             resolve_brain(DEFAULT_BRAIN).n_params(body)))
+    return stored_controller(open_database(db_url, create=False), body, learning_run)
+
+
+def scenario_robots(scenario: str, genome: str, weights: str | None = None,
+                    db_url: str | None = None, learning_run: int | None = None,
+                    follower: str | None = None, follower_weights: str | None = None
+                    ) -> list[Controller]:
+    """The robots a scenario runs: the robot :func:`named_controller` names, and in the
+    double scenario a follower, a genome (the robot's unless named) with the weights of
+    its own controller file, else the robot's twin."""
+    robot = named_controller(genome, weights, db_url, learning_run)
+    if scenario != "double":
+        return [robot]
+    if follower is None and follower_weights is None:
+        return [robot, robot]
+    if follower_weights is None:
+        raise InputError("--follower needs --follower-weights")
+    return [robot, named_controller(follower or genome, follower_weights)]
 
 
 def store_repetition(db: Database, settings: Settings, robot: Controller, rep: Repetition,
