@@ -7,12 +7,15 @@ from pathlib import Path
 
 import pytest
 
+from tests.cli import POSTGRES_URL
+from tol.genome.names import SEED_ROBOTS
+
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED_YAML = ROOT / "tests" / "data" / "revolve"  # the paper's robots, as Revolve wrote them
 GENOMES = ROOT / "genomes"
-SEEDS = ("spider9", "gecko7", "babyA")
+SEEDS = SEED_ROBOTS  # the paper's robots, as tol ships them
 
 
 @pytest.fixture(scope="session")
@@ -31,7 +34,7 @@ def seed_bodies(seed_genomes):
 
 def pytest_configure(config: pytest.Config) -> None:
     """CI runs every PostgreSQL test: a server that is missing there is an error, not a skip."""
-    if os.environ.get("CI") and not os.environ.get("TOL_TEST_POSTGRES_URL"):
+    if os.environ.get("CI") and not POSTGRES_URL:
         raise pytest.UsageError("CI runs the PostgreSQL tests: TOL_TEST_POSTGRES_URL is not set "
                                 "(.ci/run starts a server and sets it)")
 
@@ -64,7 +67,7 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 def postgres() -> str:
     """The URL of the tests' PostgreSQL database, every table dropped: each test starts
     from nothing. Skipped where no server is at hand (CI always has one: see above)."""
-    from tests.cli import POSTGRES_URL, empty_postgres
+    from tests.cli import empty_postgres
 
     if not POSTGRES_URL:
         pytest.skip("no PostgreSQL server (TOL_TEST_POSTGRES_URL)")

@@ -117,8 +117,8 @@ def imports(root: Path = ROOT) -> dict[str, set[str]]:
             for name in names:
                 while name and name not in modules:
                     name = name.rpartition(".")[0]
-                # a package's face re-exports: importing it ties to no part of it
-                if name and name != m and modules[name].name != "__init__.py":
+                # a package's face counts too: what it re-exports is that package's
+                if name and name != m:
                     edges[m].add(name)
     return edges
 

@@ -7,7 +7,6 @@ import sys
 
 from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, add_setting, configured, print_json
-from tol.core.errors import InputError
 from tol.genome.names import SEED_ROBOTS
 from tol.lab.bench import CONTROLLERS, PER_RUN, REPS
 from tol.sim.physics import REFERENCE_PHYSICS
@@ -40,27 +39,12 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def bench(args: argparse.Namespace) -> None:
-    from tol.body import build_body
-    from tol.genome.io import load_genome
     from tol.lab.bench import run_bench
 
-    if args.reps < 1:
-        raise InputError("--reps must be positive")
     config = configured(TrialConfig(), args, {"--duration": "duration"})
-    names = args.genomes or list(SEED_ROBOTS)
-    bodies = {}
-    for name in names:
-        body = build_body(load_genome(name))
-        bodies[body.name] = body
-    if args.learned is not None and args.no_fidelity:
-        raise InputError("--learned measures fidelity: drop --no-fidelity")
-    learned = None
-    if args.learned is not None:
-        from tol.learn.store import open_results
-
-        learned = open_results(args.learned)
-    result = run_bench(bodies, config, with_fidelity=not args.no_fidelity, reps=args.reps,
-                       learned=learned, log=lambda line: sys.stderr.write(line + "\n"))
+    result = run_bench(args.genomes or SEED_ROBOTS, config, with_fidelity=not args.no_fidelity,
+                       reps=args.reps, learned=args.learned,
+                       log=lambda line: sys.stderr.write(line + "\n"))
     if args.json:
         print_json(result)
         return

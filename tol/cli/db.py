@@ -12,7 +12,6 @@ from tol.cli.common import (
     add_json_option,
     print_json,
 )
-from tol.core.errors import InputError
 from tol.core.places import EXPORT_FOLDER
 from tol.core.writing import FIGURE_SUFFIXES, output_file
 from tol.db.export import FORMATS
@@ -134,29 +133,16 @@ def lineage_command(args: argparse.Namespace) -> None:
 
 def best_command(args: argparse.Namespace) -> None:
     from tol.lab.analysis.best import export_best
+    from tol.lab.analysis.terrain_swap import format_worlds, parse_worlds
 
-    if args.n < 1:
-        raise InputError("-n must be at least 1")
-    terrains = None
-    if args.worlds is not None:
-        from tol.lab.analysis.terrain_swap import parse_worlds
-
-        terrains = parse_worlds(args.worlds)
-    db = _open(args.db, writes=bool(terrains))  # replays are stored
-    replays = []
-    if terrains:  # first: a replay refused (changed code) leaves no files behind
-        from tol.lab.analysis.terrain_swap import format_worlds, replay_on_worlds
-
-        replays = replay_on_worlds(db, terrains, args.n, args.experiment)
-    rows = export_best(db, args.n, args.experiment, args.export, view=args.view)
-    if replays:
-        for r, w in zip(rows, replays, strict=True):
-            r["worlds"] = w["worlds"]
+    terrains = parse_worlds(args.worlds) if args.worlds is not None else None
+    rows = export_best(_open(args.db, writes=bool(terrains)), args.n, args.experiment,
+                       args.export, view=args.view, terrains=terrains)
     if args.json:
         print_json(rows)
         return
-    if replays:
-        print(format_worlds(replays, terrains))
+    if terrains:
+        print(format_worlds(rows, terrains))
     for r in rows:
         print(f"{r['key']} (id {r['id']}): fitness {r['fitness']:.3f}, {r['modules']} modules, "
               f"{r['hinges']} hinges, born in generation {r['generation']} ({r['origin']})")

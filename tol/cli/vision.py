@@ -8,7 +8,6 @@ from tol.cli.commands import help_of
 from tol.cli.common import add_json_option, print_json
 from tol.core.errors import InputError
 from tol.core.settings import check_seed
-from tol.core.writing import writable_output
 from tol.vision.settings import EVAL_SCENES, KINDS, MODEL_PATH, TRAIN_SCENES
 
 MAX_SCENES = 100_000
@@ -64,24 +63,13 @@ def _check(args: argparse.Namespace) -> tuple[str, ...]:
 
 
 def train(args: argparse.Namespace) -> None:
-    from pathlib import Path
-
-    from tol.vision.train import save_model
-    from tol.vision.train import train as fit
+    from tol.core.progress import Progress
+    from tol.vision.train import train_to_file
 
     kinds = _check(args)
-    path = MODEL_PATH if args.install else Path(args.output)
-    if path.suffix != ".npz":
-        raise InputError(f"{path}: the model file must end in .npz")
-    writable_output(path)
-    from tol.core.progress import Progress
-
-    model = fit(args.seed, args.n, kinds,
-                progress=Progress(args.n * len(kinds), "rendering scenes", enabled=not args.json))
-    try:
-        save_model(model, path)
-    except OSError as e:
-        raise InputError(f"{path}: cannot write the model ({e.strerror or e})") from None
+    path = MODEL_PATH if args.install else args.output
+    model = train_to_file(path, args.seed, args.n, kinds, progress=Progress(
+        args.n * len(kinds), "rendering scenes", enabled=not args.json))
     if args.json:
         print_json({"path": str(path), **model.meta})
         return

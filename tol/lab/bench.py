@@ -8,14 +8,16 @@ from __future__ import annotations
 
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
+from tol.core.errors import InputError
 from tol.core.progress import clock, time_left
 from tol.core.provenance import machine
 from tol.core.settings import to_dict
 from tol.core.text import counted
+from tol.genome.names import SEED_ROBOTS
 from tol.sim.physics import REFERENCE_PHYSICS, Physics
 from tol.trial.config import TrialConfig
 
@@ -190,19 +192,29 @@ def bench_estimate(bodies: dict[str, Body], config: TrialConfig, reps: int,
             "just now")
 
 
-def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
-              with_fidelity: bool = True, reps: int = REPS,
-              learned: Database | None = None,
+def run_bench(robots: Sequence[str] = SEED_ROBOTS, config: TrialConfig | None = None,
+              with_fidelity: bool = True, reps: int = REPS, learned: str | None = None,
               log: Callable[[str], None] = lambda line: None) -> dict[str, Any]:
-    """Everything ``tol bench`` reports, per robot; with ``learned``, the ranking of the
-    gaits its learning runs found too. ``log`` hears the estimate first, then each robot as
-    it starts, with the time left at the pace of those before."""
+    """Everything ``tol bench`` reports, per robot (genome files or shipped names); with
+    ``learned`` (a database's URL or file), the ranking of the gaits its learning runs
+    found too. ``log`` hears the estimate first, then each robot as it starts, with the
+    time left at the pace of those before."""
+    from tol.body.layout import build_body  # here: bodies need numpy
+    from tol.genome.io import load_genome
+    from tol.learn.store import open_results
+
+    if reps < 1:
+        raise InputError("--reps must be positive")
+    if learned is not None and not with_fidelity:
+        raise InputError("--learned measures fidelity: drop --no-fidelity")
+    bodies = {body.name: body for body in (build_body(load_genome(r)) for r in robots)}
+    db = open_results(learned) if learned is not None else None
     config = config or TrialConfig()
     out: dict[str, Any] = {"machine": machine(), "physics": to_dict(config.physics),
                            "duration": config.duration, "control_hz": config.control_hz,
                            "robots": {}}
-    gaits = ({name: learned_controllers(learned, body) for name, body in bodies.items()}
-             if learned is not None and with_fidelity else {})
+    gaits = ({name: learned_controllers(db, body) for name, body in bodies.items()}
+             if db is not None else {})
     log(bench_estimate(bodies, config, reps, with_fidelity, gaits))
     start = time.perf_counter()
     for k, (name, body) in enumerate(bodies.items()):
@@ -213,8 +225,8 @@ def run_bench(bodies: dict[str, Body], config: TrialConfig | None = None,
         row.update(throughput(body, config))
         if with_fidelity:
             row["fidelity"] = fidelity(body, config, workers=2)
-            if learned is not None:
-                row["fidelity_learned"] = fidelity_learned(body, config, gaits[name], learned,
+            if db is not None:
+                row["fidelity_learned"] = fidelity_learned(body, config, gaits[name], db,
                                                            workers=2)
         out["robots"][name] = row
     return out

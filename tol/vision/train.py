@@ -29,7 +29,7 @@ import numpy as np
 
 from tol.core.errors import InputError
 from tol.core.progress import Progress, clock
-from tol.core.writing import atomic_path
+from tol.core.writing import atomic_path, writable_output
 from tol.vision.camera import DEFAULT_HEIGHT, DEFAULT_WIDTH
 from tol.vision.detect import (
     Box,
@@ -259,11 +259,31 @@ def _spread(errors: np.ndarray) -> dict:
             "p90": float(np.percentile(errors, 90))}
 
 
-def save_model(model: VisionModel, path: str | Path) -> Path:
-    """Write the model as a small .npz (weights, bias, parameters as JSON), atomically."""
+def _model_file(path: str | Path) -> Path:
+    """A path a model may be written to: a ``.npz`` file name."""
     path = Path(path)
     if path.suffix != ".npz":
         raise InputError(f"{path}: a vision model file must end in .npz")
+    return path
+
+
+def train_to_file(path: str | Path, seed: int = 0, n_scenes: int = TRAIN_SCENES,
+                  kinds: tuple[str, ...] = KINDS, progress: Progress | None = None
+                  ) -> VisionModel:
+    """:func:`train`, and write the model to ``path``: the path is checked first, so one
+    that cannot be written costs no rendering, and a failed write is one line."""
+    path = writable_output(_model_file(path))
+    model = train(seed, n_scenes, kinds, progress=progress)
+    try:
+        save_model(model, path)
+    except OSError as e:
+        raise InputError(f"{path}: cannot write the model ({e.strerror or e})") from None
+    return model
+
+
+def save_model(model: VisionModel, path: str | Path) -> Path:
+    """Write the model as a small .npz (weights, bias, parameters as JSON), atomically."""
+    path = _model_file(path)
     arrays = {"format": np.array(FORMAT), "version": np.array(VERSION),
               "params": np.array(json.dumps(model.params.to_dict())),
               "meta": np.array(json.dumps(model.meta))}

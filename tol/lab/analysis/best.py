@@ -12,6 +12,7 @@ import numpy as np
 
 from tol.body import build_body
 from tol.brain.weights import save_weights
+from tol.core.errors import InputError
 from tol.core.places import EXPORT_FOLDER
 from tol.core.settings import from_dict
 from tol.core.writing import atomic_folder, file_stem
@@ -19,6 +20,7 @@ from tol.db.rows import experiment_id
 from tol.db.session import Database, absolute_url, sqlite_path
 from tol.genome.io import genome_from_dict, save_genome
 from tol.lab.analysis.queries import BEST_N, best
+from tol.lab.analysis.terrain_swap import replay_on_worlds
 from tol.learn.config import RunConfig, upgrade_stored
 from tol.learn.replay_file import replay_command, scoring_config, write_replay
 from tol.view.page import trial_settings, write_page
@@ -40,17 +42,25 @@ def export_folder(db: Database, experiment: int) -> Path:
 
 def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
                 folder: str | Path | None = None, view: bool = False,
-                distinct: bool = False) -> list[dict[str, Any]]:
+                distinct: bool = False, terrains: list[str] | None = None
+                ) -> list[dict[str, Any]]:
     """Write the ``n`` best individuals' replay files (genome, weights, the settings of
     the trial that scored, the code that made them: :mod:`tol.learn.replay_file`) and genome
     files to ``folder`` (default :func:`export_folder`), with ``view`` each one's 3-D
-    replay page too (``KEY.view.html``), with ``distinct`` the best of each body only;
-    return them as :func:`tol.lab.analysis.queries.best` does, with the files and the ``tol
-    simulate`` and ``tol render`` commands in place of the genome (and the page as
-    ``view``)."""
+    replay page too (``KEY.view.html``), with ``distinct`` the best of each body only, with
+    ``terrains`` each one replayed on those terrains first (stored; a replay refused for
+    changed code leaves no files behind: :func:`replay_on_worlds`), its fitness on each as
+    ``worlds``. Return them as :func:`tol.lab.analysis.queries.best` does, with the files
+    and the ``tol simulate`` and ``tol render`` commands in place of the genome (and the
+    page as ``view``)."""
+    if n < 1:
+        raise InputError("-n must be at least 1")
     exp = experiment_id(db, experiment)
+    replays = replay_on_worlds(db, terrains, n, exp) if terrains else []
     folder = Path(folder or export_folder(db, exp))
     rows = best(db, n, exp, distinct)
+    for r, w in zip(rows, replays, strict=bool(replays)):
+        r["worlds"], r["learned_on"] = w["worlds"], w["learned_on"]
     with atomic_folder(folder) as tmp:  # all the files or none
         for r in rows:
             stem = file_stem(r["key"])
