@@ -313,11 +313,8 @@ def test_a_physics_profile_is_named_in_place_of_its_table(tmp_path):
 @pytest.mark.slow
 def test_config_reads_and_templates_every_kind_of_file(tmp_path):
     from tol.lab.comparison.config import load_comparison
-    from tol.lab.kinds import KIND_TABLES
-    from tol.lab.settings_files import FILE_KINDS
     from tol.lab.study.config import StudyConfig
 
-    assert set(FILE_KINDS) == set(KIND_TABLES)  # a settings tree for every kind
     for name, load in (("bea_vs_bo_vs_ea", load_comparison), ("quick", load_experiment)):
         first = tol("config", name)
         assert first.code == 0, first.err

@@ -16,11 +16,11 @@ from tol.core.errors import InputError
 from tol.core.shipped import GENOMES, LEARNED
 from tol.genome.io import load_genome
 from tol.scenario.config import Settings
-from tol.scenario.run import Controller, measure, run_repetition
+from tol.scenario.run import Robot, measure, run_repetition
 
 
-def controller(name: str) -> Controller:
-    return Controller(build_body(load_genome(GENOMES / f"{name}.json")),
+def controller(name: str) -> Robot:
+    return Robot(build_body(load_genome(GENOMES / f"{name}.json")),
                       load_weights(LEARNED / f"{name}.json"))
 
 

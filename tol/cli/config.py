@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from tol.cli.commands import help_of
-from tol.lab.kinds import KIND_TABLES
+from tol.lab.settings_files import FILE_KINDS
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -20,7 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                       help="the file to check and print with every default filled in (its "
                            "kind from its tables: [compare] a comparison, [study] a study, "
                            "else an experiment)")
-    kinds = tuple(KIND_TABLES)
+    kinds = tuple(FILE_KINDS)
     what.add_argument("--defaults", nargs="?", const=kinds[0], choices=kinds,
                       metavar="KIND", help="the default file of a kind, commented: the "
                       f"template to copy ({', '.join(kinds)}; default {kinds[0]})")

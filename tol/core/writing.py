@@ -18,7 +18,7 @@ from pathlib import Path
 
 from tol.core.errors import InputError
 
-NAME_MAX = 255  # bytes in a file name, where the file system does not say
+FILE_NAME_MAX = 255  # bytes in a file name, where the file system does not say
 
 
 def _kind(mode: int) -> str:
@@ -46,7 +46,7 @@ def name_max(folder: Path) -> int:
     try:
         return os.pathconf(folder, "PC_NAME_MAX")
     except (OSError, ValueError):
-        return NAME_MAX
+        return FILE_NAME_MAX
 
 
 def check_file_name(path: str | Path) -> Path:

@@ -23,18 +23,19 @@ from tol.core.settings import (
 from tol.core.shipped import find_experiment
 from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.lab.comparison.config import ComparisonConfig, load_comparison
-from tol.lab.kinds import KIND_TABLES
 from tol.lab.study.config import StudyConfig, load_study
 from tol.learn.config import RunConfig
 
-# Every kind of file: its settings tree, by kind (the kinds and their tables: KIND_TABLES)
-FILE_KINDS = {"experiment": ExperimentConfig, "comparison": ComparisonConfig,
-              "study": StudyConfig}
+# The kinds of settings file tol reads: each one's settings tree, and the table that tells
+# it apart (an experiment has none of them)
+FILE_KINDS: dict[str, tuple[type, str | None]] = {
+    "experiment": (ExperimentConfig, None), "comparison": (ComparisonConfig, "compare"),
+    "study": (StudyConfig, "study")}
 
 
 def kind_of_file(data: dict) -> str:
     """Which kind a file's data is: the kind whose own table it has, else an experiment."""
-    return next((kind for kind, table in KIND_TABLES.items() if table and table in data),
+    return next((kind for kind, (_, table) in FILE_KINDS.items() if table and table in data),
                 "experiment")
 
 
@@ -54,7 +55,7 @@ def template(kind: str = "experiment") -> str:
     """The default file of a kind, a comment on every key: what users copy."""
     return (f"# A {kind} file with every key at its default (tol config --defaults {kind}).\n"
             "# Keys left out of a file take these values.\n\n"
-            + to_toml(FILE_KINDS[kind](), comments=True))
+            + to_toml(FILE_KINDS[kind][0](), comments=True))
 
 
 def load_learning(path: str | Path | None) -> RunConfig:
@@ -76,7 +77,7 @@ def environment_note() -> str | None:
     rather than set nowhere."""
     given = environment_settings()
     for key in given:
-        if not any(has_key(cls, key) for cls in FILE_KINDS.values()):
+        if not any(has_key(cls, key) for cls, _ in FILE_KINDS.values()):
             raise ConfigError(f"{SETTINGS_VARIABLE} {key}", "a key of no settings file "
                               f"(kinds: {', '.join(FILE_KINDS)}); tol config --defaults KIND "
                               "lists their keys")

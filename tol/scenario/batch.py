@@ -18,7 +18,7 @@ from tol.db.session import Database
 from tol.execution.grid import Job, run_grid
 from tol.scenario.config import Settings
 from tol.scenario.plot import draw, title
-from tol.scenario.run import Controller, Repetition, run_repetition, summarise
+from tol.scenario.run import Repetition, Robot, run_repetition, summarise
 from tol.scenario.store import store_repetition
 
 # What a line about a repetition or a summary shows, in this order, when present.
@@ -42,7 +42,7 @@ PROBES = (1.0, 3.0)  # simulated seconds of the two short repetitions the first 
 LONG = 60.0  # simulated seconds of repetitions from which a batch is worth that estimate
 
 
-def first_estimate(settings: Settings, robots: list[Controller], reps: int) -> str:
+def first_estimate(settings: Settings, robots: list[Robot], reps: int) -> str:
     """Before the first repetition: two short ones timed here (after one that warms up),
     which give the set-up (the model, the camera) and the time per simulated second
     (physics and camera frames), for every repetition at its whole duration, one after
@@ -62,7 +62,7 @@ def first_estimate(settings: Settings, robots: list[Controller], reps: int) -> s
             f"repetitions of {PROBES[0]:g} and {PROBES[1]:g} s timed here just now)")
 
 
-def run_batch(db: Database, settings: list[Settings], robots: list[Controller],
+def run_batch(db: Database, settings: list[Settings], robots: list[Robot],
               learning_run: int | None = None, plot: str | Path | None = None,
               video: str | Path | None = None,
               log: Callable[[str], None] = lambda message: None,

@@ -35,7 +35,7 @@ SAMPLE_HZ = 10.0  # stored trajectories
 
 
 @dataclass
-class Controller:
+class Robot:
     """A robot that takes part: its body, learned weights (unit cube) and the brain they
     are weights of."""
 
@@ -85,7 +85,7 @@ def _start(rng: np.random.Generator, settings: Settings, xy: tuple[float, float]
     return (float(x), float(y)), heading
 
 
-def run_repetition(settings: Settings, robots: list[Controller], index: int,
+def run_repetition(settings: Settings, robots: list[Robot], index: int,
                    config: TrialConfig | None = None, video: str | None = None,
                    view: str | None = None) -> Repetition:
     """One repetition of a scenario; ``robots`` = [the robot] or [robot A, robot B].

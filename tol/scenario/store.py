@@ -16,10 +16,10 @@ from tol.db.session import Database, open_database
 from tol.genome.io import genome_facts, load_genome
 from tol.learn.store import load_run
 from tol.scenario.config import Settings
-from tol.scenario.run import Controller, Repetition
+from tol.scenario.run import Repetition, Robot
 
 
-def stored_controller(db: Database, body: Body, learning_run: int) -> Controller:
+def stored_robot(db: Database, body: Body, learning_run: int) -> Robot:
     """``body`` with the best weights that a stored learning run found."""
     if not stored_id(learning_run):
         raise InputError(f"there is no learning run {learning_run} in {db.url}")
@@ -31,39 +31,38 @@ def stored_controller(db: Database, body: Body, learning_run: int) -> Controller
     if len(stored.best_weights) != n:
         raise InputError(f"learning run {learning_run} learned {len(stored.best_weights)} "
                          f"weights, but {body.name}'s brain takes {n}")
-    return Controller(body, np.array(stored.best_weights), brain)
+    return Robot(body, np.array(stored.best_weights), brain)
 
 
-def named_controller(genome: str, weights: str | None = None, db_url: str | None = None,
-                     learning_run: int | None = None) -> Controller:
+def named_robot(genome: str, weights: str | None = None, db_url: str | None = None,
+                     learning_run: int | None = None) -> Robot:
     """The robot a genome (a file or a shipped name) and its controller name: the weights
     of a controller file (the paper's CPG), else the best that a stored learning run of
     the database found."""
     body = build_body(load_genome(genome))
     if weights is not None:
-        return Controller(body, load_weights(weights,
-                                             resolve_brain(DEFAULT_BRAIN).n_params(body)))
-    return stored_controller(open_database(db_url, create=False), body, learning_run)
+        return Robot(body, load_weights(weights, resolve_brain(DEFAULT_BRAIN).n_params(body)))
+    return stored_robot(open_database(db_url, create=False), body, learning_run)
 
 
 def scenario_robots(scenario: str, genome: str, weights: str | None = None,
                     db_url: str | None = None, learning_run: int | None = None,
                     follower: str | None = None, follower_weights: str | None = None
-                    ) -> list[Controller]:
-    """The robots a scenario runs: the robot :func:`named_controller` names, and in the
+                    ) -> list[Robot]:
+    """The robots a scenario runs: the robot :func:`named_robot` names, and in the
     double scenario a follower, a genome (the robot's unless named) with the weights of
     its own controller file, else the robot's twin."""
-    robot = named_controller(genome, weights, db_url, learning_run)
+    robot = named_robot(genome, weights, db_url, learning_run)
     if scenario != "double":
         return [robot]
     if follower is None and follower_weights is None:
         return [robot, robot]
     if follower_weights is None:
         raise InputError("--follower needs --follower-weights")
-    return [robot, named_controller(follower or genome, follower_weights)]
+    return [robot, named_robot(follower or genome, follower_weights)]
 
 
-def store_repetition(db: Database, settings: Settings, robot: Controller, rep: Repetition,
+def store_repetition(db: Database, settings: Settings, robot: Robot, rep: Repetition,
                      learning_run: int | None = None) -> int:
     with db.session() as s:
         row = ScenarioRun(
