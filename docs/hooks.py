@@ -315,8 +315,9 @@ def _compare_seeds() -> str:
                 _pairs(f"{a['seconds']:.0f} / {b['seconds']:.0f}"
                        for a, b in zip(bea, bo, strict=True))]
         rows.append(row)
-    return _table(["robot", "BEA", "BO", "EA", "CMA-ES", "BEA and BO at 300",
-                   "BEA at 600", "BO at 600", "time (s), BEA / BO"], rows)
+    learners = [x.upper() for x in _paper_comparison().algorithms]  # as tol's tables name them
+    return _table(["robot", *learners, "BEA and BO at 300", "BEA at 600", "BO at 600",
+                   "time (s), BEA / BO"], rows)
 
 
 def _gain_seeds() -> str:

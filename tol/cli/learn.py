@@ -19,7 +19,6 @@ from tol.cli.common import (
 )
 from tol.core.errors import InputError
 from tol.core.places import DEFAULT_DATABASE
-from tol.core.writing import writable_output
 from tol.execution.base import ExecutionConfig
 from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
@@ -72,41 +71,26 @@ _METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N",
 
 
 def learn_command(args: argparse.Namespace) -> int | None:
-    from tol.core.progress import Progress
-    from tol.genome.io import load_genome
-    from tol.learn.store import open_run, run_to_budget
+    from tol.learn.budget import RunInterrupted, learn_to_budget
 
     workers = configured(ExecutionConfig(), args, {"--workers": "workers"},
                          sets=False).processes
-    if args.output:
-        writable_output(args.output)
     cfg = None
     if args.resume is None:  # the settings first: they register the kinds of its [body]
         cfg = configured(load_learning(args.config), args, RUN_FLAGS)
     elif args.config or settings_given(args, RUN_FLAGS):
         raise InputError(f"--resume runs with the stored settings: drop "
                          f"{', '.join(sorted(settings_given(args, RUN_FLAGS))) or '--config'}")
-    db, run_id, genome, cfg = open_run(args.db, load_genome(args.genome) if args.genome
-                                       else None, cfg, args.resume)
-    name = str(genome.graph.get("name", "robot"))
-    algorithm, budget = cfg.learning.algorithm, cfg.learning.budget
-    progress = Progress(budget, f"{algorithm} {name} run {run_id}", enabled=not args.quiet)
     try:
-        summary, ran = run_to_budget(db, run_id, workers, progress, args.exact)
-    except KeyboardInterrupt:
-        progress.close()
-        sys.stderr.write(f"interrupted: resume with tol learn --resume {run_id}"
+        run_id, summary, ran = learn_to_budget(
+            args.db, args.genome, cfg, args.resume, workers, args.exact, args.output,
+            command="tol " + " ".join(shlex.quote(a) for a in sys.argv[1:]), quiet=args.quiet)
+    except RunInterrupted as e:
+        sys.stderr.write(f"interrupted: resume with tol learn --resume {e.run_id}"
                          f"{' --db ' + shlex.quote(args.db) if args.db else ''}\n")
         return 130
-    finally:
-        progress.close()
     if not ran:
         sys.stderr.write(f"run {run_id} is complete; nothing to do\n")
-    if args.output:
-        from tol.learn.replay_file import export_run
-
-        export_run(db, run_id, args.output,
-                   command="tol " + " ".join(shlex.quote(a) for a in sys.argv[1:]))
     if args.json:
         print_json(summary)
     else:
