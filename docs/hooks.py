@@ -320,6 +320,35 @@ def _compare_seeds() -> str:
                    "time (s), BEA / BO"], rows)
 
 
+def _ten_seeds() -> str:
+    """The paper's claim (the BEA ends above BO at the same budget) read from the ten-seed
+    comparison's committed rank tests, robot by robot: decided where the Holm-corrected p
+    is below the tests' level, either way, else not decided; the numbers as the tests file
+    holds them, and each arm's n where fewer runs than seeds are stored."""
+    from tol.lab.analysis import ALPHA
+    from tol.lab.comparison.config import load_comparison
+
+    name = "bea_vs_bo_ten_seeds"
+    seeds = len(load_comparison(ROOT / "experiments" / f"{name}.toml").compare.seeds)
+    tests = json.loads((ROOT / RESULTS / name / "tests.json").read_text())
+    lines, decided, open_ = [], [], []
+    for robot, pairs in tests.items():
+        t = next(p for p in pairs if (p["a"], p["b"]) == ("bea", "bo"))
+        stored = "" if t["n_a"] == t["n_b"] == seeds else \
+            f" (runs stored so far: BEA {t['n_a']}, BO {t['n_b']} of {seeds})"
+        better = "BEA" if t["a12"] > 0.5 else "BO"
+        verdict = (f"decided at {ALPHA:g}: {better} ends higher" if t["p_holm"] < ALPHA
+                   else f"not decided at {ALPHA:g}")
+        (decided if t["p_holm"] < ALPHA else open_).append(robot)
+        lines.append(f"- **{robot}**{stored}: median best {t['median_a']:.3f} (BEA) against "
+                     f"{t['median_b']:.3f} (BO); A12 {t['a12']:.2f} (95 % interval "
+                     f"{t['a12_low']:.2f}-{t['a12_high']:.2f}, {t['effect']}); Mann-Whitney p "
+                     f"{t['p_mannwhitney']:.3f}, Holm {t['p_holm']:.3f}: {verdict}.")
+    lines.append(f"\nDecided: {', '.join(decided) or 'none'}; not decided: "
+                 f"{', '.join(open_) or 'none'}.")
+    return "\n".join(lines)
+
+
 def _gain_seeds() -> str:
     gain, fixed = _runs("gain"), _runs("evaluations")
     rows = []
@@ -576,7 +605,8 @@ PARTS = {"triangle": _triangle, "gallery": _gallery, "parts": _parts, "extras": 
          "debian": _debian, "cli": _cli,
          "settings": _settings, "schema": _schema, "learned": _learned,
          "scenarios": _scenarios, "scenario_details": _scenario_details,
-         "compare_seeds": _compare_seeds, "gain_seeds": _gain_seeds, "es_seeds": _es_seeds,
+         "compare_seeds": _compare_seeds, "ten_seeds": _ten_seeds, "gain_seeds": _gain_seeds,
+         "es_seeds": _es_seeds,
          "bench": _bench, "fidelity_learned": _fidelity_learned,
          "vision_timing": _vision_timing, "fast_physics": _fast_physics,
          "fast_learning": _fast_learning, "version": _version}
