@@ -31,7 +31,8 @@ class Learner(Protocol):
 
     @property
     def phase(self) -> str:
-        """What produces the next batch: "BO" or "EA"."""
+        """What produces the next batch, the label of its trials (the BEA's: its phase's
+        learner, "BO" or "EA")."""
         ...
 
     def ask(self) -> np.ndarray: ...

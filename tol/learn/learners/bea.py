@@ -103,7 +103,7 @@ class BEA:
 
     @property
     def phase(self) -> str:
-        return "BO" if self.ea is None else "EA"
+        return BayesianOptimizer.phase if self.ea is None else EvolutionStrategy.phase
 
     def record(self) -> dict[str, Any]:
         """Where the run switched from BO to the ES (stored with the run)."""

@@ -35,7 +35,7 @@ class BayesianOptimizer:
     colour = "tab:blue"
     cost = 3  # the GP's ask grows with the data: the longest runs
     uses: tuple[str, ...] = ()
-    phase = "BO"
+    phase = name.upper()  # the label of its trials
 
     def __init__(self, dim: int, seed: int = 0, config: BOConfig | None = None,
                  initial: np.ndarray | None = None) -> None:

@@ -47,7 +47,7 @@ class EvolutionStrategy:
     colour = "tab:green"
     cost = 1
     uses: tuple[str, ...] = ()
-    phase = "EA"
+    phase = name.upper()  # the label of its trials
 
     def __init__(self, dim: int, seed: int = 0, config: EAConfig | None = None,
                  initial: np.ndarray | None = None,
