@@ -198,14 +198,23 @@ values = {"--duration": short.map(str),
           "--target-angle": st.floats().map(str)}
 
 
-@FUZZ
-@given(flag_value=st.sampled_from(sorted(values)).flatmap(
-    lambda f: st.tuples(st.just(f), st.one_of(values[f], st.text(max_size=8)))))
-def test_random_argument_values(tmp_path_factory, repo_state, flag_value):
-    flag, value = flag_value
-    tmp = fresh(tmp_path_factory)
-    duration = [] if flag == "--duration" else ["--duration", "0.2"]
-    run(tmp, "simulate", GENOMES / "gecko7.json", *duration, f"{flag}={value}")
+def test_random_argument_values(tmp_path_factory, repo_state):
+    """Any value of a trial's flags is refused in one line or simulated; the sweep meets
+    both."""
+    accepted: list[bool] = []
+
+    @FUZZ
+    @given(flag_value=st.sampled_from(sorted(values)).flatmap(
+        lambda f: st.tuples(st.just(f), st.one_of(values[f], st.text(max_size=8)))))
+    def argument(flag_value):
+        flag, value = flag_value
+        tmp = fresh(tmp_path_factory)
+        duration = [] if flag == "--duration" else ["--duration", "0.2"]
+        accepted.append(run(tmp, "simulate", GENOMES / "gecko7.json", *duration,
+                            f"{flag}={value}") == 0)
+
+    argument()
+    assert any(accepted) and not all(accepted), accepted
 
 
 # -- the classes of issue 19 ------------------------------------------------------------
