@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import mujoco
 import numpy as np
@@ -11,7 +12,7 @@ import pytest
 from tests.conftest import SEEDS
 from tol.body import BodyError, build_body
 from tol.genome import add_module, new_genome
-from tol.sim.model import CAMERA, build_model
+from tol.sim.model import CAMERA, build_model, export_mjcf, model_difference
 
 
 @pytest.fixture(scope="module")
@@ -121,3 +122,19 @@ def test_a_reversed_hinge_builds_with_its_joint_near_the_parent():
     reversed_ = build_body(g).joints[0].position[1]
     assert reversed_ < normal
     build_model(build_body(g))
+
+
+@pytest.mark.parametrize("terrain", ["flat", "hills"])
+def test_an_exported_model_compiles_back_to_the_one_simulated(tmp_path, seed_bodies, terrain):
+    """The MJCF file tol writes loads on its own into the model tol simulates; a file
+    changed by one geom's size is told apart."""
+    from tol.trial.config import WorldConfig
+
+    body, world = seed_bodies["gecko7"], WorldConfig(terrain=terrain)
+    path = export_mjcf(body, world, tmp_path / "m.xml")
+    built = build_model(body, world=world).model
+    assert model_difference(built, mujoco.MjModel.from_xml_path(str(path))) is None
+    text = path.read_text()
+    geom = re.search(r'<geom [^>]*size="([\d.e-]+)', text)  # the first geom's first size
+    changed = text[:geom.start(1)] + f"{float(geom.group(1)) * 1.5:g}" + text[geom.end(1):]
+    assert model_difference(built, mujoco.MjModel.from_xml_string(changed)) == "geom_size"

@@ -9,6 +9,7 @@ is limited to the servo's effort; angles are radians (the compiler is told so).
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 from dataclasses import dataclass, field
@@ -158,12 +159,32 @@ def add_robot(spec: mujoco.MjSpec, body: Body, prefix: str = "",
     return f"{prefix}core"
 
 
+# What an exported model must keep of the one tol simulates: its sizes, and per element
+# the numbers the physics reads
+SAME_SIZES = ("nq", "nv", "nu", "nbody", "njnt", "ngeom", "nsensor", "nhfield")
+SAME_ARRAYS = ("body_mass", "body_pos", "geom_size", "geom_pos", "jnt_range", "opt.timestep")
+
+
 def export_mjcf(body: Body, world: TerrainSettings | None, path: str | Path) -> Path:
-    """The body in its world as an MJCF file that loads on its own in MuJoCo (checked by
-    loading it back before it is written, atomically)."""
-    xml = build_model(body, world=world).spec.to_xml()
-    mujoco.MjModel.from_xml_string(xml)  # what we write must load on its own
+    """The body in its world as an MJCF file that loads on its own in MuJoCo and compiles
+    back to the model tol simulates (the same sizes and masses, positions, geom sizes and
+    joint ranges: checked before it is written, atomically)."""
+    sim = build_model(body, world=world)
+    xml = sim.spec.to_xml()
+    loaded = mujoco.MjModel.from_xml_string(xml)  # what we write must load on its own
+    if (name := model_difference(sim.model, loaded)) is not None:
+        raise RuntimeError(f"the MJCF of {body.name} compiles to another model ({name})")
     return write_atomic(path, xml)
+
+
+def model_difference(a: mujoco.MjModel, b: mujoco.MjModel) -> str | None:
+    """The first of :data:`SAME_SIZES` and :data:`SAME_ARRAYS` in which two models differ
+    (to a millionth), or None."""
+    for name in SAME_SIZES + SAME_ARRAYS:
+        x, y = (functools.reduce(getattr, name.split("."), m) for m in (a, b))
+        if np.shape(x) != np.shape(y) or not np.allclose(x, y, rtol=1e-6, atol=1e-9):
+            return name
+    return None
 
 
 # A ground sensor's data: how many contacts, then the ground's net force on the box
