@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from tol.learn.learners.ea import EAConfig, EvolutionStrategy
+from tol.learn.base import EAConfig
+from tol.learn.learners.ea import EvolutionStrategy
 
 D = 18
 

@@ -18,9 +18,9 @@ from __future__ import annotations
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from tol.learn.learners.bea import BEA, BEAConfig
-from tol.learn.learners.bo import BOConfig
-from tol.learn.learners.ea import EAConfig, EvolutionStrategy
+from tol.learn.base import BEAConfig, BOConfig, EAConfig
+from tol.learn.learners.bea import BEA
+from tol.learn.learners.ea import EvolutionStrategy
 
 D, BUDGET, SWITCH, SEEDS = 18, 600, 150, range(6)
 

@@ -26,8 +26,9 @@ from tol.core.settings import (
 from tol.evolution.experiment import ExperimentConfig, load_experiment
 from tol.lab.comparison.config import ComparisonConfig, load_comparison
 from tol.lab.settings_files import load_learning
+from tol.learn.base import BOConfig
 from tol.learn.config import RunConfig
-from tol.learn.learners.bo import BayesianOptimizer, BOConfig
+from tol.learn.learners.bo import BayesianOptimizer
 from tol.scenario.config import Settings
 
 NESTED = """

@@ -172,8 +172,9 @@ def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
     """The BEA's BO phase is BO's: a comparison that has the BO run copies its trials up to
     the switch (decided on them) and simulates only the ES phase."""
     from tests.cli import tol
+    from tol.learn.base import BEAConfig
     from tol.learn.config import RunConfig
-    from tol.learn.learners.bea import BEAConfig, switch_point
+    from tol.learn.learners.bea import switch_point
 
     bo = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["bo"]') \
         .replace("budget = 14", "budget = 40").replace("workers = 2", "workers = 1")

@@ -19,15 +19,15 @@ from tol.scenario.config import Settings
 from tol.scenario.run import Robot, measure, run_repetition
 
 
-def controller(name: str) -> Robot:
+def robot(name: str) -> Robot:
     return Robot(build_body(load_genome(GENOMES / f"{name}.json")),
-                      load_weights(LEARNED / f"{name}.json"))
+                 load_weights(LEARNED / f"{name}.json"))
 
 
 @pytest.mark.parametrize("side", ["left", "right"])
 def test_oracle_fixed_target_is_reached(side):
     settings = Settings("fixed", sensing="oracle", target=side, distance=0.6, duration=40.0)
-    rep = run_repetition(settings, [controller("spider9")], 0)
+    rep = run_repetition(settings, [robot("spider9")], 0)
     assert rep.metrics["reached"] and rep.metrics["final_distance"] <= 0.2
     assert rep.times[-1] == pytest.approx(rep.metrics["time_to_reach"], abs=0.1)
     # it turned to the target's side
@@ -37,7 +37,7 @@ def test_oracle_fixed_target_is_reached(side):
 @pytest.mark.slow
 def test_camera_fixed_target_is_seen_and_steered_to():
     rep = run_repetition(Settings("fixed", sensing="camera", target="left", distance=0.6,
-                                  duration=6.0), [controller("gecko7")], 0)
+                                  duration=6.0), [robot("gecko7")], 0)
     assert rep.metrics["seen_fraction"] > 0.8
     assert rep.metrics["final_distance"] < 0.6  # getting closer
 
@@ -45,7 +45,7 @@ def test_camera_fixed_target_is_seen_and_steered_to():
 @pytest.mark.slow
 def test_camera_double_scenario_runs():
     rep = run_repetition(Settings("double", sensing="camera", duration=4.0),
-                         [controller("gecko7"), controller("spider9")], 0)
+                         [robot("gecko7"), robot("spider9")], 0)
     assert len(rep.robots) == 2
     m = rep.metrics
     for lead in ("", "follower_"):  # A to the target, B to A: distances that make sense
@@ -55,7 +55,7 @@ def test_camera_double_scenario_runs():
 
 def test_moving_target_drives_right_then_left():
     rep = run_repetition(Settings("moving", sensing="oracle", duration=20.0),
-                         [controller("gecko7")], 0)
+                         [robot("gecko7")], 0)
     path = rep.target
     turn = len(path) // 2
     assert path[turn, 0] > path[0, 0] + 0.2  # right first
@@ -143,7 +143,7 @@ def test_a_slow_camera_acts_on_each_frame_one_period_late():
     from tol.trial.closed_loop import OracleSensor, SlowSensor, make_agent, run_closed_loop
     from tol.trial.config import TrialConfig
 
-    ctrl, cfg = controller("gecko7"), TrialConfig(duration=1.0)
+    ctrl, cfg = robot("gecko7"), TrialConfig(duration=1.0)
     spec = new_world(cfg.physics)
     add_robot(spec, ctrl.body)
     add_target(spec, xy=(0.4, 1.0))
@@ -163,8 +163,8 @@ def test_a_slow_camera_acts_on_each_frame_one_period_late():
 
 def test_the_open_loop_baseline_never_steers():
     rep = run_repetition(Settings("moving", sensing="none", duration=3.0),
-                         [controller("gecko7")], 0)
+                         [robot("gecko7")], 0)
     assert rep.metrics["seen_fraction"] == 0.0
     with pytest.raises(InputError, match="does not divide"):
         run_repetition(Settings("moving", sensing="oracle", camera_hz=7.0, duration=1.0),
-                       [controller("gecko7")], 0)
+                       [robot("gecko7")], 0)

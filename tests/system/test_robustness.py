@@ -371,7 +371,7 @@ def test_the_settings_that_exhausted_the_machine_are_refused_before_a_row_is_wri
 def test_tournaments_larger_than_their_population_are_refused():
     from tol.core.settings import ConfigError, override
     from tol.evolution.experiment import ExperimentConfig
-    from tol.learn.learners.ea import EAConfig
+    from tol.learn.base import EAConfig
 
     with pytest.raises(ConfigError, match=r"selection\.tournament: must be at most population"):
         override(ExperimentConfig(), {"selection.tournament": 9})

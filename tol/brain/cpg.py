@@ -83,8 +83,6 @@ def weights_from_unit(u: np.ndarray, weight_range: tuple[float, float]) -> np.nd
     return lo + (hi - lo) * np.asarray(u, dtype=float)
 
 
-
-
 @dataclass(frozen=True)
 class CPG:
     """A running recipe: a network, its weights mapping, and how time advances."""

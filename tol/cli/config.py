@@ -6,7 +6,7 @@ import argparse
 import sys
 
 from tol.cli.commands import help_of
-from tol.lab.settings_files import FILE_KINDS
+from tol.lab.settings_files import FILE_KINDS, resolved, template
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -28,6 +28,4 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def config_command(args: argparse.Namespace) -> None:
-    from tol.lab.settings_files import resolved, template
-
     sys.stdout.write(template(args.defaults) if args.defaults else resolved(args.file))

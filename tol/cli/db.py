@@ -72,7 +72,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     q = cmds.add_parser("export", help="every table as CSV or Parquet files, for pandas",
                         description="Write every table of the database (the schema page of "
                                     "the docs describes them) as DIR/TABLE.csv or "
-                                    "DIR/TABLE.parquet, and print each one's rows.")
+                                    "DIR/TABLE.parquet, and print how many rows each has.")
     add_database(q)
     q.add_argument("--format", choices=FORMATS, default=FORMATS[0],
                    help=f"(default: {FORMATS[0]}; parquet needs pip install 'tol[parquet]')")

@@ -162,7 +162,6 @@ def subtree(g: nx.DiGraph, node: str) -> nx.DiGraph:
     return out
 
 
-# Every way of crossing two parents, found by name: tol's and any ``module:function``.
 def crossover(a: nx.DiGraph, b: nx.DiGraph, rng: np.random.Generator) -> nx.DiGraph:
     """A's body with one of its subtrees replaced by one of B's, at A's attachment point.
 

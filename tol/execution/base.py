@@ -4,7 +4,7 @@ A caller (evolution's loops, a comparison, a study) hands an executor a function
 list of jobs and reads back ``(index, result)`` pairs in whatever order they finish; a
 job that raised comes back as its exception, a job whose worker process (or node) died
 as :class:`WorkerLost`. The engines are found by name on :data:`ENGINES`: tol's own,
-:mod:`tol.execution.local` and :mod:`tol.execution.ray_engine` (registered in
+:mod:`tol.execution.local` and :mod:`tol.execution.ray_engine` (declared here, made in
 :mod:`tol.execution.engines`), and ``module:function`` of the user's,
 ``function(execution) -> executor`` (a GPU batch engine, say);
 :func:`tol.execution.engines.make_executor` makes the one configured.

@@ -10,12 +10,12 @@ from tol.core.lazy import exports
 
 _EXPORTS = {
     "Learner": "tol.learn.base", "replay": "tol.learn.base",
-    "BEA": "tol.learn.learners.bea", "BEAConfig": "tol.learn.learners.bea",
-    "BayesianOptimizer": "tol.learn.learners.bo", "BOConfig": "tol.learn.learners.bo",
-    "CMAES": "tol.learn.learners.cmaes", "CMAESConfig": "tol.learn.learners.cmaes",
-    "EAConfig": "tol.learn.learners.ea", "EvolutionStrategy": "tol.learn.learners.ea",
+    "BEA": "tol.learn.learners.bea", "BEAConfig": "tol.learn.base",
+    "BayesianOptimizer": "tol.learn.learners.bo", "BOConfig": "tol.learn.base",
+    "CMAES": "tol.learn.learners.cmaes", "CMAESConfig": "tol.learn.base",
+    "EAConfig": "tol.learn.base", "EvolutionStrategy": "tol.learn.learners.ea",
     "LearningConfig": "tol.learn.config", "RunConfig": "tol.learn.config",
-    "LEARNERS": "tol.learn.registry", "Outcome": "tol.learn.loop", "learn": "tol.learn.loop",
+    "LEARNERS": "tol.learn.base", "Outcome": "tol.learn.loop", "learn": "tol.learn.loop",
 }
 __all__ = sorted(_EXPORTS)
 __getattr__ = exports("tol.learn", _EXPORTS)

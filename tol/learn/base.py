@@ -1,4 +1,7 @@
-"""The ask/tell contract shared by every optimiser.
+"""What a learner is, and which ones tol has: the ask/tell contract shared by every
+optimiser, the settings table of each of tol's own (``[learning.bo]``, ...) and the
+registry that finds them by name (:data:`LEARNERS`), all without numpy, so that the
+settings trees and every command's help read them light.
 
 An optimiser works in the unit cube [0, 1]^dim and maximises. ``ask()`` returns its
 next batch (one row per parameter vector: BO's batch size, an EA's generation);
@@ -167,14 +170,15 @@ class EAConfig(Node):
 # ``colour`` (figures), ``cost`` (relative cost per evaluation: comparisons start the
 # costliest runs first), ``uses`` (other learners whose tables it is built with too) and
 # ``from_settings(dim, seed, settings, initial, record)``, ``settings`` holding exactly
-# those tables by name. A new built-in is a module in tol.learn.learners, declared here.
+# those tables by name. A new built-in is a module in tol.learn.learners with its settings
+# node above, declared here (the order is that of the tables and lists).
 LEARNERS = Registry("learner", _learner_contract, builtins={
-    "bea": Builtin("tol.learn.learners.bea:BEA", BEAConfig, "the BEA's switch and transfer"),
     "bo": Builtin("tol.learn.learners.bo:BayesianOptimizer", BOConfig,
                   "BO, alone and as the BEA's first phase"),
-    "cmaes": Builtin("tol.learn.learners.cmaes:CMAES", CMAESConfig, "CMA-ES"),
     "ea": Builtin("tol.learn.learners.ea:EvolutionStrategy", EAConfig,
                   "the ES, alone and as the BEA's second phase"),
+    "bea": Builtin("tol.learn.learners.bea:BEA", BEAConfig, "the BEA's switch and transfer"),
+    "cmaes": Builtin("tol.learn.learners.cmaes:CMAES", CMAESConfig, "CMA-ES"),
 })
 
 

@@ -35,7 +35,7 @@ def stored_robot(db: Database, body: Body, learning_run: int) -> Robot:
 
 
 def named_robot(genome: str, weights: str | None = None, db_url: str | None = None,
-                     learning_run: int | None = None) -> Robot:
+                learning_run: int | None = None) -> Robot:
     """The robot a genome (a file or a shipped name) and its controller name: the weights
     of a controller file (the paper's CPG), else the best that a stored learning run of
     the database found."""

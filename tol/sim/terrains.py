@@ -48,6 +48,8 @@ class Slope(Node):
     """A slope: the floor tilted, rising towards North."""
 
     angle: float = setting(5.0, "degrees; negative falls towards North", low=-45.0, high=45.0)
+
+
 TERRAINS = Registry("terrain", default="flat", builtins={
     "flat": "tol.sim.world:FLAT",
     **{name: Builtin(f"tol.sim.world:{name}", node, f"terrain {name!r}")

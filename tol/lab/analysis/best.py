@@ -55,6 +55,8 @@ def export_best(db: Database, n: int = BEST_N, experiment: int | None = None,
     page as ``view``)."""
     if n < 1:
         raise InputError("-n must be at least 1")
+    if terrains and distinct:  # the replays are of the best individuals, not bodies
+        raise InputError("replays on terrains are of the best individuals: not with distinct")
     exp = experiment_id(db, experiment)
     replays = replay_on_worlds(db, terrains, n, exp) if terrains else []
     folder = Path(folder or export_folder(db, exp))
