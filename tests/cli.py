@@ -36,6 +36,18 @@ def tol_process(*args: str, cwd: Path | None = None, timeout: float = 300) -> Ru
     return Run(p.returncode, p.stdout, p.stderr)
 
 
+def tol_started(*args: object, cwd: Path | None = None, pipes: bool = False,
+                env: dict[str, str] | None = None) -> subprocess.Popen:
+    """``tol ARGS`` started as a process of its own, for a test that waits on it, signals
+    it or kills it: its output read through pipes (``pipes``) or thrown away, ``env`` on
+    top of this process's environment."""
+    stream = subprocess.PIPE if pipes else subprocess.DEVNULL
+    return subprocess.Popen([sys.executable, "-m", "tol.cli.main", *map(str, args)],
+                            cwd=cwd or ROOT, stdout=stream, stderr=stream, text=True,
+                            env={**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+                                 **(env or {})})
+
+
 def tol(*args: str, cwd: Path | None = None) -> Run:
     """``tol ARGS`` run by this process's ``main``: stdout, stderr and the exit status as a
     subprocess would give them (argparse's own exits included; ``sys.argv`` as the

@@ -3,7 +3,6 @@ disk. Real processes, real SQLite files, real (tmpfs) file systems."""
 
 from __future__ import annotations
 
-import os
 import shutil
 import sqlite3
 import subprocess
@@ -14,15 +13,8 @@ from pathlib import Path
 import pytest
 
 from tests import faults
-from tests.cli import ROOT, assert_refused, one_generation, tol
+from tests.cli import ROOT, assert_refused, one_generation, tol, tol_started
 from tests.helpers import experiment_file, final_population, individuals
-
-
-def start(*args: object) -> subprocess.Popen:
-    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
-    return subprocess.Popen([sys.executable, "-m", "tol.cli.main", *map(str, args)],
-                            cwd=ROOT, env=env, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
 
 
 def wait_for_lease(db: Path, table: str, proc: subprocess.Popen) -> int:
@@ -47,7 +39,7 @@ def wait_for_lease(db: Path, table: str, proc: subprocess.Popen) -> int:
 def test_a_second_resume_of_a_live_run_is_refused_and_a_dead_holder_is_not(tmp_path):
     path = experiment_file(tmp_path, workers=1)
     db = tmp_path / "lease.db"
-    first = start("evolve", path, "--db", db, "--generations", "40", "--quiet")
+    first = tol_started("evolve", path, "--db", db, "--generations", "40", "--quiet")
     try:
         wait_for_lease(db, "experiments", first)
         again = tol("evolve", path, "--db", db, "--generations", "40", "--resume")
@@ -62,7 +54,7 @@ def test_a_second_resume_of_a_live_run_is_refused_and_a_dead_holder_is_not(tmp_p
         keys = [k for (k,) in con.execute("SELECT key FROM individuals")]
     assert resumed < 0 and "g1-i0" in keys
 
-    learner = start("learn", "gecko7", "--budget", "5000", "--duration", "2", "--db",
+    learner = tol_started("learn", "gecko7", "--budget", "5000", "--duration", "2", "--db",
                     tmp_path / "learn.db", "--quiet")
     try:
         run_id = wait_for_lease(tmp_path / "learn.db", "learning_runs", learner)

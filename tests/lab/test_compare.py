@@ -10,7 +10,7 @@ import cv2
 import pytest
 
 from tests import faults
-from tests.cli import assert_refused, tol
+from tests.cli import assert_refused, tol, tol_started
 
 
 def write(tmp_path, body: str):
@@ -134,16 +134,11 @@ def test_kill_9_of_compare_leaves_no_worker_behind(tmp_path):
     stored), the comparison leaves no process behind within 10 s."""
     import os
     import signal
-    import subprocess
-    import sys
     import time
 
-    from tests.cli import ROOT
 
     path = write(tmp_path, TINY.replace("budget = 14", "budget = 400"))
-    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
-    main = subprocess.Popen([sys.executable, "-m", "tol.cli.main", "compare", path], cwd=ROOT,
-                            env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    main = tol_started("compare", path)
 
     def stored() -> int:
         try:

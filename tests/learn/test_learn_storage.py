@@ -3,18 +3,15 @@
 from __future__ import annotations
 
 import json
-import os
 import shlex
 import signal
 import sqlite3
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
 from tests import faults
-from tests.cli import ROOT, assert_refused, tol
+from tests.cli import assert_refused, tol, tol_started
 from tests.helpers import genome_added_twice
 from tol.db.migrations import SCHEMA_VERSION
 from tol.learn.base import LEARNERS
@@ -124,10 +121,8 @@ def test_other_programs_databases_and_newer_schemas_are_refused_untouched(tmp_pa
 @pytest.mark.slow
 def test_processes_opening_one_new_database_at_once_all_succeed(tmp_path):
     db = tmp_path / "new.db"
-    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
-    procs = [subprocess.Popen([sys.executable, "-m", "tol.cli.main", "learn", robot, "--db",
-                               str(db), "--budget", "2", "--duration", "0.5", "--quiet"],
-                              stderr=subprocess.PIPE, text=True, env=env, cwd=ROOT)
+    procs = [tol_started("learn", robot, "--db", db, "--budget", "2", "--duration", "0.5",
+                         "--quiet", pipes=True)
              for robot in ("spider9", "gecko7", "babyA", "gecko7")]
     errors = [p.communicate(timeout=120)[1] for p in procs]
     assert [p.returncode for p in procs] == [0, 0, 0, 0], errors

@@ -9,7 +9,6 @@ import shutil
 import signal
 import struct
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -17,7 +16,7 @@ import numpy as np
 import pytest
 
 from tests.browser import CHROMIUM, page_check, payload
-from tests.cli import assert_refused, tol
+from tests.cli import assert_refused, tol, tol_started
 
 XVFB = shutil.which("Xvfb")
 XWD = shutil.which("xwd")
@@ -180,10 +179,9 @@ def test_the_native_viewer_shows_the_trial_under_a_display(tmp_path):
     viewer = None
     try:
         display = ":" + os.read(read, 16).decode().strip()
-        env = dict(os.environ, DISPLAY=display, MUJOCO_GL="egl")
-        viewer = subprocess.Popen([sys.executable, "-m", "tol.cli.main", "view", "spider9",
-                                   "--seed", "2", "--duration", "20"], cwd=tmp_path, env=env,
-                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        viewer = tol_started("view", "spider9", "--seed", "2", "--duration", "20",
+                             cwd=tmp_path, pipes=True,
+                             env={"DISPLAY": display, "MUJOCO_GL": "egl"})
         shot, deadline = None, time.monotonic() + 90
         while time.monotonic() < deadline and viewer.poll() is None:
             time.sleep(1)
