@@ -44,7 +44,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def watched_of(args: argparse.Namespace):
     """What the arguments name: a controller file or genome, or a stored run."""
-    from tol.view.stored import Watched, from_individual, from_run
+    from tol.view.stored import Watched, stored_watched
 
     if args.run is None and args.individual is None:
         c = controller(args)
@@ -52,11 +52,7 @@ def watched_of(args: argparse.Namespace):
     if args.weights is not None or args.seed is not None or args.config is not None:
         raise InputError("--run and --individual watch a stored controller: --weights, "
                          "--seed and --config do not apply")
-    from tol.learn.store import open_results
-
-    db = open_results(args.genome)
-    return from_run(db, args.run) if args.run is not None else \
-        from_individual(db, args.individual, args.experiment)
+    return stored_watched(args.genome, args.run, args.individual, args.experiment)
 
 
 def view_command(args: argparse.Namespace) -> None:

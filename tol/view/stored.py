@@ -18,7 +18,7 @@ from tol.db.rows import find_individual
 from tol.db.session import Database
 from tol.learn.config import RunConfig, check_sources, trial_sources
 from tol.learn.replay_file import scoring_config
-from tol.learn.store import load_run
+from tol.learn.store import load_run, open_results
 
 
 @dataclass(frozen=True)
@@ -56,3 +56,12 @@ def from_individual(db: Database, ref: str, experiment: int | None = None) -> Wa
                          "watch")
     watched = from_run(db, run_id)
     return Watched(watched.body, watched.params, watched.run, watched.stored, ind.key)
+
+
+def stored_watched(database: str, run: int | None = None, individual: str | None = None,
+                   experiment: int | None = None) -> Watched:
+    """What ``tol view DATABASE`` watches: learning run ``run``'s best controller, else
+    ``individual`` of an experiment (the latest, unless ``experiment``)."""
+    db = open_results(database)
+    return from_run(db, run) if run is not None else from_individual(db, individual,
+                                                                     experiment)
