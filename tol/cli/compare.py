@@ -1,4 +1,4 @@
-"""``tol compare``: BEA against BO and the EA, as in the paper."""
+"""``tol compare``: learners against each other over robots and seeds, as in the paper."""
 
 from __future__ import annotations
 
@@ -27,7 +27,7 @@ FLAGS = EXECUTION_FLAGS
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("compare", help=help_of("compare"),
                        description="Run (or continue) the comparison of learners a comparison "
-                                   "file names (the paper's: the BEA, BO, the ES and CMA-ES) "
+                                   "file names (the shipped bea_vs_bo_vs_ea is the paper's) "
                                    "and write its table (Markdown, CSV), rank tests and one "
                                    "figure per robot.")
     p.add_argument("experiment", metavar="COMPARISON.toml",

@@ -1,5 +1,5 @@
-"""``tol learn``: teach a body to walk with a learner (the BEA, BO, the ES, CMA-ES or one of
-the user's own); every trial is stored."""
+"""``tol learn``: teach a body to walk with a learner of tol's or the user's own; every
+trial is stored."""
 
 from __future__ import annotations
 
