@@ -26,13 +26,14 @@ class Run:
         return json.loads(self.out)
 
 
-def tol_process(*args: str, cwd: Path | None = None, timeout: float = 300) -> Run:
-    """``tol ARGS`` in a process of its own: where the process is the point (signals, a
-    kill, the environment, what a shell sees)."""
-    env = dict(os.environ, MUJOCO_GL=os.environ.get("MUJOCO_GL", "egl"))
+def tol_process(*args: object, cwd: Path | None = None, timeout: float = 300,
+                env: dict[str, str] | None = None) -> Run:
+    """``tol ARGS`` in a process of its own, ``env`` on top of this process's environment:
+    where the process is the point (signals, a kill, the environment, what a shell sees)."""
     p = subprocess.run([sys.executable, "-m", "tol.cli.main", *map(str, args)],
-                       capture_output=True, text=True, cwd=cwd or ROOT, env=env,
-                       timeout=timeout)
+                       capture_output=True, text=True, cwd=cwd or ROOT, timeout=timeout,
+                       env={**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+                            **(env or {})})
     return Run(p.returncode, p.stdout, p.stderr)
 
 

@@ -27,7 +27,7 @@ from pathlib import Path
 import pytest
 
 from tests import faults
-from tests.cli import ROOT, assert_refused, empty_postgres, one_generation, tol
+from tests.cli import ROOT, assert_refused, empty_postgres, one_generation, tol, tol_process
 from tests.helpers import numeric_keys, renamed_hinge
 from tol.core.shipped import GENOMES
 
@@ -483,37 +483,32 @@ def test_urls_and_stored_values_that_cannot_be_used_are_one_line(tmp_path, evolv
 
 # -- 6. the environment: an ASCII locale, a MUJOCO_GL that cannot render -------------------
 
-def tol_env(*args: object, **env: str) -> subprocess.CompletedProcess:
-    """``tol ARGS`` in a subprocess with these environment variables."""
-    return subprocess.run([sys.executable, "-m", "tol.cli.main", *map(str, args)], cwd=ROOT,
-                          env={**os.environ, **env}, capture_output=True, text=True,
-                          timeout=300)
-
-
 @pytest.mark.slow  # processes of their own
 def test_an_ascii_locale_gets_ascii_and_names_it_cannot_show_escaped(tmp_path, evolved):
-    tree = tol_env("db", "lineage", evolved, "g1-i0", LC_ALL="C")
-    assert tree.returncode == 0 and tree.stdout.isascii(), tree.stdout + tree.stderr
-    assert "`-- " in tree.stdout
+    tree = tol_process("db", "lineage", evolved, "g1-i0", env={"LC_ALL": "C"})
+    assert tree.code == 0 and tree.out.isascii(), tree.out + tree.err
+    assert "`-- " in tree.out
     assert "└── " in tol("db", "lineage", evolved, "g1-i0").out  # a UTF-8 locale here
     named = genome_with(tmp_path / "named.json", lambda d: d.update(name="rôbot ünï"))
     for env in ({"LC_ALL": "C", "PYTHONUTF8": "0"}, {"PYTHONIOENCODING": "ascii"}):
-        info = tol_env("body", "info", named, **env)
-        assert info.returncode == 0 and "Traceback" not in info.stderr, info.stderr
-        assert info.stdout.startswith("r\\xf4bot \\xfcn\\xef:"), info.stdout
+        info = tol_process("body", "info", named, env=env)
+        assert info.code == 0 and "Traceback" not in info.err, info.err
+        assert info.out.startswith("r\\xf4bot \\xfcn\\xef:"), info.out
 
 
 @pytest.mark.slow  # processes of their own
 def test_a_mujoco_gl_that_cannot_render_stops_only_what_renders(tmp_path):
-    assert tol_env("--version", MUJOCO_GL="bogus").stdout.startswith("tol ")
-    run = tol_env("simulate", "gecko7", "--duration", "0.2", "--json", MUJOCO_GL="bogus")
-    assert run.returncode == 0, run.stderr
+    assert tol_process("--version", env={"MUJOCO_GL": "bogus"}).out.startswith("tol ")
+    run = tol_process("simulate", "gecko7", "--duration", "0.2", "--json",
+                      env={"MUJOCO_GL": "bogus"})
+    assert run.code == 0, run.err
     # MuJoCo refuses the first when imported; the second has no library on this machine
     for gl in ("bogus", "osmesa"):
-        picture = tol_env("body", "picture", "gecko7", "-o", tmp_path / "p.png", MUJOCO_GL=gl)
-        assert picture.returncode == 2 and "Traceback" not in picture.stderr, picture.stderr
-        assert len(picture.stderr.strip().splitlines()) == 1, picture.stderr
-        assert "cannot render" in picture.stderr and "MUJOCO_GL" in picture.stderr
+        picture = tol_process("body", "picture", "gecko7", "-o", tmp_path / "p.png",
+                              env={"MUJOCO_GL": gl})
+        assert picture.code == 2 and "Traceback" not in picture.err, picture.err
+        assert len(picture.err.strip().splitlines()) == 1, picture.err
+        assert "cannot render" in picture.err and "MUJOCO_GL" in picture.err
     assert list(tmp_path.iterdir()) == []
 
 
