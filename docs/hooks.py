@@ -346,6 +346,11 @@ def _ten_seeds() -> str:
                      f"{t['p_mannwhitney']:.3f}, Holm {t['p_holm']:.3f}: {verdict}.")
     lines.append(f"\nDecided: {', '.join(decided) or 'none'}; not decided: "
                  f"{', '.join(open_) or 'none'}.")
+    others = [f"{robot}: {(t['a'] if t['a12'] > 0.5 else t['b']).upper()} above "
+              f"{(t['b'] if t['a12'] > 0.5 else t['a']).upper()} (A12 {t['a12']:.2f}, Holm "
+              f"{t['p_holm']:.3f})" for robot, pairs in tests.items() for t in pairs
+              if (t["a"], t["b"]) != ("bea", "bo") and t["p_holm"] < ALPHA]
+    lines.append(f"The other pairs decided at {ALPHA:g}: {'; '.join(others) or 'none'}.")
     return "\n".join(lines)
 
 
