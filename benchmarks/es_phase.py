@@ -20,14 +20,14 @@ from tol.core.settings import override
 from tol.genome.io import load_genome
 from tol.learn.config import RunConfig
 from tol.learn.learners.bea import BEA
-from tol.learn.loop import make_optimizer
+from tol.learn.loop import make_learner
 from tol.trial.evaluate import Evaluator
 
 
 def trace(robot: str, run: RunConfig) -> list[dict]:
     body = build_body(load_genome(robot))
     ev = Evaluator(body, run.learning.trial, world=run.world)
-    opt = make_optimizer(run, ev.n_params)
+    opt = make_learner(run, ev.n_params)
     n = 0
     while n < run.learning.budget:
         x = opt.ask()[: run.learning.budget - n]
@@ -51,10 +51,10 @@ def main() -> None:
     base = override(RunConfig(seed=args.seed), {
         "learning.budget": args.budget, "learning.bea.switch_after": args.switch_after,
         **{k: parse_value(v) for k, v in (s.split("=", 1) for s in args.set)}})
-    for algorithm in ("bea", "ea"):
-        run = replace(base, learning=replace(base.learning, algorithm=algorithm))
+    for learner in ("bea", "ea"):
+        run = replace(base, learning=replace(base.learning, learner=learner))
         log = trace(args.robot, run)
-        print(f"{args.robot} {algorithm} seed {args.seed}")
+        print(f"{args.robot} {learner} seed {args.seed}")
         print("  evals    best      g    step  spread  improved")
         for i, g in enumerate(log):
             if i % args.every == 0 or i == len(log) - 1:

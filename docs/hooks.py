@@ -196,7 +196,7 @@ def _learned() -> str:
         same = "identical" if replay["fitness"] == d["fitness"] else \
             f"differs by {replay['fitness'] - d['fitness']:.1e}"
         rows.append([robot, f"{d['fitness']:.3f}", f"{replay['fitness']:.3f} ({same})",
-                     f"{replay['displacement']:.2f}", d["algorithm"].upper(), str(d["budget"]),
+                     f"{replay['displacement']:.2f}", d["learner"].upper(), str(d["budget"]),
                      str(d["seed"]), f"`{d['command']}`"])
     return _table(["robot", "best fitness", "replayed", "moved (m)", "learner", "evaluations",
                    "seed", "command"], rows)
@@ -282,12 +282,12 @@ def _runs(switch: str) -> dict[tuple[str, str], list[dict]]:
                          .order_by(LearningRun.seed)).all()
     runs: dict[tuple[str, str], list[dict]] = {}
     for run in done:
-        if run.algorithm == "bea" and run.config["learning"]["bea"]["switch"] != switch:
+        if run.learner == "bea" and run.config["learning"]["bea"]["switch"] != switch:
             continue
         curve = curves(db, [run.id], run.evaluations)[0]  # best so far, as the learner saw it
-        runs.setdefault((run.robot, run.algorithm), []).append(
+        runs.setdefault((run.robot, run.learner), []).append(
             {"seed": run.seed, "best": run.best_fitness, "at": lambda n, c=curve: float(c[n - 1]),
-             "seconds": run.simulation_seconds + run.optimizer_seconds,
+             "seconds": run.simulation_seconds + run.learner_seconds,
              "switch_at": (run.record or {}).get("switch_at")})
     return runs
 
@@ -306,7 +306,7 @@ def _compare_seeds() -> str:
     for robot in _paper_comparison().robots:
         row = [robot]
         row += [_per_seed(f"{r['best']:.3f}" for r in runs[robot, x])
-                for x in _paper_comparison().algorithms]
+                for x in _paper_comparison().learners]
         bea, bo = runs[robot, "bea"], runs[robot, "bo"]
         shared = [f"{a['at'](300):.2f}" if a["at"](300) == b["at"](300) else "differ"
                   for a, b in zip(bea, bo, strict=True)]
@@ -315,7 +315,7 @@ def _compare_seeds() -> str:
                 _pairs(f"{a['seconds']:.0f} / {b['seconds']:.0f}"
                        for a, b in zip(bea, bo, strict=True))]
         rows.append(row)
-    learners = [x.upper() for x in _paper_comparison().algorithms]  # as tol's tables name them
+    learners = [x.upper() for x in _paper_comparison().learners]  # as tol's tables name them
     return _table(["robot", *learners, "BEA and BO at 300", "BEA at 600", "BO at 600",
                    "time (s), BEA / BO"], rows)
 
@@ -483,7 +483,7 @@ def _vision_timing() -> str:
 # each replaceable part: its registry, what yours is, where it is named
 _REPLACEABLE = (
     ("learner", "tol.learn.base:LEARNERS", "a class: `Class(dim, seed, **options)`",
-     "`learning.algorithm`, `[learning.options]`"),
+     "`learning.learner`, `[learning.options]`"),
     ("brain", "tol.brain.registry:BRAINS", "an object with `n_params(body)` and "
      "`outputs(body, params, trial, n_steps)`", "`learning.trial.brain`"),
     ("task", "tol.trial.registry:TASKS", "a function: `f(trajectory)`, or `f(trial)` given the "

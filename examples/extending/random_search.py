@@ -1,6 +1,6 @@
 """A learner of your own: random search in the unit cube, `batch` points per ask.
 
-Used as ``learning.algorithm = "random_search:RandomSearch"`` (this file on the path: the
+Used as ``learning.learner = "random_search:RandomSearch"`` (this file on the path: the
 folder the command runs in). tol builds it as ``RandomSearch(dim, seed, **options)``
 with ``[learning.options]`` as keyword arguments, and stores what ``record()`` returns
 with the run.

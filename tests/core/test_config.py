@@ -157,16 +157,38 @@ def test_learn_and_compare_read_the_same_learning_table(tmp_path):
     assert run.learning == load_experiment(ROOT / "experiments/quick.toml").learning
     cmp = load_comparison(ROOT / "experiments/bea_vs_bo_vs_ea.toml")
     assert cmp.learning.budget == 1500 and cmp.learning.bea.switch_after == 300
-    assert cmp.run_config("ea", 2).learning.algorithm == "ea"
+    assert cmp.run_config("ea", 2).learning.learner == "ea"
     (tmp_path / "typo.toml").write_text("[lerning.bo]\nkappa = 2.0\n")
     with pytest.raises(InputError, match="lerning: unknown key"):
         load_learning(tmp_path / "typo.toml")
     assert load_learning(None) == RunConfig()
 
 
+def test_a_renamed_key_is_refused_by_its_new_name_in_files_but_read_where_stored(tmp_path):
+    """``learning.algorithm`` became ``learning.learner`` and ``compare.algorithms``
+    ``compare.learners``: a file or ``--set`` with the old name is told the new one; a run
+    stored or exported by an older tol (its settings as data) still reads."""
+    from tol.learn.config import upgrade_stored
+
+    (tmp_path / "old.toml").write_text("[learning]\nalgorithm = 'ea'\n")
+    with pytest.raises(InputError, match=r"learning\.algorithm: renamed 'learner'"):
+        load_learning(tmp_path / "old.toml")
+    (tmp_path / "cmp.toml").write_text("[compare]\nalgorithms = ['bo']\n")
+    with pytest.raises(InputError, match=r"compare\.algorithms: renamed 'learners'"):
+        load_comparison(tmp_path / "cmp.toml")
+    assert_refused(tol("learn", "gecko7", "--set", "learning.algorithm=ea", "--db",
+                       tmp_path / "x.db"), "learning.algorithm: renamed 'learner'")
+    assert not (tmp_path / "x.db").exists()
+    stored = to_dict(RunConfig())
+    stored["learning"] = {("algorithm" if k == "learner" else k): v
+                          for k, v in stored["learning"].items()}
+    stored["learning"]["algorithm"] = "ea"
+    assert from_dict(RunConfig, upgrade_stored(stored)).learning.learner == "ea"
+
+
 def test_tol_learn_reads_a_config_file_and_flags_override_it(tmp_path):
     cfg = tmp_path / "l.toml"
-    cfg.write_text("[learning]\nalgorithm = 'ea'\nbudget = 9\n[learning.trial]\n"
+    cfg.write_text("[learning]\nlearner = 'ea'\nbudget = 9\n[learning.trial]\n"
                    "duration = 1.0\n[learning.ea]\npopulation = 4\n")
     db = tmp_path / "l.db"
     out = tol("learn", "gecko7", "--config", cfg, "--budget", "7", "--db", db, "--json",
@@ -176,7 +198,7 @@ def test_tol_learn_reads_a_config_file_and_flags_override_it(tmp_path):
         (config,) = con.execute("SELECT config FROM learning_runs").fetchone()
         n = con.execute("SELECT COUNT(*) FROM trials").fetchone()[0]
     config = json.loads(config)
-    assert config["learning"]["algorithm"] == "ea" and config["learning"]["budget"] == 7
+    assert config["learning"]["learner"] == "ea" and config["learning"]["budget"] == 7
     assert config["learning"]["ea"] == {**config["learning"]["ea"], "population": 4,
                                         "mutation_rate": 1.0}
     assert n == 7
@@ -346,7 +368,7 @@ def test_genomes_beside_a_file_are_found_from_any_folder(tmp_path, seed_genomes)
     (folder / "exp.toml").write_text('[population]\nsize = 2\noffspring = 2\n'
                                      'initial = ["genomes/crawler.json", "spider9"]\n')
     (folder / "cmp.toml").write_text('[compare]\nrobots = ["genomes/crawler.json"]\n'
-                                     'algorithms = ["bo"]\n')
+                                     'learners = ["bo"]\n')
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     run = tol("config", folder / "exp.toml", cwd=elsewhere)

@@ -105,20 +105,20 @@ def test_a_registry_names_its_declared_parts_without_importing_their_code(tmp_pa
 def test_every_list_of_learners_comes_from_the_registry(tmp_path):
     names = LEARNERS.names()
     assert set(names) == {"bea", "bo", "ea", "cmaes"}
-    refused = tol("learn", "gecko7", "--db", tmp_path / "x.db", "--algorithm", "sgd")
+    refused = tol("learn", "gecko7", "--db", tmp_path / "x.db", "--learner", "sgd")
     assert_refused(refused, "unknown learner 'sgd'", ", ".join(names), "module:Name")
     assert not (tmp_path / "x.db").exists()
     shown = " ".join(tol("learn", "--help").out.split())
     assert all(f"'{n}'" in shown for n in names)
     from tol.lab.comparison.config import CompareConfig
 
-    assert set(CompareConfig(algorithms=names).algorithms) == set(names)
+    assert set(CompareConfig(learners=names).learners) == set(names)
 
 
 @pytest.mark.slow
 def test_cmaes_learns_and_resumes_exactly_like_the_others(tmp_path):
     db = tmp_path / "c.db"
-    whole = tol("learn", "gecko7", "--algorithm", "cmaes", "--seed", "2", "--db", db,
+    whole = tol("learn", "gecko7", "--learner", "cmaes", "--seed", "2", "--db", db,
                      "--budget", "30", "--duration", "3", "--quiet", "--json")
     assert whole.code == 0, whole.err
     record = whole.json()["record"]
@@ -136,7 +136,7 @@ def test_cmaes_learns_and_resumes_exactly_like_the_others(tmp_path):
         rows = s.query(TrialRecord).filter_by(run_id=1).order_by(TrialRecord.index).all()
         s.add_all(TrialRecord(run_id=cut, **{c: getattr(r, c) for c in (
             "index", "phase", "params", "fitness", "displacement", "path_length", "parts",
-            "sim_seconds", "wall_sim_seconds", "wall_optimizer_seconds")}) for r in rows[:17])
+            "sim_seconds", "wall_sim_seconds", "wall_learner_seconds")}) for r in rows[:17])
         s.commit()
     continue_run(base, cut)
     same = 'SELECT params, fitness FROM trials WHERE run_id = {} ORDER BY "index"'
@@ -146,7 +146,7 @@ def test_cmaes_learns_and_resumes_exactly_like_the_others(tmp_path):
 
 
 def test_cmaes_leaves_numpys_global_random_state_alone(seed_bodies):
-    run = override(RunConfig(), {"learning.algorithm": "cmaes", "learning.budget": 8,
+    run = override(RunConfig(), {"learning.learner": "cmaes", "learning.budget": 8,
                                  "learning.trial.duration": 2.0})
     np.random.seed(11)
     expected = np.random.random()
@@ -159,12 +159,12 @@ def test_cmaes_leaves_numpys_global_random_state_alone(seed_bodies):
 
 def test_a_learner_of_ones_own_is_built_from_the_options_and_recorded(tmp_path):
     name = module(tmp_path, RANDOM_SEARCH)
-    (tmp_path / "run.toml").write_text(f'[learning]\nalgorithm = "{name}:Search"\n'
+    (tmp_path / "run.toml").write_text(f'[learning]\nlearner = "{name}:Search"\n'
                                        "[learning.options]\nbatch = 4\n")
     run = tol("learn", "gecko7", "--config", "run.toml", "--db", "r.db", *SMALL, "--json",
                    cwd=tmp_path)
     assert run.code == 0, run.err
-    assert run.json()["record"] == {"batch": 4} and run.json()["algorithm"] == f"{name}:Search"
+    assert run.json()["record"] == {"batch": 4} and run.json()["learner"] == f"{name}:Search"
     (sources,) = stored(tmp_path / "r.db", "SELECT sources FROM learning_runs")[0]
     learner = json.loads(sources)["learner"]
     digest = __import__("hashlib").sha256((tmp_path / f"{name}.py").read_bytes()).hexdigest()
@@ -186,7 +186,7 @@ def test_a_learner_of_ones_own_is_built_from_the_options_and_recorded(tmp_path):
 def test_a_broken_learner_is_one_line_before_anything_is_stored(tmp_path, source, options,
                                                                    needle):
     name = module(tmp_path, source)
-    (tmp_path / "run.toml").write_text(f'[learning]\nalgorithm = "{name}:Search"\n'
+    (tmp_path / "run.toml").write_text(f'[learning]\nlearner = "{name}:Search"\n'
                                        f"[learning.options]\n{options}")
     run = tol("learn", "gecko7", "--config", "run.toml", "--db", "b.db", *SMALL,
                    cwd=tmp_path)
@@ -196,7 +196,7 @@ def test_a_broken_learner_is_one_line_before_anything_is_stored(tmp_path, source
 
 def test_points_outside_the_cube_fail_the_run_naming_the_learner(tmp_path):
     name = module(tmp_path, RANDOM_SEARCH)
-    (tmp_path / "run.toml").write_text(f'[learning]\nalgorithm = "{name}:Search"\n'
+    (tmp_path / "run.toml").write_text(f'[learning]\nlearner = "{name}:Search"\n'
                                        "[learning.options]\nlow = 1.5\n")
     run = tol("learn", "gecko7", "--config", "run.toml", "--db", "o.db", *SMALL,
                    cwd=tmp_path)
@@ -224,7 +224,7 @@ def test_a_learner_that_misbehaves_while_learning_fails_its_run_in_one_line(tmp_
                                                                             needle):
     assert old in RANDOM_SEARCH
     name = module(tmp_path, RANDOM_SEARCH.replace(old, new))
-    run = tol("learn", "gecko7", "--algorithm", f"{name}:Search", "--db", "m.db", *SMALL,
+    run = tol("learn", "gecko7", "--learner", f"{name}:Search", "--db", "m.db", *SMALL,
               cwd=tmp_path)
     assert_refused(run, f"learner {name}:Search", needle)
     assert stored(tmp_path / "m.db", "SELECT status FROM learning_runs") == [("failed",)]
@@ -235,7 +235,7 @@ def test_a_learner_that_writes_into_what_it_is_told_cannot_change_the_stored_tri
     name = module(tmp_path, RANDOM_SEARCH.replace(told, told.replace("x[i]", "x[i].copy()")
                                                   + "            x[:] = 7.0\n"
                                                   "            y[:] = 7.0\n"))
-    run = tol("learn", "gecko7", "--algorithm", f"{name}:Search", "--db", "w.db", *SMALL,
+    run = tol("learn", "gecko7", "--learner", f"{name}:Search", "--db", "w.db", *SMALL,
               cwd=tmp_path)
     assert run.code == 0, run.err
     trials = stored(tmp_path / "w.db", "SELECT params, fitness FROM trials")
@@ -264,7 +264,7 @@ def test_a_task_that_changes_the_working_folder_leaves_the_outputs_where_named(t
 @pytest.mark.slow
 def test_a_learners_changed_or_vanished_code_is_refused_on_resume(tmp_path):
     name = module(tmp_path, RANDOM_SEARCH)
-    args = ["learn", "gecko7", "--algorithm", f"{name}:Search", "--db", "v.db", *SMALL]
+    args = ["learn", "gecko7", "--learner", f"{name}:Search", "--db", "v.db", *SMALL]
     assert tol(*args, cwd=tmp_path).code == 0
     with sqlite3.connect(tmp_path / "v.db") as con:  # as if it had been interrupted
         con.execute("UPDATE learning_runs SET status = 'interrupted'")

@@ -96,7 +96,7 @@ terrain = "{terrain}:bumps"
 TINY_COMPARISON = """
 [compare]
 robots = ["gecko7"]
-algorithms = ["LEARNER"]
+learners = ["LEARNER"]
 seeds = [1]
 db = "cmp.db"
 output = "out"
@@ -247,7 +247,7 @@ def test_tables_show_the_sample_sd_and_say_so(tmp_path):
         (row,) = list(csv.DictReader(f))
     with sqlite3.connect(tmp_path / "cmp.db") as con:
         bests = [b for (b,) in con.execute(
-            "SELECT best_fitness FROM learning_runs WHERE algorithm = 'bo' ORDER BY seed")]
+            "SELECT best_fitness FROM learning_runs WHERE learner = 'bo' ORDER BY seed")]
     assert float(row["bo_best_std"]) == pytest.approx(float(np.std(bests, ddof=1)))
 
 
@@ -280,7 +280,7 @@ def test_a_learner_written_from_the_guide_learns_from_what_newborns_inherit(tmp_
     learner = module(tmp_path, GUIDE_LEARNER, "learner")
     file = tmp_path / "guide.toml"
     file.write_text(one_generation("guide", 2).replace(
-        "[learning]\n", f'[learning]\nalgorithm = "{learner}:FromParents"\n')
+        "[learning]\n", f'[learning]\nlearner = "{learner}:FromParents"\n')
         + "[reproduction]\ninherit = true\n")
     run = tol("evolve", file, "--db", "g.db", "--quiet", cwd=tmp_path)
     assert run.code == 0, run.err
@@ -369,7 +369,7 @@ def test_a_comparison_gives_each_learner_of_ones_own_its_own_options(tmp_path):
     run = tol("compare", file, cwd=tmp_path)
     assert run.code == 0, run.err
     with sqlite3.connect(tmp_path / "cmp.db") as con:
-        records = dict(con.execute("SELECT algorithm, record FROM learning_runs"))
+        records = dict(con.execute("SELECT learner, record FROM learning_runs"))
     assert json.loads(records[f"{learner}:Search"]) == {"width": 2}
     flat = TINY_COMPARISON.replace('"LEARNER"', f'"bo", "{learner}:Search"') \
         + "[learning.options]\nwidth = 2\n"

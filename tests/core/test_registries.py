@@ -1,5 +1,5 @@
 """The contract of every registry, parametrised over what is registered: a new built-in
-part is tested by registering it. (Learners: tests/learn/test_learn_optimizers.py; brains:
+part is tested by registering it. (Learners: tests/learn/test_learners.py; brains:
 tests/brain/test_brains.py; terrains: tests/core/test_plugins.py; module kinds:
 tests/genome/test_module_kinds.py; the part of the user's of each kind: its own test module.)"""
 

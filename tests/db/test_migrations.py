@@ -49,6 +49,9 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
     with sqlite3.connect(db) as con:  # what version 4 moves out of generic columns
         old_parts = con.execute('SELECT id, delta, e1, e2, e3 FROM trials').fetchall()
         old_switch = con.execute("SELECT id, switch_at FROM learning_runs").fetchall()
+        old_runs = con.execute("SELECT id, algorithm, optimizer_seconds, config "
+                               "FROM learning_runs").fetchall()
+        old_experiment = json.loads(con.execute("SELECT config FROM experiments").fetchone()[0])
     run = tol("db", "summary", db)
     assert_refused(run, "schema version 1", f"tol db upgrade {db}")
     assert db.read_bytes() == before
@@ -68,6 +71,18 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
     assert all((json.loads(records[i]) if records[i] else None) ==
                ({"switch_at": n} if n is not None else None) for i, n in old_switch)
     assert sources == {"directed"}
+    with sqlite3.connect(db) as con:  # version 9: one name for the learner
+        runs = {i: (name, seconds, json.loads(c)) for i, name, seconds, c in con.execute(
+            "SELECT id, learner, learner_seconds, config FROM learning_runs")}
+        experiment = json.loads(con.execute("SELECT config FROM experiments").fetchone()[0])
+    assert old_runs and all(runs[i][:2] == (name, seconds) for i, name, seconds, _ in old_runs)
+    for i, _, _, c in old_runs:  # the key renamed in place; every other value as it was
+        was = json.loads(c)
+        was["learning"] = {("learner" if k == "algorithm" else k): v
+                           for k, v in was["learning"].items()}
+        assert runs[i][2] == was and list(runs[i][2]["learning"]) == list(was["learning"])
+    assert experiment["learning"]["learner"] == old_experiment["learning"]["algorithm"]
+    assert "algorithm" not in experiment["learning"]
     fresh = tmp_path / "new.db"
     open_database(str(fresh)).engine.dispose()
     assert columns(f"sqlite:///{db}") == columns(f"sqlite:///{fresh}")
@@ -89,17 +104,27 @@ def test_an_older_database_is_refused_untouched_then_upgraded(tmp_path):
 
 
 def test_postgres_version_1_gets_64_bit_seeds_and_the_new_columns(postgres):
-    open_database(postgres).engine.dispose()
+    learned = tol("learn", "gecko7", "--budget", "2", "--duration", "0.2", "--db", postgres,
+                  "--quiet")
+    assert learned.code == 0, learned.err
     engine = create_engine(postgres)
     with engine.begin() as con:  # as tol 0.1.0 made it: 32-bit seeds, version 1
+        con.execute(text("UPDATE learning_runs SET config = CAST(REPLACE(CAST(config AS TEXT), "
+                         "'\"learner\":', '\"algorithm\":') AS JSON)"))
         for table in ("experiments", "learning_runs"):
             con.execute(text(f"ALTER TABLE {table} ALTER COLUMN seed TYPE integer"))
         for table, column in (("individuals", "initial"), ("individuals", "arrival"),
                               ("experiments", "lease"), ("experiments", "heartbeat"),
                               ("learning_runs", "lease"), ("learning_runs", "heartbeat")):
             con.execute(text(f"ALTER TABLE {table} DROP COLUMN {column}"))
+        for table, new, old in (("learning_runs", "learner", "algorithm"),
+                                ("learning_runs", "learner_seconds", "optimizer_seconds"),
+                                ("trials", "wall_learner_seconds", "wall_optimizer_seconds")):
+            con.execute(text(f"ALTER TABLE {table} RENAME COLUMN {new} TO {old}"))
         con.execute(text("UPDATE meta SET value = '1' WHERE key = 'schema_version'"))
+        stored = con.execute(text("SELECT config FROM learning_runs")).scalar_one()
     engine.dispose()
+    assert stored["learning"]["algorithm"] == "bea"  # as an older tol stored it
     assert_refused(tol("db", "summary", postgres), "schema version 1", "tol db upgrade")
     up = tol("db", "upgrade", postgres)
     assert up.code == 0, up.err
@@ -109,6 +134,12 @@ def test_postgres_version_1_gets_64_bit_seeds_and_the_new_columns(postgres):
         assert str(seed["type"]) == "BIGINT"
         assert {"initial", "arrival"} <= {c["name"] for c in
                                           inspect(engine).get_columns("individuals")}
+        assert {"learner", "learner_seconds"} <= {c["name"] for c in
+                                                  inspect(engine).get_columns("learning_runs")}
+        with engine.connect() as con:
+            name, config = con.execute(text("SELECT learner, config FROM learning_runs")).one()
+        assert name == config["learning"]["learner"] == "bea"
+        assert "algorithm" not in config["learning"]
     finally:
         engine.dispose()
     open_database(postgres, create=False).engine.dispose()

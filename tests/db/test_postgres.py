@@ -59,7 +59,7 @@ def test_what_postgres_cannot_store_is_refused_alike_on_both_before_storing(post
         "    def tell(self, x, y, sim_seconds=None): pass\n"
         "    def best(self): return [0.5] * self.dim, 0.0\n"
         "    def record(self): return {'spread': float('nan')}\n")
-    nan = tol("learn", "gecko7", "--algorithm", "nan_search:Search", "--budget", "2",
+    nan = tol("learn", "gecko7", "--learner", "nan_search:Search", "--budget", "2",
               "--duration", "1", "--db", db, "--quiet", cwd=tmp_path)
     assert nan.code == 2 and "record() returned what cannot be stored as JSON" in nan.err, \
         nan.err

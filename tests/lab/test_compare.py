@@ -50,12 +50,12 @@ def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
         (row,) = list(csv.DictReader(f))
     for key in ("fitness_bea_over_bo", "fitness_bea_over_ea", "time_bea_over_bo",
                 "time_bea_over_ea", "bea_best", "bo_best", "ea_best", "bo_simulation_seconds",
-                "bo_optimizer_seconds", "ea_seconds_per_trial", "bo_late_optimizer_seconds"):
+                "bo_learner_seconds", "ea_seconds_per_trial", "bo_late_learner_seconds"):
         assert row[key] != ""
     assert float(row["bo_seconds"]) == pytest.approx(
-        float(row["bo_simulation_seconds"]) + float(row["bo_optimizer_seconds"]))
-    assert "Seeds 1, 2; 14 evaluations of 2 s" in md and "optimiser share" in md
-    assert "over the last 2 evaluations" in md and float(row["bo_late_optimizer_seconds"]) > 0
+        float(row["bo_simulation_seconds"]) + float(row["bo_learner_seconds"]))
+    assert "Seeds 1, 2; 14 evaluations of 2 s" in md and "learner share" in md
+    assert "over the last 2 evaluations" in md and float(row["bo_late_learner_seconds"]) > 0
     img = cv2.imread(str(out / "gecko7.png"))
     assert img is not None and img.shape[0] > 200
     again = tol("compare", path)
@@ -114,7 +114,7 @@ def test_compare_refuses_bad_files(tmp_path):
 
 @pytest.mark.slow
 def test_compare_reports_where_the_gain_rule_switched(tmp_path):
-    body = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["bea"]') \
+    body = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nlearners = ["bea"]') \
         .replace("budget = 14", "budget = 60") \
         .replace("switch_after = 10",
                  'switch = "gain"\nswitch_after = 50\nmin_bo = 20\nwindow = 10')
@@ -171,10 +171,10 @@ def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
     from tol.learn.config import RunConfig
     from tol.learn.learners.bea import switch_point
 
-    bo = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["bo"]') \
+    bo = TINY.replace("seeds = [1, 2]", 'seeds = [1]\nlearners = ["bo"]') \
         .replace("budget = 14", "budget = 40").replace("workers = 2", "workers = 1")
     assert tol("compare", write(tmp_path, bo)).code == 0
-    gain = bo.replace('algorithms = ["bo"]', 'algorithms = ["bea"]').replace(
+    gain = bo.replace('learners = ["bo"]', 'learners = ["bea"]').replace(
         "switch_after = 10", 'switch = "gain"\nswitch_after = 40\nmin_bo = 15\nwindow = 10')
     run = tol("compare", write(tmp_path, gain))
     assert run.code == 0, run.err
@@ -182,7 +182,7 @@ def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
         (bo_id,), (bea_id,) = con.execute("SELECT id FROM learning_runs ORDER BY id").fetchall()
         trials = 'SELECT params, fitness, phase FROM trials WHERE run_id = ? ORDER BY "index"'
         bo_trials, bea_trials = (con.execute(trials, (i,)).fetchall() for i in (bo_id, bea_id))
-        costs = con.execute('SELECT fitness, wall_sim_seconds + wall_optimizer_seconds, '
+        costs = con.execute('SELECT fitness, wall_sim_seconds + wall_learner_seconds, '
                             'wall_sim_seconds FROM trials WHERE run_id = ? ORDER BY "index"',
                             (bo_id,)).fetchall()
         (record,) = con.execute("SELECT record FROM learning_runs WHERE id = ?",
@@ -199,7 +199,7 @@ def test_a_bea_run_starts_from_the_stored_bo_run_of_its_seed(tmp_path):
 def test_a_comparison_sets_its_learner_against_the_same_learner_in_other_files(tmp_path):
     """``compare.against``: the BEA of one file (a fixed switch) beside the BEA of another
     (the gain rule), paired by seed, in the table and against.json."""
-    fixed = TINY.replace("seeds = [1, 2]", 'seeds = [1, 2]\nalgorithms = ["bea"]') \
+    fixed = TINY.replace("seeds = [1, 2]", 'seeds = [1, 2]\nlearners = ["bea"]') \
         .replace("TMP/out", "TMP/fixed").replace("budget = 14", "budget = 8") \
         .replace("switch_after = 10", "switch_after = 4")
     (tmp_path / "fixed.toml").write_text(fixed.replace("TMP", str(tmp_path)))
@@ -258,7 +258,7 @@ def test_a_comparison_reuses_stored_runs_of_the_same_body_only(tmp_path):
     genome = tmp_path / "gecko7.json"
     save_genome(load_genome("gecko7"), genome)
     body = TINY.replace('robots = ["gecko7"]', f'robots = ["{genome}"]').replace(
-        "seeds = [1, 2]", 'seeds = [1]\nalgorithms = ["ea"]').replace("workers = 2",
+        "seeds = [1, 2]", 'seeds = [1]\nlearners = ["ea"]').replace("workers = 2",
                                                                        "workers = 1")
     path = write(tmp_path, body)
     assert tol("compare", path).code == 0
@@ -285,7 +285,7 @@ def test_committed_results_are_not_replaced_unasked(tmp_path):
     subprocess.run([*git, "init", "-q"], check=True)
     subprocess.run([*git, "add", "."], check=True)
     subprocess.run([*git, "commit", "-qm", "results"], check=True)
-    (tmp_path / "mine.toml").write_text('[compare]\nrobots = ["gecko7"]\nalgorithms = ["bo"]\n'
+    (tmp_path / "mine.toml").write_text('[compare]\nrobots = ["gecko7"]\nlearners = ["bo"]\n'
                                         'seeds = [1]\noutput = "results/mine"\n'
                                         'db = "mine.db"\n')
     assert_refused(tol("compare", "mine.toml", cwd=tmp_path),

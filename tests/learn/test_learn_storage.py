@@ -22,7 +22,7 @@ SMALL = ["--budget", "40", "--switch-after", "20", "--duration", "3", "--quiet"]
 def trials(db: Path, run_id: int = 1) -> list[tuple]:
     with sqlite3.connect(db) as con:
         return con.execute('SELECT "index", phase, params, fitness, displacement, sim_seconds,'
-                           " wall_sim_seconds, wall_optimizer_seconds, failure FROM trials"
+                           " wall_sim_seconds, wall_learner_seconds, failure FROM trials"
                            " WHERE run_id = ? ORDER BY \"index\"", (run_id,)).fetchall()
 
 
@@ -33,7 +33,7 @@ def test_every_trial_is_stored_with_its_parts(tmp_path):
     assert run.code == 0, run.err
     out = run.json()
     for key in ("run_id", "best_fitness", "best_weights", "evaluations", "wall_seconds",
-                "optimizer_seconds", "simulation_seconds", "record"):
+                "learner_seconds", "simulation_seconds", "record"):
         assert key in out
     assert out["evaluations"] == 40 and out["record"] == {"switch_at": 20}
     rows = trials(db)
@@ -44,9 +44,9 @@ def test_every_trial_is_stored_with_its_parts(tmp_path):
     assert all(r[5] == 3.0 and r[6] > 0 for r in rows)
     with sqlite3.connect(db) as con:
         assert con.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
-        status, algo, seed, cfg = con.execute(
-            "SELECT status, algorithm, seed, config FROM learning_runs").fetchone()
-    assert (status, algo, seed) == ("done", "bea", 3) and '"switch_after": 20' in cfg
+        status, learner, seed, cfg = con.execute(
+            "SELECT status, learner, seed, config FROM learning_runs").fetchone()
+    assert (status, learner, seed) == ("done", "bea", 3) and '"switch_after": 20' in cfg
     with sqlite3.connect(db) as con:
         parts, sources, versions = con.execute(
             "SELECT t.parts, r.sources, r.versions FROM trials t JOIN learning_runs r "
@@ -144,7 +144,7 @@ def test_a_run_stored_by_an_older_tol_resumes_as_it_ran(tmp_path):
         ea = {k: v for k, v in lrn["ea"].items() if k != "survivors"}  # before the setting
         bo = dict(lrn["bo"], n_init=lrn["bo"]["initial_samples"], kappa=None)
         del bo["initial_samples"]
-        old = {"algorithm": lrn["algorithm"], "budget": lrn["budget"], "seed": cfg["seed"],
+        old = {"algorithm": lrn["learner"], "budget": lrn["budget"], "seed": cfg["seed"],
                "trial": dict(lrn["trial"], gamma_deg=cfg["world"]["target_angle"]),
                "bea": dict(lrn["bea"], bo=bo, ea=ea)}
         con.execute("UPDATE learning_runs SET config = ?", (json.dumps(old),))
@@ -162,7 +162,7 @@ def test_bad_input_leaves_the_database_untouched(tmp_path):
     assert tol("learn", "gecko7", "--db", db, *SMALL).code == 0
     before = db.read_bytes()
     assert_refused(tol("learn", "gecko7", "--db", db, "--budget", "0"), "budget")
-    assert_refused(tol("learn", "gecko7", "--db", db, "--algorithm", "sgd"), "unknown learner",
+    assert_refused(tol("learn", "gecko7", "--db", db, "--learner", "sgd"), "unknown learner",
                    ", ".join(LEARNERS.names()))
     assert_refused(tol("learn", "--resume", "99", "--db", db), "no learning run 99")
     assert_refused(tol("learn", "gecko7", "--db", db, "--duration", "-1"), "duration")

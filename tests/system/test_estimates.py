@@ -39,7 +39,7 @@ def test_evolve_learn_compare_and_render_say_their_size_and_time_before_they_sta
     assert _estimate(run.err).group(4) == "6"
     assert re.search(r"run 1 6/6 .*, \d+:\d\d so far, about 0:00 left", run.err), run.err
     cmp = tmp_path / "c.toml"
-    cmp.write_text('[compare]\nrobots = ["gecko7"]\nalgorithms = ["bo"]\nseeds = [1, 2]\n'
+    cmp.write_text('[compare]\nrobots = ["gecko7"]\nlearners = ["bo"]\nseeds = [1, 2]\n'
                    f'db = "{tmp_path / "c.db"}"\noutput = "{tmp_path / "c"}"\n'
                    "[learning]\nbudget = 3\n[learning.trial]\nduration = 1.0\n")
     run = tol("compare", cmp, "--workers", "1")

@@ -49,7 +49,7 @@ json_values = st.recursive(scalars, lambda kids: st.one_of(
 toml_keys = st.sampled_from(["name", "seed", "generations", "db", "budget", "duration",
                              "learning", "population", "selection", "execution", "compare",
                              "study", "world", "trial", "bo", "ea", "bea", "robots", "seeds",
-                             "workers", "size", "algorithm", "x"])
+                             "workers", "size", "learner", "x"])
 toml_scalars = st.one_of(st.booleans(), st.integers(-10**20, 10**20),
                          st.floats(allow_nan=False, allow_infinity=False),
                          st.text(alphabet="abcxyz019 ./-", max_size=10))
@@ -521,10 +521,10 @@ def test_misbehaving_plugins_end_in_one_line_and_leave_the_database_whole(
     if evolve:
         (tmp / "e.toml").write_text(tiny_experiment(
             "odd", 1, size=2, budget=4, duration=0.3, extra=f'[world]\ntask = "{name}:task"\n')
-            .replace("[learning]\n", f'[learning]\nalgorithm = "{name}:Learner"\n'))
+            .replace("[learning]\n", f'[learning]\nlearner = "{name}:Learner"\n'))
         args = ["evolve", "e.toml", "--db", "d.db", "--quiet"]
     else:
-        args = ["learn", "gecko7", "--algorithm", f"{name}:Learner", "--set",
+        args = ["learn", "gecko7", "--learner", f"{name}:Learner", "--set",
                 f"world.task={name}:task", "--budget", "4", "--duration", "0.3", "--db", "d.db",
                 "--quiet"]
     result = tol(*args, cwd=tmp)

@@ -24,7 +24,7 @@ from tol.lab.settings_files import load_learning
 from tol.learn.config import RunConfig
 
 # The options that set the learning run's configuration, and the keys they set.
-RUN_FLAGS = {"--algorithm": "learning.algorithm", "--budget": "learning.budget",
+RUN_FLAGS = {"--learner": "learning.learner", "--budget": "learning.budget",
              "--duration": "learning.trial.duration", "--switch": "learning.bea.switch",
              "--switch-after": "learning.bea.switch_after", "--target-angle": "world.target_angle",
              "--seed": "seed"}
@@ -34,7 +34,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("learn", help=help_of("learn"),
                        description="Learn CPG weights for the world's task with the "
                                    "Bayesian-Evolutionary Algorithm, its baselines or a "
-                                   "learner of your own (--algorithm module:Class). Every "
+                                   "learner of your own (--learner module:Class). Every "
                                    "trial is committed to the database as it completes; "
                                    "--resume continues an interrupted run.")
     p.add_argument("genome", nargs="?", metavar="GENOME",
@@ -67,7 +67,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 _METAVARS = {"--duration": "S", "--target-angle": "DEG", "--switch-after": "N",
-             "--algorithm": "NAME"}
+             "--learner": "NAME"}
 
 
 def learn_command(args: argparse.Namespace) -> int | None:
@@ -96,7 +96,7 @@ def learn_command(args: argparse.Namespace) -> int | None:
     else:
         print(f"run {run_id}: best fitness {summary['best_fitness']:.4f} after "
               f"{summary['evaluations']} evaluations in {summary['wall_seconds']:.1f} s "
-              f"(optimiser {summary['optimizer_seconds']:.1f} s, simulation "
+              f"(learner {summary['learner_seconds']:.1f} s, simulation "
               f"{summary['simulation_seconds']:.1f} s)"
               + "".join(f", {k.replace('_', ' ')} {v:g}" for k, v in summary["record"].items()
                         if isinstance(v, int | float)))

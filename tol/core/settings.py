@@ -258,7 +258,7 @@ def from_dict(cls: type[N], data: Any, where: str = "") -> N:
     for key, value in data.items():
         path = f"{where}.{key}" if where else str(key)
         if key not in known:
-            raise ConfigError(path, f"unknown key (known here: {', '.join(sorted(known))})")
+            raise ConfigError(path, _unknown(cls, key, known))
         hint = hints(cls)[key]
         if is_node(hint) and isinstance(value, str) and hasattr(hint, "named"):
             value = to_dict(hint.named(value, path))  # a named profile: its whole table
@@ -267,6 +267,12 @@ def from_dict(cls: type[N], data: Any, where: str = "") -> N:
         return cls(**kwargs)
     except ConfigError as e:
         raise e.under(where) from None
+
+
+def _unknown(cls: type, key: str, known: Iterable[str]) -> str:
+    """Why a key is refused: renamed (a node's ``RENAMED``, old name -> new), or unknown."""
+    new = getattr(cls, "RENAMED", {}).get(key)
+    return f"renamed {new!r}" if new else f"unknown key (known here: {', '.join(sorted(known))})"
 
 
 def to_dict(node: Node) -> dict[str, Any]:

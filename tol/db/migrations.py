@@ -163,6 +163,43 @@ def run_starts(op: Operations, dialect: str) -> None:
     _add_column(op, "learning_runs", sa.Column("starts", sa.JSON(), nullable=True))
 
 
+def one_name_for_the_learner(op: Operations, dialect: str) -> None:
+    """Version 9: one name for the learner. ``learning_runs.algorithm`` becomes
+    ``learner``, the learner's seconds (``optimizer_seconds`` of a run,
+    ``wall_optimizer_seconds`` of a trial) ``learner_seconds`` and ``wall_learner_seconds``,
+    and the key ``learning.algorithm`` of every stored run's and experiment's settings
+    ``learning.learner``. Safe to run again after an interruption."""
+    bind = op.get_bind()
+    for table, old, new in (("learning_runs", "algorithm", "learner"),
+                            ("learning_runs", "optimizer_seconds", "learner_seconds"),
+                            ("trials", "wall_optimizer_seconds", "wall_learner_seconds")):
+        if old in {c["name"] for c in sa.inspect(bind).get_columns(table)}:
+            op.execute(f"ALTER TABLE {table} RENAME COLUMN {old} TO {new}")
+    for table in ("learning_runs", "experiments"):
+        _rename_learning_key(bind, table)
+
+
+def _rename_learning_key(bind: Connection, table: str) -> None:
+    """``learning.algorithm`` -> ``learning.learner`` in ``table``'s stored settings, by
+    Python's JSON (every digit of a float kept), the key in its place. Settings stored in
+    the flat layout from before the settings tree have no ``learning`` table; they are read
+    as they are (:func:`tol.learn.config.upgrade_stored`)."""
+    import json
+
+    value = ":config" if bind.dialect.name == "sqlite" else "CAST(:config AS JSON)"
+    rows = bind.execute(sa.text(f"SELECT id, config FROM {table}")).all()
+    changed = []
+    for row_id, stored in rows:
+        config = json.loads(stored) if isinstance(stored, str) else stored
+        learning = config.get("learning") if isinstance(config, dict) else None
+        if isinstance(learning, dict) and "algorithm" in learning:
+            config["learning"] = {("learner" if k == "algorithm" else k): v
+                                  for k, v in learning.items()}
+            changed.append({"id": row_id, "config": json.dumps(config)})
+    if changed:
+        bind.execute(sa.text(f"UPDATE {table} SET config = {value} WHERE id = :id"), changed)
+
+
 # version -> the step that makes it from the one before
 MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
     2: wide_seeds_and_names,
@@ -172,6 +209,7 @@ MIGRATIONS: dict[int, Callable[[Operations, str], None]] = {
     6: failed_trials_without_fitness,
     7: archive_cells,
     8: run_starts,
+    9: one_name_for_the_learner,
 }
 SCHEMA_VERSION = max(MIGRATIONS)
 

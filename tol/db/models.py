@@ -1,7 +1,7 @@
 """The database schema (SQLAlchemy 2 declarative models).
 
 genomes        one row per distinct body plan (graph JSON; the hash leaves out the name)
-learning_runs  one learner on one body: algorithm, full configuration, seed, status,
+learning_runs  one learner on one body: its name, full configuration, seed, status,
                times, result, what its learner recorded of itself (``record``: the BEA's
                switch point, CMA-ES's step size), the code of its learner, task and
                terrain (``sources``) and the package versions it ran with; optionally the
@@ -9,7 +9,7 @@ learning_runs  one learner on one body: algorithm, full configuration, seed, sta
 trials         every evaluation of a run: index, phase, parameters, fitness, what every
                trial has (displacement, path length) and the task's own parts (``parts``),
                the terrain's seed, simulated seconds, wall seconds of simulation and of
-               the optimiser, failure
+               the learner, failure
 experiments    an evolution run: configuration, seed, status, sources, versions
 individuals    a robot of an experiment: genome, generation of birth, parents, body
                statistics (modules per kind in ``counts``), learned fitness and weights,
@@ -162,7 +162,7 @@ class LearningRun(Base):
     individual_id: Mapped[int | None] = mapped_column(ForeignKey("individuals.id"), index=True,
                                                       default=None)
     robot: Mapped[str] = mapped_column(String(MAX_NAME))  # the genome's name
-    algorithm: Mapped[str] = mapped_column(String(MAX_NAME))  # a name or module:Class
+    learner: Mapped[str] = mapped_column(String(MAX_NAME))  # a name or module:Class
     # the run's settings tree (learning, world, seed, body)
     config: Mapped[dict[str, Any]] = mapped_column(JSON)
     seed: Mapped[int] = mapped_column(BigInteger)  # seeds go up to 2**63 - 1
@@ -180,7 +180,7 @@ class LearningRun(Base):
     record: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
     wall_seconds: Mapped[float] = mapped_column(Float, default=0.0)  # wall time of the whole run
     # time spent asking and telling the learner
-    optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    learner_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     simulation_seconds: Mapped[float] = mapped_column(Float, default=0.0)  # time spent in trials
     # why it failed or stopped, in one line
     error: Mapped[str | None] = mapped_column(Text, default=None)
@@ -217,7 +217,7 @@ class TrialRecord(Base):
     # wall time of its simulation
     wall_sim_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     # wall time the learner took for it
-    wall_optimizer_seconds: Mapped[float] = mapped_column(Float, default=0.0)
+    wall_learner_seconds: Mapped[float] = mapped_column(Float, default=0.0)
     # why the trial failed (None: it scored)
     failure: Mapped[str | None] = mapped_column(Text, default=None)
 

@@ -179,7 +179,7 @@ def plan(exp: ExperimentConfig) -> str:
     return (f"a population of {pop.size}{mode} {seeded}, {counted(exp.generations, 'generation')} "
             f"after generation 0 with {counted(pop.offspring, 'newborn')} each, every newborn "
             f"learning for {counted(learning.budget, 'trial')} of {learning.trial.duration:g} s "
-            f"with {learning.algorithm}")
+            f"with {learning.learner}")
 
 
 def load_experiment(path: str | Path) -> ExperimentConfig:

@@ -157,7 +157,7 @@ def _add_learning(s, ind: Individual, born: int, result, learn_config: dict,
     ind.weights = [float(v) for v in outcome.best_weights]
     run = LearningRun(
         genome_id=ind.genome_id, individual_id=ind.id, robot=ind.key,
-        algorithm=learn_config["learning"]["algorithm"], config=learn_config,
+        learner=learn_config["learning"]["learner"], config=learn_config,
         seed=learn_config["seed"], budget=learn_config["learning"]["budget"], status=Status.DONE,
         finished_at=now(), sources=from_dict(RunConfig, learn_config).sources(),
         versions=versions())  # the code of its own generation's world

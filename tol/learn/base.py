@@ -1,14 +1,14 @@
 """What a learner is, and which ones tol has: the ask/tell contract shared by every
-optimiser, the settings table of each of tol's own (``[learning.bo]``, ...) and the
+learner, the settings table of each of tol's own (``[learning.bo]``, ...) and the
 registry that finds them by name (:data:`LEARNERS`), all without numpy, so that the
 settings trees and every command's help read them light.
 
-An optimiser works in the unit cube [0, 1]^dim and maximises. ``ask()`` returns its
+A learner works in the unit cube [0, 1]^dim and maximises. ``ask()`` returns its
 next batch (one row per parameter vector: BO's batch size, an EA's generation);
 ``tell(x, y)`` reports the fitness of rows of that batch, in order (a prefix is fine at
-the end of a budget). Every random choice derives from the seed and the optimiser's
+the end of a budget). Every random choice derives from the seed and the learner's
 own history, so the same seed and the same fitness values give the same run, and an
-optimiser is rebuilt from stored trials by replaying them (:func:`replay`).
+learner is rebuilt from stored trials by replaying them (:func:`replay`).
 """
 
 from __future__ import annotations
@@ -183,7 +183,7 @@ LEARNERS = Registry("learner", _learner_contract, builtins={
 
 
 class ReplayMismatch(InputError):
-    """Stored trials that this optimiser (with this seed and configuration) did not ask."""
+    """Stored trials that this learner (with this seed and configuration) did not ask."""
 
 
 def replay(opt: Learner, x: np.ndarray, y: np.ndarray,
@@ -191,7 +191,7 @@ def replay(opt: Learner, x: np.ndarray, y: np.ndarray,
     """Feed stored (x, y) through ask/tell; returns how many were consumed and, when the
     stored trials end inside a batch (the process died mid-batch), that batch as asked.
 
-    The stored trials must be the ones the optimiser asks for. The cut batch is handed
+    The stored trials must be the ones the learner asks for. The cut batch is handed
     back rather than asked again, since a learner need not give the same batch twice;
     the caller runs what is left of it.
     """
@@ -208,7 +208,7 @@ def replay(opt: Learner, x: np.ndarray, y: np.ndarray,
         batch = opt.ask()
         k = min(len(batch), len(x) - done)
         if not np.allclose(batch[:k], x[done:done + k], rtol=0, atol=atol):
-            raise ReplayMismatch(f"stored trial {done} is not what the optimiser asks for: "
+            raise ReplayMismatch(f"stored trial {done} is not what the learner asks for: "
                                  "the seed or the configuration differ from the run's")
         if k < len(batch):
             return done, batch  # a partial batch: the caller runs the rest of it

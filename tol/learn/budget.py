@@ -34,7 +34,7 @@ def learn_to_budget(url: str | None, genome: str | None, cfg: RunConfig | None,
         writable_output(output)
     db, run_id, graph, cfg = open_run(url, load_genome(genome) if genome else None, cfg,
                                       resume)
-    progress = Progress(cfg.learning.budget, f"{cfg.learning.algorithm} "
+    progress = Progress(cfg.learning.budget, f"{cfg.learning.learner} "
                         f"{graph.graph.get('name', 'robot')} run {run_id}", enabled=not quiet)
     try:
         summary, ran = run_to_budget(db, run_id, workers, progress, exact)

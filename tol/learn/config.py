@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar
 
 from tol.core.errors import InputError
 from tol.core.provenance import check_same, source_from
@@ -28,8 +28,10 @@ class LearningConfig(Node):
     learner's settings appear here, in ``tol config``, in ``--set`` and in the settings
     reference without a line written."""
 
-    algorithm: str = setting("bea", f"the learner: {', '.join(map(repr, LEARNERS.names()))} "
-                             "or 'module:Class' for your own")
+    RENAMED: ClassVar[dict[str, str]] = {"algorithm": "learner"}  # refused by the old name
+
+    learner: str = setting("bea", f"the learner: {', '.join(map(repr, LEARNERS.names()))} "
+                           "or 'module:Class' for your own")
     budget: int = setting(1500, "evaluations (trials) per learning run", low=1, high=MAX_BUDGET)
     trial: TrialConfig = setting(TrialConfig, "each evaluation")
     options: dict[str, Any] = setting(dict, "a learner of your own: the keyword arguments "
@@ -39,12 +41,12 @@ class LearningConfig(Node):
 
     def check(self) -> None:
         try:
-            LEARNERS.check(self.algorithm)
+            LEARNERS.check(self.learner)
         except InputError as e:
-            raise ConfigError("algorithm", str(e)) from None
-        if self.options and not self.per_learner and not is_user_name(self.algorithm):
+            raise ConfigError("learner", str(e)) from None
+        if self.options and not self.per_learner and not is_user_name(self.learner):
             raise ConfigError("options", f"only for a learner of your own (module:Class), not "
-                              f"{self.algorithm!r}; a comparison gives each of yours a table "
+                              f"{self.learner!r}; a comparison gives each of yours a table "
                               "of its own: [learning.options.\"module:Class\"]")
 
     @property
@@ -57,7 +59,7 @@ class LearningConfig(Node):
         """The keyword arguments the run's learner is built with: the ``[learning.options]``
         table, or the learner's own table in a per-learner one (none if it has none)."""
         if self.per_learner:
-            return dict(self.options.get(self.algorithm, {}))
+            return dict(self.options.get(self.learner, {}))
         return dict(self.options)
 
     def tables(self) -> dict[str, Node]:
@@ -96,7 +98,7 @@ def sources_of(learning: LearningConfig, world: WorldConfig, body: BodyConfig
     and of the module kinds of the user's, as stored."""
     from tol.learn.registry import resolve  # here: resolving loads the parts' code
 
-    return {"learner": resolve(learning.algorithm).source.to_dict(),
+    return {"learner": resolve(learning.learner).source.to_dict(),
             **trial_sources(learning.trial, world), **kind_sources(body)}
 
 
@@ -154,11 +156,13 @@ IMPLIED = {"learning.ea.survivors": "comma"}
 
 def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
     """A run's stored configuration as today's tree reads it, so that runs stored by an
-    older tol resume: the flat layout from before the configuration tree is rewritten
-    (``trial.gamma_deg`` became ``world.target_angle``, ``bea.bo``/``bea.ea`` moved up,
-    ``bo.n_init`` became ``initial_samples``, a ``kappa`` of null became ``"limbo"``), and
-    a setting added since gets the value that does what the run did then, not today's
-    default (``ea.survivors``: the ES was ``"comma"`` before the setting existed)."""
+    older tol resume (and replay files it wrote are read): renamed keys take their new
+    names (``learning.algorithm`` is ``learning.learner``), the flat layout from before the
+    configuration tree is rewritten (``trial.gamma_deg`` became ``world.target_angle``,
+    ``bea.bo``/``bea.ea`` moved up, ``bo.n_init`` became ``initial_samples``, a ``kappa``
+    of null became ``"limbo"``), and a setting added since gets the value that does what
+    the run did then, not today's default (``ea.survivors``: the ES was ``"comma"`` before
+    the setting existed)."""
     d = copy.deepcopy(stored)
     if "learning" not in d:
         trial = dict(d.get("trial", {}))
@@ -169,7 +173,9 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
             bo["initial_samples"] = bo.pop("n_init")
         if "kappa" in bo and bo["kappa"] is None:
             bo["kappa"] = "limbo"
-        d = {"learning": {"algorithm": d.get("algorithm", "bea"), "budget": d.get("budget"),
+        d = {"learning": {"learner": d.get("algorithm", "bea"), "budget": d.get("budget"),
                           "trial": trial, "bo": bo, "ea": ea, "bea": bea},
              "world": {"target_angle": angle}, "seed": d.get("seed", 0)}
+    elif isinstance(d["learning"], dict):
+        d["learning"] = {LearningConfig.RENAMED.get(k, k): v for k, v in d["learning"].items()}
     return fill_absent(d, IMPLIED)

@@ -1,9 +1,9 @@
-"""A learning run: an optimiser asks, the trials answer, every batch goes to a sink.
+"""A learning run: a learner asks, the trials answer, every batch goes to a sink.
 
 The loop does not know about databases: each finished batch is handed to ``sink``
 (the command line writes it to SQLite at once; an evolution worker keeps it and the
 main process writes it). A run is resumed by passing the stored trials as
-``history``: they are replayed through the optimiser (see :func:`tol.learn.base.replay`)
+``history``: they are replayed through the learner (see :func:`tol.learn.base.replay`)
 and the run continues from where it stopped, with no trial run twice.
 """
 
@@ -27,18 +27,18 @@ from tol.trial.result import TrialResult
 from tol.trial.task import TaskError
 
 
-def make_optimizer(run: RunConfig, dim: int, record: dict[str, Any] | None = None,
+def make_learner(run: RunConfig, dim: int, record: dict[str, Any] | None = None,
                    initial: np.ndarray | None = None) -> Learner:
     """The run's learner, found by name; ``record`` is what a stored run's learner
     recorded (the BEA's switch point), so that a resume replays it."""
-    return resolve(run.learning.algorithm).build(dim, run.seed, run.learning.tables(),
+    return resolve(run.learning.learner).build(dim, run.seed, run.learning.tables(),
                                                  run.learning.own_options(), initial, record)
 
 
 def check_buildable(body: Body, run: RunConfig) -> None:
     """The run's parts load and its learner builds for this body (one line if not), before
     anything is stored or simulated."""
-    resolved = resolve(run.learning.algorithm)
+    resolved = resolve(run.learning.learner)
     check_options(resolved, run.learning.own_options())
     run.world.check_parts()
     dim = resolve_brain(run.learning.trial.brain).n_params(body)
@@ -61,7 +61,7 @@ class TrialRow:
     params: np.ndarray
     result: TrialResult | None  # None when the row came from storage
     fitness: float
-    wall_optimizer_seconds: float = 0.0
+    wall_learner_seconds: float = 0.0
 
 
 @dataclass
@@ -70,7 +70,7 @@ class Outcome:
     best_weights: np.ndarray
     evaluations: int
     wall_seconds: float
-    optimizer_seconds: float
+    learner_seconds: float
     simulation_seconds: float
     record: dict[str, Any]  # what the learner records of itself (the BEA's switch point)
 
@@ -86,7 +86,7 @@ def learn(body: Body, run: RunConfig, *, workers: int = 1,
 
     ``history`` = stored (params, fitness) in index order; ``record`` = what the stored
     run's learner recorded of itself; ``spent`` = the stored run's
-    (wall, optimiser, simulation) seconds, so that resumed runs report their total cost.
+    (wall, learner, simulation) seconds, so that resumed runs report their total cost.
     """
     start = time.perf_counter()
     budget = run.learning.budget
@@ -95,7 +95,7 @@ def learn(body: Body, run: RunConfig, *, workers: int = 1,
     opt_seconds, sim_seconds = spent[1], spent[2]
     if dim == 0:
         return _nothing_to_learn(ev, history, sink, start, spent)
-    opt = make_optimizer(run, dim, record, initial)
+    opt = make_learner(run, dim, record, initial)
     xs = np.array([h[0] for h in history], dtype=float).reshape(len(history), dim)
     ys = np.array([h[1] for h in history], dtype=float)
     best = float(ys.max()) if len(ys) else -np.inf
@@ -113,7 +113,7 @@ def learn(body: Body, run: RunConfig, *, workers: int = 1,
         known = pending[: len(batch)]
         for (px, _), bx in zip(known, batch, strict=False):
             if not np.allclose(px, bx, rtol=0, atol=1e-9):
-                raise ReplayMismatch("stored trials do not match the optimiser's batch: the "
+                raise ReplayMismatch("stored trials do not match the learner's batch: the "
                                      "seed or the configuration differ from the run's")
         pending = pending[len(known):]
         t = time.perf_counter()

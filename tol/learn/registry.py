@@ -6,7 +6,7 @@ module. Every choice list (the configuration's ``[learning.NAME]`` tables, the C
 choices, a comparison's columns) is derived from it, and code that treats learners
 differently asks their attributes (``starts_as``, ``describe``), never their names.
 
-A learner of the user's own is ``learning.algorithm = "module:Class"``, built as
+A learner of the user's own is ``learning.learner = "module:Class"``, built as
 ``Class(dim, seed, **options)`` with ``options`` the ``[learning.options]`` table (and
 ``initial=`` inherited weights, if its ``__init__`` takes that keyword). It implements
 ``ask()`` (rows in the unit cube), ``tell(x, y, sim_seconds=None)`` and ``best()``;

@@ -182,7 +182,7 @@ def export_run(db: Database, run_id: int, path: str | Path, **meta: Any) -> Path
         raise InputError(f"learning run {run_id} in {db.url} has no best controller to write")
     return write_replay(path, genome, np.array(run.best_weights, dtype=float),
                         scoring_config(db, run_id, cfg), run.best_fitness, run.sources,
-                        run.versions, genome_key=run.robot, algorithm=run.algorithm,
+                        run.versions, genome_key=run.robot, learner=run.learner,
                         seed=run.seed, budget=run.budget, run_id=run_id, **meta)
 
 

@@ -72,7 +72,7 @@ def create_run(db: Database, genome: nx.DiGraph, cfg: RunConfig,
         run = LearningRun(genome_id=db.genome_id(s, genome_facts(genome)),
                           individual_id=individual_id,
                           robot=str(genome.graph.get("name", "robot")),
-                          algorithm=cfg.learning.algorithm, config=to_dict(cfg), seed=cfg.seed,
+                          learner=cfg.learning.learner, config=to_dict(cfg), seed=cfg.seed,
                           budget=cfg.learning.budget, sources=cfg.sources(),
                           versions=versions())
         s.add(run)
@@ -92,7 +92,7 @@ def trial_fields(row: TrialRow) -> dict:
         world_seed=r.world_seed if r is not None else None,
         sim_seconds=r.sim_seconds if r is not None else 0.0,
         wall_sim_seconds=r.wall_seconds if r is not None else 0.0,
-        wall_optimizer_seconds=row.wall_optimizer_seconds,
+        wall_learner_seconds=row.wall_learner_seconds,
         failure=r.failure if r is not None else None)
 
 
@@ -138,7 +138,7 @@ def apply_outcome(run: LearningRun, outcome: Outcome) -> None:
     run.best_weights = [float(v) for v in outcome.best_weights]
     run.record = outcome.record or None
     run.wall_seconds = outcome.wall_seconds
-    run.optimizer_seconds = outcome.optimizer_seconds
+    run.learner_seconds = outcome.learner_seconds
     run.simulation_seconds = outcome.simulation_seconds
 
 
@@ -177,9 +177,9 @@ def stored_config(config: dict) -> RunConfig:
 
 
 def spent_seconds(db: Database, run_id: int) -> tuple[float, float, float]:
-    """What the stored trials cost: (wall, optimiser, simulation) seconds."""
+    """What the stored trials cost: (wall, learner, simulation) seconds."""
     with db.session() as s:
-        rows = s.execute(select(TrialRecord.wall_sim_seconds, TrialRecord.wall_optimizer_seconds)
+        rows = s.execute(select(TrialRecord.wall_sim_seconds, TrialRecord.wall_learner_seconds)
                          .where(TrialRecord.run_id == run_id)).all()
     sim = float(sum(r[0] for r in rows))
     opt = float(sum(r[1] for r in rows))
@@ -243,13 +243,13 @@ def run_summary(db: Database, run_id: int) -> dict:
     """A run's outcome and costs as stored (what ``tol learn --json`` prints)."""
     with db.session() as s:
         run = s.get(LearningRun, run_id)
-        return {"run_id": run.id, "robot": run.robot, "algorithm": run.algorithm,
+        return {"run_id": run.id, "robot": run.robot, "learner": run.learner,
                 "seed": run.seed, "budget": run.budget, "status": run.status,
                 "best_fitness": run.best_fitness, "best_weights": run.best_weights,
                 "evaluations": run.evaluations, "wall_seconds": run.wall_seconds,
-                "optimizer_seconds": run.optimizer_seconds,
+                "learner_seconds": run.learner_seconds,
                 "simulation_seconds": run.simulation_seconds, "record": run.record or {},
-                "optimizer_share": run.optimizer_seconds / max(run.wall_seconds, 1e-12),
+                "optimizer_share": run.learner_seconds / max(run.wall_seconds, 1e-12),
                 "database": db.url}
 
 

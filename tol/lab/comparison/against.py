@@ -28,24 +28,24 @@ def against(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
         db = open_database(other.compare.db, create=False)
         settings[other.compare.name] = (other, db, completed_runs(db, other))
     out: dict[str, Any] = {}
-    for algo in c.algorithms:
+    for learner in c.learners:
         for robot in cmp.robot_names:
             per: dict[str, Any] = {}
             for label, (each, db, found) in settings.items():
-                if algo not in each.compare.algorithms:
+                if learner not in each.compare.learners:
                     continue
-                keys = {s: found[(robot, algo, s)] for s in c.seeds
-                        if (robot, algo, s) in found}
-                stats = statistics(db, {(robot, algo, s): i for s, i in keys.items()}, [robot],
-                                   (algo,), tuple(keys), each.learning.budget)
+                keys = {s: found[(robot, learner, s)] for s in c.seeds
+                        if (robot, learner, s) in found}
+                stats = statistics(db, {(robot, learner, s): i for s, i in keys.items()}, [robot],
+                                   (learner,), tuple(keys), each.learning.budget)
                 if robot in stats:
-                    rule = describe(algo, each.learning.tables())
-                    per[label] = stats[robot][algo] | {"seeds": list(keys), "rule": rule}
+                    rule = describe(learner, each.learning.tables())
+                    per[label] = stats[robot][learner] | {"seeds": list(keys), "rule": rule}
             if len(per) > 1:
                 seeds = set.intersection(*(set(st["seeds"]) for st in per.values()))
                 paired = {label: [b for s, b in zip(st["seeds"], st["best"], strict=True)
                                   if s in seeds] for label, st in per.items()}
-                out.setdefault(algo, {})[robot] = {
+                out.setdefault(learner, {})[robot] = {
                     "settings": {label: {k: st[k] for k in ("best", "best_mean", "best_std",
                                                             "switch_at", "seeds", "rule",
                                                             "seconds_mean")}
@@ -57,11 +57,11 @@ def against(cmp: ComparisonConfig, runs: dict[RunKey, int]) -> dict[str, Any]:
 def against_markdown(found: dict[str, Any]) -> list[str]:
     """The settings side by side per learner and robot, with their tests, as Markdown."""
     lines: list[str] = []
-    for algo, robots in found.items():
-        lines += ["", f"## {algo.upper()} under other settings", "",
+    for learner, robots in found.items():
+        lines += ["", f"## {learner.upper()} under other settings", "",
                   f"The same learner's runs in other comparison files (fitness: mean ({SD}) of "
                   "each run's best; switched: mean and range of the evaluation where BO "
-                  "handed over; time: simulation + optimiser seconds per run):", "",
+                  "handed over; time: simulation + learner seconds per run):", "",
                   "| robot | comparison | settings | seeds | fitness | switched | time (s) |",
                   "|---|---|---|---|---|---|---|"]
         for robot, per in robots.items():
@@ -72,6 +72,6 @@ def against_markdown(found: dict[str, Any]) -> list[str]:
                              f"{', '.join(map(str, st['seeds']))} | {st['best_mean']:.3f} "
                              f"({st['best_std']:.3f}) | {switched} | {st['seconds_mean']:.1f} |")
         for robot, per in robots.items():
-            lines += ["", f"### {robot}: {algo.upper()} under each setting", "",
+            lines += ["", f"### {robot}: {learner.upper()} under each setting", "",
                       *markdown(per["tests"], "the runs' best fitness, paired by seed")]
     return lines

@@ -1,8 +1,8 @@
 """Comparison files: which robots, learners and seeds, and the learning settings they share.
 
-    [compare]    name, robots, algorithms, seeds, db, output
-    [learning]   as in an experiment file (budget, trial, bo, ea, bea); ``algorithm`` is
-                 replaced by each of ``compare.algorithms``
+    [compare]    name, robots, learners, seeds, db, output
+    [learning]   as in an experiment file (budget, trial, bo, ea, bea); ``learner`` is
+                 replaced by each of ``compare.learners``
     [world]      the task
     [execution]  workers (each learning run is one job)
 """
@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import ClassVar
 
 from tol.core.errors import InputError
 from tol.core.places import REPETITION_SEEDS, RESULTS, database_of, results_of
@@ -32,8 +33,10 @@ class CompareConfig(Node):
     robots: tuple[str, ...] = setting(SEED_ROBOTS,
                                       "genomes: files (beside this file first, then in "
                                       "the working folder) or shipped names")
-    algorithms: tuple[str, ...] = setting(("bea", "bo", "ea"), "learners to compare (the "
-                                          "first is set against the others in the table)")
+    RENAMED: ClassVar[dict[str, str]] = {"algorithms": "learners"}  # refused by the old name
+
+    learners: tuple[str, ...] = setting(("bea", "bo", "ea"), "learners to compare (the "
+                                        "first is set against the others in the table)")
     seeds: tuple[int, ...] = setting(REPETITION_SEEDS, "one run per robot, learner and seed", low=0,
                                      high=MAX_SEED)
     db: str = setting(database_of("compare"), "database URL or SQLite file of the runs")
@@ -44,16 +47,16 @@ class CompareConfig(Node):
                                        "same learner with other settings)")
 
     def check(self) -> None:
-        for key in ("robots", "algorithms", "seeds"):
+        for key in ("robots", "learners", "seeds"):
             if not getattr(self, key):
                 raise ConfigError(key, "must not be empty")
-        for a in self.algorithms:
+        for a in self.learners:
             try:
                 LEARNERS.check(a)
             except InputError as e:
-                raise ConfigError("algorithms", str(e)) from None
-        if len(set(self.algorithms)) < len(self.algorithms):
-            raise ConfigError("algorithms", "each learner at most once")
+                raise ConfigError("learners", str(e)) from None
+        if len(set(self.learners)) < len(self.learners):
+            raise ConfigError("learners", "each learner at most once")
         for other in self.against:
             if find(other, EXPERIMENTS, ".toml") is None:
                 raise ConfigError("against", f"no comparison file {other!r}")
@@ -88,8 +91,8 @@ class ComparisonConfig(Node):
         return Path(self.compare.output) if self.compare.output else \
             results_of(self.compare.name)
 
-    def run_config(self, algorithm: str, seed: int) -> RunConfig:
-        return RunConfig(replace(self.learning, algorithm=algorithm), self.world, seed,
+    def run_config(self, learner: str, seed: int) -> RunConfig:
+        return RunConfig(replace(self.learning, learner=learner), self.world, seed,
                          self.body)
 
 

@@ -26,4 +26,4 @@ def compare(cmp: ComparisonConfig, report_only: bool = False, replace_results: b
     out = report(cmp, runs, "tol compare" + (" --report-only" if report_only else "")
                  + (" --replace-results" if replace_results else ""))
     c = cmp.compare
-    return out, 0 if report_only else len(c.robots) * len(c.algorithms) * len(c.seeds) - len(runs)
+    return out, 0 if report_only else len(c.robots) * len(c.learners) * len(c.seeds) - len(runs)

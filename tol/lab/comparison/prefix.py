@@ -22,7 +22,7 @@ from tol.learn.store import create_run, stored_config
 from tol.trial.result import seen_fitness
 
 COPIED = ("index", "phase", "params", "fitness", "displacement", "path_length", "parts",
-          "world_seed", "sim_seconds", "wall_sim_seconds", "wall_optimizer_seconds",
+          "world_seed", "sim_seconds", "wall_sim_seconds", "wall_learner_seconds",
           "failure")
 
 
@@ -37,12 +37,12 @@ def from_prefix(db: Database, genome: nx.DiGraph, robot: str, cfg: RunConfig) ->
     """A new run of ``cfg`` made from a done run of the same robot whose learner is this
     one's first phase, with the trials of that phase copied; None if the learner has no
     such phase or there is no such run."""
-    first = getattr(LEARNERS.get(cfg.learning.algorithm), "starts_as", None)
+    first = getattr(LEARNERS.get(cfg.learning.learner), "starts_as", None)
     if first is None:
         return None
     with db.session() as s:
         candidates = s.scalars(select(LearningRun).where(
-            LearningRun.robot == robot, LearningRun.algorithm == first,
+            LearningRun.robot == robot, LearningRun.learner == first,
             LearningRun.status == Status.DONE, LearningRun.seed == cfg.seed)
             .order_by(LearningRun.id)).all()
     start = next((r for r in candidates
@@ -53,10 +53,10 @@ def from_prefix(db: Database, genome: nx.DiGraph, robot: str, cfg: RunConfig) ->
         trials = s.scalars(select(TrialRecord).where(TrialRecord.run_id == start.id)
                            .order_by(TrialRecord.index)).all()
         fitness = [seen_fitness(t.fitness) for t in trials]  # as that run saw them
-        seconds = [t.wall_sim_seconds + t.wall_optimizer_seconds for t in trials]
+        seconds = [t.wall_sim_seconds + t.wall_learner_seconds for t in trials]
         sims = [t.wall_sim_seconds for t in trials]
-        at, record = LEARNERS.get(cfg.learning.algorithm).prefix(
-            tables_of(cfg.learning.algorithm, cfg.learning.tables()), fitness, seconds, sims)
+        at, record = LEARNERS.get(cfg.learning.learner).prefix(
+            tables_of(cfg.learning.learner, cfg.learning.tables()), fitness, seconds, sims)
         keep = trials[: at if at is not None else cfg.learning.budget]
         rows = [{c: getattr(t, c) for c in COPIED} for t in keep]
     run_id = create_run(db, genome, cfg)

@@ -24,8 +24,8 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int], command: str = "tol c
     ``command`` (without the file's name) goes into made.md."""
     c = cmp.compare
     db = open_database(c.db)
-    stats = statistics(db, runs, cmp.robot_names, c.algorithms, c.seeds, cmp.learning.budget)
-    rows = table_rows(stats, c.algorithms[0])
+    stats = statistics(db, runs, cmp.robot_names, c.learners, c.seeds, cmp.learning.budget)
+    rows = table_rows(stats, c.learners[0])
     tests = robot_tests(stats)
     others = against(cmp, runs) if c.against else {}
     out = cmp.output
@@ -38,7 +38,7 @@ def report(cmp: ComparisonConfig, runs: dict[RunKey, int], command: str = "tol c
         write_atomic(out / "against.json", json.dumps(others, indent=1) + "\n")
     stored = stored_versions(db, LearningRun, list(runs.values()))
     write_atomic(out / "made.md", made_by(f"{command} {c.name}", stored=stored))
-    for robot, per_algo in stats.items():
+    for robot, per_learner in stats.items():
         with atomic_path(out / f"{file_stem(robot)}.png") as tmp:
-            curves_figure(robot, per_algo, len(c.seeds)).savefig(tmp, dpi=120)
+            curves_figure(robot, per_learner, len(c.seeds)).savefig(tmp, dpi=120)
     return {"rows": rows, "tests": tests, "against": others, "output": str(out)}

@@ -1,4 +1,4 @@
-"""Running a comparison: one learning run per (robot, algorithm, seed), resumable.
+"""Running a comparison: one learning run per (robot, learner, seed), resumable.
 
 A BEA run whose BO phase a stored BO run already made starts from that run's trials
 (:mod:`tol.lab.comparison.prefix`), so only its ES phase is simulated.
@@ -32,7 +32,7 @@ from tol.learn.registry import cost
 from tol.learn.store import continue_run, create_run, stored_config
 from tol.trial.run import trial_estimate
 
-RunKey = tuple[str, str, int]  # (robot, algorithm, seed)
+RunKey = tuple[str, str, int]  # (robot, learner, seed)
 
 
 def run_job(job: tuple[str, int]) -> int:
@@ -56,7 +56,7 @@ def _estimate(cmp: ComparisonConfig, runs: int, workers: int) -> str:
 
 def run_comparison(cmp: ComparisonConfig, log: Callable[[str], None] = print
                    ) -> dict[RunKey, int]:
-    """Run what is missing; returns the run id of every (robot, algorithm, seed). The
+    """Run what is missing; returns the run id of every (robot, learner, seed). The
     engine is made first, so an engine that cannot start leaves no database behind."""
     executor = make_executor(cmp.execution)
     dispatched: list[int] = []
@@ -89,19 +89,19 @@ def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None],
                                                            Status.FAILED))
     jobs = []
     c = cmp.compare
-    for algorithm in sorted(c.algorithms, key=cost, reverse=True):  # the longest runs first
+    for learner in sorted(c.learners, key=cost, reverse=True):  # the longest runs first
         for robot in c.robots:
             genome = load_genome(robot)
             for seed in c.seeds:
-                key = (genome.graph.get("name", robot), algorithm, seed)
+                key = (genome.graph.get("name", robot), learner, seed)
                 if key in done:
                     continue
                 run_id = unfinished.get(key)  # killed before: go on from its stored trials
                 if run_id is None:  # created here, so only the main process adds runs
-                    cfg = cmp.run_config(algorithm, seed)
+                    cfg = cmp.run_config(learner, seed)
                     run_id = from_prefix(db, genome, key[0], cfg) or \
                         create_run(db, genome, cfg)
-                jobs.append(Job(f"run {run_id}: {robot} {algorithm} seed {seed}",
+                jobs.append(Job(f"run {run_id}: {robot} {learner} seed {seed}",
                                 (absolute_url(db.url), run_id), key in unfinished))
     dispatched += [job.task[1] for job in jobs]
     if jobs:
@@ -112,7 +112,7 @@ def _run(cmp: ComparisonConfig, executor: Executor, log: Callable[[str], None],
 
 def completed_runs(db: Database, cmp: ComparisonConfig, status: tuple[str, ...] = (Status.DONE,)
                    ) -> dict[RunKey, int]:
-    """The comparison's stored runs with one of these statuses, by (robot, algorithm, seed)."""
+    """The comparison's stored runs with one of these statuses, by (robot, learner, seed)."""
     c = cmp.compare
     bodies = {str(g.graph.get("name", r)): genome_hash(g)
               for r in c.robots for g in [load_genome(r)]}
@@ -121,13 +121,13 @@ def completed_runs(db: Database, cmp: ComparisonConfig, status: tuple[str, ...] 
         rows = s.scalars(select(LearningRun).where(LearningRun.status.in_(status))
                          .order_by(LearningRun.id))
         for run in rows:
-            if run.robot not in bodies or run.algorithm not in c.algorithms \
+            if run.robot not in bodies or run.learner not in c.learners \
                     or run.seed not in c.seeds:
                 continue
             if run.genome.hash != bodies[run.robot]:  # the same name, another body since
                 continue
-            if _stored_config(run) == cmp.run_config(run.algorithm, run.seed):
-                out.setdefault((run.robot, run.algorithm, run.seed), run.id)
+            if _stored_config(run) == cmp.run_config(run.learner, run.seed):
+                out.setdefault((run.robot, run.learner, run.seed), run.id)
     return out
 
 
@@ -135,8 +135,8 @@ def check_code(db: Database, runs: dict[RunKey, int], cmp: ComparisonConfig) -> 
     """Stored runs are reused only if the code that made them is the code now: a learner,
     task or terrain of the user's edited since is refused in one line, never mixed in."""
     with db.session() as s:
-        for (_, algorithm, seed), run_id in runs.items():
-            run, now = s.get(LearningRun, run_id), cmp.run_config(algorithm, seed).sources()
+        for (_, learner, seed), run_id in runs.items():
+            run, now = s.get(LearningRun, run_id), cmp.run_config(learner, seed).sources()
             if check_sources(run.sources, now, f"stored learning run {run_id} in {db.url}"):
                 run.sources = accepted_sources(run.sources, now)  # accepted: both recorded
         s.commit()

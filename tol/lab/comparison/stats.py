@@ -30,42 +30,42 @@ def curves(db: Database, run_ids: list[int], budget: int) -> np.ndarray:
 LATE = 0.9  # "late" evaluations: the last tenth of the budget, where BO's asks cost most
 
 
-def late_optimizer_seconds(db: Database, run_ids: list[int], budget: int) -> float:
-    """Mean optimiser seconds per evaluation over the last tenth of the budget: the cost of
+def late_learner_seconds(db: Database, run_ids: list[int], budget: int) -> float:
+    """Mean learner seconds per evaluation over the last tenth of the budget: the cost of
     an ask at the paper's budget, under the load the runs really had."""
     with db.session() as s:
-        rows = s.scalars(select(TrialRecord.wall_optimizer_seconds).where(
+        rows = s.scalars(select(TrialRecord.wall_learner_seconds).where(
             TrialRecord.run_id.in_(run_ids), TrialRecord.index >= int(LATE * budget))).all()
     return float(np.mean(rows)) if rows else 0.0
 
 
 def statistics(db: Database, runs: dict[RunKey, int], robots: list[str],
-               algorithms: tuple[str, ...], seeds: tuple[int, ...], budget: int
+               learners: tuple[str, ...], seeds: tuple[int, ...], budget: int
                ) -> dict[str, dict[str, Any]]:
-    """robot -> algorithm -> mean and sample sd of the best fitness, mean seconds, curves."""
+    """robot -> learner -> mean and sample sd of the best fitness, mean seconds, curves."""
     with db.session() as s:
         meta = {r.id: r for r in s.scalars(select(LearningRun).where(
             LearningRun.id.in_(list(runs.values()))))}
     stats: dict[str, dict[str, Any]] = {}
     for robot in [r for r in robots if any(k[0] == r for k in runs)]:
         stats[robot] = {}
-        for algo in algorithms:
-            ids = [runs[(robot, algo, s)] for s in seeds if (robot, algo, s) in runs]
+        for learner in learners:
+            ids = [runs[(robot, learner, s)] for s in seeds if (robot, learner, s) in runs]
             if not ids:
                 continue
             best = [meta[i].best_fitness for i in ids]
             sim = [meta[i].simulation_seconds for i in ids]
-            opt = [meta[i].optimizer_seconds for i in ids]
+            opt = [meta[i].learner_seconds for i in ids]
             trials = sum(meta[i].evaluations for i in ids)
-            stats[robot][algo] = {
+            stats[robot][learner] = {
                 "runs": len(ids), "best": [float(b) for b in best],
                 "best_mean": float(np.mean(best)),
                 "best_std": sample_sd(best),
                 "seconds_mean": float(np.mean(sim) + np.mean(opt)),
                 "simulation_seconds_mean": float(np.mean(sim)),
-                "optimizer_seconds_mean": float(np.mean(opt)),
+                "learner_seconds_mean": float(np.mean(opt)),
                 "seconds_per_trial": float(sum(sim) / max(trials, 1)),
-                "late_optimizer_seconds": late_optimizer_seconds(db, ids, budget),
+                "late_learner_seconds": late_learner_seconds(db, ids, budget),
                 # where a learner recorded a switch of its own (the BEA's, from BO to the ES)
                 "switch_at": [r["switch_at"] for i in ids
                               if "switch_at" in (r := meta[i].record or {})],
@@ -125,21 +125,21 @@ def table_rows(stats: dict[str, dict[str, Any]], focus: str) -> list[dict[str, A
     rows = []
     for robot, per in stats.items():
         row: dict[str, Any] = {"robot": robot}
-        for algo, st in per.items():
-            row[f"{algo}_best"] = st["best_mean"]
-            row[f"{algo}_best_std"] = st["best_std"]
-            row[f"{algo}_seconds"] = st["seconds_mean"]
-            row[f"{algo}_simulation_seconds"] = st["simulation_seconds_mean"]
-            row[f"{algo}_optimizer_seconds"] = st["optimizer_seconds_mean"]
-            row[f"{algo}_seconds_per_trial"] = st["seconds_per_trial"]
-            row[f"{algo}_runs"] = st["runs"]
-            row[f"{algo}_changed_code"] = st["changed_code"]
-            row[f"{algo}_late_optimizer_seconds"] = st["late_optimizer_seconds"]
-            row[f"{algo}_load_at_start"] = st["load_at_start"]
+        for learner, st in per.items():
+            row[f"{learner}_best"] = st["best_mean"]
+            row[f"{learner}_best_std"] = st["best_std"]
+            row[f"{learner}_seconds"] = st["seconds_mean"]
+            row[f"{learner}_simulation_seconds"] = st["simulation_seconds_mean"]
+            row[f"{learner}_learner_seconds"] = st["learner_seconds_mean"]
+            row[f"{learner}_seconds_per_trial"] = st["seconds_per_trial"]
+            row[f"{learner}_runs"] = st["runs"]
+            row[f"{learner}_changed_code"] = st["changed_code"]
+            row[f"{learner}_late_learner_seconds"] = st["late_learner_seconds"]
+            row[f"{learner}_load_at_start"] = st["load_at_start"]
             if switches := st["switch_at"]:
-                row[f"{algo}_switch_at_mean"] = float(np.mean(switches))
-                row[f"{algo}_switch_at_min"] = min(switches)
-                row[f"{algo}_switch_at_max"] = max(switches)
+                row[f"{learner}_switch_at_mean"] = float(np.mean(switches))
+                row[f"{learner}_switch_at_min"] = min(switches)
+                row[f"{learner}_switch_at_max"] = max(switches)
         if focus in per:
             for other in per:
                 if other != focus:

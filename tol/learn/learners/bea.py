@@ -4,7 +4,7 @@
 2. The switch. ``switch="evaluations"`` (the default, as in the paper) switches after
    ``switch_after`` = 300 evaluations. ``switch="gain"`` switches earlier when BO stops
    paying for its time: over the last ``window`` evaluations BO's gain per second (best
-   fitness gained / (simulation + optimiser seconds)) is compared with what the EA is
+   fitness gained / (simulation + learner seconds)) is compared with what the EA is
    expected to make, G_EA = ``ea_efficiency`` x BO's average gain per evaluation since
    its initial design / the simulation seconds of one evaluation (an EA costs nothing
    but its trials). BO switches when its gain falls below G_EA, and after
@@ -68,7 +68,7 @@ class BEA:
         self.ea: EvolutionStrategy | None = None
         self.switch_at: int | None = None
         self._forced_switch = switch_at
-        self._times: list[float] = []  # seconds per BO evaluation (simulation + optimiser)
+        self._times: list[float] = []  # seconds per BO evaluation (simulation + learner)
         self._sim_seconds: list[float] = []
         self._best: list[float] = []
         self._opt_clock = 0.0
@@ -179,7 +179,7 @@ class BEA:
 def should_switch(c: BEAConfig, initial_samples: int, n: int, best: list[float],
                   seconds: list[float], sim_seconds: list[float]) -> bool:
     """The switch rule after ``n`` BO evaluations: ``best`` so far, and each evaluation's
-    seconds (simulation plus optimiser) and simulation seconds."""
+    seconds (simulation plus learner) and simulation seconds."""
     if n >= c.switch_after:
         return True
     if c.switch != "gain" or n < max(c.min_bo, initial_samples + c.window) \

@@ -8,12 +8,12 @@ refines the best few by gradient ascent on the analytic gradient.
 
 The local refinement is projected gradient ascent run on all starts at once (a step
 that does not improve is halved, one that does grows): scipy's L-BFGS-B spent most of
-the optimiser's time in its own bookkeeping for these small problems.
+the learner's time in its own bookkeeping for these small problems.
 
 GP-UCB's exploration weight follows Limbo: kappa = sqrt(2 log(n^(d/2 + 2) pi^2 / (3 delta)))
 with delta = 0.1, unless ``kappa`` is a number. The randomness of each ask derives from the
 seed and the number of observations, so an ask depends only on the data told so far:
-stored trials rebuild the optimiser exactly, without re-running its asks.
+stored trials rebuild the learner exactly, without re-running its asks.
 """
 
 from __future__ import annotations

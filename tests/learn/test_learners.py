@@ -1,4 +1,4 @@
-"""The optimisers: the ask/tell contract, BO, the ES and its gain control, the BEA."""
+"""The learners: the ask/tell contract, BO, the ES and its gain control, the BEA."""
 
 from __future__ import annotations
 
@@ -36,13 +36,13 @@ def drive(opt, f, budget: int) -> list[np.ndarray]:
 # shrunk so that the contract tests are quick): a learner registered is a learner tested.
 SMALL = replace(LearningConfig(), bo=BOConfig(candidates=200),
                 bea=BEAConfig(switch_after=15)).tables()
-OPTIMISERS = {name: (lambda seed, name=name: resolve(name).build(D, seed, SMALL, {}))
-              for name in LEARNERS.names()}
+BUILT = {name: (lambda seed, name=name: resolve(name).build(D, seed, SMALL, {}))
+         for name in LEARNERS.names()}
 
 
-@pytest.mark.parametrize("name", OPTIMISERS)
+@pytest.mark.parametrize("name", BUILT)
 def test_ask_tell_contract(name):
-    opt = OPTIMISERS[name](0)
+    opt = BUILT[name](0)
     for _ in range(6):
         x = opt.ask()
         assert x.ndim == 2 and x.shape[1] == D and len(x) >= 1
@@ -67,21 +67,21 @@ def test_every_learner_has_what_the_lists_and_tables_ask_of_it():
         assert first is None or (first in LEARNERS.names() and callable(cls.prefix))
 
 
-@pytest.mark.parametrize("name", OPTIMISERS)
+@pytest.mark.parametrize("name", BUILT)
 def test_same_seed_same_run_other_seed_other_run(name):
-    a = np.vstack(drive(OPTIMISERS[name](3), sphere, 40))
-    b = np.vstack(drive(OPTIMISERS[name](3), sphere, 40))
-    c = np.vstack(drive(OPTIMISERS[name](4), sphere, 40))
+    a = np.vstack(drive(BUILT[name](3), sphere, 40))
+    b = np.vstack(drive(BUILT[name](3), sphere, 40))
+    c = np.vstack(drive(BUILT[name](4), sphere, 40))
     np.testing.assert_array_equal(a, b)
     assert not np.allclose(a, c)
 
 
-@pytest.mark.parametrize("name", OPTIMISERS)
+@pytest.mark.parametrize("name", BUILT)
 def test_rebuilt_from_stored_trials(name):
     """A run killed after 33 trials (mid-batch) is rebuilt and continues identically."""
-    whole = np.vstack(drive(OPTIMISERS[name](5), sphere, 60))
+    whole = np.vstack(drive(BUILT[name](5), sphere, 60))
     stored = whole[:33]
-    rebuilt = OPTIMISERS[name](5)
+    rebuilt = BUILT[name](5)
     done, cut = replay(rebuilt, stored, sphere(stored))
     assert 33 - 10 < done <= 33  # whole batches replayed; a cut batch handed back
     assert (cut is None) == (done == 33)
