@@ -182,3 +182,25 @@ def test_contributing_draws_the_house_as_it_stands():
     assert drawn, "CONTRIBUTING.md does not draw the house"
     assert drawn.group(1) == house(), \
         "the house changed: paste python -c 'from tests.helpers import house; print(house())'"
+
+
+def test_the_learner_has_one_name():
+    """The learner is called so in settings, flags, records and code; "algorithm" and
+    "optimizer" survive only where older records are read: the migrations that rename
+    them, the renamed keys (``RENAMED``) and the reading of stored settings
+    (``upgrade_stored``); method names keep theirs (``BayesianOptimizer``)."""
+    import ast
+
+    old = re.compile(r"\b(algorithms?|algos?|optimi[sz]ers?|\w*optimi[sz]er_\w+)\b")
+    offenders = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        if path.name == "migrations.py":
+            continue
+        text = path.read_text()
+        reading = {n for f in ast.walk(ast.parse(text)) if isinstance(f, ast.FunctionDef)
+                   and f.name == "upgrade_stored"
+                   for n in range(f.lineno, (f.end_lineno or f.lineno) + 1)}
+        offenders += [f"{path.relative_to(ROOT)}:{n}: {line.strip()}"
+                      for n, line in enumerate(text.splitlines(), 1)
+                      if old.search(line) and n not in reading and "RENAMED" not in line]
+    assert offenders == []

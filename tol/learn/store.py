@@ -249,7 +249,7 @@ def run_summary(db: Database, run_id: int) -> dict:
                 "evaluations": run.evaluations, "wall_seconds": run.wall_seconds,
                 "learner_seconds": run.learner_seconds,
                 "simulation_seconds": run.simulation_seconds, "record": run.record or {},
-                "optimizer_share": run.learner_seconds / max(run.wall_seconds, 1e-12),
+                "learner_share": run.learner_seconds / max(run.wall_seconds, 1e-12),
                 "database": db.url}
 
 
