@@ -74,7 +74,16 @@ def test_compare_writes_table_and_figures_and_reuses_runs(tmp_path):
     assert {i: len(json.loads(s)) for i, s in starts.items()} == {i: 2 if i == 2 else 1
                                                                   for i in starts}
     first = json.loads(starts[1])[0]
-    assert set(first) == {"host", "cores", "load", "at"} and first["cores"] >= 1
+    assert set(first) == {"host", "cores", "load", "at", "versions"} and first["cores"] >= 1
+    # and with what code: a stretch under another tol is named by the report
+    resumed_first = json.loads(starts[2])
+    resumed_first[0]["versions"] = {**resumed_first[0]["versions"], "tol": "0.0.9"}
+    with sqlite3.connect(tmp_path / "cmp.db") as con:
+        con.execute("UPDATE learning_runs SET starts = ? WHERE id = 2",
+                    (json.dumps(resumed_first),))
+    assert tol("compare", path, "--report-only").code == 0
+    made = (out / "made.md").read_text()
+    assert "Its 6 runs recorded: " in made and "tol 0.0.9" in made
     # made in one stretch on this machine: the time ratios are shown, the load beside them
     assert row["bea_load_at_start"] != "" and "| load at start |" in md
 

@@ -95,10 +95,12 @@ def machine() -> dict[str, Any]:
 
 
 def machine_now() -> dict[str, Any]:
-    """Where and beside what something starts now: the host, its cores and its 1-minute
-    load average (runnable processes), and the time, for reading a time it measures."""
+    """Where, beside what and with what something starts now: the host, its cores and its
+    1-minute load average (runnable processes), the time, for reading a time it measures,
+    and the package versions with tol's commit (:func:`versions`), for knowing which code
+    ran each stretch of something resumed."""
     return {"host": platform.node(), "cores": os.cpu_count(), "load": os.getloadavg()[0],
-            "at": datetime.now(UTC).replace(tzinfo=None).isoformat()}
+            "at": datetime.now(UTC).replace(tzinfo=None).isoformat(), "versions": versions()}
 
 
 def changed(stored: dict[str, str] | None) -> list[str]:
@@ -123,16 +125,17 @@ def check_versions(stored: dict[str, str] | None, what: str, exact: bool) -> Non
     sys.stderr.write(f"note: {line}\n")
 
 
-def made_by(command: str, stored: list[dict[str, str] | None] | None = None,
-               what: str = "runs") -> str:
+def made_by(command: str, stored: list[list[dict[str, str] | None]] | None = None,
+            what: str = "runs") -> str:
     """One Markdown line saying what made a result: the command, tol's commit (with
     ``+changes`` when its code differed from it; an installed tol has its version only)
-    and the versions; with ``stored`` (the versions each of the ``what`` behind the result
-    recorded), what those were, since a report may be written later than its runs. Under
+    and the versions; with ``stored`` (for each of the ``what`` behind the result, the
+    versions it recorded: when made and at each later start), what those were, since a
+    report may be written later than its runs and a run resumed under other code. Under
     ``TOL_SET`` the command is shown with it, since it set what ran."""
     line = f"Made by `{as_run(command)}` ({_listed(versions())})."
     if stored is not None:
-        sets = sorted({_listed(s) if s else "not recorded" for s in stored})
+        sets = sorted({_listed(s) if s else "not recorded" for each in stored for s in each})
         line += f" Its {len(stored)} {what} recorded: {'; '.join(sets)}."
     return line + "\n"
 

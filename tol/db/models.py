@@ -191,7 +191,8 @@ class LearningRun(Base):
     sources: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
     # package versions and tol's commit it ran under
     versions: Mapped[dict[str, Any] | None] = mapped_column(JSON, default=None)
-    # each time the run started or resumed: the host, its cores, its 1-minute load, when
+    # each time the run started or resumed: the host, its cores, its 1-minute load, when,
+    # and the package versions with tol's commit
     starts: Mapped[list[Any] | None] = mapped_column(JSON, default=None)
     genome: Mapped[GenomeRecord] = relationship()
 

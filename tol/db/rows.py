@@ -55,8 +55,15 @@ def find_individual(db: Database, ref: str, experiment: int | None = None) -> In
 
 
 def stored_versions(db: Database, kind: type[Experiment] | type[LearningRun],
-                    ids: list[int]) -> list[dict[str, Any] | None]:
-    """The package versions each of these experiments or learning runs recorded (None
-    where it predates the record)."""
+                    ids: list[int]) -> list[list[dict[str, Any] | None]]:
+    """The package versions (tol's commit among them) each of these experiments or
+    learning runs recorded: what it was made with and, for a learning run, what each
+    later start ran under, since a run resumed in another session may run other code
+    ([None] where it predates the record)."""
     with db.session() as s:
-        return list(s.scalars(select(kind.versions).where(kind.id.in_(ids))))
+        if kind is not LearningRun:
+            return [[v] for v in s.scalars(select(kind.versions).where(kind.id.in_(ids)))]
+        rows = s.execute(select(LearningRun.versions, LearningRun.starts)
+                         .where(LearningRun.id.in_(ids))).all()
+    return [[made, *(start["versions"] for start in starts or () if "versions" in start)]
+            for made, starts in rows]
