@@ -31,7 +31,7 @@ from tol.execution.base import ExecutionConfig
 from tol.execution.engines import make_executor
 from tol.genome.io import load_genome
 from tol.genome.names import SEED_ROBOTS
-from tol.learn.config import RunConfig
+from tol.learn.config import RunConfig, upgrade_stored
 from tol.learn.loop import learn
 
 OUT = Path("experiments/results/es_study")
@@ -76,7 +76,9 @@ def main() -> None:
     args = p.parse_args()
     variants = [(s, float(v)) for s, v in (a.split(":") for a in args.variants)]
     done = json.loads((OUT / "runs.json").read_text()) if (OUT / "runs.json").exists() else []
-    have = {(r["robot"], json.dumps(r["config"], sort_keys=True)) for r in done}
+    # the stored settings as today's tree reads them (an older tol wrote some)
+    have = {(r["robot"], json.dumps(to_dict(from_dict(RunConfig, upgrade_stored(r["config"]))),
+                                    sort_keys=True)) for r in done}
     todo = {}
     for robot, seed, (surv, s0) in itertools.product(SEED_ROBOTS, args.seeds, variants):
         run = variant_run(robot, seed, args.budget, args.switch_after, surv, s0)

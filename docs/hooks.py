@@ -191,12 +191,14 @@ def _table(head: list[str], rows: list[list[str]]) -> str:
 def _learned() -> str:
     rows = []
     for robot in _paper_comparison().robots:
+        # written by an older tol: its learner under the old key, its command with the old
+        # flag (which tol still reads, with a note)
         d = json.loads((ROOT / "tol" / "data" / "learned" / f"{robot}.json").read_text())
         replay = json.loads((ROOT / RESULTS / "learned_replay" / f"{robot}.json").read_text())
         same = "identical" if replay["fitness"] == d["fitness"] else \
             f"differs by {replay['fitness'] - d['fitness']:.1e}"
         rows.append([robot, f"{d['fitness']:.3f}", f"{replay['fitness']:.3f} ({same})",
-                     f"{replay['displacement']:.2f}", d["learner"].upper(), str(d["budget"]),
+                     f"{replay['displacement']:.2f}", d["algorithm"].upper(), str(d["budget"]),
                      str(d["seed"]), f"`{d['command']}`"])
     return _table(["robot", "best fitness", "replayed", "moved (m)", "learner", "evaluations",
                    "seed", "command"], rows)

@@ -164,26 +164,38 @@ def test_learn_and_compare_read_the_same_learning_table(tmp_path):
     assert load_learning(None) == RunConfig()
 
 
-def test_a_renamed_key_is_refused_by_its_new_name_in_files_but_read_where_stored(tmp_path):
-    """``learning.algorithm`` became ``learning.learner`` and ``compare.algorithms``
-    ``compare.learners``: a file or ``--set`` with the old name is told the new one; a run
-    stored or exported by an older tol (its settings as data) still reads."""
+def test_a_renamed_key_or_flag_is_read_by_its_new_name_with_a_note(tmp_path, capsys):
+    """``learning.algorithm`` became ``learning.learner``, ``compare.algorithms``
+    ``compare.learners`` and ``--algorithm`` ``--learner``: what an older tol wrote or
+    printed (files, commands, stored runs) still runs, and says the new name once."""
+    from tol.core.settings import has_key
     from tol.learn.config import upgrade_stored
 
     (tmp_path / "old.toml").write_text("[learning]\nalgorithm = 'ea'\n")
-    with pytest.raises(InputError, match=r"learning\.algorithm: renamed 'learner'"):
-        load_learning(tmp_path / "old.toml")
+    assert load_learning(tmp_path / "old.toml").learning.learner == "ea"
+    assert "note: learning.algorithm is now learning.learner" in capsys.readouterr().err
     (tmp_path / "cmp.toml").write_text("[compare]\nalgorithms = ['bo']\n")
-    with pytest.raises(InputError, match=r"compare\.algorithms: renamed 'learners'"):
-        load_comparison(tmp_path / "cmp.toml")
-    assert_refused(tol("learn", "gecko7", "--set", "learning.algorithm=ea", "--db",
-                       tmp_path / "x.db"), "learning.algorithm: renamed 'learner'")
-    assert not (tmp_path / "x.db").exists()
-    stored = to_dict(RunConfig())
+    assert load_comparison(tmp_path / "cmp.toml").compare.learners == ("bo",)
+    assert "compare.algorithms is now compare.learners" in capsys.readouterr().err
+    (tmp_path / "both.toml").write_text("[learning]\nalgorithm = 'ea'\nlearner = 'bo'\n")
+    with pytest.raises(InputError, match="'learner' is given twice: by its name and its old"):
+        load_learning(tmp_path / "both.toml")
+    assert override(RunConfig(), {"learning.algorithm": "cmaes"}).learning.learner == "cmaes"
+    assert has_key(RunConfig, "learning.algorithm") and has_key(RunConfig, "learning.learner")
+    assert not has_key(RunConfig, "learning.RENAMED")  # a class attribute, not a key
+    stored = to_dict(RunConfig())  # as an older tol stored and exported runs: read silently
     stored["learning"] = {("algorithm" if k == "learner" else k): v
                           for k, v in stored["learning"].items()}
     stored["learning"]["algorithm"] = "ea"
+    capsys.readouterr()
     assert from_dict(RunConfig, upgrade_stored(stored)).learning.learner == "ea"
+    assert capsys.readouterr().err == ""
+    db = tmp_path / "x.db"
+    run = tol("learn", "gecko7", "--algorithm", "ea", "--budget", "2", "--duration", "0.2",
+              "--db", db, "--quiet", "--json")
+    assert run.code == 0, run.err
+    assert "note: --algorithm is now --learner" in run.err and run.json()["learner"] == "ea"
+    assert "--algorithm" not in tol("learn", "--help").out  # one name in the help
 
 
 def test_tol_learn_reads_a_config_file_and_flags_override_it(tmp_path):

@@ -268,7 +268,7 @@ def test_a_comparison_reuses_stored_runs_of_the_same_body_only(tmp_path):
     save_genome(load_genome("gecko7"), genome)
     body = TINY.replace('robots = ["gecko7"]', f'robots = ["{genome}"]').replace(
         "seeds = [1, 2]", 'seeds = [1]\nlearners = ["ea"]').replace("workers = 2",
-                                                                       "workers = 1")
+                                                                    "workers = 1")
     path = write(tmp_path, body)
     assert tol("compare", path).code == 0
     again = tol("compare", path)

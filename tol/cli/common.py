@@ -83,6 +83,28 @@ def add_setting(p: argparse.ArgumentParser, flag: str, root: type, key: str,
     action.setting, action.root = key, root  # type: ignore[attr-defined]
 
 
+class _Renamed(argparse.Action):
+    """An option's old name, out of the help: still read, with a note naming the new one,
+    so that the commands an older tol printed still run."""
+
+    def __init__(self, option_strings: list[str], dest: str, new: str, **kw: Any) -> None:
+        super().__init__(option_strings, dest, **kw)
+        self.new = new
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
+                 values: Any, option_string: str | None = None) -> None:
+        sys.stderr.write(f"note: {option_string} is now {self.new}: read as such\n")
+        setattr(namespace, self.dest, values)
+
+
+def add_renamed(p: argparse.ArgumentParser, old: str, new: str) -> None:
+    """``old``, the former name of the option ``new`` (added before), read as ``new``."""
+    action = p._option_string_actions[new]
+    p.add_argument(old, dest=action.dest, type=action.type, choices=action.choices,
+                   metavar=action.metavar, default=None, help=argparse.SUPPRESS,
+                   action=_Renamed, new=new)
+
+
 # Where the jobs run, on every command that runs them through an executor.
 EXECUTION_FLAGS = {"--workers": "execution.workers", "--executor": "execution.engine",
                    "--address": "execution.address"}

@@ -11,6 +11,7 @@ from tol.cli.commands import help_of
 from tol.cli.common import (
     add_accept_option,
     add_json_option,
+    add_renamed,
     add_set_option,
     add_setting,
     configured,
@@ -28,6 +29,7 @@ RUN_FLAGS = {"--learner": "learning.learner", "--budget": "learning.budget",
              "--duration": "learning.trial.duration", "--switch": "learning.bea.switch",
              "--switch-after": "learning.bea.switch_after", "--target-angle": "world.target_angle",
              "--seed": "seed"}
+RENAMED_FLAGS = {"--algorithm": "--learner"}  # old name -> new, still read with a note
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -45,6 +47,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "comparison file; options given here override them")
     for flag, key in RUN_FLAGS.items():
         add_setting(p, flag, RunConfig, key, metavar=_METAVARS.get(flag))
+    for old, new in RENAMED_FLAGS.items():
+        add_renamed(p, old, new)
     add_set_option(p, "learning run", ("learning.", "world.", "seed", "body."))
     p.add_argument("--db", metavar="URL", default=None,
                    help=f"database URL or SQLite file (default {DEFAULT_DATABASE}, in the "

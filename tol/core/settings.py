@@ -21,6 +21,7 @@ import inspect
 import math
 import os
 import shlex
+import sys
 import tomllib
 import types
 import typing
@@ -250,15 +251,19 @@ def choices(cls: type, name: str) -> tuple[str, ...]:
 
 def from_dict(cls: type[N], data: Any, where: str = "") -> N:
     """A node from plain data (a TOML table, a stored configuration); missing keys take
-    their defaults, unknown ones are refused with their full path."""
+    their defaults, unknown ones are refused with their full path, renamed ones are read
+    by their new name (:func:`renamed`)."""
     if not isinstance(data, dict):
         raise ConfigError(where, "expected a table")
     known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
     kwargs = {}
-    for key, value in data.items():
-        path = f"{where}.{key}" if where else str(key)
+    for given, value in data.items():
+        path = f"{where}.{given}" if where else str(given)
+        key = renamed(cls, given, path)
         if key not in known:
-            raise ConfigError(path, _unknown(cls, key, known))
+            raise ConfigError(path, f"unknown key (known here: {', '.join(sorted(known))})")
+        if key in kwargs:
+            raise ConfigError(path, f"{key!r} is given twice: by its name and its old name")
         hint = hints(cls)[key]
         if is_node(hint) and isinstance(value, str) and hasattr(hint, "named"):
             value = to_dict(hint.named(value, path))  # a named profile: its whole table
@@ -269,10 +274,31 @@ def from_dict(cls: type[N], data: Any, where: str = "") -> N:
         raise e.under(where) from None
 
 
-def _unknown(cls: type, key: str, known: Iterable[str]) -> str:
-    """Why a key is refused: renamed (a node's ``RENAMED``, old name -> new), or unknown."""
+def renamed(cls: type, key: str, path: str = "") -> str:
+    """A key by its name today: a node's ``RENAMED`` (old name -> new) is read as the new
+    name, with a note, so that the files and commands an older tol wrote or printed still
+    run and the reader learns the new name."""
     new = getattr(cls, "RENAMED", {}).get(key)
-    return f"renamed {new!r}" if new else f"unknown key (known here: {', '.join(sorted(known))})"
+    if new is None:
+        return key
+    if path:
+        sys.stderr.write(f"note: {path} is now {path.removesuffix(key)}{new}: read as such\n")
+    return new
+
+
+def current_key(cls: type, dotted: str, note: bool = True) -> str:
+    """A dotted key with each renamed part by its name today (:func:`renamed`); parts
+    past the tree's tables are left as they are, for the caller to refuse."""
+    parts: list[str] = []
+    node: type | None = cls
+    for part in dotted.split("."):
+        if node is not None:
+            part = renamed(node, part, ".".join([*parts, part]) if note else "")
+        parts.append(part)
+        hint = hints(node).get(part) if node is not None and part in {
+            f.name for f in fields(node)} else None  # type: ignore[arg-type]
+        node = hint if is_node(hint) else None
+    return ".".join(parts)
 
 
 def to_dict(node: Node) -> dict[str, Any]:
@@ -293,9 +319,10 @@ def _plain(value: Any) -> Any:
 def override(node: N, changes: dict[str, Any]) -> N:
     """A copy with dotted keys set (``{"learning.bo.kappa": 2.0}``), checked as a whole."""
     data = to_dict(node)
-    for dotted, value in changes.items():
-        if not all(dotted.split(".")):
-            raise ConfigError(dotted, "not a key (empty part)")
+    for given, value in changes.items():
+        if not all(given.split(".")):
+            raise ConfigError(given, "not a key (empty part)")
+        dotted = current_key(type(node), given)
         *parents, last = dotted.split(".")
         table = data
         for i, part in enumerate(parents):
@@ -343,14 +370,15 @@ def as_run(command: str) -> str:
 
 
 def has_key(cls: type, dotted: str) -> bool:
-    """Whether a node class has this dotted key, as a value or a table."""
-    *parents, last = dotted.split(".")
+    """Whether a node class has this dotted key (or its old name), as a value or a
+    table."""
+    *parents, last = current_key(cls, dotted, note=False).split(".")
     for part in parents:
-        hint = hints(cls).get(part)
+        hint = hints(cls).get(part) if part in {f.name for f in fields(cls)} else None
         if not is_node(hint):
             return False
         cls = hint
-    return last in hints(cls)
+    return last in {f.name for f in fields(cls)}  # type: ignore[arg-type]
 
 
 def with_environment(node: N, scope: tuple[str, ...] = ()) -> N:

@@ -28,7 +28,7 @@ class LearningConfig(Node):
     learner's settings appear here, in ``tol config``, in ``--set`` and in the settings
     reference without a line written."""
 
-    RENAMED: ClassVar[dict[str, str]] = {"algorithm": "learner"}  # refused by the old name
+    RENAMED: ClassVar[dict[str, str]] = {"algorithm": "learner"}  # old name -> new
 
     learner: str = setting("bea", f"the learner: {', '.join(map(repr, LEARNERS.names()))} "
                            "or 'module:Class' for your own")
@@ -176,6 +176,14 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
         d = {"learning": {"learner": d.get("algorithm", "bea"), "budget": d.get("budget"),
                           "trial": trial, "bo": bo, "ea": ea, "bea": bea},
              "world": {"target_angle": angle}, "seed": d.get("seed", 0)}
-    elif isinstance(d["learning"], dict):
-        d["learning"] = {LearningConfig.RENAMED.get(k, k): v for k, v in d["learning"].items()}
-    return fill_absent(d, IMPLIED)
+    return fill_absent(today_names(d), IMPLIED)
+
+
+def today_names(stored: dict[str, Any]) -> dict[str, Any]:
+    """Stored settings (a run's or an experiment's) with the ``[learning]`` table's renamed
+    keys by their names today, silently: it is tol's own record, not a file to mend."""
+    learning = stored.get("learning")
+    if not isinstance(learning, dict):
+        return stored
+    return {**stored, "learning": {LearningConfig.RENAMED.get(k, k): v
+                                   for k, v in learning.items()}}

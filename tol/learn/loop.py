@@ -28,11 +28,11 @@ from tol.trial.task import TaskError
 
 
 def make_learner(run: RunConfig, dim: int, record: dict[str, Any] | None = None,
-                   initial: np.ndarray | None = None) -> Learner:
+                 initial: np.ndarray | None = None) -> Learner:
     """The run's learner, found by name; ``record`` is what a stored run's learner
     recorded (the BEA's switch point), so that a resume replays it."""
     return resolve(run.learning.learner).build(dim, run.seed, run.learning.tables(),
-                                                 run.learning.own_options(), initial, record)
+                                               run.learning.own_options(), initial, record)
 
 
 def check_buildable(body: Body, run: RunConfig) -> None:

@@ -29,12 +29,12 @@ from tol.trial.config import WorldConfig
 class CompareConfig(Node):
     """What is compared, and where the runs and the report go."""
 
+    RENAMED: ClassVar[dict[str, str]] = {"algorithms": "learners"}  # old name -> new
+
     name: str = setting("", "the comparison's name (empty: the file's name)")
     robots: tuple[str, ...] = setting(SEED_ROBOTS,
                                       "genomes: files (beside this file first, then in "
                                       "the working folder) or shipped names")
-    RENAMED: ClassVar[dict[str, str]] = {"algorithms": "learners"}  # refused by the old name
-
     learners: tuple[str, ...] = setting(("bea", "bo", "ea"), "learners to compare (the "
                                         "first is set against the others in the table)")
     seeds: tuple[int, ...] = setting(REPETITION_SEEDS, "one run per robot, learner and seed", low=0,

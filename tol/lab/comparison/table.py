@@ -57,7 +57,7 @@ def markdown_text(cmp: ComparisonConfig, rows: list[dict[str, Any]],
               "late ask: learner milliseconds per evaluation over the last "
               f"{lrn.budget - int(LATE * lrn.budget)} evaluations; load: the machine's "
               "1-minute load per core when the runs started, n/a where not recorded):",
-              "", "| robot | learner | simulation (s) | learner (s) | learner share "
+              "", "| robot | learner | simulation (s) | learner time (s) | learner share "
               "| physics per trial (s) | late ask (ms) | load at start |",
               "|---|---|---|---|---|---|---|---|"]
     for r in rows:
