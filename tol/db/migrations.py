@@ -190,7 +190,10 @@ def _rename_learning_key(bind: Connection, table: str) -> None:
     rows = bind.execute(sa.text(f"SELECT id, config FROM {table}")).all()
     changed = []
     for row_id, stored in rows:
-        config = json.loads(stored) if isinstance(stored, str) else stored
+        try:
+            config = json.loads(stored) if isinstance(stored, str) else stored
+        except ValueError:  # not settings tol wrote: left as it is, for the reader to refuse
+            continue
         learning = config.get("learning") if isinstance(config, dict) else None
         if isinstance(learning, dict) and "algorithm" in learning:
             config["learning"] = {("learner" if k == "algorithm" else k): v
