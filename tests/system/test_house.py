@@ -191,7 +191,7 @@ def test_the_learner_has_one_name():
     (``upgrade_stored``); method names keep theirs (``BayesianOptimizer``)."""
     import ast
 
-    old = re.compile(r"\b(algorithms?|algos?|optimi[sz]ers?|\w*optimi[sz]er_\w+)\b")
+    old = re.compile(r"\balgo(rithm)?s?\b|optimi[sz]er", re.IGNORECASE)
     offenders = []
     for path in sorted(PACKAGE.rglob("*.py")):
         if path.name == "migrations.py":
@@ -202,5 +202,7 @@ def test_the_learner_has_one_name():
                    for n in range(f.lineno, (f.end_lineno or f.lineno) + 1)}
         offenders += [f"{path.relative_to(ROOT)}:{n}: {line.strip()}"
                       for n, line in enumerate(text.splitlines(), 1)
-                      if old.search(line) and n not in reading and "RENAMED" not in line]
+                      if old.search(line.replace("BayesianOptimizer", "").replace(
+                          "Evolutionary Algorithm", ""))
+                      and n not in reading and "RENAMED" not in line]
     assert offenders == []
