@@ -126,6 +126,18 @@ def is_node(hint: Any) -> bool:
     return isinstance(hint, type) and issubclass(hint, Node) and is_dataclass(hint)
 
 
+@cache
+def keys_of(cls: type) -> frozenset[str]:
+    """A node class's keys: its fields (class attributes such as ``RENAMED`` are none)."""
+    return frozenset(f.name for f in fields(cls))  # type: ignore[arg-type]
+
+
+def table_of(cls: type, key: str) -> type | None:
+    """The node class of a key's sub-table, or None (a value, or no such key)."""
+    hint = hints(cls).get(key) if key in keys_of(cls) else None
+    return hint if is_node(hint) else None
+
+
 # -- values -------------------------------------------------------------------------------
 
 def _convert(value: Any, hint: Any, key: str) -> Any:
@@ -255,7 +267,7 @@ def from_dict(cls: type[N], data: Any, where: str = "") -> N:
     by their new name (:func:`renamed`)."""
     if not isinstance(data, dict):
         raise ConfigError(where, "expected a table")
-    known = {f.name for f in fields(cls)}  # type: ignore[arg-type]
+    known = keys_of(cls)
     kwargs = {}
     for given, value in data.items():
         path = f"{where}.{given}" if where else str(given)
@@ -295,10 +307,22 @@ def current_key(cls: type, dotted: str, note: bool = True) -> str:
         if node is not None:
             part = renamed(node, part, ".".join([*parts, part]) if note else "")
         parts.append(part)
-        hint = hints(node).get(part) if node is not None and part in {
-            f.name for f in fields(node)} else None  # type: ignore[arg-type]
-        node = hint if is_node(hint) else None
+        node = table_of(node, part) if node is not None else None
     return ".".join(parts)
+
+
+def today_names(cls: type, data: Any) -> Any:
+    """Plain data of a tree with every renamed key (each node's ``RENAMED``) by its name
+    today, silently: for tol's own stored records, which are not files to mend (a file's
+    old names are read with a note, :func:`renamed`)."""
+    if not isinstance(data, dict):
+        return data
+    out = {}
+    for given, value in data.items():
+        key = getattr(cls, "RENAMED", {}).get(given, given)
+        table = table_of(cls, key)
+        out[key] = today_names(table, value) if table is not None else value
+    return out
 
 
 def to_dict(node: Node) -> dict[str, Any]:
@@ -374,11 +398,11 @@ def has_key(cls: type, dotted: str) -> bool:
     table."""
     *parents, last = current_key(cls, dotted, note=False).split(".")
     for part in parents:
-        hint = hints(cls).get(part) if part in {f.name for f in fields(cls)} else None
-        if not is_node(hint):
+        table = table_of(cls, part)
+        if table is None:
             return False
-        cls = hint
-    return last in {f.name for f in fields(cls)}  # type: ignore[arg-type]
+        cls = table
+    return last in keys_of(cls)
 
 
 def with_environment(node: N, scope: tuple[str, ...] = ()) -> N:

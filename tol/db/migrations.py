@@ -120,11 +120,16 @@ def _move_parts(bind: Connection) -> None:
     names = ", ".join(TASK_PARTS)
     rows = bind.execute(sa.text(f"SELECT id, {names} FROM trials "
                                 "WHERE parts IS NULL AND e1 IS NOT NULL")).all()
-    value = ":parts" if bind.dialect.name == "sqlite" else "CAST(:parts AS JSON)"
+    value = _json_parameter(bind, "parts")
     if rows:
         bind.execute(sa.text(f"UPDATE trials SET parts = {value} WHERE id = :id"),
                      [{"id": r[0], "parts": json.dumps(dict(zip(TASK_PARTS, r[1:], strict=True)))}
                       for r in rows])
+
+
+def _json_parameter(bind: Connection, name: str) -> str:
+    """A bound parameter holding JSON text, as the database takes it into a JSON column."""
+    return f":{name}" if bind.dialect.name == "sqlite" else f"CAST(:{name} AS JSON)"
 
 
 def _add_column(op: Operations, table: str, column: sa.Column) -> None:
@@ -186,7 +191,7 @@ def _rename_learning_key(bind: Connection, table: str) -> None:
     as they are (:func:`tol.learn.config.upgrade_stored`)."""
     import json
 
-    value = ":config" if bind.dialect.name == "sqlite" else "CAST(:config AS JSON)"
+    value = _json_parameter(bind, "config")
     rows = bind.execute(sa.text(f"SELECT id, config FROM {table}")).all()
     changed = []
     for row_id, stored in rows:

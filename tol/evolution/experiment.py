@@ -30,6 +30,7 @@ from tol.core.settings import (
     load_toml,
     setting,
     to_dict,
+    today_names,
 )
 from tol.core.shipped import find_experiment
 from tol.core.text import counted
@@ -43,7 +44,7 @@ from tol.evolution.config import (
 from tol.execution.base import ExecutionConfig
 from tol.genome.kinds import BodyConfig
 from tol.genome.names import SEED_ROBOTS, beside
-from tol.learn.config import IMPLIED, LearningConfig, RunConfig, sources_of, today_names
+from tol.learn.config import IMPLIED, LearningConfig, RunConfig, sources_of
 from tol.trial.config import WorldConfig
 
 # Keys that say where and how an experiment runs, not what it computes: a run may be
@@ -151,7 +152,7 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
     # survivors kept their fitness across world changes before world_change existed; with
     # no change the setting does nothing, so such an experiment takes the default
     kept = "keep" if (stored.get("world") or {}).get("changes") else "rescore"
-    data = fill_absent(today_names(stored), {"selection.mode": "generational",
+    data = fill_absent(today_names(ExperimentConfig, stored), {"selection.mode": "generational",
                                 "selection.world_change": kept, **IMPLIED})
     try:
         return from_dict(ExperimentConfig, data).stored()

@@ -14,7 +14,15 @@ from typing import Any, ClassVar
 from tol.core.errors import InputError
 from tol.core.provenance import check_same, source_from
 from tol.core.registry import USER_NAME, is_user_name
-from tol.core.settings import MAX_SEED, ConfigError, Node, fill_absent, setting, tables_after
+from tol.core.settings import (
+    MAX_SEED,
+    ConfigError,
+    Node,
+    fill_absent,
+    setting,
+    tables_after,
+    today_names,
+)
 from tol.genome.kinds import BodyConfig, kind_sources
 from tol.learn.base import LEARNERS, MAX_BUDGET
 from tol.trial.config import TrialConfig, WorldConfig
@@ -176,14 +184,5 @@ def upgrade_stored(stored: dict[str, Any]) -> dict[str, Any]:
         d = {"learning": {"learner": d.get("algorithm", "bea"), "budget": d.get("budget"),
                           "trial": trial, "bo": bo, "ea": ea, "bea": bea},
              "world": {"target_angle": angle}, "seed": d.get("seed", 0)}
-    return fill_absent(today_names(d), IMPLIED)
+    return fill_absent(today_names(RunConfig, d), IMPLIED)
 
-
-def today_names(stored: dict[str, Any]) -> dict[str, Any]:
-    """Stored settings (a run's or an experiment's) with the ``[learning]`` table's renamed
-    keys by their names today, silently: it is tol's own record, not a file to mend."""
-    learning = stored.get("learning")
-    if not isinstance(learning, dict):
-        return stored
-    return {**stored, "learning": {LearningConfig.RENAMED.get(k, k): v
-                                   for k, v in learning.items()}}
